@@ -1,0 +1,121 @@
+# SPDX-License-Identifier: MIT
+# emgss: joint angles from surface EMG with a Hill-model state-space UKF.
+cmake_minimum_required(VERSION 3.16)
+project(emgss VERSION 0.1.0 DESCRIPTION "sEMG state-space joint-angle estimation" LANGUAGES C)
+
+option(EMGSS_REAL_FLOAT  "emgss_real is float (firmware) instead of double" OFF)
+option(EMGSS_BUILD_CLI   "build the emgss_io library and the emgss command-line tool" ON)
+option(EMGSS_BUILD_TESTS "build the test suite (ctest)" ON)
+option(EMGSS_BUILD_BENCH "build the benchmarks in bench/ (not run by ctest)" ON)
+option(EMGSS_SANITIZE    "build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(EMGSS_WERROR      "treat warnings as errors" ON)
+set(EMGSS_UKF_MAX_N 12 CACHE STRING "UKF state capacity")
+set(EMGSS_UKF_MAX_M 32 CACHE STRING "UKF measurement capacity")
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+
+# Warnings: STYLE.md section 7. -Wdouble-promotion / -Wfloat-conversion matter for the
+# float build: a Cortex-M4F emulates double in software.
+set(EMGSS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wvla -Wstrict-prototypes
+    -Wmissing-prototypes -Wcast-align -Wdouble-promotion -Wfloat-conversion)
+if(EMGSS_WERROR)
+  list(APPEND EMGSS_WARNINGS -Werror)
+endif()
+if(EMGSS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(EMGSS_REAL_IS_FLOAT ${EMGSS_REAL_FLOAT})
+configure_file(include/emgss/emgss_config.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/emgss/emgss_config.h @ONLY)
+
+# ---- emgss_core: libc + libm only, no heap, no stdio (firmware links this) ----
+file(GLOB EMGSS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+add_library(emgss_core ${EMGSS_CORE_SOURCES})
+target_include_directories(emgss_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(emgss_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(emgss_core PRIVATE ${EMGSS_WARNINGS})
+find_library(EMGSS_LIBM m)
+if(EMGSS_LIBM)
+  target_link_libraries(emgss_core PUBLIC ${EMGSS_LIBM})
+endif()
+set_target_properties(emgss_core PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+  POSITION_INDEPENDENT_CODE ON EXPORT_NAME emgss_core)
+add_library(emgss::emgss_core ALIAS emgss_core)
+
+# The shared flavour of the core (the static one above is what firmware and tools link).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_library(emgss_core_shared SHARED ${EMGSS_CORE_SOURCES})
+  target_include_directories(emgss_core_shared PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_include_directories(emgss_core_shared PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_options(emgss_core_shared PRIVATE ${EMGSS_WARNINGS})
+  if(EMGSS_LIBM)
+    target_link_libraries(emgss_core_shared PUBLIC ${EMGSS_LIBM})
+  endif()
+  set_target_properties(emgss_core_shared PROPERTIES OUTPUT_NAME emgss_core
+    VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME emgss_core_shared)
+  add_library(emgss::emgss_core_shared ALIAS emgss_core_shared)
+endif()
+
+# ---- emgss_io + CLI (hosted only) ----
+if(EMGSS_BUILD_CLI AND NOT CMAKE_CROSSCOMPILING)
+  file(GLOB EMGSS_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.c)
+  if(EMGSS_IO_SOURCES)
+    add_library(emgss_io STATIC ${EMGSS_IO_SOURCES})
+    target_link_libraries(emgss_io PUBLIC emgss_core)
+    target_include_directories(emgss_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_compile_options(emgss_io PRIVATE ${EMGSS_WARNINGS})
+    add_library(emgss::emgss_io ALIAS emgss_io)
+  endif()
+  file(GLOB EMGSS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli/*.c)
+  if(EMGSS_CLI_SOURCES)
+    add_executable(emgss ${EMGSS_CLI_SOURCES})
+    target_link_libraries(emgss PRIVATE emgss_io emgss_core)
+    target_compile_options(emgss PRIVATE ${EMGSS_WARNINGS})
+    target_compile_definitions(emgss PRIVATE EMGSS_VERSION_STRING="${PROJECT_VERSION}")
+    install(TARGETS emgss RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()
+
+# ---- install: headers, libs, CMake package config, pkg-config ----
+install(DIRECTORY include/emgss DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/emgss/emgss_config.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/emgss)
+set(EMGSS_INSTALL_TARGETS emgss_core)
+if(TARGET emgss_core_shared)
+  list(APPEND EMGSS_INSTALL_TARGETS emgss_core_shared)
+endif()
+install(TARGETS ${EMGSS_INSTALL_TARGETS} EXPORT emgssTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT emgssTargets NAMESPACE emgss:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgss)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/emgssConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/emgssConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgss)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/emgssConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgssConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/emgssConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgss)
+configure_file(cmake/emgss.pc.in ${CMAKE_CURRENT_BINARY_DIR}/emgss.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgss.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+if(EMGSS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EMGSS_BUILD_BENCH AND NOT CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

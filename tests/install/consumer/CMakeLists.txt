@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(emgss_consumer C)
+find_package(emgss REQUIRED)
+add_executable(consumer main.c)
+target_link_libraries(consumer PRIVATE emgss::emgss_core)
