@@ -1,0 +1,963 @@
+/* SPDX-License-Identifier: MIT */
+/* io_reader.c: streaming delimited-text and OpenSim .sto reader, exact number parser. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "io_internal.h"
+
+/* ---------------------------------------------------------------- errors and small helpers */
+
+void emgss__io_errf(emgss_io_err *err, const char *path, size_t line, size_t col,
+                    const char *fmt, ...)
+{
+    va_list ap;
+    if (!err) return;
+    if (path != err->path) snprintf(err->path, sizeof err->path, "%s", path ? path : "");
+    err->line = line;
+    err->column = col;
+    va_start(ap, fmt);
+    vsnprintf(err->message, sizeof err->message, fmt, ap);
+    va_end(ap);
+}
+
+void emgss_io_err_clear(emgss_io_err *e)
+{
+    if (!e) return;
+    e->path[0] = '\0';
+    e->line = 0;
+    e->column = 0;
+    e->message[0] = '\0';
+}
+
+int emgss_io_err_format(const emgss_io_err *e, char *buf, size_t len)
+{
+    if (!e) return snprintf(buf, len, "(no error)");
+    if (e->path[0] == '\0') {
+        if (e->line && e->column) return snprintf(buf, len, "%zu:%zu: %s", e->line, e->column, e->message);
+        return snprintf(buf, len, "%s", e->message);
+    }
+    if (e->line == 0) return snprintf(buf, len, "%s: %s", e->path, e->message);
+    if (e->column == 0) return snprintf(buf, len, "%s:%zu: %s", e->path, e->line, e->message);
+    return snprintf(buf, len, "%s:%zu:%zu: %s", e->path, e->line, e->column, e->message);
+}
+
+static int lower(int c) { return (c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c; }
+static int is_blank(int c) { return c == ' ' || c == '\t'; }
+static int is_digit(int c) { return c >= '0' && c <= '9'; }
+
+int emgss__io_name_eq(const char *s, size_t n, const char *t)
+{
+    size_t tn;
+    while (n && is_blank((unsigned char)*s)) { s++; n--; }
+    while (n && is_blank((unsigned char)s[n - 1])) n--;
+    while (*t && is_blank((unsigned char)*t)) t++;
+    tn = strlen(t);
+    while (tn && is_blank((unsigned char)t[tn - 1])) tn--;
+    if (n != tn) return 0;
+    for (size_t i = 0; i < n; i++)
+        if (lower((unsigned char)s[i]) != lower((unsigned char)t[i])) return 0;
+    return 1;
+}
+
+char *emgss__io_strndup(const char *s, size_t n)
+{
+    char *d = malloc(n + 1);
+    if (!d) return NULL;
+    memcpy(d, s, n);
+    d[n] = '\0';
+    return d;
+}
+
+/* Shows a field in a message: at most 40 bytes, non-printable bytes as '?'. */
+static void show_field(char *dst, size_t cap, const char *s, size_t n)
+{
+    size_t k = 0;
+    if (n > 40) n = 40;
+    for (size_t i = 0; i < n && k + 1 < cap; i++) {
+        unsigned char c = (unsigned char)s[i];
+        dst[k++] = (c >= 32 && c < 127) ? (char)c : '?';
+    }
+    dst[k] = '\0';
+}
+
+/* ------------------------------------------------------------------------ number parsing */
+
+/* Powers of ten exactly representable in double. */
+static const double pow10_exact[23] = {
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/* Clinger's fast path: when the decimal significand m fits in 53 bits and |e| <= 22, both m
+ * and 10^|e| are exact doubles and one IEEE multiply or divide gives the correctly rounded
+ * result. Everything else (more than 19 digits, larger exponents) goes to strtod, so the
+ * result is always the correctly rounded value of the decimal text. The fast path needs
+ * double arithmetic without excess precision (FLT_EVAL_METHOD == 0). */
+const char *emgss__io_parse_double(const char *p, const char *end, double *out)
+{
+    const char *s = p;
+    int neg = 0, any = 0, inexact = 0, nd = 0;
+    uint64_t m = 0;
+    long e10 = 0;
+    if (p < end && (*p == '+' || *p == '-')) { neg = (*p == '-'); p++; }
+    while (p < end && is_digit((unsigned char)*p)) {
+        unsigned d = (unsigned)(*p - '0');
+        any = 1;
+        if (nd < 19) {
+            if (m || d) { m = m * 10u + d; nd++; }
+        } else {
+            e10++;
+            if (d) inexact = 1;
+        }
+        p++;
+    }
+    if (p < end && *p == '.') {
+        p++;
+        while (p < end && is_digit((unsigned char)*p)) {
+            unsigned d = (unsigned)(*p - '0');
+            any = 1;
+            if (nd < 19) {
+                if (m || d) { m = m * 10u + d; nd++; }
+                e10--;
+            } else if (d) {
+                inexact = 1;
+            }
+            p++;
+        }
+    }
+    if (!any) return NULL;
+    if (p < end && (*p == 'e' || *p == 'E')) {
+        const char *q = p + 1;
+        int eneg = 0;
+        long ex = 0;
+        if (q < end && (*q == '+' || *q == '-')) { eneg = (*q == '-'); q++; }
+        if (q < end && is_digit((unsigned char)*q)) {
+            while (q < end && is_digit((unsigned char)*q)) {
+                if (ex < 100000) ex = ex * 10 + (*q - '0');
+                q++;
+            }
+            e10 += eneg ? -ex : ex;
+            p = q;
+        }
+        /* "1e" or "1e+": the number ends before the 'e'; the caller sees a bad field. */
+    }
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+    if (!inexact) {
+        if (m == 0) { *out = neg ? -0.0 : 0.0; return p; }
+        if (m <= (UINT64_C(1) << 53) && e10 >= -22 && e10 <= 22) {
+            double v = (double)m;
+            v = e10 >= 0 ? v * pow10_exact[e10] : v / pow10_exact[-e10];
+            *out = neg ? -v : v;
+            return p;
+        }
+    }
+#else
+    (void)inexact; (void)pow10_exact;
+#endif
+    {
+        char *q;
+        double v;
+        errno = 0;
+        v = strtod(s, &q);
+        if (q != p) return NULL; /* cannot happen for the validated syntax */
+        *out = v;
+    }
+    return p;
+}
+
+/* ---------------------------------------------------------------------------- line reader */
+
+#define CHUNK ((size_t)1 << 20)
+
+emgss_status emgss__io_lines_open(emgss_io_reader *r, const char *path, size_t max_line,
+                                  emgss_io_err *err)
+{
+    memset(r, 0, sizeof *r);
+    r->time_col = EMGSS_IO_NO_COL;
+    r->in_degrees = -1;
+    r->sto_n_rows = -1;
+    r->sto_n_cols = -1;
+    if (!path || !*path) {
+        emgss__io_errf(err, "", 0, 0, "no file name given");
+        return EMGSS_EINVAL;
+    }
+    snprintf(r->path_only.path, sizeof r->path_only.path, "%s", path);
+    r->max_line = max_line ? max_line : EMGSS_IO_MAX_LINE_DEFAULT;
+    if (strcmp(path, "-") == 0) {
+        r->fp = stdin;
+        r->own_fp = 0;
+    } else {
+        r->fp = fopen(path, "rb");
+        if (!r->fp) {
+            emgss__io_errf(err, path, 0, 0, "cannot open: %s", strerror(errno));
+            return EMGSS_EIO;
+        }
+        r->own_fp = 1;
+    }
+    r->buf_cap = (r->max_line + 2 < CHUNK) ? r->max_line + 2 : CHUNK;
+    if (r->buf_cap < 64) r->buf_cap = 64;
+    r->buf = malloc(r->buf_cap);
+    if (!r->buf) {
+        emgss__io_errf(err, path, 0, 0, "out of memory");
+        return EMGSS_EIO;
+    }
+    r->next_line_no = 1;
+    return EMGSS_OK;
+}
+
+emgss_status emgss__io_lines_next(emgss_io_reader *r, char **line, size_t *len, size_t *lineno,
+                                  emgss_io_err *err)
+{
+    const char *path = r->path_only.path;
+    size_t scanned = 0; /* bytes after buf_pos already searched for '\n' */
+    *line = NULL;
+    for (;;) {
+        char *s = r->buf + r->buf_pos;
+        size_t avail = r->buf_end - r->buf_pos;
+        char *nl = avail > scanned ? memchr(s + scanned, '\n', avail - scanned) : NULL;
+        size_t n;
+        if (nl || (r->eof && avail > 0)) {
+            char *z;
+            n = nl ? (size_t)(nl - s) : avail;
+            r->buf_pos += nl ? n + 1 : n;
+            if (n > 0 && s[n - 1] == '\r') n--;
+            if (n > r->max_line) {
+                emgss__io_errf(err, path, r->next_line_no, r->max_line + 1,
+                               "line longer than the limit of %zu bytes", r->max_line);
+                return EMGSS_EPARSE;
+            }
+            s[n] = '\0'; /* overwrites '\r' or '\n', or the reserved byte at buf_end */
+            if (r->next_line_no == 1) {
+                if (n >= 3 && (unsigned char)s[0] == 0xEF && (unsigned char)s[1] == 0xBB &&
+                    (unsigned char)s[2] == 0xBF) {
+                    s += 3;
+                    n -= 3;
+                } else if (n >= 2 && (((unsigned char)s[0] == 0xFF && (unsigned char)s[1] == 0xFE) ||
+                                      ((unsigned char)s[0] == 0xFE && (unsigned char)s[1] == 0xFF))) {
+                    emgss__io_errf(err, path, 1, 1, "UTF-16 text is not supported; save the file as UTF-8 or ASCII");
+                    return EMGSS_EPARSE;
+                }
+            }
+            z = memchr(s, '\0', n);
+            if (z) {
+                emgss__io_errf(err, path, r->next_line_no, (size_t)(z - s) + 1,
+                               "binary data (NUL byte): not a text file");
+                return EMGSS_EPARSE;
+            }
+            *line = s;
+            *len = n;
+            *lineno = r->next_line_no++;
+            return EMGSS_OK;
+        }
+        if (r->eof) return EMGSS_OK;
+        scanned = avail;
+        if (avail > r->max_line + 1) {
+            emgss__io_errf(err, path, r->next_line_no, r->max_line + 1,
+                           "line longer than the limit of %zu bytes", r->max_line);
+            return EMGSS_EPARSE;
+        }
+        if (r->buf_pos > 0) {
+            memmove(r->buf, r->buf + r->buf_pos, avail);
+            r->buf_pos = 0;
+            r->buf_end = avail;
+        }
+        if (r->buf_cap - r->buf_end < 2) {
+            size_t nc = r->buf_cap * 2;
+            char *nb;
+            if (nc > r->max_line + 3 + CHUNK) nc = r->max_line + 3 + CHUNK;
+            if (nc <= r->buf_cap) nc = r->buf_cap + 2;
+            nb = realloc(r->buf, nc);
+            if (!nb) {
+                emgss__io_errf(err, path, r->next_line_no, 0, "out of memory");
+                return EMGSS_EIO;
+            }
+            r->buf = nb;
+            r->buf_cap = nc;
+        }
+        {
+            /* Keep one byte free after buf_end for the terminating NUL of a last line. */
+            size_t want = r->buf_cap - r->buf_end - 1;
+            size_t got = fread(r->buf + r->buf_end, 1, want, r->fp);
+            r->buf_end += got;
+            if (got < want) {
+                if (ferror(r->fp)) {
+                    emgss__io_errf(err, path, r->next_line_no, 0, "read error: %s", strerror(errno));
+                    return EMGSS_EIO;
+                }
+                if (feof(r->fp)) r->eof = 1;
+            }
+        }
+    }
+}
+
+/* ------------------------------------------------------------------------- row splitting */
+
+typedef struct rowinfo {
+    size_t n_fields;
+    size_t n_empty;
+    size_t first_empty_field;  /* 0-based */
+    size_t first_empty_col;    /* 1-based byte column */
+    int    blank;              /* line has no field content at all */
+} rowinfo;
+
+/* Is this line a candidate first data row under delimiter d? All non-empty fields numbers,
+ * at least one number; *n_fields set. Does not report errors. */
+static int try_numeric(const char *s, size_t n, char d, size_t *n_fields)
+{
+    const char *p = s, *end = s + n;
+    size_t nf = 0, nnum = 0;
+    double v;
+    if (d == ' ') {
+        for (;;) {
+            const char *q;
+            while (p < end && is_blank((unsigned char)*p)) p++;
+            if (p == end) break;
+            q = emgss__io_parse_double(p, end, &v);
+            if (!q || (q < end && !is_blank((unsigned char)*q))) return 0;
+            nf++; nnum++;
+            p = q;
+        }
+    } else {
+        for (;;) {
+            const char *q;
+            while (p < end && is_blank((unsigned char)*p) && *p != d) p++;
+            nf++;
+            if (p < end && *p != d) {
+                q = emgss__io_parse_double(p, end, &v);
+                if (!q) return 0;
+                while (q < end && is_blank((unsigned char)*q) && *q != d) q++;
+                if (q < end && *q != d) return 0;
+                nnum++;
+                p = q;
+            }
+            if (p == end) break;
+            p++; /* the delimiter */
+        }
+        if (nf < 2) return 0; /* no delimiter on the line: not this one */
+    }
+    *n_fields = nf;
+    return nnum > 0;
+}
+
+static const char *col_label(const emgss_io_reader *r, size_t j, char *tmp, size_t cap)
+{
+    if (r->names && j < r->n_cols && r->names[j] && r->names[j][0])
+        snprintf(tmp, cap, "column %zu '%s'", j + 1, r->names[j]);
+    else
+        snprintf(tmp, cap, "column %zu", j + 1);
+    return tmp;
+}
+
+/* Parses one data line into r->row. Blank lines are rows with every field empty. */
+static emgss_status parse_row(emgss_io_reader *r, const char *s, size_t n, size_t lineno,
+                              rowinfo *ri, emgss_io_err *err)
+{
+    const char *p = s, *end = s + n;
+    const char *path = r->path_only.path;
+    const char d = r->delim;
+    size_t j = 0;
+    char lab[128], fld[64];
+    memset(ri, 0, sizeof *ri);
+    while (p < end && is_blank((unsigned char)*p) && (d == ' ' || *p != d)) p++;
+    if (p == end) {
+        ri->blank = 1;
+        ri->n_fields = r->n_cols;
+        ri->n_empty = r->n_cols;
+        ri->first_empty_field = 0;
+        ri->first_empty_col = 1;
+        return EMGSS_OK;
+    }
+    for (;;) {
+        const char *f0;
+        if (d != ' ') {
+            while (p < end && is_blank((unsigned char)*p) && *p != d) p++;
+        }
+        f0 = p;
+        if (j >= r->n_cols) {
+            /* One trailing empty field (a delimiter at the end of the line) is allowed. */
+            const char *q = p;
+            while (q < end && is_blank((unsigned char)*q)) q++;
+            if (q == end && d != ' ') break;
+            {
+                size_t nf = j;
+                const char *t = p;
+                while (t < end) { if (*t == d || (d == ' ' && is_blank((unsigned char)*t))) { nf++; } t++; }
+                emgss__io_errf(err, path, lineno, (size_t)(p - s) + 1,
+                               "ragged row: %zu fields or more where the data has %zu",
+                               nf + 1, r->n_cols);
+            }
+            return EMGSS_EPARSE;
+        }
+        if (p == end || *p == d) {
+            /* empty field */
+            if (ri->n_empty == 0) {
+                ri->first_empty_field = j;
+                ri->first_empty_col = (size_t)(p - s) + 1;
+            }
+            ri->n_empty++;
+            r->row[j] = (double)NAN;
+        } else {
+            double v;
+            const char *q = emgss__io_parse_double(p, end, &v);
+            const char *fe = p;
+            if (q) {
+                fe = q;
+                while (fe < end && is_blank((unsigned char)*fe) && (d == ' ' ? 0 : *fe != d)) fe++;
+            }
+            if (!q || (fe < end && (d == ' ' ? !is_blank((unsigned char)*fe) : *fe != d))) {
+                const char *t = p;
+                while (t < end && (d == ' ' ? !is_blank((unsigned char)*t) : *t != d)) t++;
+                while (t > p && is_blank((unsigned char)t[-1])) t--;
+                show_field(fld, sizeof fld, p, (size_t)(t - p));
+                emgss__io_errf(err, path, lineno, (size_t)(f0 - s) + 1,
+                               "expected a number in %s, found \"%s\"",
+                               col_label(r, j, lab, sizeof lab), fld);
+                return EMGSS_EPARSE;
+            }
+            if (!isfinite(v)) {
+                show_field(fld, sizeof fld, p, (size_t)(q - p));
+                emgss__io_errf(err, path, lineno, (size_t)(f0 - s) + 1,
+                               "value \"%s\" in %s is out of range (non-finite values are not accepted)",
+                               fld, col_label(r, j, lab, sizeof lab));
+                return EMGSS_EPARSE;
+            }
+            r->row[j] = v;
+            p = fe;
+        }
+        j++;
+        if (d == ' ') {
+            while (p < end && is_blank((unsigned char)*p)) p++;
+            if (p == end) break;
+        } else {
+            if (p == end) break;
+            p++; /* delimiter */
+        }
+    }
+    if (j < r->n_cols) {
+        emgss__io_errf(err, path, lineno, n + 1, "ragged row: %zu fields where the data has %zu",
+                       j, r->n_cols);
+        return EMGSS_EPARSE;
+    }
+    ri->n_fields = j;
+    return EMGSS_OK;
+}
+
+/* ------------------------------------------------------------------------ header handling */
+
+static int is_comment(const char *s, size_t n)
+{
+    while (n && is_blank((unsigned char)*s)) { s++; n--; }
+    return n > 0 && (*s == '#' || *s == '%');
+}
+
+static int is_blank_line(const char *s, size_t n)
+{
+    for (size_t i = 0; i < n; i++) if (!is_blank((unsigned char)s[i])) return 0;
+    return 1;
+}
+
+/* UCI DataLOG header: "Channel k: 'NAME', N values, ...". */
+static int parse_channel_line(const char *s, char **name, long *count)
+{
+    const char *p = s, *q;
+    while (is_blank((unsigned char)*p)) p++;
+    if (strncmp(p, "Channel", 7) != 0) return 0;
+    p += 7;
+    while (is_blank((unsigned char)*p)) p++;
+    if (!is_digit((unsigned char)*p)) return 0;
+    while (is_digit((unsigned char)*p)) p++;
+    while (is_blank((unsigned char)*p)) p++;
+    if (*p != ':') return 0;
+    p++;
+    while (is_blank((unsigned char)*p)) p++;
+    if (*p != '\'') return 0;
+    p++;
+    q = strchr(p, '\'');
+    if (!q) return 0;
+    *name = emgss__io_strndup(p, (size_t)(q - p));
+    *count = -1;
+    p = q + 1;
+    while (is_blank((unsigned char)*p) || *p == ',') p++;
+    if (is_digit((unsigned char)*p)) {
+        char *e;
+        long c = strtol(p, &e, 10);
+        while (is_blank((unsigned char)*e)) e++;
+        if (strncmp(e, "values", 6) == 0) *count = c;
+    }
+    return 1;
+}
+
+/* Splits a names line with delimiter d into exactly n names (trimmed, unquoted). */
+static char **split_names(const char *s, size_t len, char d, size_t n)
+{
+    char **names;
+    const char *p = s, *end = s + len;
+    size_t j = 0;
+    names = calloc(n ? n : 1, sizeof *names);
+    if (!names) return NULL;
+    for (;;) {
+        const char *f, *e;
+        if (d == ' ') {
+            while (p < end && is_blank((unsigned char)*p)) p++;
+            if (p == end) break;
+            f = p;
+            while (p < end && !is_blank((unsigned char)*p)) p++;
+            e = p;
+        } else {
+            f = p;
+            while (p < end && *p != d) p++;
+            e = p;
+        }
+        while (f < e && is_blank((unsigned char)*f)) f++;
+        while (e > f && is_blank((unsigned char)e[-1])) e--;
+        if (e - f >= 2 && ((*f == '"' && e[-1] == '"') || (*f == '\'' && e[-1] == '\''))) { f++; e--; }
+        if (j >= n) goto bad;
+        names[j] = emgss__io_strndup(f, (size_t)(e - f));
+        if (!names[j]) goto bad;
+        j++;
+        if (d != ' ') {
+            if (p == end) break;
+            p++;
+        }
+    }
+    if (j == n) return names;
+bad:
+    for (size_t i = 0; i < n; i++) free(names[i]);
+    free(names);
+    return NULL;
+}
+
+static int has_sto_ext(const char *path)
+{
+    size_t n = strlen(path);
+    if (n < 4) return 0;
+    return emgss__io_name_eq(path + n - 4, 4, ".sto") || emgss__io_name_eq(path + n - 4, 4, ".mot");
+}
+
+static void free_strv(char **v, size_t n)
+{
+    if (!v) return;
+    for (size_t i = 0; i < n; i++) free(v[i]);
+    free(v);
+}
+
+static void sto_keyval(emgss_io_reader *r, const char *s)
+{
+    const char *eq = strchr(s, '=');
+    const char *v;
+    size_t kn;
+    if (!eq) return;
+    kn = (size_t)(eq - s);
+    v = eq + 1;
+    while (is_blank((unsigned char)*v)) v++;
+    if (emgss__io_name_eq(s, kn, "nRows")) r->sto_n_rows = strtol(v, NULL, 10);
+    else if (emgss__io_name_eq(s, kn, "nColumns")) r->sto_n_cols = strtol(v, NULL, 10);
+    else if (emgss__io_name_eq(s, kn, "inDegrees"))
+        r->in_degrees = (lower((unsigned char)*v) == 'y') ? 1 : (lower((unsigned char)*v) == 'n') ? 0 : -1;
+}
+
+emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
+                                  const emgss_io_reader_cfg *cfg, emgss_io_err *err)
+{
+    emgss_io_reader_cfg c;
+    emgss_status st;
+    char *line;
+    size_t len, lineno;
+    char *last_hdr = NULL;           /* last non-blank line before the data */
+    size_t last_hdr_len = 0, labels_line = 0;
+    char **ch_names = NULL;          /* from UCI Channel lines */
+    long *ch_counts = NULL;
+    size_t n_ch = 0, ch_cap = 0;
+    int sto = 0, sto_end = 0;        /* sto_end: `endheader` seen */
+    const char *cands = ",;\t ";
+    rowinfo ri;
+
+    if (!r) return EMGSS_EINVAL;
+    memset(&c, 0, sizeof c);
+    if (cfg) c = *cfg;
+    if (c.format > EMGSS_IO_FORMAT_STO || c.delim > EMGSS_IO_DELIM_WHITESPACE) {
+        memset(r, 0, sizeof *r);
+        emgss__io_errf(err, path, 0, 0, "invalid reader configuration");
+        return EMGSS_EINVAL;
+    }
+    st = emgss__io_lines_open(r, path, c.max_line_bytes, err);
+    if (st != EMGSS_OK) return st;
+    switch (c.delim) {
+    case EMGSS_IO_DELIM_COMMA: cands = ","; break;
+    case EMGSS_IO_DELIM_TAB: cands = "\t"; break;
+    case EMGSS_IO_DELIM_SEMICOLON: cands = ";"; break;
+    case EMGSS_IO_DELIM_WHITESPACE: cands = " "; break;
+    default: break;
+    }
+    sto = c.format == EMGSS_IO_FORMAT_STO ||
+          (c.format == EMGSS_IO_FORMAT_AUTO && strcmp(path, "-") != 0 && has_sto_ext(path));
+
+    for (;;) {
+        size_t nf = 0;
+        char d = 0;
+        st = emgss__io_lines_next(r, &line, &len, &lineno, err);
+        if (st != EMGSS_OK) goto fail;
+        if (!line) {
+            if (r->next_line_no == 1) {
+                emgss__io_errf(err, path, 0, 0, "empty file");
+            } else if (sto && !sto_end) {
+                emgss__io_errf(err, path, 0, 0, "no 'endheader' line: not an OpenSim .sto/.mot file");
+            } else if (sto && !labels_line) {
+                emgss__io_errf(err, path, 0, 0, "no column labels after 'endheader'");
+            } else {
+                emgss__io_errf(err, path, 0, 0, "no data rows: %zu lines, none of them a row of numbers",
+                               r->next_line_no - 1);
+            }
+            st = EMGSS_EPARSE;
+            goto fail;
+        }
+        if (is_blank_line(line, len)) continue;
+        if (sto && !sto_end) {
+            if (emgss__io_name_eq(line, len, "endheader")) sto_end = 1;
+            else sto_keyval(r, line);
+            continue;
+        }
+        if (!sto && emgss__io_name_eq(line, len, "endheader")) {
+            /* An OpenSim file under another extension. */
+            sto = 1;
+            sto_end = 1;
+            continue;
+        }
+        if (sto && !labels_line) {
+            free(last_hdr);
+            last_hdr = emgss__io_strndup(line, len);
+            last_hdr_len = len;
+            labels_line = lineno;
+            if (!last_hdr) { st = EMGSS_EIO; goto oom; }
+            continue;
+        }
+        if (!sto && is_comment(line, len)) {
+            free(last_hdr);
+            last_hdr = emgss__io_strndup(line, len);
+            last_hdr_len = len;
+            if (!last_hdr) { st = EMGSS_EIO; goto oom; }
+            continue;
+        }
+        for (const char *k = cands; *k; k++) {
+            if (try_numeric(line, len, *k, &nf)) { d = *k; break; }
+        }
+        if (!d) {
+            char *nm = NULL;
+            long cnt = -1;
+            if (sto) {
+                /* After the labels every line must be data. */
+                r->delim = '\t';
+                r->n_cols = 1;
+                emgss__io_errf(err, path, lineno, 1, "expected a row of numbers after the column labels");
+                st = EMGSS_EPARSE;
+                goto fail;
+            }
+            if (parse_channel_line(line, &nm, &cnt)) {
+                if (!nm) { st = EMGSS_EIO; goto oom; }
+                if (n_ch == ch_cap) {
+                    size_t nc = ch_cap ? 2 * ch_cap : 8;
+                    char **a = realloc(ch_names, nc * sizeof *a);
+                    long *b;
+                    if (!a) { free(nm); st = EMGSS_EIO; goto oom; }
+                    ch_names = a;
+                    b = realloc(ch_counts, nc * sizeof *b);
+                    if (!b) { free(nm); st = EMGSS_EIO; goto oom; }
+                    ch_counts = b;
+                    ch_cap = nc;
+                }
+                ch_names[n_ch] = nm;
+                ch_counts[n_ch] = cnt;
+                n_ch++;
+            }
+            free(last_hdr);
+            last_hdr = emgss__io_strndup(line, len);
+            last_hdr_len = len;
+            if (!last_hdr) { st = EMGSS_EIO; goto oom; }
+            continue;
+        }
+        /* First data line. */
+        r->delim = d;
+        r->n_cols = nf;
+        if (d != ' ') {
+            /* A delimiter at the very end is not an extra (empty) column. */
+            size_t t = len;
+            while (t && is_blank((unsigned char)line[t - 1]) && line[t - 1] != d) t--;
+            if (t && line[t - 1] == d && nf > 1) r->n_cols = nf - 1;
+        }
+        r->n_header_lines = lineno - 1;
+        r->row = calloc(r->n_cols, sizeof *r->row);
+        r->prev = calloc(r->n_cols, sizeof *r->prev);
+        r->req = malloc(r->n_cols);
+        r->names = calloc(r->n_cols, sizeof *r->names);
+        r->declared_count = malloc(r->n_cols * sizeof *r->declared_count);
+        if (!r->row || !r->prev || !r->req || !r->names || !r->declared_count) { st = EMGSS_EIO; goto oom; }
+        memset(r->req, 1, r->n_cols);
+        for (size_t j = 0; j < r->n_cols; j++) r->declared_count[j] = -1;
+        /* Names: UCI Channel lines first, then the last header line if it splits right. */
+        if (!sto && n_ch == r->n_cols) {
+            for (size_t j = 0; j < r->n_cols; j++) {
+                r->names[j] = ch_names[j];
+                ch_names[j] = NULL;
+                r->declared_count[j] = ch_counts[j];
+            }
+        } else if (last_hdr) {
+            const char *h = last_hdr;
+            size_t hl = last_hdr_len;
+            char **nm;
+            if (!sto && is_comment(h, hl)) {
+                while (hl && (is_blank((unsigned char)*h) || *h == '#' || *h == '%')) { h++; hl--; }
+            }
+            nm = split_names(h, hl, d, r->n_cols);
+            if (!nm && d != ' ' && hl && h[hl - 1] == d) nm = split_names(h, hl - 1, d, r->n_cols);
+            if (!nm && d == '\t' && sto) nm = split_names(h, hl, ' ', r->n_cols);
+            if (nm) {
+                free(r->names);
+                r->names = nm;
+            } else if (sto) {
+                size_t got = 0;
+                for (const char *k = h; k < h + hl; k++) got += (*k == d);
+                emgss__io_errf(err, path, labels_line, 0,
+                               "the labels line has %zu fields but the data rows have %zu",
+                               got + 1, r->n_cols);
+                st = EMGSS_EPARSE;
+                goto fail;
+            }
+        }
+        for (size_t j = 0; j < r->n_cols; j++) {
+            if (!r->names[j]) r->names[j] = emgss__io_strndup("", 0);
+            if (!r->names[j]) { st = EMGSS_EIO; goto oom; }
+        }
+        if (sto) {
+            r->format = EMGSS_IO_FORMAT_STO;
+            r->time_col = emgss_io_reader_find(r, "time");
+            if (r->time_col == EMGSS_IO_NO_COL) {
+                emgss__io_errf(err, path, labels_line, 1, "no 'time' column in the labels");
+                st = EMGSS_EPARSE;
+                goto fail;
+            }
+            if (r->sto_n_cols >= 0 && (size_t)r->sto_n_cols != r->n_cols) {
+                emgss__io_errf(err, path, lineno, 0, "nColumns=%ld in the header but the rows have %zu fields",
+                               r->sto_n_cols, r->n_cols);
+                st = EMGSS_EPARSE;
+                goto fail;
+            }
+        } else {
+            r->format = EMGSS_IO_FORMAT_DELIMITED;
+        }
+        st = parse_row(r, line, len, lineno, &ri, err);
+        if (st != EMGSS_OK) goto fail;
+        if (ri.n_empty) {
+            r->tail_line = lineno;
+            r->tail_col = ri.first_empty_col;
+            r->tail_field = ri.first_empty_field + 1;
+            r->tail_drop = 1; /* nothing to hold from */
+            r->n_tail_dropped++;
+            r->pending = 0;
+        } else {
+            r->pending = 1;
+            r->line = lineno;
+        }
+        break;
+    }
+    free(last_hdr);
+    free_strv(ch_names, n_ch);
+    free(ch_counts);
+    return EMGSS_OK;
+oom:
+    emgss__io_errf(err, path, 0, 0, "out of memory");
+fail:
+    free(last_hdr);
+    free_strv(ch_names, n_ch);
+    free(ch_counts);
+    r->done = 1;
+    r->pending = -1; /* sticky failure */
+    return st;
+}
+
+emgss_status emgss_io_reader_require(emgss_io_reader *r, const size_t *cols, size_t n)
+{
+    if (!r || !r->req || r->n_rows > 0) return EMGSS_EINVAL;
+    for (size_t i = 0; i < n; i++) if (cols[i] >= r->n_cols) return EMGSS_EINVAL;
+    memset(r->req, n ? 0 : 1, r->n_cols);
+    for (size_t i = 0; i < n; i++) r->req[cols[i]] = 1;
+    return EMGSS_OK;
+}
+
+static void tail_error(emgss_io_reader *r, emgss_io_err *err)
+{
+    char lab[128];
+    emgss__io_errf(err, r->path_only.path, r->tail_line, r->tail_col,
+                   "empty field in %s; empty fields are allowed only in the rows at the end of the file",
+                   col_label(r, r->tail_field - 1, lab, sizeof lab));
+}
+
+emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_io_err *err)
+{
+    char *line;
+    size_t len, lineno;
+    rowinfo ri;
+    emgss_status st;
+    *row = NULL;
+    if (r->pending < 0) {
+        if (err && err->message[0] == '\0')
+            emgss__io_errf(err, r->path_only.path, 0, 0, "reader is in a failed state");
+        return EMGSS_EPARSE;
+    }
+    if (r->pending == 1) {
+        r->pending = 0;
+        memcpy(r->prev, r->row, r->n_cols * sizeof *r->row);
+        r->n_rows++;
+        *row = r->row;
+        return EMGSS_OK;
+    }
+    if (r->done) return EMGSS_OK;
+    for (;;) {
+        st = emgss__io_lines_next(r, &line, &len, &lineno, err);
+        if (st != EMGSS_OK) { r->pending = -1; return st; }
+        if (!line) {
+            r->done = 1;
+            if (r->n_rows == 0) {
+                tail_error(r, err);
+                if (err) snprintf(err->message, sizeof err->message, "no complete data row");
+                r->pending = -1;
+                return EMGSS_EPARSE;
+            }
+            if (r->format == EMGSS_IO_FORMAT_STO && r->sto_n_rows >= 0 &&
+                (size_t)r->sto_n_rows != r->n_rows) {
+                emgss__io_errf(err, r->path_only.path, 0, 0,
+                               "nRows=%ld in the header but the file has %zu data rows",
+                               r->sto_n_rows, r->n_rows);
+                r->pending = -1;
+                return EMGSS_EPARSE;
+            }
+            return EMGSS_OK;
+        }
+        if (r->format != EMGSS_IO_FORMAT_STO && is_comment(line, len)) continue;
+        st = parse_row(r, line, len, lineno, &ri, err);
+        if (st != EMGSS_OK) { r->pending = -1; return st; }
+        if (ri.n_empty == 0) {
+            if (r->tail_line) {
+                tail_error(r, err);
+                r->pending = -1;
+                return EMGSS_EPARSE;
+            }
+            memcpy(r->prev, r->row, r->n_cols * sizeof *r->row);
+            r->line = lineno;
+            r->n_rows++;
+            *row = r->row;
+            return EMGSS_OK;
+        }
+        if (!r->tail_line) {
+            r->tail_line = lineno;
+            r->tail_col = ri.first_empty_col;
+            r->tail_field = ri.first_empty_field + 1;
+        }
+        if (!r->tail_drop) {
+            for (size_t j = 0; j < r->n_cols; j++)
+                if (r->req[j] && (ri.blank || isnan(r->row[j]))) { r->tail_drop = 1; break; }
+        }
+        if (r->tail_drop) {
+            r->n_tail_dropped++;
+            continue;
+        }
+        for (size_t j = 0; j < r->n_cols; j++) {
+            if (isnan(r->row[j])) { r->row[j] = r->prev[j]; r->n_tail_held++; }
+        }
+        memcpy(r->prev, r->row, r->n_cols * sizeof *r->row);
+        r->line = lineno;
+        r->n_rows++;
+        *row = r->row;
+        return EMGSS_OK;
+    }
+}
+
+size_t emgss_io_reader_find(const emgss_io_reader *r, const char *name)
+{
+    if (!r || !r->names || !name) return EMGSS_IO_NO_COL;
+    for (size_t j = 0; j < r->n_cols; j++)
+        if (r->names[j] && r->names[j][0] && emgss__io_name_eq(r->names[j], strlen(r->names[j]), name))
+            return j;
+    return EMGSS_IO_NO_COL;
+}
+
+void emgss_io_reader_close(emgss_io_reader *r)
+{
+    if (!r) return;
+    if (r->fp && r->own_fp) fclose(r->fp);
+    r->fp = NULL;
+    free(r->buf);
+    r->buf = NULL;
+    free_strv(r->names, r->names ? r->n_cols : 0);
+    r->names = NULL;
+    free(r->declared_count);
+    r->declared_count = NULL;
+    free(r->row);
+    free(r->prev);
+    free(r->req);
+    r->row = r->prev = NULL;
+    r->req = NULL;
+    r->done = 1;
+    r->pending = -1;
+}
+
+/* ------------------------------------------------------------------------------ loading */
+
+void emgss_io_table_free(emgss_io_table *t)
+{
+    if (!t) return;
+    free(t->v);
+    free_strv(t->names, t->names ? t->n_cols : 0);
+    free(t->declared_count);
+    memset(t, 0, sizeof *t);
+}
+
+emgss_status emgss_io_load(const char *path, const emgss_io_reader_cfg *cfg,
+                           const size_t *require, size_t n_require,
+                           emgss_io_table *t, emgss_io_err *err)
+{
+    emgss_io_reader r;
+    emgss_status st;
+    size_t cap = 0;
+    const double *row;
+    memset(t, 0, sizeof *t);
+    t->time_col = EMGSS_IO_NO_COL;
+    st = emgss_io_reader_open(&r, path, cfg, err);
+    if (st != EMGSS_OK) { emgss_io_reader_close(&r); return st; }
+    if (n_require && emgss_io_reader_require(&r, require, n_require) != EMGSS_OK) {
+        emgss__io_errf(err, path, 0, 0, "required column index out of range (the file has %zu columns)", r.n_cols);
+        emgss_io_reader_close(&r);
+        return EMGSS_EINVAL;
+    }
+    t->n_cols = r.n_cols;
+    t->time_col = r.time_col;
+    t->in_degrees = r.in_degrees;
+    t->delim = r.delim;
+    for (;;) {
+        st = emgss_io_reader_next(&r, &row, err);
+        if (st != EMGSS_OK || !row) break;
+        if (t->n_rows == cap) {
+            size_t nc = cap ? cap * 2 : 1024;
+            double *nv = realloc(t->v, nc * t->n_cols * sizeof *nv);
+            if (!nv) {
+                emgss__io_errf(err, path, 0, 0, "out of memory");
+                st = EMGSS_EIO;
+                break;
+            }
+            t->v = nv;
+            cap = nc;
+        }
+        memcpy(t->v + t->n_rows * t->n_cols, row, t->n_cols * sizeof *row);
+        t->n_rows++;
+    }
+    /* Names move to the table at the end: the reader's messages use them. */
+    t->names = r.names;
+    r.names = NULL;
+    t->declared_count = r.declared_count;
+    r.declared_count = NULL;
+    emgss_io_reader_close(&r);
+    return st;
+}
