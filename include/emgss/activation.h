@@ -28,10 +28,15 @@
  * - A = 0 is the linear limit a = u (returned exactly); A -> 0 is continuous (see
  *   emgss_act_nonlin()). Lloyd & Besier use A in (-3, 0).
  *
+ * Cost per sample and channel: one fabs, one division (normalisation), 3 multiplies and 2
+ * subtractions (recursion), one expm1 and one division (eq. 1). Memory: the object struct
+ * plus EMGSS_ACT_STATE_LEN(n_ch, d) caller elements. See docs/modules/activation.md.
+ *
  * Non-finite input. A NaN or Inf sample of a channel reaches the recursion d samples later
  * and makes that channel's u and a non-finite from then on (NaN; an Inf turns into NaN within
- * two samples): a recursive filter keeps it in its state. Other channels are unaffected; nothing is written out of bounds. The state
- * recovers only by emgss_act_reset() (check outputs with isfinite() if the input can be bad).
+ * two samples): a recursive filter keeps it in its state. Other channels are unaffected;
+ * nothing is written out of bounds. The channel recovers only by emgss_act_reset() (check
+ * outputs with isfinite() if the input can be bad).
  *
  * Outputs are bit-identical whatever the block split, and a(k) equals
  * emgss_act_nonlin(u(k), A) bit for bit.
