@@ -1,0 +1,274 @@
+/* SPDX-License-Identifier: MIT */
+/* dynamics.c: joint state-space model f (eqs. 12, 14), h (eq. 18) and their regressors. */
+#include <math.h>
+#include <string.h>
+#include "emgss/dynamics.h"
+#include "internal/check.h"
+#include "internal/math.h"
+
+static int fin(emgss_real v) { return emgss_isfinite(v) ? 1 : 0; }
+
+emgss_status emgss_dyn_init(emgss_dyn_model *m, const emgss_dyn_cfg *cfg)
+{
+    if (m == NULL || cfg == NULL) return EMGSS_EINVAL;
+    if (cfg->n_joints < 1 || cfg->n_joints > EMGSS_DYN_MAX_JOINTS) return EMGSS_EINVAL;
+    if (cfg->n_muscles < 1 || cfg->n_muscles > EMGSS_DYN_MAX_MUSCLES) return EMGSS_EINVAL;
+    if (cfg->n_pairs < 1 || cfg->n_pairs > EMGSS_DYN_MAX_PAIRS) return EMGSS_EINVAL;
+    if (cfg->n_channels > EMGSS_DYN_MAX_CHANNELS) return EMGSS_EINVAL;
+    if (cfg->joints == NULL || cfg->pairs == NULL) return EMGSS_EINVAL;
+    if (cfg->n_channels > 0 && cfg->channels == NULL) return EMGSS_EINVAL;
+    if (cfg->integrator != EMGSS_DYN_EULER_PAPER && cfg->integrator != EMGSS_DYN_SEMI_IMPLICIT)
+        return EMGSS_EINVAL;
+
+    /* Structure first (EINVAL), then values (ENUMERIC), so that a cfg with both kinds of
+     * fault reports the structural one. */
+    uint32_t used = 0; /* bit i: muscle i appears in some pair */
+    for (unsigned i = 0; i < cfg->n_pairs; i++) {
+        const emgss_dyn_pair *p = &cfg->pairs[i];
+        if (p->muscle >= cfg->n_muscles || p->joint >= cfg->n_joints) return EMGSS_EINVAL;
+        if (p->coupled > 1) return EMGSS_EINVAL;
+        if (p->coupled && (p->other_joint >= cfg->n_joints || p->other_joint == p->joint))
+            return EMGSS_EINVAL;
+        for (unsigned k = 0; k < i; k++)
+            if (cfg->pairs[k].muscle == p->muscle && cfg->pairs[k].joint == p->joint) return EMGSS_EINVAL;
+        used |= 1u << p->muscle;
+    }
+    if (used != (uint32_t)((1u << cfg->n_muscles) - 1u)) return EMGSS_EINVAL;
+    unsigned n_meas = 0;
+    for (unsigned c = 0; c < cfg->n_channels; c++) {
+        const emgss_dyn_channel *ch = &cfg->channels[c];
+        if (ch->n_joints < 1 || ch->n_joints > 2) return EMGSS_EINVAL;
+        if (ch->joint[0] >= cfg->n_joints) return EMGSS_EINVAL;
+        if (ch->n_joints == 2 && (ch->joint[1] >= cfg->n_joints || ch->joint[1] == ch->joint[0]))
+            return EMGSS_EINVAL;
+        if (ch->n_feat < 1 || ch->n_feat > EMGSS_DYN_MAX_FEAT) return EMGSS_EINVAL;
+        n_meas += ch->n_feat;
+    }
+    for (unsigned j = 0; j < cfg->n_joints; j++) {
+        const emgss_real d = cfg->joints[j].damping_per_s;
+        if (fin(d) && d < EMGSS_R(0.0)) return EMGSS_EINVAL;
+    }
+
+    for (unsigned j = 0; j < cfg->n_joints; j++)
+        if (!fin(cfg->joints[j].s5) || !fin(cfg->joints[j].damping_per_s)) return EMGSS_ENUMERIC;
+    for (unsigned i = 0; i < cfg->n_pairs; i++) {
+        const emgss_dyn_pair *p = &cfg->pairs[i];
+        if (!fin(p->s0) || !fin(p->s1) || !fin(p->s2) || !fin(p->s3) || !fin(p->s4)) return EMGSS_ENUMERIC;
+        if (p->coupled && (!fin(p->sx1) || !fin(p->sx2) || !fin(p->sx3) || !fin(p->s4x)))
+            return EMGSS_ENUMERIC;
+    }
+    for (unsigned c = 0; c < cfg->n_channels; c++) {
+        const emgss_dyn_channel *ch = &cfg->channels[c];
+        const unsigned nc = EMGSS_DYN_MEAS_REG_LEN((unsigned)ch->n_joints);
+        for (unsigned f = 0; f < ch->n_feat; f++)
+            for (unsigned k = 0; k < nc; k++)
+                if (!fin(ch->c[f][k])) return EMGSS_ENUMERIC;
+    }
+
+    memset(m, 0, sizeof *m);
+    m->n_joints = cfg->n_joints;
+    m->n_muscles = cfg->n_muscles;
+    m->n_pairs = cfg->n_pairs;
+    m->n_channels = cfg->n_channels;
+    m->n_state = (uint8_t)(3u * cfg->n_joints);
+    m->n_meas = (uint8_t)n_meas;
+    m->integrator = cfg->integrator;
+    memcpy(m->joints, cfg->joints, cfg->n_joints * sizeof m->joints[0]);
+    memcpy(m->pairs, cfg->pairs, cfg->n_pairs * sizeof m->pairs[0]);
+    if (cfg->n_channels > 0) memcpy(m->channels, cfg->channels, cfg->n_channels * sizeof m->channels[0]);
+    /* Unused optional fields are cleared so that they can never leak into a result. */
+    for (unsigned i = 0; i < m->n_pairs; i++) {
+        emgss_dyn_pair *p = &m->pairs[i];
+        if (!p->coupled) {
+            p->other_joint = 0;
+            p->sx1 = p->sx2 = p->sx3 = p->s4x = EMGSS_R(0.0);
+        }
+    }
+    for (unsigned c = 0; c < m->n_channels; c++) {
+        emgss_dyn_channel *ch = &m->channels[c];
+        if (ch->n_joints == 1) ch->joint[1] = 0;
+        for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++)
+            for (unsigned k = (f < ch->n_feat ? EMGSS_DYN_MEAS_REG_LEN((unsigned)ch->n_joints) : 0u);
+                 k < EMGSS_DYN_CH_NCOEF; k++)
+                ch->c[f][k] = EMGSS_R(0.0);
+    }
+    return EMGSS_OK;
+}
+
+size_t emgss_dyn_state_len(const emgss_dyn_model *m) { return m->n_state; }
+size_t emgss_dyn_input_len(const emgss_dyn_model *m) { return m->n_muscles; }
+size_t emgss_dyn_meas_len(const emgss_dyn_model *m) { return m->n_meas; }
+
+/* A_j for every joint into out[n_joints]; th and thd are read with stride `stride` (1 for
+ * plain arrays, 3 for the state vector, whose angles sit at offset 2 and velocities at 1). */
+static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgss_real *thd,
+                      size_t stride, const emgss_real *a, emgss_real *out)
+{
+    for (unsigned j = 0; j < m->n_joints; j++) out[j] = EMGSS_R(0.0);
+    /* Per pair, in cfg order: eq. 12's muscle term. With one joint and one muscle the
+     * arithmetic is exactly ((s0 + s1 th + s2 th^2) a + s3 e^{s4 th}) - s5 sin th, in
+     * this order, so the paper's model is reproduced bit for bit (0 + x == x). */
+    for (unsigned i = 0; i < m->n_pairs; i++) {
+        const emgss_dyn_pair *p = &m->pairs[i];
+        const emgss_real t = th[p->joint * stride];
+        emgss_real poly = p->s0 + p->s1 * t + p->s2 * (t * t);
+        emgss_real ex = p->s4 * t;
+        if (p->coupled) {
+            const emgss_real to = th[p->other_joint * stride];
+            poly = poly + p->sx1 * to + p->sx2 * (to * to) + p->sx3 * (t * to);
+            ex = ex + p->s4x * to;
+        }
+        emgss_real term = poly * a[p->muscle];
+        /* s3 == 0 (no passive part) skips the exp: 0 * e^x == 0 for every finite x. */
+        if (p->s3 != EMGSS_R(0.0)) term = term + p->s3 * emgss_exp(ex);
+        out[p->joint] = out[p->joint] + term;
+    }
+    for (unsigned j = 0; j < m->n_joints; j++) {
+        const emgss_dyn_joint *J = &m->joints[j];
+        if (J->s5 != EMGSS_R(0.0)) out[j] = out[j] - J->s5 * emgss_sin(th[j * stride]); /* eq. 11 gravity */
+        if (J->damping_per_s != EMGSS_R(0.0)) out[j] = out[j] - J->damping_per_s * thd[j * stride];
+    }
+}
+
+emgss_status emgss_dyn_accel(const emgss_dyn_model *m, const emgss_real *theta_rad,
+                             const emgss_real *theta_dot_rad_s, const emgss_real *act,
+                             emgss_real *thdd_rad_s2)
+{
+    EMGSS_ASSERT(m != NULL && theta_rad != NULL && theta_dot_rad_s != NULL && act != NULL && thdd_rad_s2 != NULL);
+    emgss_real out[EMGSS_DYN_MAX_JOINTS];
+    accel_all(m, theta_rad, theta_dot_rad_s, 1, act, out);
+    for (unsigned j = 0; j < m->n_joints; j++)
+        if (!fin(out[j])) return EMGSS_EMODEL;
+    for (unsigned j = 0; j < m->n_joints; j++) thdd_rad_s2[j] = out[j];
+    return EMGSS_OK;
+}
+
+emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,
+                         emgss_real *x_next)
+{
+    const emgss_dyn_model *m = (const emgss_dyn_model *)user;
+    EMGSS_ASSERT(m != NULL && x != NULL && u != NULL && x_next != NULL);
+    emgss_real acc[EMGSS_DYN_MAX_JOINTS], xn[EMGSS_DYN_MAX_STATE];
+    accel_all(m, x + 2, x + 1, 3, u, acc);
+    for (unsigned j = 0; j < m->n_joints; j++) {
+        const emgss_real thdd = x[3 * j], thd = x[3 * j + 1], th = x[3 * j + 2];
+        xn[3 * j] = acc[j];
+        if (m->integrator == EMGSS_DYN_SEMI_IMPLICIT) {
+            xn[3 * j + 1] = thd + acc[j] * dt_s;
+            xn[3 * j + 2] = th + xn[3 * j + 1] * dt_s;
+        } else { /* eq. 14: every right-hand side uses the state at k */
+            xn[3 * j + 1] = thd + thdd * dt_s;
+            xn[3 * j + 2] = th + thd * dt_s;
+        }
+    }
+    for (unsigned i = 0; i < m->n_state; i++)
+        if (!fin(xn[i])) return EMGSS_EMODEL;
+    for (unsigned i = 0; i < m->n_state; i++) x_next[i] = xn[i];
+    return EMGSS_OK;
+}
+
+/* Eq. 18: c0 + c1 v + c2 q + c3 v^2 + c4 q^2 + c5 v q, in numpy's left-to-right order. */
+static emgss_real eq18_terms(emgss_real acc, const emgss_real *c, emgss_real v, emgss_real q)
+{
+    return acc + c[0] * v + c[1] * q + c[2] * (v * v) + c[3] * (q * q) + c[4] * v * q;
+}
+
+emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
+{
+    const emgss_dyn_model *m = (const emgss_dyn_model *)user;
+    EMGSS_ASSERT(m != NULL && x != NULL && (z != NULL || m->n_meas == 0));
+    emgss_real zz[EMGSS_DYN_MAX_MEAS];
+    unsigned k = 0;
+    for (unsigned c = 0; c < m->n_channels; c++) {
+        const emgss_dyn_channel *ch = &m->channels[c];
+        const emgss_real va = x[3 * ch->joint[0] + 1], qa = x[3 * ch->joint[0] + 2];
+        for (unsigned f = 0; f < ch->n_feat; f++) {
+            const emgss_real *cf = ch->c[f];
+            emgss_real y = eq18_terms(cf[0], cf + 1, va, qa);
+            if (ch->n_joints == 2) {
+                const emgss_real vb = x[3 * ch->joint[1] + 1], qb = x[3 * ch->joint[1] + 2];
+                y = eq18_terms(y, cf + 6, vb, qb);
+                y = y + cf[11] * qa * qb;
+            }
+            zz[k++] = y;
+        }
+    }
+    for (unsigned i = 0; i < k; i++)
+        if (!fin(zz[i])) return EMGSS_EMODEL;
+    for (unsigned i = 0; i < k; i++) z[i] = zz[i];
+    return EMGSS_OK;
+}
+
+emgss_status emgss_dyn_process(const emgss_dyn_model *m, emgss_real *x, const emgss_real *u,
+                               size_t n_steps, emgss_real dt_s, emgss_real *x_traj)
+{
+    EMGSS_ASSERT(m != NULL && x != NULL && (u != NULL || n_steps == 0));
+    const size_t ns = m->n_state, nu = m->n_muscles;
+    for (size_t k = 0; k < n_steps; k++) {
+        /* the cast drops const only for the callback signature; f never writes through user */
+        emgss_status st = emgss_dyn_f((void *)(uintptr_t)m, x, u + k * nu, dt_s, x);
+        if (st != EMGSS_OK) return st;
+        if (x_traj != NULL)
+            for (size_t i = 0; i < ns; i++) x_traj[k * ns + i] = x[i];
+    }
+    return EMGSS_OK;
+}
+
+size_t emgss_dyn_accel_reg_len(const emgss_dyn_model *m, size_t joint)
+{
+    if (joint >= m->n_joints) return 0;
+    size_t n = 1;
+    for (unsigned i = 0; i < m->n_pairs; i++)
+        if (m->pairs[i].joint == joint) n += m->pairs[i].coupled ? 7u : 4u;
+    return n;
+}
+
+emgss_status emgss_dyn_accel_regressor(const emgss_dyn_model *m, size_t joint,
+                                       const double *theta_rad, const double *act,
+                                       double *row, size_t row_len, size_t *n_cols)
+{
+    if (m == NULL || theta_rad == NULL || act == NULL || joint >= m->n_joints) return EMGSS_EINVAL;
+    const size_t need = emgss_dyn_accel_reg_len(m, joint);
+    if (row == NULL || row_len < need) return EMGSS_ESIZE;
+    size_t k = 0;
+    const double t = theta_rad[joint];
+    for (unsigned i = 0; i < m->n_pairs; i++) {
+        const emgss_dyn_pair *p = &m->pairs[i];
+        if (p->joint != joint) continue;
+        const double a = act[p->muscle];
+        const double to = p->coupled ? theta_rad[p->other_joint] : 0.0;
+        row[k++] = a;
+        row[k++] = t * a;
+        row[k++] = t * t * a;
+        row[k++] = exp((double)p->s4 * t + (double)p->s4x * to);
+        if (p->coupled) {
+            row[k++] = to * a;
+            row[k++] = to * to * a;
+            row[k++] = t * to * a;
+        }
+    }
+    row[k++] = -sin(t);
+    if (n_cols != NULL) *n_cols = k;
+    return EMGSS_OK;
+}
+
+void emgss_dyn_meas_regressor(double thd, double th, double row[6])
+{
+    row[0] = 1.0;
+    row[1] = thd;
+    row[2] = th;
+    row[3] = thd * thd;
+    row[4] = th * th;
+    row[5] = thd * th;
+}
+
+void emgss_dyn_meas_regressor2(double thd_a, double th_a, double thd_b, double th_b, double row[12])
+{
+    emgss_dyn_meas_regressor(thd_a, th_a, row);
+    row[6] = thd_b;
+    row[7] = th_b;
+    row[8] = thd_b * thd_b;
+    row[9] = th_b * th_b;
+    row[10] = thd_b * th_b;
+    row[11] = th_a * th_b;
+}
