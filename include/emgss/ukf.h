@@ -1,0 +1,238 @@
+/* SPDX-License-Identifier: MIT */
+/* ukf.h: additive-noise unscented Kalman filter with scaled sigma points. */
+#ifndef EMGSS_UKF_H
+#define EMGSS_UKF_H
+
+/**
+ * @file
+ * Additive-noise UKF with scaled sigma points (Julier 2002; Wan & van der Merwe 2000), the
+ * algorithm of filterpy's UnscentedKalmanFilter + MerweScaledSigmaPoints.
+ *
+ *   lambda = alpha^2 (n + kappa) - n,  gamma = sqrt(n + lambda)
+ *   Wm_0 = lambda/(n + lambda),  Wc_0 = Wm_0 + 1 - alpha^2 + beta,  Wm_i = Wc_i = 1/(2(n + lambda))
+ *   sigma points of (x, P), L = chol(P) lower:  X_0 = x,  X_i = x + gamma L[:,i-1],
+ *                                               X_{n+i} = x - gamma L[:,i-1],  i = 1..n
+ *   predict:  Y_i = f(X_i, u, dt);  x- = sum Wm_i Y_i;  P- = sum Wc_i (Y_i - x-)(..)^T + Q
+ *   update:   X_i = sigma points of (x-, P-)  (re-drawn, as filterpy; see EMGSS_UKF_SIGMA_REUSE)
+ *             Z_i = h(X_i);  zp = sum Wm_i Z_i;  S = sum Wc_i (Z_i - zp)(..)^T + R
+ *             Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T;  y = z - zp
+ *             K = Pxz S^-1;  x+ = x- + K y;  P+ = P- - K S K^T;  NIS = y^T S^-1 y
+ * S^-1 is never formed: with S = Ls Ls^T (Cholesky), W = Pxz Ls^-T and v = Ls^-1 y give
+ * K y = W v, K S K^T = W W^T and NIS = v^T v.
+ *
+ * Conventions: state x[n], measurement z[m], n <= EMGSS_UKF_MAX_N, m <= EMGSS_UKF_MAX_M
+ * (emgss_config.h). Matrices are row-major and compact: P, Q are n*n, R is m*m, element (i, j)
+ * at [i*n + j] resp. [i*m + j]. Covariances must be symmetric; only their lower triangle
+ * (i >= j) is read. P is exactly symmetric after every step. Sigma-point arrays hold one point
+ * per row (row 0 = mean, 1..n = "+", n+1..2n = "-"), rows of n (or m_used) elements.
+ *
+ * Failure is transactional: a predict or update that fails (callback failure, non-finite
+ * measurement/innovation/result, a covariance that is not positive definite) leaves x, P, nis
+ * and m_used exactly as they were and returns a status. Every P the filter accepts has passed
+ * a Cholesky factorisation, which is kept for the next step (no redundant factorisation).
+ *
+ * Memory: everything lives inside emgss_ukf (fixed capacity, no heap, no borrowed buffers), so
+ * a struct copy is a complete, independent copy of the filter. Not thread-safe per object.
+ * See docs/ukf.md for the algorithm, cost per step and reference cases.
+ */
+
+#include <stddef.h>
+#include <stdint.h>
+#include "emgss/types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Number of sigma points for capacity EMGSS_UKF_MAX_N. */
+#define EMGSS_UKF_MAX_SIGMA (2 * EMGSS_UKF_MAX_N + 1)
+
+/**
+ * Process model x_next = f(x, u, dt_s). Must write exactly n elements of x_next and return
+ * EMGSS_OK; any other return makes emgss_ukf_predict fail with EMGSS_EMODEL.
+ * x and x_next never alias. u is the pointer given to emgss_ukf_predict (may be NULL).
+ */
+typedef emgss_status (*emgss_ukf_fx)(void *user, const emgss_real *x, const emgss_real *u,
+                                     emgss_real dt_s, emgss_real *x_next);
+/**
+ * Measurement model z = h(x). Must write exactly m elements (all channels, also those masked
+ * out in emgss_ukf_update_masked) and return EMGSS_OK; anything else gives EMGSS_EMODEL.
+ */
+typedef emgss_status (*emgss_ukf_hx)(void *user, const emgss_real *x, emgss_real *z);
+
+/** Which sigma points feed h in the update. */
+typedef enum emgss_ukf_sigma_mode {
+    /** Default (filterpy): re-draw sigma points from the predicted (x-, P-). P- includes Q,
+     *  so Pxz and S see the process noise. Costs one n x n Cholesky per predict. */
+    EMGSS_UKF_SIGMA_REDRAW = 0,
+    /** Cheaper: pass the propagated points Y_i = f(X_i) to h directly (Pxz uses Y_i - x-).
+     *  Saves that Cholesky and the sigma-point construction, but S and Pxz miss the effect of
+     *  Q (they describe P- - Q); fine when Q is small against the propagated spread. Results
+     *  differ from filterpy. Falls back to re-drawing when update is not preceded by predict. */
+    EMGSS_UKF_SIGMA_REUSE = 1
+} emgss_ukf_sigma_mode;
+
+/** Form of the R argument of emgss_ukf_update_masked. */
+typedef enum emgss_ukf_rform {
+    EMGSS_UKF_R_FULL = 0,  /**< R is m*m row-major (lower triangle read) */
+    EMGSS_UKF_R_DIAG = 1   /**< R is the m diagonal entries (uncorrelated noise) */
+} emgss_ukf_rform;
+
+/** Configuration; init copies every field (nothing is borrowed). */
+typedef struct emgss_ukf_cfg {
+    size_t n;                        /**< state dimension, 1..EMGSS_UKF_MAX_N */
+    size_t m;                        /**< measurement dimension, 1..EMGSS_UKF_MAX_M */
+    emgss_real alpha;                /**< spread, > 0 (typ. 1e-3..1); float builds: >= 0.3 */
+    emgss_real beta;                 /**< prior knowledge, finite (2 is optimal for Gaussians) */
+    emgss_real kappa;                /**< secondary scaling, finite, kappa > -n (typ. 0 or 3-n) */
+    emgss_ukf_fx f;                  /**< process model, required */
+    emgss_ukf_hx h;                  /**< measurement model, required */
+    void *user;                      /**< passed to f and h; never touched by the UKF */
+    emgss_ukf_sigma_mode sigma_mode; /**< EMGSS_UKF_SIGMA_REDRAW (default) or _REUSE */
+} emgss_ukf_cfg;
+
+/**
+ * The filter. Fields marked read-only may be read at any time (after a successful init);
+ * never write them. Diagnostic fields describe the last call and are scratch: a failed call
+ * may have overwritten them.
+ */
+typedef struct emgss_ukf {
+    /* --- read-only: the estimate --- */
+    emgss_real x[EMGSS_UKF_MAX_N];                    /**< state, n elements */
+    emgss_real P[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];  /**< covariance n*n, exactly symmetric, PD */
+    emgss_real nis;        /**< y^T S^-1 y of the last successful update (0 before any) */
+    size_t m_used;         /**< measurements used by the last successful update */
+
+    /* --- read-only: constants from init --- */
+    size_t n, m;
+    emgss_real Wm[EMGSS_UKF_MAX_SIGMA];   /**< mean weights, 2n+1 (filterpy's Wm) */
+    emgss_real Wc[EMGSS_UKF_MAX_SIGMA];   /**< covariance weights, 2n+1 (filterpy's Wc) */
+    emgss_real lambda;                    /**< alpha^2 (n + kappa) - n */
+    emgss_real gamma;                     /**< sqrt(n + lambda) */
+
+    /* --- read-only diagnostics of the last call (scratch) --- */
+    /** sigma points drawn by the last predict (of x, P before it) or, in REDRAW mode, by the
+     *  last update (of x-, P-); (2n+1) rows of n */
+    emgss_real sigmas[EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N];
+    /** f of the predict's sigma points, (2n+1) rows of n (filterpy's sigmas_f before re-draw) */
+    emgss_real sigmas_f[EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N];
+    /** h of the update's sigma points, (2n+1) rows of m_used (used channels only) */
+    emgss_real sigmas_h[EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_M];
+    emgss_real zp[EMGSS_UKF_MAX_M];       /**< predicted measurement, m_used */
+    emgss_real y[EMGSS_UKF_MAX_M];        /**< innovation z - zp, m_used */
+    emgss_real Pxz[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M];  /**< cross covariance, n rows of m_used */
+    uint16_t idx[EMGSS_UKF_MAX_M];        /**< channel of each used measurement, m_used */
+
+    /* --- private --- */
+    emgss_real Wcov[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M]; /* Pxz Ls^-T, n rows of m_used */
+    emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* strict upper: S; lower: chol(S) */
+    emgss_real S_diag[EMGSS_UKF_MAX_M];                 /* diagonal of S */
+    emgss_real S_inv_diag[EMGSS_UKF_MAX_M];             /* 1 / chol(S)_ii */
+    emgss_real L[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];    /* lower chol(P) when chol_ok */
+    emgss_real Pn[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: candidate P */
+    emgss_real Ln[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: its factor */
+    emgss_real xn[EMGSS_UKF_MAX_N];                     /* scratch: candidate x */
+    emgss_real x0[EMGSS_UKF_MAX_N];                     /* for reset */
+    emgss_real P0[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
+    emgss_real cg;                                      /* Wm_1 * gamma */
+    emgss_ukf_fx f;
+    emgss_ukf_hx h;
+    void *user;
+    emgss_ukf_sigma_mode sigma_mode;
+    uint8_t chol_ok;   /* L is the factor of P */
+    uint8_t sigf_ok;   /* sigmas_f belong to the current (x, P) (REUSE mode) */
+} emgss_ukf;
+
+/** Fill cfg with defaults: n = m = 0, alpha = 0.5, beta = 2, kappa = 0, f = h = user = NULL,
+ *  sigma_mode = EMGSS_UKF_SIGMA_REDRAW. The caller then sets n, m, f, h (and user). */
+void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg);
+
+/**
+ * Validate cfg, compute the weights (once, in double precision, with filterpy's formulas),
+ * and set x = x0, P = P0 (lower triangle of P0, mirrored).
+ * @param[out] k   the filter (any memory; fully initialised on success).
+ * @param[in]  cfg copied.
+ * @param[in]  x0  [n] initial state, finite.
+ * @param[in]  P0  [n*n] initial covariance, symmetric positive definite; copied (for reset).
+ * @return EMGSS_OK;
+ *         EMGSS_EINVAL: k, cfg, x0 or P0 NULL; n = 0 or n > EMGSS_UKF_MAX_N; m = 0 or
+ *           m > EMGSS_UKF_MAX_M; alpha <= 0 or not finite; beta or kappa not finite;
+ *           kappa <= -n (n + lambda must be > 0); weights not finite; f or h NULL; unknown
+ *           sigma_mode (e.g. cfg.n = 13 with the default capacity 12);
+ *         EMGSS_ENUMERIC: x0 not finite, or P0 not positive definite (e.g. P0 = diag(1, 0, 1)).
+ * Cost: one n x n Cholesky.
+ */
+emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_real *x0,
+                            const emgss_real *P0);
+
+/** Back to the state just after init (x0, P0; nis = 0, m_used = 0): afterwards the filter
+ *  behaves bit for bit like a freshly initialised one. Cannot fail (P0 was validated). */
+void emgss_ukf_reset(emgss_ukf *k);
+
+/**
+ * Replace the state and/or covariance (e.g. inflate P after a failure).
+ * @param[in] x  [n] new state, or NULL to keep x.
+ * @param[in] P  [n*n] new covariance (lower triangle read), or NULL to keep P.
+ * @return EMGSS_OK; EMGSS_ENUMERIC (x not finite, P not positive definite): nothing changed.
+ * Cost: one n x n Cholesky when P is given.
+ */
+emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_real *P);
+
+/**
+ * Time update: propagate the 2n+1 sigma points of (x, P) through f, then
+ * x <- sum Wm_i Y_i, P <- sum Wc_i (Y_i - x)(Y_i - x)^T + Q.
+ * @param[in] u    passed unchanged to f (e.g. muscle activations); may be NULL.
+ * @param[in] Q    [n*n] process-noise covariance (lower triangle read), or NULL for Q = 0.
+ * @param[in] dt_s time step in seconds, passed unchanged to f.
+ * @return EMGSS_OK;
+ *         EMGSS_EMODEL: f returned a status other than EMGSS_OK;
+ *         EMGSS_ENUMERIC: the predicted x or P is not finite, or P is not positive definite
+ *           (e.g. Q with a large negative entry); in REUSE mode only finiteness and a
+ *           positive diagonal are checked here, the next update factorises P.
+ *         On failure x, P, nis, m_used are unchanged.
+ * Cost: (2n+1) calls of f, ~ (2n+1) n^2/2 + n^3/6 multiply-adds, n square roots.
+ */
+emgss_status emgss_ukf_predict(emgss_ukf *k, const emgss_real *u, const emgss_real *Q,
+                               emgss_real dt_s);
+
+/**
+ * Measurement update with all m measurements and a full R: same as
+ * emgss_ukf_update_masked(k, z, R, EMGSS_UKF_R_FULL, NULL).
+ */
+emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_real *R);
+
+/**
+ * Measurement update using the channels j with present[j] != 0 (all when present is NULL):
+ * the used channels' z, h outputs and the matching rows/columns of R form the update, the
+ * others are ignored (their z may be NaN, e.g. a dead EMG electrode).
+ * @param[in] z       [m] measurements (used entries must be finite).
+ * @param[in] R       measurement-noise covariance: [m*m] (EMGSS_UKF_R_FULL, lower triangle
+ *                    read) or [m] diagonal (EMGSS_UKF_R_DIAG).
+ * @param[in] present [m] mask or NULL.
+ * @return EMGSS_OK (also when no channel is present: then nothing changes, m_used = 0,
+ *           nis = 0);
+ *         EMGSS_EMODEL: h returned a status other than EMGSS_OK;
+ *         EMGSS_ENUMERIC: a used z is NaN/Inf, the innovation or the result is not finite,
+ *           S or the updated P is not positive definite (e.g. R with a negative diagonal).
+ *         On failure x, P, nis, m_used are unchanged.
+ * After success: x, P posterior; nis = y^T S^-1 y (chi-square with m_used degrees of freedom
+ * when the filter is consistent); zp, y, Pxz, sigmas_h, idx hold the step's internals.
+ * Cost (m' = used channels): (2n+1) calls of h, ~ (2n+1) m'^2/2 + m'^3/6 + n m'^2/2
+ * + n^2 m' + n^3/6 multiply-adds, n + m' square roots.
+ */
+emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const emgss_real *R,
+                                     emgss_ukf_rform rform, const uint8_t *present);
+
+/** Diagnostics: the innovation covariance S of the last successful update,
+ *  [m_used*m_used] row-major into S_out. Cost m_used^2 copies. */
+void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out);
+
+/** Diagnostics: the Kalman gain K = Pxz S^-1 of the last successful update, [n*m_used]
+ *  row-major into K_out (computed on demand by n back substitutions; the update itself never
+ *  forms K). Cost n m_used^2/2 multiply-adds. */
+void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

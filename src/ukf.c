@@ -1,0 +1,439 @@
+/* SPDX-License-Identifier: MIT */
+/* ukf.c: additive-noise unscented Kalman filter, scaled sigma points (filterpy's algorithm). */
+#include "emgss/ukf.h"
+
+#include <string.h>
+#include "internal/check.h"
+#include "internal/linalg.h"
+#include "internal/math.h"
+
+/* The core's CMake glob takes only the .c files directly in src/, so src/internal/linalg.c is
+ * compiled here, as part of this translation unit (its functions keep external linkage for
+ * other modules and the tests). Remove this line once the .c files of src/internal are added
+ * to EMGSS_CORE_SOURCES. */
+#include "internal/linalg.c"
+
+#if EMGSS_UKF_MAX_M > 65535
+#error "EMGSS_UKF_MAX_M must fit the uint16_t channel index"
+#endif
+
+void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg)
+{
+    EMGSS_ASSERT(cfg != NULL);
+    memset(cfg, 0, sizeof *cfg);
+    cfg->alpha = EMGSS_R(0.5);
+    cfg->beta = EMGSS_R(2.0);
+    cfg->kappa = EMGSS_R(0.0);
+    cfg->f = NULL;
+    cfg->h = NULL;
+    cfg->user = NULL;
+    cfg->sigma_mode = EMGSS_UKF_SIGMA_REDRAW;
+}
+
+/* ---- small helpers (n, m are at most the capacities; all loops run over n and m only) ---- */
+
+static int all_finite(const emgss_real *v, size_t len)
+{
+    for (size_t i = 0; i < len; i++)
+        if (!emgss_isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* dst (n*n) <- lower triangle of src, mirrored: an exactly symmetric copy. */
+static void copy_sym_lower(emgss_real *dst, const emgss_real *src, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j <= i; j++) {
+            dst[i * n + j] = src[i * n + j];
+            dst[j * n + i] = src[i * n + j];
+        }
+}
+
+/* Ln <- chol(lower triangle of A), both n*n compact. */
+static emgss_status factor_into(emgss_real *Ln, const emgss_real *A, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j <= i; j++) Ln[i * n + j] = A[i * n + j];
+    return emgss__chol_lower(Ln, n, n, NULL);
+}
+
+/* sigmas <- X_0 = x, X_{k+1} = x + gamma L[:,k], X_{n+k+1} = x - gamma L[:,k].
+ * For r < k, L[r][k] = 0 and the point equals x exactly (as filterpy's x + 0). */
+static void draw_sigmas(emgss_ukf *k)
+{
+    const size_t n = k->n;
+    const emgss_real g = k->gamma;
+    emgss_real *X = k->sigmas;
+    for (size_t r = 0; r < n; r++) X[r] = k->x[r];
+    for (size_t c = 0; c < n; c++) {
+        emgss_real *xp = X + (1 + c) * n, *xm = X + (1 + n + c) * n;
+        for (size_t r = 0; r < c; r++) {
+            xp[r] = k->x[r];
+            xm[r] = k->x[r];
+        }
+        for (size_t r = c; r < n; r++) {
+            const emgss_real d = g * k->L[r * n + c];
+            xp[r] = k->x[r] + d;
+            xm[r] = k->x[r] - d;
+        }
+    }
+}
+
+/* Weighted mean of ns rows of len: out = Wm_0 Y_0 + Wm_1 sum_{i>=1} Y_i (Wm_i equal, i >= 1). */
+static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
+                          emgss_real *out)
+{
+    const emgss_real w0 = k->Wm[0], w1 = k->Wm[1];
+    for (size_t r = 0; r < len; r++) {
+        emgss_real s = EMGSS_R(0.0);
+        for (size_t i = 1; i < ns; i++) s += Y[i * len + r];
+        out[r] = w0 * Y[r] + w1 * s;
+    }
+}
+
+/* Lower triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T with
+ * d_i = Y_i - mean. The ns rows of d are formed one at a time in a local row. */
+static void weighted_cov_lower(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
+                               const emgss_real *mean, emgss_real *C, size_t ld)
+{
+    emgss_real d[EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M];
+    for (size_t r = 0; r < len; r++)
+        for (size_t c = 0; c <= r; c++) C[r * ld + c] = EMGSS_R(0.0);
+    for (size_t i = 1; i < ns; i++) {
+        const emgss_real *yi = Y + i * len;
+        for (size_t r = 0; r < len; r++) d[r] = yi[r] - mean[r];
+        for (size_t r = 0; r < len; r++) {
+            emgss_real *cr = C + r * ld;
+            const emgss_real dr = d[r];
+            for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c];
+        }
+    }
+    const emgss_real w0 = k->Wc[0], w1 = k->Wc[1];
+    for (size_t r = 0; r < len; r++) d[r] = Y[r] - mean[r];
+    for (size_t r = 0; r < len; r++) {
+        emgss_real *cr = C + r * ld;
+        const emgss_real dr = w0 * d[r];
+        for (size_t c = 0; c <= r; c++) cr[c] = w1 * cr[c] + dr * d[c];
+    }
+}
+
+/* Commit the candidate (xn, lower Pn, lower Ln) as the new estimate. */
+static void commit(emgss_ukf *k, int have_factor)
+{
+    const size_t n = k->n;
+    memcpy(k->x, k->xn, n * sizeof k->x[0]);
+    copy_sym_lower(k->P, k->Pn, n);
+    if (have_factor) {
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j <= i; j++) k->L[i * n + j] = k->Ln[i * n + j];
+    }
+    k->chol_ok = (uint8_t)(have_factor ? 1 : 0);
+}
+
+/* Make L the factor of P if it is not already. */
+static emgss_status ensure_factor(emgss_ukf *k)
+{
+    if (k->chol_ok) return EMGSS_OK;
+    emgss_status st = factor_into(k->Ln, k->P, k->n);
+    if (st != EMGSS_OK) return st;
+    memcpy(k->L, k->Ln, k->n * k->n * sizeof k->L[0]);
+    k->chol_ok = 1;
+    return EMGSS_OK;
+}
+
+/* ---- public API ---- */
+
+emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_real *x0,
+                            const emgss_real *P0)
+{
+    if (!k || !cfg || !x0 || !P0) return EMGSS_EINVAL;
+    const size_t n = cfg->n, m = cfg->m;
+    if (n == 0 || n > EMGSS_UKF_MAX_N || m == 0 || m > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
+    if (!cfg->f || !cfg->h) return EMGSS_EINVAL;
+    if (cfg->sigma_mode != EMGSS_UKF_SIGMA_REDRAW && cfg->sigma_mode != EMGSS_UKF_SIGMA_REUSE)
+        return EMGSS_EINVAL;
+    if (!emgss_isfinite(cfg->alpha) || !(cfg->alpha > EMGSS_R(0.0)) ||
+        !emgss_isfinite(cfg->beta) || !emgss_isfinite(cfg->kappa))
+        return EMGSS_EINVAL;
+
+    /* Weights with filterpy's exact expressions, in double at init (not on the step path):
+     * lambda = alpha^2 (n + kappa) - n; c = .5/(n + lambda); Wm0 = lambda/(n + lambda);
+     * Wc0 = Wm0 + (1 - alpha^2 + beta). n + lambda is formed as filterpy forms it, by adding n
+     * back to lambda (this cancellation is what makes small alpha ill-conditioned). */
+    const double a = (double)cfg->alpha, nn = (double)n;
+    const double lam = a * a * (nn + (double)cfg->kappa) - nn;
+    const double nl = nn + lam;
+    if (!(nl > 0.0) || !isfinite(nl)) return EMGSS_EINVAL;
+    const double c = 0.5 / nl;
+    const double wm0 = lam / nl;
+    const double wc0 = wm0 + (1.0 - a * a + (double)cfg->beta);
+    const double gam = sqrt(nl);
+    if (!isfinite(c) || !isfinite(wm0) || !isfinite(wc0) || !isfinite(gam) ||
+        !emgss_isfinite((emgss_real)c) || !emgss_isfinite((emgss_real)wm0) ||
+        !emgss_isfinite((emgss_real)wc0))
+        return EMGSS_EINVAL;
+
+    if (!all_finite(x0, n)) return EMGSS_ENUMERIC;
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j <= i; j++)
+            if (!emgss_isfinite(P0[i * n + j])) return EMGSS_ENUMERIC;
+
+    /* Factorise P0 before touching k, so that a rejected P0 leaves k alone. */
+    emgss_real Ltmp[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
+    if (factor_into(Ltmp, P0, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+
+    memset(k, 0, sizeof *k);
+    k->n = n;
+    k->m = m;
+    k->f = cfg->f;
+    k->h = cfg->h;
+    k->user = cfg->user;
+    k->sigma_mode = cfg->sigma_mode;
+    k->lambda = (emgss_real)lam;
+    k->gamma = (emgss_real)gam;
+    for (size_t i = 0; i < 2 * n + 1; i++) {
+        k->Wm[i] = (emgss_real)c;
+        k->Wc[i] = (emgss_real)c;
+    }
+    k->Wm[0] = (emgss_real)wm0;
+    k->Wc[0] = (emgss_real)wc0;
+    k->cg = (emgss_real)(c * gam);
+    memcpy(k->x0, x0, n * sizeof k->x0[0]);
+    copy_sym_lower(k->P0, P0, n);
+    emgss_ukf_reset(k);
+    return EMGSS_OK;
+}
+
+void emgss_ukf_reset(emgss_ukf *k)
+{
+    EMGSS_ASSERT(k != NULL);
+    const size_t n = k->n;
+    memcpy(k->x, k->x0, n * sizeof k->x[0]);
+    memcpy(k->P, k->P0, n * n * sizeof k->P[0]);
+    k->nis = EMGSS_R(0.0);
+    k->m_used = 0;
+    k->sigf_ok = 0;
+    /* Cannot fail: P0 was factorised at init; the same operations give the same factor. */
+    memset(k->L, 0, sizeof k->L);
+    k->chol_ok = (uint8_t)(factor_into(k->L, k->P, n) == EMGSS_OK);
+}
+
+emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_real *P)
+{
+    EMGSS_ASSERT(k != NULL);
+    const size_t n = k->n;
+    if (x && !all_finite(x, n)) return EMGSS_ENUMERIC;
+    if (P) {
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j <= i; j++)
+                if (!emgss_isfinite(P[i * n + j])) return EMGSS_ENUMERIC;
+        if (factor_into(k->Ln, P, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+        copy_sym_lower(k->P, P, n);
+        memcpy(k->L, k->Ln, n * n * sizeof k->L[0]);
+        k->chol_ok = 1;
+    }
+    if (x) memcpy(k->x, x, n * sizeof k->x[0]);
+    k->sigf_ok = 0;
+    return EMGSS_OK;
+}
+
+emgss_status emgss_ukf_predict(emgss_ukf *k, const emgss_real *u, const emgss_real *Q,
+                               emgss_real dt_s)
+{
+    EMGSS_ASSERT(k != NULL);
+    const size_t n = k->n, ns = 2 * n + 1;
+    emgss_status st = ensure_factor(k);
+    if (st != EMGSS_OK) return st;
+
+    /* Sigma points of (x, P) and Y_i = f(X_i, u, dt). */
+    draw_sigmas(k);
+    k->sigf_ok = 0;
+    for (size_t i = 0; i < ns; i++) {
+        if (k->f(k->user, k->sigmas + i * n, u, dt_s, k->sigmas_f + i * n) != EMGSS_OK)
+            return EMGSS_EMODEL;
+    }
+
+    /* x- = sum Wm_i Y_i; P- = sum Wc_i (Y_i - x-)(Y_i - x-)^T + Q (lower triangle). */
+    weighted_mean(k, k->sigmas_f, ns, n, k->xn);
+    if (!all_finite(k->xn, n)) return EMGSS_ENUMERIC;
+    weighted_cov_lower(k, k->sigmas_f, ns, n, k->xn, k->Pn, n);
+    if (Q) {
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j <= i; j++) k->Pn[i * n + j] += Q[i * n + j];
+    }
+
+    if (k->sigma_mode == EMGSS_UKF_SIGMA_REDRAW) {
+        /* The update re-draws from (x-, P-): factorise P- now (this also validates it). */
+        if (factor_into(k->Ln, k->Pn, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+        commit(k, 1);
+    } else {
+        for (size_t i = 0; i < n; i++) {
+            if (!(k->Pn[i * n + i] > EMGSS_R(0.0))) return EMGSS_ENUMERIC;
+            for (size_t j = 0; j <= i; j++)
+                if (!emgss_isfinite(k->Pn[i * n + j])) return EMGSS_ENUMERIC;
+        }
+        commit(k, 0);
+        k->sigf_ok = 1;
+    }
+    return EMGSS_OK;
+}
+
+emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_real *R)
+{
+    return emgss_ukf_update_masked(k, z, R, EMGSS_UKF_R_FULL, NULL);
+}
+
+emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const emgss_real *R,
+                                     emgss_ukf_rform rform, const uint8_t *present)
+{
+    EMGSS_ASSERT(k != NULL && z != NULL && R != NULL);
+    const size_t n = k->n, m = k->m, ns = 2 * n + 1;
+
+    /* Used channels; their measurements must be finite (checked before any work). */
+    size_t mu = 0;
+    for (size_t j = 0; j < m; j++) {
+        if (present && !present[j]) continue;
+        if (!emgss_isfinite(z[j])) return EMGSS_ENUMERIC;
+        k->idx[mu++] = (uint16_t)j;
+    }
+    if (mu == 0) {
+        k->m_used = 0;
+        k->nis = EMGSS_R(0.0);
+        return EMGSS_OK;
+    }
+
+    /* Sigma points for h: re-drawn from (x-, P-) (default, filterpy), or the propagated ones. */
+    const int reuse = (k->sigma_mode == EMGSS_UKF_SIGMA_REUSE) && k->sigf_ok;
+    const emgss_real *X;
+    if (reuse) {
+        X = k->sigmas_f;
+    } else {
+        emgss_status st = ensure_factor(k);
+        if (st != EMGSS_OK) return st;
+        draw_sigmas(k);
+        X = k->sigmas;
+    }
+
+    /* Z_i = h(X_i): h writes all m channels into row i (stride m), then the used channels are
+     * packed to stride mu. Packing in place is safe: destinations never pass their sources. */
+    emgss_real *Z = k->sigmas_h;
+    for (size_t i = 0; i < ns; i++) {
+        if (k->h(k->user, X + i * n, Z + i * m) != EMGSS_OK) return EMGSS_EMODEL;
+    }
+    if (mu < m) {
+        for (size_t i = 0; i < ns; i++)
+            for (size_t jj = 0; jj < mu; jj++) Z[i * mu + jj] = Z[i * m + k->idx[jj]];
+    }
+
+    /* zp, y = z - zp. */
+    weighted_mean(k, Z, ns, mu, k->zp);
+    for (size_t jj = 0; jj < mu; jj++) k->y[jj] = z[k->idx[jj]] - k->zp[jj];
+    if (!all_finite(k->y, mu)) return EMGSS_ENUMERIC;
+
+    /* S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, lower triangle of k->S (stride mu). */
+    emgss_real *S = k->S;
+    weighted_cov_lower(k, Z, ns, mu, k->zp, S, mu);
+    if (rform == EMGSS_UKF_R_DIAG) {
+        for (size_t a = 0; a < mu; a++) S[a * mu + a] += R[k->idx[a]];
+    } else {
+        for (size_t a = 0; a < mu; a++) {
+            const emgss_real *Ra = R + (size_t)k->idx[a] * m;
+            for (size_t b = 0; b <= a; b++) S[a * mu + b] += Ra[k->idx[b]];
+        }
+    }
+    /* Keep S in the strict upper triangle and its diagonal aside; factor the lower in place. */
+    for (size_t a = 0; a < mu; a++) k->S_diag[a] = S[a * mu + a];
+    emgss__mirror_lower(S, mu, mu);
+    if (emgss__chol_lower(S, mu, mu, k->S_inv_diag) != EMGSS_OK) return EMGSS_ENUMERIC;
+
+    /* Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T. */
+    emgss_real *Pxz = k->Pxz;
+    if (!reuse) {
+        /* Re-drawn points: X_0 - x- = 0 and X_{c+1} - x- = -(X_{n+c+1} - x-) = gamma L[:,c], so
+         * Pxz = Wc_1 gamma sum_c L[:,c] (Z_{c+1} - Z_{n+c+1})^T (zp cancels): n^2 m/2 MACs
+         * instead of (2n+1) n m. */
+        emgss_real dz[EMGSS_UKF_MAX_M];
+        for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
+        for (size_t c = 0; c < n; c++) {
+            const emgss_real *zpl = Z + (1 + c) * mu, *zmi = Z + (1 + n + c) * mu;
+            for (size_t jj = 0; jj < mu; jj++) dz[jj] = zpl[jj] - zmi[jj];
+            for (size_t r = c; r < n; r++) {
+                const emgss_real l = k->L[r * n + c];
+                emgss_real *pr = Pxz + r * mu;
+                for (size_t jj = 0; jj < mu; jj++) pr[jj] += l * dz[jj];
+            }
+        }
+        const emgss_real cg = k->cg;
+        for (size_t r = 0; r < n * mu; r++) Pxz[r] *= cg;
+    } else {
+        emgss_real dx[EMGSS_UKF_MAX_N];
+        for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
+        for (size_t i = 0; i < ns; i++) {
+            const emgss_real w = k->Wc[i];
+            for (size_t r = 0; r < n; r++) dx[r] = w * (X[i * n + r] - k->x[r]);
+            const emgss_real *zi = Z + i * mu;
+            for (size_t r = 0; r < n; r++) {
+                emgss_real *pr = Pxz + r * mu;
+                for (size_t jj = 0; jj < mu; jj++) pr[jj] += dx[r] * (zi[jj] - k->zp[jj]);
+            }
+        }
+    }
+
+    /* W = Pxz Ls^-T (row r: Ls w = Pxz_r), v = Ls^-1 y. Then K y = W v, K S K^T = W W^T. */
+    emgss_real *W = k->Wcov;
+    memcpy(W, Pxz, n * mu * sizeof W[0]);
+    for (size_t r = 0; r < n; r++) emgss__solve_lower(S, mu, mu, k->S_inv_diag, W + r * mu);
+    emgss_real v[EMGSS_UKF_MAX_M];
+    memcpy(v, k->y, mu * sizeof v[0]);
+    emgss__solve_lower(S, mu, mu, k->S_inv_diag, v);
+    emgss_real nis = EMGSS_R(0.0);
+    for (size_t jj = 0; jj < mu; jj++) nis += v[jj] * v[jj];
+
+    /* x+ = x- + W v; P+ = P- - W W^T (lower triangle, then mirrored: exactly symmetric). */
+    for (size_t r = 0; r < n; r++) {
+        const emgss_real *wr = W + r * mu;
+        emgss_real s = EMGSS_R(0.0);
+        for (size_t jj = 0; jj < mu; jj++) s += wr[jj] * v[jj];
+        k->xn[r] = k->x[r] + s;
+    }
+    if (!all_finite(k->xn, n) || !emgss_isfinite(nis)) return EMGSS_ENUMERIC;
+    for (size_t r = 0; r < n; r++) {
+        const emgss_real *wr = W + r * mu;
+        for (size_t c = 0; c <= r; c++) {
+            const emgss_real *wc = W + c * mu;
+            emgss_real s = EMGSS_R(0.0);
+            for (size_t jj = 0; jj < mu; jj++) s += wr[jj] * wc[jj];
+            k->Pn[r * n + c] = k->P[r * n + c] - s;
+        }
+    }
+    /* Factorise P+ now: validates it and is the factor the next predict needs. */
+    if (factor_into(k->Ln, k->Pn, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+    commit(k, 1);
+    k->sigf_ok = 0;
+    k->m_used = mu;
+    k->nis = nis;
+    return EMGSS_OK;
+}
+
+void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
+{
+    EMGSS_ASSERT(k != NULL && S_out != NULL);
+    const size_t mu = k->m_used;
+    for (size_t a = 0; a < mu; a++) {
+        S_out[a * mu + a] = k->S_diag[a];
+        for (size_t b = a + 1; b < mu; b++) {
+            S_out[a * mu + b] = k->S[a * mu + b];
+            S_out[b * mu + a] = k->S[a * mu + b];
+        }
+    }
+}
+
+void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
+{
+    EMGSS_ASSERT(k != NULL && K_out != NULL);
+    const size_t n = k->n, mu = k->m_used;
+    /* K = W Ls^-1: row r solves Ls^T k_r = w_r. */
+    memcpy(K_out, k->Wcov, n * mu * sizeof K_out[0]);
+    for (size_t r = 0; r < n; r++)
+        emgss__solve_lower_t(k->S, mu, mu, k->S_inv_diag, K_out + r * mu);
+}

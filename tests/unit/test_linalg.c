@@ -1,0 +1,133 @@
+/* SPDX-License-Identifier: MIT */
+/* test_linalg.c: Cholesky (reconstruction, failure detection, strides, untouched upper triangle),
+ * triangular solves, mirror and symmetrisation. */
+#include <string.h>
+#include "internal/linalg.h"
+#include "rng.h"
+#include "tol.h"
+#include "xt.h"
+XT_MAIN_DEFS
+
+enum { NMAX = 16, LD = 19 };
+
+/* Random SPD A = B B^T + n I, stride LD; returns max |A|. */
+static double rand_spd(xt_rng *g, size_t n, emgss_real *A)
+{
+    double B[NMAX * NMAX], mx = 0;
+    for (size_t i = 0; i < n * n; i++) B[i] = xt_rng_range(g, -1, 1);
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j < n; j++) {
+            double s = (i == j) ? (double)n : 0.0;
+            for (size_t k = 0; k < n; k++) s += B[i * n + k] * B[j * n + k];
+            A[i * LD + j] = (emgss_real)s;
+            if (s > mx) mx = s;
+        }
+    return mx;
+}
+
+int main(void)
+{
+    xt_rng g = {20240611u};
+    const emgss_real CAN = EMGSS_R(-777.25);
+    for (int trial = 0; trial < 200; trial++) {
+        size_t n = (size_t)xt_rng_int(&g, 1, NMAX);
+        emgss_real A[NMAX * LD], L[NMAX * LD + 8], inv[NMAX + 8];
+        double mx = rand_spd(&g, n, A);
+        for (size_t i = 0; i < EMGSS_ARRAY_LEN(L); i++) L[i] = CAN;
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j <= i; j++) L[i * LD + j] = A[i * LD + j];
+        for (size_t i = 0; i < EMGSS_ARRAY_LEN(inv); i++) inv[i] = CAN;
+        XT_REQUIRE(emgss__chol_lower(L, n, LD, inv) == EMGSS_OK);
+        /* strict upper triangle, row padding and the tail untouched; inv_diag only n long */
+        int untouched = 1;
+        for (size_t i = 0; i < NMAX; i++)
+            for (size_t j = 0; j < LD; j++)
+                if ((i >= n || j > i) && L[i * LD + j] != CAN) untouched = 0;
+        for (size_t i = NMAX * LD; i < EMGSS_ARRAY_LEN(L); i++) if (L[i] != CAN) untouched = 0;
+        for (size_t i = n; i < EMGSS_ARRAY_LEN(inv); i++) if (inv[i] != CAN) untouched = 0;
+        XT_CHECK_MSG(untouched, "trial %d n %zu", trial, n);
+        /* L L^T == A, diag positive, inv_diag = 1/L_ii */
+        double err = 0;
+        for (size_t i = 0; i < n; i++) {
+            XT_CHECK(L[i * LD + i] > 0);
+            XT_NEAR(inv[i] * L[i * LD + i], 1.0, XT_TOL(1e-15, 1e-6), 0);
+            for (size_t j = 0; j <= i; j++) {
+                double s = 0;
+                for (size_t k = 0; k <= j; k++) s += (double)L[i * LD + k] * (double)L[j * LD + k];
+                double d = fabs(s - (double)A[i * LD + j]);
+                if (d > err) err = d;
+            }
+        }
+        XT_CHECK_MSG(err <= XT_TOL(1e-14, 1e-5) * mx, "trial %d: |LL^T - A| = %g", trial, err);
+
+        /* solves: L y = b then L^T x = y solves A x = b */
+        emgss_real b[NMAX], xs[NMAX];
+        for (size_t i = 0; i < n; i++) b[i] = xs[i] = (emgss_real)xt_rng_range(&g, -2, 2);
+        emgss__solve_lower(L, n, LD, inv, xs);
+        emgss__solve_lower_t(L, n, LD, inv, xs);
+        double rmax = 0, bmax = 0;
+        for (size_t i = 0; i < n; i++) {
+            double s = 0;
+            for (size_t j = 0; j < n; j++) {
+                const emgss_real aij = j <= i ? A[i * LD + j] : A[j * LD + i];
+                s += (double)aij * (double)xs[j];
+            }
+            if (fabs(s - (double)b[i]) > rmax) rmax = fabs(s - (double)b[i]);
+            if (fabs((double)b[i]) > bmax) bmax = fabs((double)b[i]);
+        }
+        XT_CHECK_MSG(rmax <= XT_TOL(1e-12, 1e-4) * bmax, "trial %d: residual %g", trial, rmax);
+
+        /* without inv_diag, same factor bit for bit */
+        emgss_real L2[NMAX * LD];
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j <= i; j++) L2[i * LD + j] = A[i * LD + j];
+        XT_REQUIRE(emgss__chol_lower(L2, n, LD, NULL) == EMGSS_OK);
+        int same = 1;
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = 0; j <= i; j++) if (L2[i * LD + j] != L[i * LD + j]) same = 0;
+        XT_CHECK(same);
+    }
+
+    /* failure detection: not PD, semi-definite, NaN anywhere in the lower triangle, +Inf */
+    {
+        emgss_real A[9] = {4, 0, 0, 2, 1, 0, 1, 3, 2};  /* lower: [[4],[2,1],[1,3,2]] -> d = -8 */
+        XT_EQ_INT(emgss__chol_lower(A, 3, 3, NULL), EMGSS_ENUMERIC);
+        emgss_real Z[4] = {1, 0, 1, 1};                 /* [[1,1],[1,1]] singular */
+        XT_EQ_INT(emgss__chol_lower(Z, 2, 2, NULL), EMGSS_ENUMERIC);
+        emgss_real Ng[1] = {-1};
+        XT_EQ_INT(emgss__chol_lower(Ng, 1, 1, NULL), EMGSS_ENUMERIC);
+        emgss_real Zero[1] = {0};
+        XT_EQ_INT(emgss__chol_lower(Zero, 1, 1, NULL), EMGSS_ENUMERIC);
+        for (size_t pos = 0; pos < 6; pos++) {
+            const size_t ii[6] = {0, 1, 1, 2, 2, 2}, jj[6] = {0, 0, 1, 0, 1, 2};
+            emgss_real B[9] = {2, 0, 0, 0.5, 2, 0, 0.125, 0.25, 2};
+            B[ii[pos] * 3 + jj[pos]] = (emgss_real)NAN;
+            XT_EQ_INT(emgss__chol_lower(B, 3, 3, NULL), EMGSS_ENUMERIC);
+            emgss_real C[9] = {2, 0, 0, 0.5, 2, 0, 0.125, 0.25, 2};
+            C[ii[pos] * 3 + jj[pos]] = (emgss_real)INFINITY;
+            XT_EQ_INT(emgss__chol_lower(C, 3, 3, NULL), EMGSS_ENUMERIC);
+        }
+        emgss_real I1[1] = {EMGSS_R(2.25)}, inv1[1];
+        XT_EQ_INT(emgss__chol_lower(I1, 1, 1, inv1), EMGSS_OK);
+        XT_CHECK(I1[0] == EMGSS_R(1.5));
+        XT_EQ_INT(emgss__chol_lower(I1, 0, 1, NULL), EMGSS_OK);  /* n = 0: nothing to do */
+    }
+
+    /* mirror and symmetrize give exactly symmetric matrices */
+    {
+        emgss_real A[4 * 5];
+        for (size_t i = 0; i < 20; i++) A[i] = (emgss_real)xt_rng_range(&g, -1, 1);
+        emgss_real B[20];
+        const emgss_real pad0 = A[4], pad1 = A[9];
+        memcpy(B, A, sizeof B);
+        emgss__mirror_lower(A, 4, 5);
+        emgss__symmetrize(B, 4, 5);
+        for (size_t i = 0; i < 4; i++)
+            for (size_t j = 0; j < 4; j++) {
+                XT_CHECK(A[i * 5 + j] == A[j * 5 + i]);
+                XT_CHECK(B[i * 5 + j] == B[j * 5 + i]);
+            }
+        XT_CHECK(A[4] == pad0 && A[9] == pad1 && B[4] == pad0 && B[9] == pad1);  /* padding */
+    }
+    return XT_DONE();
+}
