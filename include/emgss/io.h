@@ -298,10 +298,12 @@ char *emgss_io_path_join(const char *dir, const char *rel);
 /* Safe output writer and number formatting                                                    */
 
 /**
- * Formats v like printf("%.*g", prec, v), byte for byte, into buf (at least 32 bytes; not
- * NUL-terminated beyond the returned length... it is NUL-terminated). prec 1..17 (clamped).
- * Fast path for finite values with prec <= 15 (double arithmetic with an exactness check);
- * otherwise snprintf. @return number of characters written (excluding the NUL).
+ * Formats v exactly as printf("%.*g", prec, v) would, byte for byte, 4-10x faster.
+ * @param[out] buf   at least 32 bytes; NUL-terminated.
+ * @param[in]  prec  significant digits, clamped to 1..17 (9 round-trips a float, 17 a double).
+ * Fast path for finite values with prec <= 15 and 1e-22 < |v| < 1e22-ish (double arithmetic
+ * with an exactness check that hands near-ties to snprintf); everything else uses snprintf.
+ * @return number of characters written (excluding the NUL). Needs the "C" locale.
  */
 int emgss_io_fmt_g(char *buf, double v, int prec);
 
@@ -338,7 +340,8 @@ void emgss_io_writer_row(emgss_io_writer *w, const double *v, size_t n, char del
  */
 emgss_status emgss_io_writer_close(emgss_io_writer *w, emgss_io_err *err);
 /** Discards the output: closes and unlinks the temporary; the destination is untouched.
- *  Idempotent; safe after close. */
+ *  Idempotent; safe after close or after a failed open. A process killed by a signal cannot
+ *  run this: its hidden temporary (".NAME.tmp-PID-N") stays beside the untouched destination. */
 void emgss_io_writer_abort(emgss_io_writer *w);
 
 #ifdef __cplusplus

@@ -382,13 +382,14 @@ static emgss_status parse_row(emgss_io_reader *r, const char *s, size_t n, size_
             const char *q = p;
             while (q < end && is_blank((unsigned char)*q)) q++;
             if (q == end && d != ' ') break;
-            {
-                size_t nf = j;
-                const char *t = p;
-                while (t < end) { if (*t == d || (d == ' ' && is_blank((unsigned char)*t))) { nf++; } t++; }
+            if (d == ' ') {
                 emgss__io_errf(err, path, lineno, (size_t)(p - s) + 1,
-                               "ragged row: %zu fields or more where the data has %zu",
-                               nf + 1, r->n_cols);
+                               "ragged row: more than %zu fields where the data has %zu", j, r->n_cols);
+            } else {
+                size_t nf = j + 1;
+                for (const char *t = p; t < end; t++) nf += (*t == d);
+                emgss__io_errf(err, path, lineno, (size_t)(p - s) + 1,
+                               "ragged row: %zu fields where the data has %zu", nf, r->n_cols);
             }
             return EMGSS_EPARSE;
         }

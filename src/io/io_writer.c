@@ -283,7 +283,7 @@ emgss_status emgss_io_writer_close(emgss_io_writer *w, emgss_io_err *err)
 
 void emgss_io_writer_abort(emgss_io_writer *w)
 {
-    if (!w) return;
+    if (!w || (!w->buf && !w->tmp_path && !w->dst_path)) return; /* not open */
     if (w->fd >= 0 && !w->to_stdout) close(w->fd);
     w->fd = -1;
     if (w->tmp_path) unlink(w->tmp_path);

@@ -177,7 +177,7 @@ static void test_errors(void)
     char path[128], *big;
     expect_err(DATA "bad_number.csv", NULL, EMGSS_EPARSE, 3, 3, "expected a number in column 2 'b', found \"x5\"");
     expect_err(DATA "ragged_short.csv", NULL, EMGSS_EPARSE, 2, 4, "ragged row: 2 fields where the data has 3");
-    expect_err(DATA "ragged_long.csv", NULL, EMGSS_EPARSE, 2, 7, "ragged row");
+    expect_err(DATA "ragged_long.csv", NULL, EMGSS_EPARSE, 2, 7, "ragged row: 4 fields where the data has 3");
     expect_err(DATA "empty_field.csv", NULL, EMGSS_EPARSE, 2, 3, "empty field in column 2");
     expect_err(DATA "empty_field_tail_then_data.txt", NULL, EMGSS_EPARSE, 2, 3, "empty field in column 2");
     expect_err(DATA "blank_middle.csv", NULL, EMGSS_EPARSE, 2, 1, "empty field in column 1");
@@ -231,6 +231,18 @@ static void test_errors(void)
             emgss_io_table_free(&t);
         }
         free(big);
+    }
+    /* An error deep inside a long file is reported with its position. */
+    {
+        size_t n = 0, cap = 200001u * 24u;
+        big = malloc(cap);
+        XT_REQUIRE(big != NULL);
+        n += (size_t)sprintf(big, "time_s,emg_mv\n");
+        for (int i = 0; i < 200000; i++)
+            n += (size_t)sprintf(big + n, i == 150000 ? "%d.5,0.0x1\n" : "%d.5,0.001\n", i);
+        write_file(path, big, n);
+        free(big);
+        expect_err(path, NULL, EMGSS_EPARSE, 150002, 10, "expected a number in column 2 'emg_mv', found \"0.0x1\"");
     }
     unlink(path);
 

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <signal.h>
@@ -122,7 +123,37 @@ static void test_safe_writer(void)
         XT_CHECK(emgss_io_writer_open(&w, bad, &e) == EMGSS_EIO);
         XT_CHECK(strstr(e.message, "cannot create") != NULL);
     }
-    /* Write failure: /dev/full is not a folder we can create in, so simulate with a full fd. */
+    /* A write that fails half-way (file size limit, as on a full disk): close reports it, the
+     * temporary is removed and the previous file is intact. Run in a child: it lowers a limit. */
+    {
+        pid_t pid = fork();
+        XT_REQUIRE(pid >= 0);
+        if (pid == 0) {
+            struct rlimit rl = {4096, 4096};
+            emgss_io_writer cw;
+            emgss_io_err ce;
+            signal(SIGXFSZ, SIG_IGN);
+            if (setrlimit(RLIMIT_FSIZE, &rl) != 0) _exit(2);
+            if (emgss_io_writer_open(&cw, path, &ce) != EMGSS_OK) _exit(3);
+            for (int i = 0; i < 100000; i++) emgss_io_writer_row(&cw, row, 3, ',', 9);
+            if (emgss_io_writer_close(&cw, &ce) != EMGSS_EIO) _exit(4);
+            if (!strstr(ce.message, "File too large")) _exit(5);
+            _exit(0);
+        }
+        {
+            int status;
+            XT_REQUIRE(waitpid(pid, &status, 0) == pid);
+            XT_CHECK_MSG(WIFEXITED(status) && WEXITSTATUS(status) == 0, "child status %d", status);
+        }
+        s = slurp(path);
+        XT_CHECK(s && strcmp(s, "time_s,knee_angle_deg,x\n0.001,-2.5,1e-07\n") == 0);
+        XT_EQ_INT(n_entries(), 1);
+    }
+    {   /* abort on a zeroed, never-opened writer does nothing */
+        emgss_io_writer z;
+        memset(&z, 0, sizeof z);
+        emgss_io_writer_abort(&z);
+    }
     unlink(path);
 }
 
