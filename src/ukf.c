@@ -97,15 +97,21 @@ static void weighted_cov_lower(const emgss_ukf *k, const emgss_real *Y, size_t n
                                const emgss_real *mean, emgss_real *C, size_t ld)
 {
     emgss_real d[EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M];
+    emgss_real e[EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M];
     for (size_t r = 0; r < len; r++)
         for (size_t c = 0; c <= r; c++) C[r * ld + c] = EMGSS_R(0.0);
-    for (size_t i = 1; i < ns; i++) {
-        const emgss_real *yi = Y + i * len;
-        for (size_t r = 0; r < len; r++) d[r] = yi[r] - mean[r];
+    /* Points 1..2n two at a time (ns - 1 = 2n is even): one load/store of C per two rank-1
+     * terms halves the memory traffic of this, the UKF's largest loop (L m^2/2 for S). */
+    for (size_t i = 1; i + 1 < ns; i += 2) {
+        const emgss_real *yi = Y + i * len, *yj = yi + len;
+        for (size_t r = 0; r < len; r++) {
+            d[r] = yi[r] - mean[r];
+            e[r] = yj[r] - mean[r];
+        }
         for (size_t r = 0; r < len; r++) {
             emgss_real *cr = C + r * ld;
-            const emgss_real dr = d[r];
-            for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c];
+            const emgss_real dr = d[r], er = e[r];
+            for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c] + er * e[c];
         }
     }
     const emgss_real w0 = k->Wc[0], w1 = k->Wc[1];
