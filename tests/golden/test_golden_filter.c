@@ -122,7 +122,7 @@ static void check_sos(const char *name)
         if (unordered) {
             /* mathematically tied radii: scipy's order is rounding noise; the sections (pairing)
              * must still match one to one as a set */
-            double best = INFINITY;
+            double best = HUGE_VAL;
             for (size_t t = 0; t < ns; t++) {
                 const double e = fmax(nw_err(sos + 6 * t, ref, 3, 0.0), nw_err(sos + 6 * t + 3, ref + 3, 3, 0.0));
                 if (e < best) best = e;
