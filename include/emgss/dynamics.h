@@ -133,7 +133,7 @@ typedef struct emgss_dyn_model {
  *            damping_per_s < 0; an unknown integrator;
  *          EMGSS_ENUMERIC: any coefficient that is read (s0..s4, used sx/s4x, s5, damping,
  *            used channel coefficients) is NaN or infinite.
- *  m is unspecified after a failure. Cost O(n_pairs^2 + n_channels). */
+ *  m is left untouched on failure. Cost O(n_pairs^2 + n_channels). */
 emgss_status emgss_dyn_init(emgss_dyn_model *m, const emgss_dyn_cfg *cfg);
 
 /** State length 3 n_joints. */

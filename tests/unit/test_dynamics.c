@@ -201,11 +201,12 @@ static int ref_model(const xt_ref *ref, emgss_dyn_model *m, int *n_joints, doubl
     return emgss_dyn_init(m, &cfg);
 }
 
-static void test_golden_ukf_models(void)
+/* Every ukf_* public case, and the extra_ukf_* cases (other seeds, parameters) when present. */
+static void golden_ukf_models(const char *prefix, size_t min_cases)
 {
     char **names = NULL;
-    const size_t n = xt_ref_list("ukf_", ".step1_sigmas.txt", &names);
-    XT_CHECK(n >= 4);
+    const size_t n = xt_ref_list(prefix, ".step1_sigmas.txt", &names);
+    XT_CHECK(n >= min_cases);
     for (size_t f = 0; f < n; f++) {
         xt_ref ref;
         XT_REQUIRE(xt_ref_load(&ref, names[f]) == 0);
@@ -252,6 +253,12 @@ static void test_golden_ukf_models(void)
         xt_ref_free(&ref);
     }
     xt_ref_list_free(names, n);
+}
+
+static void test_golden_ukf_models(void)
+{
+    golden_ukf_models("ukf_", 4);
+    golden_ukf_models("extra_ukf_", 0);
 }
 
 /* ---- a knee-ankle model with a two-joint muscle (gastrocnemius) ---- */
