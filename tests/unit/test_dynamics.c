@@ -614,8 +614,75 @@ static void test_nonfinite(void)
     XT_CHECK(memcmp(x, traj, sizeof(emgss_real) * 3) == 0);
 }
 
+/* Extra reference (tools/ref/gen_model.py): a float64 numpy twin of this module, 3 joints,
+ * 5 muscles, coupled pairs, damping, a two-joint channel; 300 steps of f then h, for both
+ * integrators. The model is read from the file's headers. */
+static void test_golden_twin(void)
+{
+    const char *files[2] = {"extra_model_dyn_paper.txt", "extra_model_dyn_semi.txt"};
+    for (int fi = 0; fi < 2; fi++) {
+        xt_ref r;
+        XT_REQUIRE(xt_ref_load(&r, files[fi]) == 0);
+        double pv[13 * EMGSS_DYN_MAX_PAIRS], jv[2 * EMGSS_DYN_MAX_JOINTS], cv[28 * EMGSS_DYN_MAX_CHANNELS];
+        const size_t np = xt_parse_list(xt_ref_get(&r, "pairs"), pv, EMGSS_ARRAY_LEN(pv)) / 13;
+        const size_t nj = xt_parse_list(xt_ref_get(&r, "joints"), jv, EMGSS_ARRAY_LEN(jv)) / 2;
+        const size_t nc = xt_parse_list(xt_ref_get(&r, "channels"), cv, EMGSS_ARRAY_LEN(cv)) / 28;
+        const size_t nm = (size_t)xt_ref_num(&r, "n_muscles");
+        const double T = xt_ref_num(&r, "T");
+        emgss_dyn_pair P[EMGSS_DYN_MAX_PAIRS];
+        emgss_dyn_joint J[EMGSS_DYN_MAX_JOINTS];
+        emgss_dyn_channel C[EMGSS_DYN_MAX_CHANNELS];
+        memset(P, 0, sizeof P); memset(J, 0, sizeof J); memset(C, 0, sizeof C);
+        for (size_t i = 0; i < np; i++) {
+            const double *v = pv + 13 * i;
+            fill_pair(&P[i], (int)v[0], (int)v[1], v + 2, 5);
+            P[i].coupled = (uint8_t)v[7]; P[i].other_joint = (uint8_t)v[8];
+            P[i].sx1 = (emgss_real)v[9]; P[i].sx2 = (emgss_real)v[10]; P[i].sx3 = (emgss_real)v[11]; P[i].s4x = (emgss_real)v[12];
+        }
+        for (size_t j = 0; j < nj; j++) { J[j].s5 = (emgss_real)jv[2 * j]; J[j].damping_per_s = (emgss_real)jv[2 * j + 1]; }
+        for (size_t c = 0; c < nc; c++) {
+            const double *v = cv + 28 * c;
+            C[c].n_joints = (uint8_t)v[0]; C[c].joint[0] = (uint8_t)v[1]; C[c].joint[1] = (uint8_t)v[2];
+            C[c].n_feat = (uint8_t)v[3];
+            for (int f = 0; f < 2; f++)
+                for (int k = 0; k < 12; k++) C[c].c[f][k] = (emgss_real)v[4 + 12 * f + k];
+        }
+        const int semi = strcmp(xt_ref_get(&r, "integrator"), "semi") == 0;
+        emgss_dyn_cfg cfg = {(uint8_t)nj, (uint8_t)nm, (uint8_t)np, (uint8_t)nc, J, P, C,
+                             semi ? EMGSS_DYN_SEMI_IMPLICIT : EMGSS_DYN_EULER_PAPER};
+        emgss_dyn_model m;
+        XT_REQUIRE(emgss_dyn_init(&m, &cfg) == EMGSS_OK);
+        const size_t ns = emgss_dyn_state_len(&m), nz = emgss_dyn_meas_len(&m);
+        XT_REQUIRE(r.cols == 1 + nm + ns + nz);
+        double x0v[EMGSS_DYN_MAX_STATE];
+        XT_REQUIRE(xt_parse_list(xt_ref_get(&r, "x0"), x0v, EMGSS_DYN_MAX_STATE) == ns);
+        emgss_real x[EMGSS_DYN_MAX_STATE], u[EMGSS_DYN_MAX_MUSCLES], z[EMGSS_DYN_MAX_MEAS];
+        for (size_t i = 0; i < ns; i++) x[i] = (emgss_real)x0v[i];
+        double *cx = malloc(r.rows * ns * sizeof *cx), *rx = malloc(r.rows * ns * sizeof *rx);
+        double *cz = malloc(r.rows * nz * sizeof *cz), *rz = malloc(r.rows * nz * sizeof *rz);
+        XT_REQUIRE(cx && rx && cz && rz);
+        for (size_t k = 0; k < r.rows; k++) {
+            for (size_t i = 0; i < nm; i++) u[i] = (emgss_real)xt_ref_at(&r, k, 1 + i);
+            XT_REQUIRE(emgss_dyn_process(&m, x, u, 1, (emgss_real)T, NULL) == EMGSS_OK);
+            XT_REQUIRE(emgss_dyn_h(&m, x, z) == EMGSS_OK);
+            for (size_t i = 0; i < ns; i++) { cx[k * ns + i] = (double)x[i]; rx[k * ns + i] = xt_ref_at(&r, k, 1 + nm + i); }
+            for (size_t i = 0; i < nz; i++) { cz[k * nz + i] = (double)z[i]; rz[k * nz + i] = xt_ref_at(&r, k, 1 + nm + ns + i); }
+        }
+        const double ex = xt_nw_err(cx, rx, r.rows * ns, 1, 1), ez = xt_nw_err(cz, rz, r.rows * nz, 1, 1);
+        /* double: the file's 1e-12 (rounding order differs from numpy; measured <= 6e-16).
+         * float: 300 steps of float rounding through the recursion, measured <= 1.3e-6
+         * normwise; 2e-5 leaves a factor 16 */
+        const double tol = XT_TOL(1e-12, 2e-5);
+        printf("%s: x nw err %.3g, z nw err %.3g (tol %.3g)\n", files[fi], ex, ez, tol);
+        XT_CHECK(ex <= tol && ez <= tol);
+        free(cx); free(rx); free(cz); free(rz);
+        xt_ref_free(&r);
+    }
+}
+
 int main(void)
 {
+    test_golden_twin();
     test_paper_reduction();
     test_paper_point();
     test_golden_ukf_models();

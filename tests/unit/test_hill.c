@@ -6,6 +6,7 @@
 #include "xt.h"
 #include "rng.h"
 #include "tol.h"
+#include "ref.h"
 XT_MAIN_DEFS
 
 /* eqs. 2-11 written out independently of src/hill.c (angle inside 0.5 <= l <= 1.5). */
@@ -250,8 +251,54 @@ static void test_nonfinite(void)
     XT_CHECK(isnan(emgss_hill_eq12_r(sr, (emgss_real)NAN, EMGSS_R(0.5))));
 }
 
+/* Extra reference (tools/ref/gen_model.py): s0..s5 derived by sympy's symbolic expansion of
+ * eqs. 2-11 (independent of the hand derivation), and thdd at l = 1 in 40-digit arithmetic.
+ * Double in both builds. */
+static void test_golden_sympy(void)
+{
+    xt_ref r;
+    XT_REQUIRE(xt_ref_load(&r, "extra_model_hill_coefs.txt") == 0);
+    XT_REQUIRE(r.cols == 21 && r.rows >= 10);
+    double worst_s = 0.0, worst_a = 0.0;
+    for (size_t i = 0; i < r.rows; i++) {
+        emgss_hill_cfg p;
+        emgss_hill_cfg_default(&p);
+        p.f0_newton = xt_ref_at(&r, i, 0); p.l0_m = xt_ref_at(&r, i, 1); p.lt_m = xt_ref_at(&r, i, 2);
+        p.phi_rad = xt_ref_at(&r, i, 3); p.b0_m = xt_ref_at(&r, i, 4); p.b1_m_per_rad = xt_ref_at(&r, i, 5);
+        p.inertia_kg_m2 = xt_ref_at(&r, i, 6); p.tau_egm_newton_m = xt_ref_at(&r, i, 7);
+        p.q0 = xt_ref_at(&r, i, 8); p.q1 = xt_ref_at(&r, i, 9); p.q2 = xt_ref_at(&r, i, 10);
+        p.arm = xt_ref_at(&r, i, 11) != 0.0 ? EMGSS_HILL_ARM_VIRTUAL_WORK : EMGSS_HILL_ARM_PAPER;
+        double s[EMGSS_HILL_NS];
+        XT_REQUIRE(emgss_hill_coefs(&p, s) == EMGSS_OK);
+        /* s0 and s1 are sums that may cancel (f_A(u0) near a root): measure them against the
+         * size of their terms, the others relative to themselves */
+        const double c = cos(p.phi_rad), u0 = (p.b0_m - p.lt_m) / (p.l0_m * c), u1 = p.b1_m_per_rad / (p.l0_m * c);
+        const double K = fabs(p.f0_newton * c * p.b1_m_per_rad / p.inertia_kg_m2);
+        const double sc[EMGSS_HILL_NS] = {K * (fabs(p.q0) + fabs(p.q1 * u0) + fabs(p.q2) * u0 * u0),
+                                          K * fabs(u1) * (fabs(p.q1) + fabs(2.0 * p.q2 * u0)), 0, 0, 0, 0};
+        for (int k = 0; k < EMGSS_HILL_NS; k++) {
+            const double want = xt_ref_at(&r, i, 12 + (size_t)k);
+            const double e = fabs(s[k] - want) / (sc[k] > 0.0 ? sc[k] : fabs(want));
+            if (e > worst_s) worst_s = e;
+            /* 1e-13: s3 = K exp(10 u0 - 15) inherits eps (10 |u0| + 15) from its exponent */
+            XT_CHECK_MSG(e <= 1e-13, "set %zu s%d: %.17g vs %.17g", i, k, s[k], want);
+        }
+        const double th = xt_ref_at(&r, i, 18), a = xt_ref_at(&r, i, 19), want = xt_ref_at(&r, i, 20);
+        double scale;
+        (void)direct_accel(&p, th, a, &scale);
+        const double e1 = fabs(emgss_hill_eq12(s, th, a) - want) / scale;
+        const double e2 = fabs(emgss_hill_accel(&p, th, a) - want) / scale;
+        if (e1 > worst_a) worst_a = e1;
+        if (e2 > worst_a) worst_a = e2;
+        XT_CHECK(e1 <= 1e-12 && e2 <= 1e-12);
+    }
+    printf("sympy reference: %zu sets, max err of s %.3g (of term scale), of thdd %.3g (term scale)\n", r.rows, worst_s, worst_a);
+    xt_ref_free(&r);
+}
+
 int main(void)
 {
+    test_golden_sympy();
     test_defaults_and_golden();
     test_eq12_vs_direct();
     test_outside_band();

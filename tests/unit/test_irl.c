@@ -7,6 +7,7 @@
 #include "xt.h"
 #include "rng.h"
 #include "tol.h"
+#include "ref.h"
 XT_MAIN_DEFS
 
 /* Table II of the paper: rows psi_RMS, psi_WC. */
@@ -231,8 +232,45 @@ static void test_process(void)
     emgss_irl_process(&irl, NULL, NULL, 0);
 }
 
+/* Extra reference (tools/ref/gen_model.py): numpy.polyfit on noisy data sets, including two
+ * loads (reduced order), offset loads (60..63 kg) and a single load. psi at the data is
+ * compared normwise (the monomial lambdas of offset loads are ill-conditioned by nature;
+ * they are compared only to 1e-6 there). */
+static void test_golden_polyfit(void)
+{
+    char **names = NULL;
+    const size_t n = xt_ref_list("extra_model_irl_fit_", ".txt", &names);
+    XT_CHECK(n >= 5);
+    for (size_t f = 0; f < n; f++) {
+        xt_ref r;
+        XT_REQUIRE(xt_ref_load(&r, names[f]) == 0);
+        double m[64], y[64], want[3], lam[3], pc[64], pr[64];
+        XT_REQUIRE(r.rows <= 64 && r.cols == 2);
+        XT_REQUIRE(xt_parse_list(xt_ref_get(&r, "lambda"), want, 3) == 3);
+        const size_t used_want = (size_t)xt_ref_num(&r, "n_coef_used");
+        for (size_t i = 0; i < r.rows; i++) { m[i] = xt_ref_at(&r, i, 0); y[i] = xt_ref_at(&r, i, 1); }
+        size_t used = 0;
+        const emgss_status st = emgss_irl_fit(m, y, r.rows, 3, lam, &used);
+        XT_EQ_INT(st, used_want < 3 ? EMGSS_WREDUCED : EMGSS_OK);
+        XT_EQ_INT(used, used_want);
+        double mmax = 0.0;
+        for (size_t i = 0; i < r.rows; i++) {
+            pc[i] = emgss_irl_psi(lam, m[i]);
+            pr[i] = emgss_irl_psi(want, m[i]);
+            if (m[i] > mmax) mmax = m[i];
+        }
+        const double e = xt_nw_err(pc, pr, r.rows, 1, 1);
+        printf("%s: psi nw err %.3g, lambda = [%.6g %.6g %.6g]\n", names[f], e, lam[0], lam[1], lam[2]);
+        XT_CHECK(e <= 1e-10);
+        XT_ARRAY_NEAR(lam, want, 3, 1e-12, mmax > 10.0 ? 1e-6 : 1e-10);
+        xt_ref_free(&r);
+    }
+    xt_ref_list_free(names, n);
+}
+
 int main(void)
 {
+    test_golden_polyfit();
     test_table2_example();
     test_fit_golden();
     test_fit_reduced();
