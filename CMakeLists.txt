@@ -37,7 +37,7 @@ set(EMGSS_REAL_IS_FLOAT ${EMGSS_REAL_FLOAT})
 configure_file(include/emgss/emgss_config.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/emgss/emgss_config.h @ONLY)
 
 # ---- emgss_core: libc + libm only, no heap, no stdio (firmware links this) ----
-file(GLOB EMGSS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+file(GLOB EMGSS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c ${CMAKE_CURRENT_SOURCE_DIR}/src/internal/*.c)
 add_library(emgss_core ${EMGSS_CORE_SOURCES})
 target_include_directories(emgss_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

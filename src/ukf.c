@@ -7,12 +7,6 @@
 #include "internal/linalg.h"
 #include "internal/math.h"
 
-/* The core's CMake glob takes only the .c files directly in src/, so src/internal/linalg.c is
- * compiled here, as part of this translation unit (its functions keep external linkage for
- * other modules and the tests). Remove this line once the .c files of src/internal are added
- * to EMGSS_CORE_SOURCES. */
-#include "internal/linalg.c"
-
 #if EMGSS_UKF_MAX_M > 65535
 #error "EMGSS_UKF_MAX_M must fit the uint16_t channel index"
 #endif

@@ -1,0 +1,102 @@
+/* SPDX-License-Identifier: MIT */
+/* calib.h: offline calibration of a subject's estimator from recorded trials (emgss_offline). */
+#ifndef EMGSS_CALIB_H
+#define EMGSS_CALIB_H
+
+/**
+ * @file
+ * From training trials (raw sEMG plus a measured angle, a known external load) to a complete
+ * emgss_est_cfg (docs/calibration.md):
+ *
+ *  1. features: the estimator's own front end (estimator.h, emgss_est_features), so the
+ *     calibration sees exactly the numbers the device will;
+ *  2. the angle: averaged per frame (robust to goniometers held in steps), low-passed with a
+ *     zero-phase Butterworth (smooth_hz), differentiated by central differences;
+ *  3. normalisation: per channel and feature the trial peak (99th percentile); with two or
+ *     more distinct loads the IRL lambdas of eq. 22 are fitted to (load, peak) (irl.h),
+ *     otherwise a fixed reference (the mean peak);
+ *  4. dynamics: for each point of a grid over the nonlinear parameters (A, g = g1 = g2, delay d,
+ *     passive exponent s4) the activations are recomputed and the model, linear in
+ *     (s0, s1, s2, s3 per muscle-joint pair, s5 per joint, and the damping for the emgss model),
+ *     is solved by least squares against the smoothed acceleration one frame ahead (eq. 14);
+ *     the grid point with the least residual wins;
+ *  5. measurement: eq. 18 per channel and feature by least squares; R = the full covariance of
+ *     the residuals (one channel's RMS and WC are strongly correlated); Q from the dynamics
+ *     and integration residuals;
+ *  6. model EMGSS only: the ridge sensor (a linear read-out of lagged log-features,
+ *     regularisation chosen by blocked cross-validation inside the training frames), fused
+ *     by the UKF as a measurement of theta with its cross-validated error variance;
+ *  7. initial state, P0 and joint limits from the training angles.
+ *
+ * Deterministic; bounded time (the grid is fixed; each point is one pass over the frames);
+ * computed in double (the front end runs in emgss_real as on the device). Allocates with
+ * malloc (hosted); no stdio.
+ */
+
+#include "emgss/estimator.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum emgss_calib_model {
+    EMGSS_CALIB_PAPER = 0,  /**< the paper exactly: eq. 14 (Euler), eq. 18 RMS+WC, no damping,
+                                 no ridge sensor */
+    EMGSS_CALIB_EMGSS = 1   /**< the paper plus viscous damping and the fused ridge sensor */
+} emgss_calib_model;
+
+/** One training trial. */
+typedef struct emgss_calib_trial {
+    const emgss_real *emg;     /**< [n_samples * n_ch] raw, interleaved, input units */
+    size_t n_samples;
+    const double *angle_rad;   /**< [n_samples * n_joints] measured angle at fs; NaN = missing */
+    double load_kg;            /**< external load of this trial, >= 0 */
+    const uint8_t *use_frame;  /**< [n_samples / frame_len] 1 = usable for fitting; NULL = all */
+} emgss_calib_trial;
+
+typedef struct emgss_calib_opts {
+    emgss_calib_model model;
+    double smooth_hz;          /**< angle low-pass before differentiation (default 4 Hz) */
+    int irl;                   /**< -1 auto (>= 2 distinct loads), 0 off, 1 on (default -1) */
+    unsigned ridge_lags;       /**< ridge sensor lags (default 10) */
+    unsigned ridge_lag_step;   /**< frames between lags (default 2: 200 ms of history) */
+    double limit_margin;       /**< joint-limit margin as a fraction of the range (0.05) */
+} emgss_calib_opts;
+
+typedef struct emgss_calib_report {
+    double act_shape, act_g;   /**< chosen A and g1 = g2 */
+    unsigned act_delay_frames; /**< chosen d */
+    double s4;                 /**< chosen passive exponent */
+    double dyn_rmse_rad_s2[EMGSS_EST_MAX_JOINTS]; /**< acceleration fit residual */
+    double dyn_r2[EMGSS_EST_MAX_JOINTS];
+    double meas_r2[EMGSS_EST_MAX_CH][2];          /**< eq. 18 fit R^2 per channel, feature */
+    double ridge_lambda;
+    double ridge_cv_rmse_rad[EMGSS_EST_MAX_JOINTS];
+    int irl_used;
+    size_t n_frames;           /**< frames used for fitting */
+} emgss_calib_report;
+
+void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);
+
+/**
+ * Calibrate. base gives the preprocessing (fs_hz, frame_s, n_ch, band-pass, notch,
+ * wc_window, n_feat, input = RAW), n_joints and the channel-to-joint assignment
+ * (base->channels[c].n_joints / joint[]); everything else of *out is computed.
+ * @return EMGSS_OK; EMGSS_EINVAL (base invalid, no trial, a trial shorter than 2 s of frames,
+ *         loads < 0, a channel whose features are all zero); EMGSS_ENUMERIC (no usable
+ *         frames, a singular fit); EMGSS_EIO (out of memory).
+ */
+emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *opt,
+                             const emgss_calib_trial *trials, size_t n_trials, emgss_est_cfg *out,
+                             emgss_calib_report *rep);
+
+/** Frames of a trial's angle: per-frame mean of angle_rad over the frame's samples (NaN when
+ *  all are missing), for n_frames = n_samples / frame_len. Used by calibration and by the
+ *  CLI's evaluation, so both compare against the same reference. */
+void emgss_calib_frame_angle(const double *angle_rad, size_t n_samples, unsigned n_joints,
+                             size_t frame_len, double *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,254 @@
+/* SPDX-License-Identifier: MIT */
+/* estimator.h: the streaming raw-sEMG-to-joint-angle estimator (the product). */
+#ifndef EMGSS_ESTIMATOR_H
+#define EMGSS_ESTIMATOR_H
+
+/**
+ * @file
+ * One object takes raw sEMG (interleaved channels, any block size, fs 500..4000 Hz) and gives,
+ * every frame (default 10 ms), each joint's angle, velocity and acceleration with their
+ * variances. The chain (docs/estimator.md):
+ *
+ *   per sample and channel:  band-pass (Butterworth, default order 4, 20-450 Hz, the upper
+ *                            edge pulled to 0.45 fs when fs requires it) -> optional notch
+ *   per frame and channel:   RMS (eq. 15), WC = mean |cA4| of db3 (eq. 17), MAV = mean |x|
+ *                            (rectification) -> normalisation (by a reference, or by the IRL
+ *                            psi(load) of eqs. 22-23) -> activation dynamics (recursive filter
+ *                            and eq. 1) at the frame rate
+ *   per frame:               UKF predict with the previous frame's activations as input
+ *                            (eq. 14, dynamics.h), update with the normalised features as
+ *                            measurements (eq. 18), masked for faulty channels; optional fusion
+ *                            of a learned linear angle read-out ("ridge sensor"); joint limits.
+ *
+ * Input modes: EMGSS_EST_RAW (samples at fs_hz), EMGSS_EST_ENVELOPE (one row per frame of
+ * normalised envelopes, e.g. OpenSim .sto; they are both the activation-dynamics input and the
+ * one measurement feature per channel), EMGSS_EST_ACTIVATION (one row per frame of muscle
+ * activations in [0, 1]: the activation dynamics are skipped; activations are also the
+ * measurement feature).
+ *
+ * Memory: the object (declared below, static or on the stack) plus one caller buffer of
+ * emgss_est_buf_len(cfg) elements; no heap, ever. The configuration is borrowed (it may be a
+ * const in flash, e.g. the header `emgss export-c` writes) and must outlive the object.
+ * Work per frame is bounded: fixed loops over channels, sections, joints and sigma points;
+ * no data-dependent iteration.
+ *
+ * Faults (docs/estimator.md, "Channel health"): a sample that is NaN or infinite is replaced by
+ * 0 before the filters (their state stays finite) and marks its channel; a channel whose
+ * band-passed RMS stays below flat_rms (electrode off), or with a fraction of samples at or
+ * beyond sat_abs (ADC saturation), is masked: its features leave the UKF update and its
+ * activation is replaced by act_rest. It returns to use fault_hold_frames frames after the
+ * fault clears. The output says which channels are in use.
+ *
+ * Units: angles in rad, velocities rad/s, accelerations rad/s^2, time in frames; raw EMG in the
+ * units the calibration used (mV for the CLI).
+ */
+
+#include "emgss/types.h"
+#include "emgss/activation.h"
+#include "emgss/dynamics.h"
+#include "emgss/filter.h"
+#include "emgss/rms.h"
+#include "emgss/ukf.h"
+#include "emgss/wavelet.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define EMGSS_EST_CFG_VERSION 1u
+#define EMGSS_EST_MAX_CH 16u
+#define EMGSS_EST_MAX_JOINTS 4u
+/** Ridge read-out: at most this many weights per joint (lags x channels x features). */
+#define EMGSS_EST_RIDGE_MAX 256u
+
+typedef enum emgss_est_input {
+    EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */
+    EMGSS_EST_ENVELOPE = 1,   /**< normalised envelopes, one row per frame */
+    EMGSS_EST_ACTIVATION = 2  /**< muscle activations, one row per frame */
+} emgss_est_input;
+
+/** Feature indices of feat_ref / irl_lambda. */
+enum { EMGSS_EST_F_RMS = 0, EMGSS_EST_F_WC = 1, EMGSS_EST_F_MAV = 2, EMGSS_EST_NF = 3 };
+
+/** Everything a calibration produces. Plain data: it can be written as a C initialiser. */
+typedef struct emgss_est_cfg {
+    uint32_t version;          /**< EMGSS_EST_CFG_VERSION */
+    emgss_est_input input;     /**< RAW (default), ENVELOPE or ACTIVATION */
+    double fs_hz;              /**< RAW: 500..4000 Hz; others: ignored (rows are frames) */
+    double frame_s;            /**< frame period, 0.001..0.1 s (default 0.01); RAW: fs_hz frame_s
+                                    must be an integer >= 2 */
+    uint16_t n_ch;             /**< EMG channels, 1..EMGSS_EST_MAX_CH (muscle m = channel m) */
+    /* preprocessing (RAW) */
+    uint8_t bp_order;          /**< band-pass order 1..8 (default 4); 0 = none */
+    double bp_lo_hz, bp_hi_hz; /**< band edges (default 20, 450); hi is pulled to 0.45 fs if above */
+    double notch_hz;           /**< mains notch (50 or 60), 0 = off (default) */
+    double notch_q;            /**< notch quality factor (default 30) */
+    uint32_t wc_window;        /**< WC trailing window in samples, 0 = the frame (the paper) */
+    uint8_t n_feat;            /**< measurement features per channel: 1 (RMS) or 2 (RMS, WC);
+                                    ENVELOPE/ACTIVATION: 1 */
+    /* normalisation */
+    emgss_real feat_ref[EMGSS_EST_MAX_CH][EMGSS_EST_NF]; /**< feature / ref (> 0), used when
+                                    irl_enabled == 0 */
+    uint8_t irl_enabled;       /**< 1: divide by psi(load_kg) of eq. 22 instead (eq. 23) */
+    double irl_lambda[EMGSS_EST_MAX_CH][EMGSS_EST_NF][3]; /**< lambda0..2 per channel, feature */
+    double load_kg;            /**< the session's external load, >= 0 (emgss_est_set_load) */
+    /* activation dynamics at the frame rate */
+    double act_g1, act_g2;     /**< |g| < 1 (default -0.5, -0.5) */
+    uint16_t act_delay_frames; /**< electromechanical delay in frames (default 0) */
+    double act_shape;          /**< A of eq. 1 in [-3, 0] (default -1) */
+    emgss_real act_rest[EMGSS_EST_MAX_CH]; /**< activation used for a masked channel */
+    /* model (dynamics.h): n_joints 1..4, pairs, joints; channels = the measurement model */
+    uint8_t n_joints;
+    uint8_t n_pairs;
+    emgss_dyn_pair pairs[EMGSS_DYN_MAX_PAIRS];
+    emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
+    emgss_dyn_channel channels[EMGSS_EST_MAX_CH]; /**< n_ch of them, n_feat features each */
+    emgss_dyn_integrator integrator;
+    /* UKF */
+    double ukf_alpha, ukf_beta, ukf_kappa;  /**< default 1, 2, 0 */
+    emgss_ukf_sigma_mode sigma_mode;        /**< default EMGSS_UKF_SIGMA_REDRAW (filterpy) */
+    emgss_real Q[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N]; /**< n x n row-major, n = 3 n_joints */
+    emgss_real R[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M]; /**< m x m row-major, m = meas_len */
+    emgss_real x0[EMGSS_UKF_MAX_N];
+    emgss_real P0[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
+    /* ridge sensor: theta_j = w[j][0] + sum_i w[j][1 + i] log(max(feature_i(lag), 1e-6)) with
+     * i over (lag l = 0..n_lags-1 at lag_step frames, channel, feature) lag-major; fused as a
+     * measurement of theta_j with variance ridge_var_rad2[j]. 0 lags = off. */
+    uint8_t ridge_n_lags;
+    uint8_t ridge_lag_step;
+    emgss_real ridge_w[EMGSS_EST_MAX_JOINTS][1 + EMGSS_EST_RIDGE_MAX];
+    emgss_real ridge_var_rad2[EMGSS_EST_MAX_JOINTS];
+    /* joint limits */
+    emgss_real theta_min_rad[EMGSS_EST_MAX_JOINTS];
+    emgss_real theta_max_rad[EMGSS_EST_MAX_JOINTS];
+    /* channel health (RAW) */
+    emgss_real flat_rms;       /**< band-passed RMS below this = flat; 0 = off */
+    emgss_real sat_abs;        /**< |raw| at or above this = saturated sample; 0 = off */
+    uint16_t fault_hold_frames;/**< frames a channel stays masked after its fault clears */
+    uint8_t open_loop;         /**< 1: predict only, never update (the open-loop Hill-model
+                                    baseline, "HMM" in the paper's Fig. 6) */
+} emgss_est_cfg;
+
+/** Measurement and input dimensions of a cfg. */
+size_t emgss_est_state_len(const emgss_est_cfg *cfg);
+size_t emgss_est_meas_len(const emgss_est_cfg *cfg);
+
+/** Per-frame result. */
+typedef struct emgss_est_out {
+    uint64_t frame;                              /**< frame index since init/reset */
+    emgss_real angle_rad[EMGSS_EST_MAX_JOINTS];
+    emgss_real vel_rad_s[EMGSS_EST_MAX_JOINTS];
+    emgss_real acc_rad_s2[EMGSS_EST_MAX_JOINTS];
+    emgss_real angle_var[EMGSS_EST_MAX_JOINTS];  /**< rad^2 */
+    emgss_real vel_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s)^2 */
+    emgss_real acc_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s^2)^2 */
+    emgss_real ridge_angle_rad[EMGSS_EST_MAX_JOINTS]; /**< the ridge sensor's own read-out
+                                                   (valid when flags has RIDGE_VALID) */
+    emgss_real nis;                              /**< NIS of this frame's update (0 if none) */
+    uint32_t ch_in_use;      /**< bit c: channel c's features were used */
+    uint32_t ch_flat;        /**< bit c: channel c flat this frame */
+    uint32_t ch_saturated;   /**< bit c: channel c saturated this frame */
+    uint32_t ch_nonfinite;   /**< bit c: channel c had a NaN/Inf sample this frame */
+    uint16_t flags;          /**< EMGSS_EST_FLAG_* */
+} emgss_est_out;
+
+#define EMGSS_EST_FLAG_PREDICT_FAILED 0x01u /**< predict refused; state held */
+#define EMGSS_EST_FLAG_UPDATE_FAILED  0x02u /**< update refused; prior kept */
+#define EMGSS_EST_FLAG_LIMITED        0x04u /**< a joint limit clamped the state */
+#define EMGSS_EST_FLAG_COV_RESET      0x08u /**< repeated failures: P reset to P0 */
+#define EMGSS_EST_FLAG_RIDGE_USED     0x10u /**< the ridge sensor was fused */
+#define EMGSS_EST_FLAG_RIDGE_VALID    0x20u /**< ridge_angle_rad holds a read-out */
+
+/** The estimator (fields private unless marked). */
+typedef struct emgss_est {
+    const emgss_est_cfg *cfg;
+    emgss_dyn_model dyn;
+    emgss_ukf ukf;
+    emgss_sos bp, notch;
+    emgss_rms_win rms;
+    emgss_wc wc;
+    emgss_act act;
+    emgss_real bp_coef[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)];
+    emgss_real notch_coef[EMGSS_SOS_COEF_LEN(1)];
+    emgss_real inv_scale[EMGSS_EST_MAX_CH][EMGSS_EST_NF];
+    emgss_real mav_acc[EMGSS_EST_MAX_CH];
+    emgss_real a_prev[EMGSS_EST_MAX_CH];
+    emgss_real *ridge_hist;  /* in buf: ring of ridge_span frames x n_ch n_feat log-features */
+    size_t ridge_span, ridge_pos, ridge_filled;
+    uint16_t sat_count[EMGSS_EST_MAX_CH];
+    uint16_t hold[EMGSS_EST_MAX_CH];
+    uint32_t nonfinite_mask;
+    size_t pos;              /* samples of the pending frame */
+    size_t frame_len;        /**< read-only: samples per frame (1 for frame-rate inputs) */
+    size_t n_state, n_meas;  /**< read-only */
+    uint64_t frame;
+    uint16_t fail_run;
+    emgss_real *scratch;     /* in buf: one frame of filtered samples */
+} emgss_est;
+
+/** A default configuration for n_ch channels and n_joints joints at fs_hz (RAW): paper
+ *  preprocessing, identity-like model (no muscles' effect: calibrate before use), all
+ *  channels on joint 0 (spread round-robin over joints when n_joints > 1). */
+void emgss_est_cfg_default(emgss_est_cfg *cfg, uint16_t n_ch, uint8_t n_joints, double fs_hz);
+
+/** Buffer length in elements that init needs for cfg (0 if cfg is invalid). */
+size_t emgss_est_buf_len(const emgss_est_cfg *cfg);
+
+/**
+ * Validate cfg, design the filters, and set up every stage over buf.
+ * @return EMGSS_OK; EMGSS_EINVAL (a field out of range: version, n_ch, fs_hz, frame_s,
+ *         filter edges, n_feat, activation, joints/pairs/channels (dynamics.h), limits
+ *         min >= max, meas_len > EMGSS_UKF_MAX_M, IRL psi <= 0); EMGSS_ESIZE (buf_len <
+ *         emgss_est_buf_len(cfg)); EMGSS_ENUMERIC (P0 not positive definite, non-finite
+ *         coefficients); EMGSS_EUNSTABLE (a filter design). Cost: filter design and one
+ *         Cholesky; call it once, not per frame.
+ */
+emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *cfg, emgss_real *buf, size_t buf_len);
+
+/** Back to just-initialised (filters, features, activations, UKF at x0/P0). */
+void emgss_est_reset(emgss_est *est);
+
+/** Restart the state estimate from x (NULL: the prior x0) and P (NULL: P0), e.g. at the start
+ *  of a test block; filters and features keep running.
+ *  @return EMGSS_OK; EMGSS_ENUMERIC (x not finite or P not positive definite: unchanged). */
+emgss_status emgss_est_set_state(emgss_est *est, const emgss_real *x, const emgss_real *P);
+
+/** Change the session's external load (IRL normalisation); takes effect from the next frame.
+ *  @return EMGSS_OK; EMGSS_EINVAL (load < 0 or psi(load) <= 0 for a used feature; nothing
+ *  changed). */
+emgss_status emgss_est_set_load(emgss_est *est, double load_kg);
+
+/** The number of output rows the next process call over n_rows input rows gives. */
+size_t emgss_est_rows_for(const emgss_est *est, size_t n_rows);
+
+/**
+ * Feed n_rows input rows (n_ch values each, interleaved): samples in RAW mode, frames
+ * otherwise. Writes one emgss_est_out per completed frame.
+ * @param out_cap capacity of out in rows, >= emgss_est_rows_for(est, n_rows) (EMGSS_ASSERT;
+ *        in Release extra rows are computed but not written).
+ * @return rows written. Never fails: faults are reported in the rows. Bit-identical whatever
+ *         the block split.
+ * Cost per sample: n_ch (5 n_sec + WC) mul-add; per frame: one UKF predict and update.
+ */
+size_t emgss_est_process(emgss_est *est, const emgss_real *in, size_t n_rows, emgss_est_out *out,
+                         size_t out_cap);
+
+/** Raw (unnormalised) features of one frame, from the front end alone. */
+typedef struct emgss_est_feat {
+    emgss_real rms[EMGSS_EST_MAX_CH];   /**< band-passed RMS (eq. 15), input units */
+    emgss_real wc[EMGSS_EST_MAX_CH];    /**< WC = mean |cA4| (0 when n_feat == 1) */
+    emgss_real mav[EMGSS_EST_MAX_CH];   /**< mean |x| of the band-passed frame */
+    uint32_t flat, saturated, nonfinite; /**< fault bits as in emgss_est_out */
+} emgss_est_feat;
+
+/** RAW mode only: run the front end (sanitising, filters, RMS, WC, MAV, channel health)
+ *  without the model, for calibration and inspection (`emgss features`): exactly the numbers
+ *  the estimator normalises. Same capacity contract as emgss_est_process. Do not mix with
+ *  emgss_est_process on one object without a reset. @return rows written. */
+size_t emgss_est_features(emgss_est *est, const emgss_real *in, size_t n_rows, emgss_est_feat *feat,
+                          size_t out_cap);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,704 @@
+/* SPDX-License-Identifier: MIT */
+/* calib.c: offline calibration of an estimator configuration (see calib.h). */
+#include "emgss/calib.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/filter.h"
+#include "emgss/irl.h"
+#include "lsq.h"
+
+#define NJ_MAX EMGSS_EST_MAX_JOINTS
+#define NCH_MAX EMGSS_EST_MAX_CH
+/* Frames at each trial's start left out of every fit (filter and feature transients). */
+#define WARMUP_FRAMES 20u
+#define DNAN ((double)NAN)
+#define DINF ((double)INFINITY)
+
+typedef struct tdata {
+    size_t nf;
+    double load;
+    emgss_est_feat *feat;   /* [nf] raw features */
+    double *th, *thd, *thdd;/* [nf * nj] smoothed angle and derivatives */
+    uint8_t *use;           /* [nf] usable for fitting */
+    double *z;              /* [nf * nz] normalised measurement features */
+    double *e;              /* [nf * n_ch] normalised MAV (activation-dynamics input) */
+    double *a;              /* [nf * n_ch] activations at the current grid point */
+} tdata;
+
+void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
+{
+    memset(o, 0, sizeof *o);
+    o->model = model;
+    o->smooth_hz = 4.0;
+    o->irl = -1;
+    o->ridge_lags = 10;
+    o->ridge_lag_step = 2;
+    o->limit_margin = 0.05;
+}
+
+void emgss_calib_frame_angle(const double *angle_rad, size_t n_samples, unsigned nj, size_t fl,
+                             double *out)
+{
+    size_t nf = n_samples / fl;
+    for (size_t k = 0; k < nf; k++)
+        for (unsigned j = 0; j < nj; j++) {
+            double s = 0.0;
+            size_t n = 0;
+            for (size_t i = 0; i < fl; i++) {
+                double v = angle_rad[(k * fl + i) * nj + j];
+                if (isfinite(v)) { s += v; n++; }
+            }
+            out[k * nj + j] = n ? s / (double)n : DNAN;
+        }
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* q-quantile of v[0..n) (copies; n > 0). */
+static double quantile(const double *v, size_t n, double q, double *tmp)
+{
+    memcpy(tmp, v, n * sizeof *tmp);
+    qsort(tmp, n, sizeof *tmp, cmp_double);
+    size_t i = (size_t)(q * (double)(n - 1) + 0.5);
+    return tmp[i];
+}
+
+static void free_tdata(tdata *t, size_t n)
+{
+    if (!t) return;
+    for (size_t i = 0; i < n; i++) {
+        free(t[i].feat); free(t[i].th); free(t[i].thd); free(t[i].thdd);
+        free(t[i].use); free(t[i].z); free(t[i].e); free(t[i].a);
+    }
+    free(t);
+}
+
+/* Smooth (zero-phase low-pass, with NaN gaps filled by the previous value) and differentiate
+ * the frame angle. */
+static int smooth_angle(const double *ang, size_t nf, unsigned nj, double frame_s, double fc,
+                        double *th, double *thd, double *thdd)
+{
+    double sos[6 * 2];
+    uint16_t n_sec = 0;
+    double fs = 1.0 / frame_s;
+    if (!(fc < 0.45 * fs)) fc = 0.45 * fs;
+    if (emgss_butter_design_f64(2, EMGSS_BAND_LOW, fc, 0.0, fs, sos, 12, &n_sec) != EMGSS_OK) return -1;
+    double *x = malloc(nf * sizeof *x), *y = malloc(nf * sizeof *y);
+    double *scr = malloc(EMGSS_SOSFILTFILT_SCRATCH_LEN(nf, n_sec) * sizeof *scr);
+    if (!x || !y || !scr) { free(x); free(y); free(scr); return -1; }
+    int rc = 0;
+    for (unsigned j = 0; j < nj; j++) {
+        double last = DNAN;
+        for (size_t k = 0; k < nf; k++) if (isfinite(ang[k * nj + j])) { last = ang[k * nj + j]; break; }
+        if (!isfinite(last)) { rc = -1; break; }
+        for (size_t k = 0; k < nf; k++) {
+            if (isfinite(ang[k * nj + j])) last = ang[k * nj + j];
+            x[k] = last;
+        }
+        if (emgss_sosfiltfilt(sos, n_sec, x, 1, nf, y, 1, scr, EMGSS_SOSFILTFILT_SCRATCH_LEN(nf, n_sec)) != EMGSS_OK) {
+            rc = -1;
+            break;
+        }
+        for (size_t k = 0; k < nf; k++) {
+            size_t km = k ? k - 1 : 0, kp = k + 1 < nf ? k + 1 : nf - 1;
+            th[k * nj + j] = y[k];
+            thd[k * nj + j] = (y[kp] - y[km]) / ((double)(kp - km) * frame_s);
+        }
+        for (size_t k = 0; k < nf; k++) {
+            size_t km = k ? k - 1 : 0, kp = k + 1 < nf ? k + 1 : nf - 1;
+            thdd[k * nj + j] = (thd[kp * nj + j] - thd[km * nj + j]) / ((double)(kp - km) * frame_s);
+        }
+    }
+    free(x); free(y); free(scr);
+    return rc;
+}
+
+static double feat_of(const emgss_est_feat *f, unsigned ch, unsigned which)
+{
+    return which == EMGSS_EST_F_RMS ? (double)f->rms[ch] : which == EMGSS_EST_F_WC ? (double)f->wc[ch] : (double)f->mav[ch];
+}
+
+/* Activations for (A, g, d) from the normalised MAV, through the library's own activation
+ * object (the estimator's arithmetic). */
+static int compute_activation(const tdata *t, unsigned n_ch, double A, double g, unsigned d, double *a)
+{
+    emgss_act act;
+    emgss_act_cfg ac;
+    emgss_act_cfg_default(&ac);
+    ac.n_ch = (uint16_t)n_ch;
+    ac.g1 = g;
+    ac.g2 = g;
+    ac.delay_samples = d;
+    ac.shape = A;
+    size_t sl = EMGSS_ACT_STATE_LEN(n_ch, d);
+    emgss_real *state = malloc(sl * sizeof *state);
+    if (!state) return -1;
+    if (emgss_act_init(&act, &ac, state, sl) != EMGSS_OK) { free(state); return -1; }
+    for (size_t k = 0; k < t->nf; k++) {
+        emgss_real e[NCH_MAX], out[NCH_MAX];
+        for (unsigned ch = 0; ch < n_ch; ch++) e[ch] = (emgss_real)t->e[k * n_ch + ch];
+        emgss_act_process(&act, e, out, NULL, 1);
+        for (unsigned ch = 0; ch < n_ch; ch++) a[k * n_ch + ch] = (double)out[ch];
+    }
+    free(state);
+    return 0;
+}
+
+/* Pairs of the model: one per (channel, joint it is assigned to). */
+typedef struct pair_map { unsigned n; unsigned ch[EMGSS_DYN_MAX_PAIRS], joint[EMGSS_DYN_MAX_PAIRS]; } pair_map;
+
+static void make_pairs(const emgss_est_cfg *b, pair_map *pm)
+{
+    pm->n = 0;
+    for (unsigned ch = 0; ch < b->n_ch; ch++) {
+        const emgss_dyn_channel *dc = &b->channels[ch];
+        unsigned nj = dc->n_joints == 2 ? 2u : 1u;
+        for (unsigned i = 0; i < nj && pm->n < EMGSS_DYN_MAX_PAIRS; i++) {
+            pm->ch[pm->n] = ch;
+            pm->joint[pm->n] = dc->joint[i] < b->n_joints ? dc->joint[i] : 0u;
+            pm->n++;
+        }
+    }
+}
+
+/* Acceleration regressor of joint j at frame k (predicting frame k+1):
+ * per pair on j: a, a th, a th^2, exp(s4 th); then -sin(th); then -thd (emgss: damping). */
+static size_t dyn_row(const pair_map *pm, unsigned j, const tdata *t, size_t k, unsigned n_ch,
+                      unsigned nj, double s4, int damping, double *row)
+{
+    size_t p = 0;
+    double th = t->th[k * nj + j];
+    for (unsigned i = 0; i < pm->n; i++) {
+        if (pm->joint[i] != j) continue;
+        double a = t->a[k * n_ch + pm->ch[i]];
+        row[p++] = a;
+        row[p++] = a * th;
+        row[p++] = a * th * th;
+        row[p++] = exp(s4 * th);
+    }
+    row[p++] = -sin(th);
+    if (damping) row[p++] = -t->thd[k * nj + j];
+    return p;
+}
+
+typedef struct dyn_fit {
+    double w[NJ_MAX][EMGSS_LSQ_MAX_P];
+    size_t p[NJ_MAX];
+    double rss[NJ_MAX], tss[NJ_MAX];
+    size_t n;
+    double score;
+} dyn_fit;
+
+static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, unsigned n_ch, unsigned nj,
+                        double s4, int damping, emgss_lsq *acc, dyn_fit *out)
+{
+    double row[EMGSS_LSQ_MAX_P];
+    out->score = 0.0;
+    out->n = 0;
+    for (unsigned j = 0; j < nj; j++) {
+        size_t p = 0;
+        for (unsigned i = 0; i < pm->n; i++) if (pm->joint[i] == j) p += 4;
+        p += 1u + (damping ? 1u : 0u);
+        if (p > EMGSS_LSQ_MAX_P) return -1;
+        acc[j].p = p;
+        emgss__lsq_clear(&acc[j]);
+        double sy = 0.0, syy = 0.0;
+        size_t n = 0;
+        for (size_t t = 0; t < n_trials; t++)
+            for (size_t k = 0; k + 1 < td[t].nf; k++) {
+                if (!td[t].use[k] || !td[t].use[k + 1]) continue;
+                dyn_row(pm, j, &td[t], k, n_ch, nj, s4, damping, row);
+                double y = td[t].thdd[(k + 1) * nj + j];
+                emgss__lsq_add(&acc[j], row, y, 1.0);
+                sy += y;
+                syy += y * y;
+                n++;
+            }
+        if (n < p + 10) return -1;
+        if (emgss__lsq_solve(&acc[j], 1e-6, out->w[j], &out->rss[j]) != 0) return -1;
+        out->p[j] = p;
+        out->tss[j] = syy - sy * sy / (double)n;
+        out->score += out->rss[j] / (out->tss[j] > 0 ? out->tss[j] : 1.0);
+        out->n = n;
+    }
+    return 0;
+}
+
+/* Ridge sensor: standardised lagged log-features -> theta_j, lambda by blocked CV. */
+static size_t ridge_cols(const emgss_est_cfg *b, unsigned lags) { return (size_t)lags * b->n_ch * b->n_feat; }
+
+static int ridge_row(const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step, double *row)
+{
+    size_t span = (size_t)(lags - 1u) * step;
+    if (k < span) return 0;
+    for (unsigned l = 0; l < lags; l++) {
+        const double *z = t->z + (k - (size_t)l * step) * nz;
+        for (size_t i = 0; i < nz; i++) row[(size_t)l * nz + i] = log(z[i] > 1e-6 ? z[i] : 1e-6);
+    }
+    return 1;
+}
+
+static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
+                     unsigned step, emgss_est_cfg *out, emgss_calib_report *rep)
+{
+    const size_t nz = (size_t)b->n_ch * b->n_feat, p = ridge_cols(b, lags);
+    if (p + 1 > EMGSS_LSQ_MAX_P || p > EMGSS_EST_RIDGE_MAX) return -1;
+    static const double lambdas[] = {1e-4, 1e-3, 1e-2, 1e-1, 1.0};
+    const unsigned n_fold = 4, nl = (unsigned)(sizeof lambdas / sizeof lambdas[0]);
+    double *row = malloc((p + 1) * sizeof *row);
+    emgss_lsq fold_acc[4];
+    double *w = malloc((p + 1) * sizeof *w);
+    double cv_err[5][NJ_MAX];
+    int rc = -1;
+    memset(cv_err, 0, sizeof cv_err);
+    for (unsigned f = 0; f < n_fold; f++) fold_acc[f].xtx = NULL;
+    if (!row || !w) goto out;
+    for (unsigned f = 0; f < n_fold; f++) if (emgss__lsq_init(&fold_acc[f], p + 1) != 0) goto out;
+    /* fold of a frame: contiguous quarters of each trial; a margin of the ridge span around
+     * each fold boundary is left out of the other folds' training */
+    size_t span = (size_t)(lags - 1u) * step + 1u;
+    for (unsigned j = 0; j < nj; j++) {
+        for (unsigned f = 0; f < n_fold; f++) emgss__lsq_clear(&fold_acc[f]);
+        for (size_t t = 0; t < n_trials; t++) {
+            size_t nf = td[t].nf;
+            for (size_t k = 0; k < nf; k++) {
+                if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+                row[0] = 1.0;
+                unsigned fk = (unsigned)(k * n_fold / nf);
+                for (unsigned f = 0; f < n_fold; f++) {
+                    if (f == fk) continue;
+                    size_t lo = f * nf / n_fold, hi = (f + 1) * nf / n_fold;
+                    if (k + span >= lo && k < hi + span) continue; /* too close to fold f */
+                    emgss__lsq_add(&fold_acc[f], row, td[t].th[k * nj + j], 1.0);
+                }
+            }
+        }
+        for (unsigned li = 0; li < nl; li++)
+            for (unsigned f = 0; f < n_fold; f++) {
+                if (emgss__lsq_solve(&fold_acc[f], lambdas[li], w, NULL) != 0) { cv_err[li][j] = DINF; continue; }
+                for (size_t t = 0; t < n_trials; t++) {
+                    size_t nf = td[t].nf;
+                    for (size_t k = f * nf / n_fold; k < (f + 1) * nf / n_fold; k++) {
+                        if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+                        double yh = w[0];
+                        for (size_t i = 0; i < p; i++) yh += w[1 + i] * row[1 + i];
+                        double e = yh - td[t].th[k * nj + j];
+                        cv_err[li][j] += e * e;
+                    }
+                }
+            }
+    }
+    /* one lambda for all joints: the least total CV error */
+    unsigned best = 0;
+    double best_err = DINF;
+    for (unsigned li = 0; li < nl; li++) {
+        double s = 0.0;
+        for (unsigned j = 0; j < nj; j++) s += cv_err[li][j];
+        if (s < best_err) { best_err = s; best = li; }
+    }
+    if (!isfinite(best_err)) goto out;
+    /* final fit on all training frames */
+    size_t n_used = 0;
+    for (unsigned j = 0; j < nj; j++) {
+        emgss__lsq_clear(&fold_acc[0]);
+        n_used = 0;
+        for (size_t t = 0; t < n_trials; t++)
+            for (size_t k = 0; k < td[t].nf; k++) {
+                if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+                row[0] = 1.0;
+                emgss__lsq_add(&fold_acc[0], row, td[t].th[k * nj + j], 1.0);
+                n_used++;
+            }
+        if (emgss__lsq_solve(&fold_acc[0], lambdas[best], w, NULL) != 0 || n_used == 0) goto out;
+        for (size_t i = 0; i <= p; i++) out->ridge_w[j][i] = (emgss_real)w[i];
+        double var = cv_err[best][j] / (double)n_used;
+        out->ridge_var_rad2[j] = (emgss_real)(var > 1e-8 ? var : 1e-8);
+        rep->ridge_cv_rmse_rad[j] = sqrt(var);
+    }
+    out->ridge_n_lags = (uint8_t)lags;
+    out->ridge_lag_step = (uint8_t)step;
+    rep->ridge_lambda = lambdas[best];
+    rc = 0;
+out:
+    for (unsigned f = 0; f < n_fold; f++) if (fold_acc[f].xtx) emgss__lsq_free(&fold_acc[f]);
+    free(row);
+    free(w);
+    return rc;
+}
+
+emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *opt_in,
+                             const emgss_calib_trial *trials, size_t n_trials, emgss_est_cfg *out,
+                             emgss_calib_report *rep)
+{
+    emgss_calib_opts opt;
+    emgss_calib_report rep_local;
+    if (!base || !trials || n_trials == 0 || !out) return EMGSS_EINVAL;
+    if (opt_in) opt = *opt_in; else emgss_calib_opts_default(&opt, EMGSS_CALIB_EMGSS);
+    if (!rep) rep = &rep_local;
+    memset(rep, 0, sizeof *rep);
+    if (base->input != EMGSS_EST_RAW) return EMGSS_EINVAL;
+    const unsigned n_ch = base->n_ch, nj = base->n_joints, nfe = base->n_feat;
+    const size_t nz = (size_t)n_ch * nfe;
+    /* a model-free copy of base runs the front end */
+    emgss_est_cfg *fe_cfg = malloc(sizeof *fe_cfg);
+    emgss_est *fe = malloc(sizeof *fe);
+    tdata *td = calloc(n_trials, sizeof *td);
+    emgss_lsq acc[NJ_MAX];
+    double *tmp = NULL;
+    emgss_real *buf = NULL;
+    emgss_status st = EMGSS_OK;
+    int have_acc = 0;
+    if (!fe_cfg || !fe || !td) { st = EMGSS_EIO; goto out; }
+    *fe_cfg = *base;
+    fe_cfg->ridge_n_lags = 0;
+    fe_cfg->open_loop = 1;
+    {
+        size_t bl = emgss_est_buf_len(fe_cfg);
+        buf = malloc((bl ? bl : 1) * sizeof *buf);
+        if (!buf) { st = EMGSS_EIO; goto out; }
+        st = emgss_est_init(fe, fe_cfg, buf, bl);
+        if (st != EMGSS_OK) goto out;
+    }
+    const size_t fl = fe->frame_len;
+    const double frame_s = base->frame_s;
+
+    /* 1-2. features and angle per trial */
+    size_t total_frames = 0;
+    for (size_t t = 0; t < n_trials; t++) {
+        const emgss_calib_trial *tr = &trials[t];
+        if (!tr->emg || !tr->angle_rad || !isfinite(tr->load_kg) || tr->load_kg < 0.0) { st = EMGSS_EINVAL; goto out; }
+        size_t nf = tr->n_samples / fl;
+        if ((double)nf * frame_s < 2.0) { st = EMGSS_EINVAL; goto out; }
+        tdata *d = &td[t];
+        d->nf = nf;
+        d->load = tr->load_kg;
+        d->feat = malloc(nf * sizeof *d->feat);
+        d->th = malloc(nf * nj * sizeof *d->th);
+        d->thd = malloc(nf * nj * sizeof *d->thd);
+        d->thdd = malloc(nf * nj * sizeof *d->thdd);
+        d->use = malloc(nf);
+        d->z = malloc(nf * nz * sizeof *d->z);
+        d->e = malloc(nf * n_ch * sizeof *d->e);
+        d->a = malloc(nf * n_ch * sizeof *d->a);
+        double *ang = malloc(nf * nj * sizeof *ang);
+        if (!d->feat || !d->th || !d->thd || !d->thdd || !d->use || !d->z || !d->e || !d->a || !ang) {
+            free(ang);
+            st = EMGSS_EIO;
+            goto out;
+        }
+        emgss_est_reset(fe);
+        size_t got = emgss_est_features(fe, tr->emg, nf * fl, d->feat, nf);
+        emgss_calib_frame_angle(tr->angle_rad, nf * fl, nj, fl, ang);
+        int bad = got != nf || smooth_angle(ang, nf, nj, frame_s, opt.smooth_hz, d->th, d->thd, d->thdd) != 0;
+        for (size_t k = 0; k < nf; k++) {
+            int u = k >= WARMUP_FRAMES && (!tr->use_frame || tr->use_frame[k]);
+            for (unsigned j = 0; j < nj; j++) if (!isfinite(ang[k * nj + j])) u = 0;
+            if (d->feat[k].flat | d->feat[k].saturated | d->feat[k].nonfinite) u = 0;
+            d->use[k] = (uint8_t)u;
+            total_frames += (size_t)u;
+        }
+        free(ang);
+        if (bad) { st = EMGSS_ENUMERIC; goto out; }
+    }
+    if (total_frames < 100) { st = EMGSS_ENUMERIC; goto out; }
+    rep->n_frames = total_frames;
+
+    /* 3. normalisation: per trial peaks (99th percentile), IRL or fixed reference */
+    *out = *base;
+    {
+        size_t maxnf = 0; /* sum of the trials' frames: tmp serves pooled quantiles too */
+        for (size_t t = 0; t < n_trials; t++) maxnf += td[t].nf;
+        tmp = malloc(2 * maxnf * sizeof *tmp + 1);
+        double *peaks = malloc(n_trials * EMGSS_EST_NF * n_ch * sizeof *peaks);
+        double *loads = malloc(n_trials * sizeof *loads);
+        if (!tmp || !peaks || !loads) { free(peaks); free(loads); st = EMGSS_EIO; goto out; }
+        size_t n_distinct = 0;
+        for (size_t t = 0; t < n_trials; t++) {
+            loads[t] = td[t].load;
+            int seen = 0;
+            for (size_t u = 0; u < t; u++) if (fabs(td[u].load - td[t].load) < 1e-9) seen = 1;
+            if (!seen) n_distinct++;
+            for (unsigned ch = 0; ch < n_ch; ch++)
+                for (unsigned f = 0; f < EMGSS_EST_NF; f++) {
+                    size_t n = 0;
+                    for (size_t k = 0; k < td[t].nf; k++) if (td[t].use[k]) tmp[n++] = feat_of(&td[t].feat[k], ch, f);
+                    double q = n ? quantile(tmp, n, 0.99, tmp + maxnf) : 0.0;
+                    peaks[(t * n_ch + ch) * EMGSS_EST_NF + f] = q;
+                }
+        }
+        int irl = opt.irl < 0 ? n_distinct >= 2 : opt.irl;
+        out->irl_enabled = (uint8_t)(irl != 0);
+        rep->irl_used = irl != 0;
+        for (unsigned ch = 0; ch < n_ch; ch++)
+            for (unsigned f = 0; f < EMGSS_EST_NF; f++) {
+                double mean = 0.0, pk[1024], ld[1024];
+                size_t np = 0;
+                for (size_t t = 0; t < n_trials && np < 1024; t++) {
+                    double v = peaks[(t * n_ch + ch) * EMGSS_EST_NF + f];
+                    mean += v;
+                    pk[np] = v;
+                    ld[np++] = loads[t];
+                }
+                mean /= (double)n_trials;
+                if (f == EMGSS_EST_F_WC && nfe < 2) mean = mean > 0 ? mean : 1.0;
+                if (!(mean > 0.0)) { free(peaks); free(loads); st = EMGSS_EINVAL; goto out; }
+                out->feat_ref[ch][f] = (emgss_real)mean;
+                out->irl_lambda[ch][f][0] = mean;
+                out->irl_lambda[ch][f][1] = out->irl_lambda[ch][f][2] = 0.0;
+                if (irl) {
+                    double lam[3];
+                    emgss_status s2 = emgss_irl_fit(ld, pk, np, 3, lam, NULL);
+                    if (s2 == EMGSS_OK || s2 == EMGSS_WREDUCED) {
+                        /* keep psi > 0 over the loads seen; else fall back to the mean */
+                        int okp = 1;
+                        for (size_t i = 0; i < np; i++) if (!(emgss_irl_psi(lam, ld[i]) > 0.0)) okp = 0;
+                        if (okp) memcpy(out->irl_lambda[ch][f], lam, sizeof lam);
+                    }
+                }
+            }
+        free(peaks);
+        free(loads);
+    }
+    for (size_t t = 0; t < n_trials; t++)
+        for (size_t k = 0; k < td[t].nf; k++)
+            for (unsigned ch = 0; ch < n_ch; ch++) {
+                double sc[EMGSS_EST_NF];
+                for (unsigned f = 0; f < EMGSS_EST_NF; f++)
+                    sc[f] = out->irl_enabled ? emgss_irl_psi(out->irl_lambda[ch][f], td[t].load) : (double)out->feat_ref[ch][f];
+                td[t].z[k * nz + ch * nfe] = feat_of(&td[t].feat[k], ch, EMGSS_EST_F_RMS) / sc[EMGSS_EST_F_RMS];
+                if (nfe > 1) td[t].z[k * nz + ch * nfe + 1] = feat_of(&td[t].feat[k], ch, EMGSS_EST_F_WC) / sc[EMGSS_EST_F_WC];
+                td[t].e[k * n_ch + ch] = feat_of(&td[t].feat[k], ch, EMGSS_EST_F_MAV) / sc[EMGSS_EST_F_MAV];
+            }
+
+    /* 4. dynamics: grid over (A, g, d, s4), least squares for the rest */
+    pair_map pm;
+    make_pairs(base, &pm);
+    for (unsigned j = 0; j < nj; j++) {
+        if (emgss__lsq_init(&acc[j], EMGSS_LSQ_MAX_P) != 0) { for (unsigned i = 0; i < j; i++) emgss__lsq_free(&acc[i]); st = EMGSS_EIO; goto out; }
+    }
+    have_acc = 1;
+    {
+        static const double A_grid[] = {-3.0, -2.0, -1.0, -0.3, 0.0};
+        static const double g_grid[] = {-0.3, -0.6, -0.8, -0.9};
+        static const unsigned d_grid[] = {0, 2, 4};
+        static const double s4_grid[] = {-3.0, 0.0, 3.0};
+        const int damping = opt.model == EMGSS_CALIB_EMGSS;
+        dyn_fit *best = malloc(sizeof *best), *cur = malloc(sizeof *cur);
+        if (!best || !cur) { free(best); free(cur); st = EMGSS_EIO; goto out; }
+        best->score = DINF;
+        double bA = 0, bg = 0, bs4 = 0;
+        unsigned bd = 0;
+        for (size_t ia = 0; ia < sizeof A_grid / sizeof *A_grid; ia++)
+            for (size_t ig = 0; ig < sizeof g_grid / sizeof *g_grid; ig++)
+                for (size_t id = 0; id < sizeof d_grid / sizeof *d_grid; id++) {
+                    int ok = 1;
+                    for (size_t t = 0; t < n_trials && ok; t++)
+                        ok = compute_activation(&td[t], n_ch, A_grid[ia], g_grid[ig], d_grid[id], td[t].a) == 0;
+                    if (!ok) { free(best); free(cur); st = EMGSS_EIO; goto out; }
+                    for (size_t is = 0; is < sizeof s4_grid / sizeof *s4_grid; is++) {
+                        if (fit_dynamics(&pm, td, n_trials, n_ch, nj, s4_grid[is], damping, acc, cur) != 0) continue;
+                        if (cur->score < best->score) {
+                            *best = *cur;
+                            bA = A_grid[ia]; bg = g_grid[ig]; bd = d_grid[id]; bs4 = s4_grid[is];
+                        }
+                    }
+                }
+        if (!isfinite(best->score)) { free(best); free(cur); st = EMGSS_ENUMERIC; goto out; }
+        out->act_shape = bA;
+        out->act_g1 = out->act_g2 = bg;
+        out->act_delay_frames = (uint16_t)bd;
+        rep->act_shape = bA; rep->act_g = bg; rep->act_delay_frames = bd; rep->s4 = bs4;
+        out->n_pairs = (uint8_t)pm.n;
+        for (unsigned j = 0; j < nj; j++) {
+            size_t c = 0;
+            for (unsigned i = 0; i < pm.n; i++) {
+                if (pm.joint[i] != j) continue;
+                emgss_dyn_pair *p = &out->pairs[i];
+                memset(p, 0, sizeof *p);
+                p->muscle = (uint8_t)pm.ch[i];
+                p->joint = (uint8_t)j;
+                p->s0 = (emgss_real)best->w[j][c];
+                p->s1 = (emgss_real)best->w[j][c + 1];
+                p->s2 = (emgss_real)best->w[j][c + 2];
+                p->s3 = (emgss_real)best->w[j][c + 3];
+                p->s4 = (emgss_real)bs4;
+                c += 4;
+            }
+            out->joints[j].s5 = (emgss_real)best->w[j][c];
+            double dmp = damping ? best->w[j][c + 1] : 0.0;
+            out->joints[j].damping_per_s = (emgss_real)(dmp > 0.0 ? dmp : 0.0);
+            double n = (double)best->n;
+            rep->dyn_rmse_rad_s2[j] = sqrt(best->rss[j] / n);
+            rep->dyn_r2[j] = best->tss[j] > 0 ? 1.0 - best->rss[j] / best->tss[j] : 0.0;
+        }
+        /* activations at the chosen point, for the rest of the fit */
+        for (size_t t = 0; t < n_trials; t++) compute_activation(&td[t], n_ch, bA, bg, bd, td[t].a);
+        free(best);
+        free(cur);
+    }
+    out->integrator = EMGSS_DYN_EULER_PAPER;
+
+    /* 5. measurement model (eq. 18) and R; Q */
+    {
+        const size_t m_meas = nz;
+        double *res_sum = calloc(m_meas, sizeof *res_sum), *res_cross = calloc(m_meas * m_meas, sizeof *res_cross);
+        double (*cw)[12] = calloc(m_meas, sizeof *cw);
+        emgss_lsq ma;
+        if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12) != 0) {
+            free(res_sum); free(res_cross); free(cw); st = EMGSS_EIO; goto out;
+        }
+        for (unsigned ch = 0; ch < n_ch; ch++) {
+            emgss_dyn_channel *dc = &out->channels[ch];
+            const unsigned two = dc->n_joints == 2;
+            const size_t p = two ? 12u : 6u;
+            dc->n_feat = (uint8_t)nfe;
+            for (unsigned f = 0; f < nfe; f++) {
+                ma.p = p;
+                emgss__lsq_clear(&ma);
+                double sy = 0, syy = 0;
+                size_t n = 0;
+                for (size_t t = 0; t < n_trials; t++)
+                    for (size_t k = 0; k < td[t].nf; k++) {
+                        if (!td[t].use[k]) continue;
+                        double row[12];
+                        unsigned ja = dc->joint[0], jb = two ? dc->joint[1] : 0;
+                        if (two) emgss_dyn_meas_regressor2(td[t].thd[k * nj + ja], td[t].th[k * nj + ja],
+                                                           td[t].thd[k * nj + jb], td[t].th[k * nj + jb], row);
+                        else emgss_dyn_meas_regressor(td[t].thd[k * nj + ja], td[t].th[k * nj + ja], row);
+                        double y = td[t].z[k * nz + ch * nfe + f];
+                        emgss__lsq_add(&ma, row, y, 1.0);
+                        sy += y; syy += y * y; n++;
+                    }
+                double rss = 0;
+                if (emgss__lsq_solve(&ma, 1e-8, cw[ch * nfe + f], &rss) != 0) {
+                    emgss__lsq_free(&ma); free(res_sum); free(res_cross); free(cw); st = EMGSS_ENUMERIC; goto out;
+                }
+                for (size_t i = 0; i < 12; i++) dc->c[f][i] = i < p ? (emgss_real)cw[ch * nfe + f][i] : EMGSS_R(0.0);
+                double tss = syy - sy * sy / (double)n;
+                rep->meas_r2[ch][f] = tss > 0 ? 1.0 - rss / tss : 0.0;
+            }
+        }
+        emgss__lsq_free(&ma);
+        /* residual covariance */
+        size_t n = 0;
+        for (size_t t = 0; t < n_trials; t++)
+            for (size_t k = 0; k < td[t].nf; k++) {
+                if (!td[t].use[k]) continue;
+                double r[2 * NCH_MAX];
+                for (unsigned ch = 0; ch < n_ch; ch++) {
+                    const emgss_dyn_channel *dc = &out->channels[ch];
+                    double row[12];
+                    unsigned ja = dc->joint[0], jb = dc->n_joints == 2 ? dc->joint[1] : 0;
+                    size_t p = dc->n_joints == 2 ? 12u : 6u;
+                    if (dc->n_joints == 2) emgss_dyn_meas_regressor2(td[t].thd[k * nj + ja], td[t].th[k * nj + ja],
+                                                                   td[t].thd[k * nj + jb], td[t].th[k * nj + jb], row);
+                    else emgss_dyn_meas_regressor(td[t].thd[k * nj + ja], td[t].th[k * nj + ja], row);
+                    for (unsigned f = 0; f < nfe; f++) {
+                        double zh = 0;
+                        for (size_t i = 0; i < p; i++) zh += cw[ch * nfe + f][i] * row[i];
+                        r[ch * nfe + f] = td[t].z[k * nz + ch * nfe + f] - zh;
+                    }
+                }
+                for (size_t i = 0; i < m_meas; i++) {
+                    res_sum[i] += r[i];
+                    for (size_t j2 = 0; j2 < m_meas; j2++) res_cross[i * m_meas + j2] += r[i] * r[j2];
+                }
+                n++;
+            }
+        const size_t m = nz + ((opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) ? nj : 0u);
+        memset(out->R, 0, sizeof out->R);
+        for (size_t i = 0; i < m_meas; i++)
+            for (size_t j2 = 0; j2 < m_meas; j2++) {
+                double cov = (res_cross[i * m_meas + j2] - res_sum[i] * res_sum[j2] / (double)n) / (double)(n - 1);
+                if (i == j2) cov = cov > 1e-8 ? cov : 1e-8;
+                out->R[i * m + j2] = (emgss_real)cov;
+            }
+        free(res_sum); free(res_cross); free(cw);
+    }
+    /* Q: acceleration residual variance; integration residuals for velocity and angle */
+    {
+        const size_t n = 3u * nj;
+        memset(out->Q, 0, sizeof out->Q);
+        for (unsigned j = 0; j < nj; j++) {
+            double sv = 0, st2 = 0;
+            size_t cnt = 0;
+            for (size_t t = 0; t < n_trials; t++)
+                for (size_t k = 0; k + 1 < td[t].nf; k++) {
+                    if (!td[t].use[k] || !td[t].use[k + 1]) continue;
+                    double rv = td[t].thd[(k + 1) * nj + j] - td[t].thd[k * nj + j] - td[t].thdd[k * nj + j] * frame_s;
+                    double rt = td[t].th[(k + 1) * nj + j] - td[t].th[k * nj + j] - td[t].thd[k * nj + j] * frame_s;
+                    sv += rv * rv; st2 += rt * rt; cnt++;
+                }
+            double qa = rep->dyn_rmse_rad_s2[j] * rep->dyn_rmse_rad_s2[j];
+            double qv = cnt ? sv / (double)cnt : 1e-6, qt = cnt ? st2 / (double)cnt : 1e-8;
+            out->Q[(3 * j) * n + 3 * j] = (emgss_real)(qa > 1e-6 ? qa : 1e-6);
+            out->Q[(3 * j + 1) * n + 3 * j + 1] = (emgss_real)(qv > 1e-8 ? qv : 1e-8);
+            out->Q[(3 * j + 2) * n + 3 * j + 2] = (emgss_real)(qt > 1e-10 ? qt : 1e-10);
+        }
+    }
+
+    /* 6. ridge sensor */
+    out->ridge_n_lags = 0;
+    if (opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) {
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, opt.ridge_lag_step ? opt.ridge_lag_step : 1u, out, rep) != 0) {
+            st = EMGSS_ENUMERIC;
+            goto out;
+        }
+        const size_t m = emgss_est_meas_len(out);
+        for (unsigned j = 0; j < nj; j++) {
+            size_t i = nz + j;
+            out->R[i * m + i] = out->ridge_var_rad2[j];
+        }
+    }
+
+    /* 7. initial state, P0, limits, rest activations */
+    {
+        const size_t n = 3u * nj;
+        memset(out->x0, 0, sizeof out->x0);
+        memset(out->P0, 0, sizeof out->P0);
+        for (unsigned j = 0; j < nj; j++) {
+            double s = 0, s2 = 0, lo = DINF, hi = -DINF;
+            size_t cnt = 0;
+            for (size_t t = 0; t < n_trials; t++)
+                for (size_t k = 0; k < td[t].nf; k++) {
+                    if (!td[t].use[k]) continue;
+                    double v = td[t].th[k * nj + j];
+                    s += v; s2 += v * v; cnt++;
+                    if (v < lo) lo = v;
+                    if (v > hi) hi = v;
+                }
+            double mean = s / (double)cnt, var = s2 / (double)cnt - mean * mean;
+            out->x0[3 * j + 2] = (emgss_real)mean;
+            out->P0[(3 * j) * n + 3 * j] = EMGSS_R(1.0);
+            out->P0[(3 * j + 1) * n + 3 * j + 1] = EMGSS_R(0.25);
+            out->P0[(3 * j + 2) * n + 3 * j + 2] = (emgss_real)(var > 1e-4 ? var : 1e-4);
+            double mg = opt.limit_margin * (hi - lo);
+            out->theta_min_rad[j] = (emgss_real)(lo - mg);
+            out->theta_max_rad[j] = (emgss_real)(hi + mg);
+        }
+        for (unsigned ch = 0; ch < n_ch; ch++) {
+            size_t cnt = 0;
+            for (size_t t = 0; t < n_trials; t++)
+                for (size_t k = 0; k < td[t].nf; k++) if (td[t].use[k]) tmp[cnt++] = td[t].a[k * n_ch + ch];
+            double q = cnt ? quantile(tmp, cnt, 0.05, tmp + cnt) : 0.0;
+            out->act_rest[ch] = (emgss_real)(q < 0 ? 0 : (q > 1 ? 1 : q));
+        }
+    }
+    out->open_loop = 0;
+    out->load_kg = trials[0].load_kg;
+out:
+    if (have_acc) for (unsigned j = 0; j < nj; j++) emgss__lsq_free(&acc[j]);
+    free_tdata(td, n_trials);
+    free(tmp);
+    free(buf);
+    free(fe);
+    free(fe_cfg);
+    return st;
+}
