@@ -1,0 +1,197 @@
+/* SPDX-License-Identifier: MIT */
+/* test_estimator.c: the streaming estimator end to end on simulated sessions: accuracy after
+ * calibration, the six stateful-module tests (STYLE.md 7), channel faults and joint limits. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/estimator.h"
+#include "rng.h"
+#include "simdata.h"
+#include "xt.h"
+XT_MAIN_DEFS
+
+#define R2D 57.29577951308232
+
+static double rmse_deg(const emgss_est_out *o, size_t n, const xt_session *s, unsigned j, size_t skip)
+{
+    double se = 0;
+    size_t m = 0;
+    for (size_t k = skip; k < n; k++) {
+        double d = (double)o[k].angle_rad[j] - s->frame_angle[k * s->lay.n_joints + j];
+        se += d * d;
+        m++;
+    }
+    return sqrt(se / (double)m) * R2D;
+}
+
+static size_t run(const emgss_est_cfg *cfg, const xt_session *s, emgss_est_out *o, size_t chunk_seed)
+{
+    emgss_est est;
+    size_t bl = emgss_est_buf_len(cfg);
+    emgss_real *buf = malloc(bl * sizeof *buf);
+    XT_REQUIRE(buf && emgss_est_init(&est, cfg, buf, bl) == EMGSS_OK);
+    size_t done = 0, got = 0;
+    xt_rng r = {chunk_seed};
+    while (done < s->lay.n_samples) {
+        size_t chunk = chunk_seed ? (size_t)xt_rng_int(&r, 1, 97) : s->lay.n_samples;
+        if (done + chunk > s->lay.n_samples) chunk = s->lay.n_samples - done;
+        got += emgss_est_process(&est, s->emg + done * s->lay.n_ch, chunk, o + got, s->lay.n_frames - got);
+        done += chunk;
+    }
+    free(buf);
+    return got;
+}
+
+static void test_accuracy_and_blocks(void)
+{
+    xt_session s[2];
+    XT_REQUIRE(xt_session_make(&s[0], EMGSS_SIM_KNEE, 0.0, 1, 20.0) == 0);
+    XT_REQUIRE(xt_session_make(&s[1], EMGSS_SIM_KNEE, 0.0, 2, 20.0) == 0);
+    static emgss_est_cfg paper, ours;
+    XT_REQUIRE(xt_calibrate(&s[0], 1, EMGSS_CALIB_PAPER, &paper, NULL) == EMGSS_OK);
+    XT_REQUIRE(xt_calibrate(&s[0], 1, EMGSS_CALIB_EMGSS, &ours, NULL) == EMGSS_OK);
+    size_t nf = s[1].lay.n_frames;
+    emgss_est_out *o1 = malloc(nf * sizeof *o1), *o2 = malloc(nf * sizeof *o2);
+    XT_REQUIRE(o1 && o2);
+    /* calibrated on one session, tested on another seed: the paper's UKF tracks the knee
+     * (measured 4.2 deg), the open-loop Hill model does not (measured 26 deg) */
+    size_t got = run(&paper, &s[1], o1, 0);
+    XT_EQ_INT(got, nf);
+    double e_paper = rmse_deg(o1, got, &s[1], 0, 50);
+    XT_CHECK_MSG(e_paper < 8.0, "paper UKF RMSE %.2f deg", e_paper);
+    emgss_est_cfg hmm = paper;
+    hmm.open_loop = 1;
+    run(&hmm, &s[1], o2, 0);
+    double e_hmm = rmse_deg(o2, got, &s[1], 0, 50);
+    XT_CHECK_MSG(e_hmm > 2.0 * e_paper, "open loop %.2f vs UKF %.2f deg", e_hmm, e_paper);
+    run(&ours, &s[1], o2, 0);
+    double e_ours = rmse_deg(o2, got, &s[1], 0, 50);
+    XT_CHECK_MSG(e_ours < 8.0, "emgss RMSE %.2f deg", e_ours);
+    /* every output finite, the angle inside the joint limits, all channels in use */
+    for (size_t k = 0; k < got; k++) {
+        XT_CHECK(isfinite((double)o1[k].angle_rad[0]) && isfinite((double)o1[k].angle_var[0]));
+        XT_CHECK(o1[k].angle_rad[0] >= paper.theta_min_rad[0] && o1[k].angle_rad[0] <= paper.theta_max_rad[0]);
+        XT_CHECK(o1[k].ch_in_use == 0xFu);
+        XT_CHECK(o1[k].angle_var[0] > 0);
+    }
+    /* split-block equality: random chunks give bit-identical rows */
+    size_t got2 = run(&ours, &s[1], o1, 12345);
+    XT_EQ_INT(got2, got);
+    XT_CHECK(memcmp(o1, o2, got * sizeof *o1) == 0);
+    /* reset determinism: after reset, the same input gives the same rows as a fresh object */
+    {
+        emgss_est est;
+        size_t bl = emgss_est_buf_len(&ours);
+        emgss_real *buf = malloc(bl * sizeof *buf);
+        XT_REQUIRE(emgss_est_init(&est, &ours, buf, bl) == EMGSS_OK);
+        emgss_est_process(&est, s[0].emg, 7777, o1, nf);
+        emgss_est_reset(&est);
+        size_t g = emgss_est_process(&est, s[1].emg, s[1].lay.n_samples, o1, nf);
+        XT_EQ_INT(g, got);
+        XT_CHECK(memcmp(o1, o2, got * sizeof *o1) == 0);
+        free(buf);
+    }
+    /* guard canaries: nothing past buf_len changes */
+    {
+        emgss_est est;
+        size_t bl = emgss_est_buf_len(&ours);
+        emgss_real *buf = malloc((bl + 8) * sizeof *buf);
+        for (size_t i = 0; i < bl + 8; i++) buf[i] = EMGSS_R(-12345.0);
+        XT_REQUIRE(emgss_est_init(&est, &ours, buf, bl) == EMGSS_OK);
+        emgss_est_process(&est, s[1].emg, s[1].lay.n_samples, o1, nf);
+        for (size_t i = bl; i < bl + 8; i++) XT_CHECK(buf[i] == EMGSS_R(-12345.0));
+        free(buf);
+    }
+    free(o1);
+    free(o2);
+    xt_session_free(&s[0]);
+    xt_session_free(&s[1]);
+}
+
+static void test_rejection(void)
+{
+    static emgss_est_cfg c;
+    emgss_est est;
+    emgss_real buf[4096];
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    XT_REQUIRE(emgss_est_buf_len(&c) <= EMGSS_ARRAY_LEN(buf));
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, emgss_est_buf_len(&c) - 1), EMGSS_ESIZE);
+    c.version = 99;
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 0, 1, 2000.0);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 4, 1, 300.0);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 4, 1, 1024.0); /* 10.24 samples per frame */
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.bp_lo_hz = 500.0; /* lo above the (pulled-down) upper edge */
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.theta_min_rad[0] = c.theta_max_rad[0];
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.P0[0] = -1;
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_ENUMERIC);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.act_g1 = -1.0;
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.irl_enabled = 1;
+    c.irl_lambda[0][0][0] = -1.0; /* psi(0) <= 0 */
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 16, 4, 2000.0); /* 12 states, 32 features: fits */
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
+    c.ridge_n_lags = 1; /* + 4 ridge measurements: 36 > EMGSS_UKF_MAX_M */
+    for (unsigned j = 0; j < 4; j++) c.ridge_var_rad2[j] = EMGSS_R(0.01);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+}
+
+/* Faults: a channel NaN, flat, saturated; the estimate stays finite and in range, the status
+ * says what happened, and the channel is used again after the fault clears. */
+static void test_faults(void)
+{
+    xt_session s;
+    XT_REQUIRE(xt_session_make(&s, EMGSS_SIM_KNEE, 0.0, 3, 12.0) == 0);
+    static emgss_est_cfg cfg;
+    XT_REQUIRE(xt_calibrate(&s, 1, EMGSS_CALIB_EMGSS, &cfg, NULL) == EMGSS_OK);
+    cfg.flat_rms = EMGSS_R(1e-4);
+    cfg.sat_abs = EMGSS_R(2.5);
+    const size_t fl = s.lay.frame_len, nch = s.lay.n_ch, nf = s.lay.n_frames;
+    /* frames 300-349: ch0 NaN; 500-549: ch1 flat (0); 700-749: ch2 saturated at the ADC rail */
+    for (size_t k = 300; k < 350; k++) for (size_t i = 0; i < fl; i++) s.emg[(k * fl + i) * nch + 0] = (emgss_real)NAN;
+    for (size_t k = 500; k < 550; k++) for (size_t i = 0; i < fl; i++) s.emg[(k * fl + i) * nch + 1] = 0;
+    for (size_t k = 700; k < 750; k++) for (size_t i = 0; i < fl; i++) s.emg[(k * fl + i) * nch + 2] = EMGSS_R(2.5);
+    emgss_est_out *o = malloc(nf * sizeof *o);
+    size_t got = run(&cfg, &s, o, 99);
+    XT_EQ_INT(got, nf);
+    for (size_t k = 0; k < got; k++) {
+        XT_CHECK(isfinite((double)o[k].angle_rad[0]) && isfinite((double)o[k].vel_rad_s[0]) &&
+                 isfinite((double)o[k].angle_var[0]));
+        XT_CHECK(o[k].angle_rad[0] >= cfg.theta_min_rad[0] && o[k].angle_rad[0] <= cfg.theta_max_rad[0]);
+    }
+    XT_CHECK(o[320].ch_nonfinite & 1u);
+    XT_CHECK(!(o[320].ch_in_use & 1u));
+    XT_CHECK(o[520].ch_flat & 2u);
+    XT_CHECK(!(o[520].ch_in_use & 2u));
+    XT_CHECK(o[720].ch_saturated & 4u);
+    XT_CHECK(!(o[720].ch_in_use & 4u));
+    /* back in use fault_hold_frames after each fault clears */
+    size_t back = 350 + cfg.fault_hold_frames + 1;
+    XT_CHECK(o[back].ch_in_use & 1u);
+    XT_CHECK(o[550 + cfg.fault_hold_frames + 1].ch_in_use & 2u);
+    XT_CHECK(o[750 + cfg.fault_hold_frames + 1].ch_in_use & 4u);
+    XT_CHECK(o[200].ch_in_use == 0xFu && o[200].ch_nonfinite == 0 && o[200].ch_flat == 0);
+    free(o);
+    xt_session_free(&s);
+}
+
+int main(void)
+{
+    test_rejection();
+    test_accuracy_and_blocks();
+    test_faults();
+    return XT_DONE();
+}
