@@ -1,0 +1,151 @@
+/* SPDX-License-Identifier: MIT */
+/* model_file.h: emgss_io (hosted only): the versioned text model file of an emgss_est_cfg, and its export as a C header. */
+#ifndef EMGSS_MODEL_FILE_H
+#define EMGSS_MODEL_FILE_H
+
+/**
+ * @file
+ * A model file stores one ::emgss_est_cfg ("everything a calibration produces") as
+ * human-readable text, exactly: every value is printed so that reading it back gives the same
+ * bits (%.17g for double fields, %.9g for float fields in a float build). docs/model-file.md
+ * describes the format; in short:
+ *
+ *     emgss-model 1                      <- magic and format version, always the first line
+ *     # provenance lines (free-form comments, e.g. "# fit: dyn_r2 knee 0.71")
+ *     fs_hz = 2000                       # Hz, ...
+ *     n_ch = 4                           # ...
+ *     pair.0 = 0 0 12.5 -3 0 0 0 0 0 0 0 0 0
+ *     Q.0 = 1 0 0                        <- row 0 of the n x n matrix
+ *     ...
+ *     end                                <- required: a file without it is truncated
+ *
+ * One `key = values` line per field (scalars), per row (Q.I, R.I, P0.I), per record (pair.K,
+ * joint.J, channel.C, channel.C.F, feat_ref.C, irl_lambda.C.FEAT, ridge_w.J) or per vector over
+ * channels / joints / state (act_rest, theta_min_rad, ..., x0). Every key must be present
+ * exactly once; only the meaningful part of each array is stored (n_ch channels, n_joints
+ * joints, n_pairs pairs, n x n of Q and P0 with n = 3 n_joints, m x m of R with m =
+ * n_ch n_feat + (ridge_n_lags ? n_joints : 0), 1 + ridge_n_lags n_ch n_feat ridge weights per
+ * joint, 6 or 12 eq.-18 coefficients per channel feature); everything else reads as zero.
+ * Keys may come in any order; '#' starts a comment anywhere; blank lines are ignored; LF or
+ * CRLF; an optional UTF-8 BOM.
+ *
+ * Versioning: the number after `emgss-model` changes only when an existing key changes
+ * meaning or a file written by a newer emgss could be misread by an older one. Adding a key
+ * (a new cfg field) also bumps it, since an older reader would refuse the unknown key; a
+ * reader accepts every version up to its own (EMGSS_MODEL_FILE_VERSION) and gives keys absent
+ * from older versions their documented default.
+ *
+ * The reader checks syntax, counts and each value's documented range (docs/model-file.md);
+ * relations between fields that only the estimator knows (P0 positive definite, filter edges
+ * below Nyquist, ...) are left to emgss_est_init(), so a file that reads may still be refused
+ * there.
+ *
+ * All functions report problems through ::emgss_io_err (io.h) as `FILE:LINE:COL: message`.
+ * Needs the "C" LC_NUMERIC locale (the default). Thread safety: no global state.
+ */
+
+#include "emgss/estimator.h"
+#include "emgss/io.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** The model-file format version this emgss writes (and the newest it reads). */
+#define EMGSS_MODEL_FILE_VERSION 1u
+
+/** Largest model file the reader accepts, in bytes (a full cfg is about 100 kB). */
+#define EMGSS_MODEL_FILE_MAX_BYTES (16u << 20)
+
+/**
+ * Writes cfg to path as a model file, atomically (emgss_io_writer: a temporary file renamed
+ * over path only on success; on any failure path is left as it was). path "-" is stdout.
+ * @param[in] path        destination file name.
+ * @param[in] cfg         the configuration; only its meaningful parts are written (file comment).
+ * @param[in] provenance  free-form text (may be NULL or ""): each of its lines is written after
+ *                        the magic line as a comment ("# " is prepended unless the line already
+ *                        starts with '#'). E.g. "fit: dyn_r2 knee 0.71\ntrials: a.csv b.csv".
+ * @param[out] err        filled on failure (may be NULL).
+ * @return EMGSS_OK;
+ *         EMGSS_EINVAL (NULL path/cfg; a value the reader would refuse, so that the file could
+ *           not be read back: a count out of range such as n_ch = 17, a measurement length over
+ *           EMGSS_UKF_MAX_M, a NaN, a value outside its documented range; err->message names
+ *           the field, e.g. "pairs[2].s0 = nan: not a finite number"; nothing is written);
+ *         EMGSS_EIO (cannot create or write the file: "cannot create ...: Permission denied").
+ * Cost: O(size of the meaningful cfg), a few ms.
+ */
+emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const char *provenance,
+                               emgss_io_err *err);
+
+/**
+ * Reads a model file into *cfg.
+ * @param[in]  path  file name ("-" is stdin).
+ * @param[out] cfg   on success the stored configuration, every part not stored set to zero
+ *                   (padding included); untouched on failure.
+ * @param[out] err   filled on failure (may be NULL): `FILE:LINE:COL: message`, e.g.
+ *                   "m.model:1:1: not an emgss model file: expected 'emgss-model 1'",
+ *                   "m.model:7:8: n_ch = 17 out of range 1..16",
+ *                   "m.model:40:1: missing key 'pair.2' (n_pairs = 3)".
+ * @return EMGSS_OK;
+ *         EMGSS_EIO (cannot open or read; line 0);
+ *         EMGSS_EPARSE (wrong magic or a newer version; an empty or binary file; a file over
+ *           EMGSS_MODEL_FILE_MAX_BYTES; a malformed line; an unknown key; a duplicate key; an
+ *           index out of range; a missing key; too few or too many values; a non-numeric value;
+ *           a value out of range for its field; a truncated file (no closing `end` line);
+ *           text after `end`);
+ *         EMGSS_EINVAL (NULL cfg or path).
+ * Cost: O(file size); allocates about 2x the file size plus one cfg, freed before return.
+ */
+emgss_status emgss_model_read(const char *path, emgss_est_cfg *cfg, emgss_io_err *err);
+
+/**
+ * As emgss_model_read(), from text in memory (for tests, fuzzing and embedded resources).
+ * @param[in] text  [len] bytes (need not be NUL-terminated; a NUL byte inside is an error).
+ * @param[in] name  used as err->path (may be NULL: "<memory>").
+ * @return as emgss_model_read() (never EMGSS_EIO).
+ */
+emgss_status emgss_model_parse(const char *text, size_t len, const char *name, emgss_est_cfg *cfg,
+                               emgss_io_err *err);
+
+/**
+ * Checks that cfg can be written (every count in range, every stored value inside its
+ * documented range): the checks emgss_model_write() makes before writing.
+ * @return EMGSS_OK; EMGSS_EINVAL with err->message naming the field (line 0).
+ */
+emgss_status emgss_model_check(const emgss_est_cfg *cfg, emgss_io_err *err);
+
+/**
+ * The stored part of src in a zero-filled dst (padding included): exactly what writing src and
+ * reading it back gives, so two configurations that store the same model compare equal with
+ * memcmp after this. src must pass emgss_model_check() (otherwise dst is zeroed and the
+ * function returns EMGSS_EINVAL). dst and src may be the same object.
+ * @return EMGSS_OK; EMGSS_EINVAL.
+ */
+emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src);
+
+/**
+ * Writes cfg as a C99 header for firmware, atomically (as emgss_model_write):
+ *
+ *     #ifndef <VAR>_H ... #define <VAR>_H
+ *     #include "emgss/estimator.h"
+ *     #if EMGSS_REAL_IS_FLOAT != 0      (the value of this build)
+ *     #error "..."
+ *     #endif
+ *     static const emgss_est_cfg <var_name> = { .version = 1u, .fs_hz = 0x1.f4p+10, ... };
+ *
+ * Values are exact hex-float literals (emgss_real ones inside EMGSS_R(), so the float build
+ * gets float constants with no -Wdouble-promotion / -Wfloat-conversion warning), each scalar
+ * with its decimal value in a comment; enums by their constant names; only the meaningful
+ * parts (the rest is zero, as in the file). The header also checks EMGSS_EST_CFG_VERSION,
+ * EMGSS_UKF_MAX_N and EMGSS_UKF_MAX_M against the values at export.
+ * @param[in] var_name  a C identifier ([A-Za-z_][A-Za-z0-9_]*, at most 63 characters); NULL
+ *                      gives "emgss_model".
+ * @return EMGSS_OK; EMGSS_EINVAL (bad var_name, or cfg fails emgss_model_check); EMGSS_EIO.
+ */
+emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, const char *var_name,
+                                  emgss_io_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,102 @@
+/* SPDX-License-Identifier: MIT */
+/* model_file_internal.h: the one table of emgss_est_cfg fields that the model-file reader, writer and C export share (not installed). */
+#ifndef EMGSS_MODEL_FILE_INTERNAL_H
+#define EMGSS_MODEL_FILE_INTERNAL_H
+
+#include <stddef.h>
+#include "emgss/model_file.h"
+
+/* To add a cfg field: add one entry to emgss__mf_keys[] in model_file.c (key name, C name,
+ * type, range, unit) with `since` = the new EMGSS_MODEL_FILE_VERSION; reader, writer, check,
+ * canonical form and C export all follow from the table. */
+
+/** Value types. */
+typedef enum emgss__mf_vt {
+    EMGSS__MF_U8, EMGSS__MF_U16, EMGSS__MF_U32,
+    EMGSS__MF_REAL,   /**< emgss_real */
+    EMGSS__MF_F64,    /**< double */
+    EMGSS__MF_INPUT,  /**< emgss_est_input */
+    EMGSS__MF_INTEG,  /**< emgss_dyn_integrator */
+    EMGSS__MF_SIGMA   /**< emgss_ukf_sigma_mode */
+} emgss__mf_vt;
+
+/** Dimensions: how many indices / values a key has, given the cfg read so far. */
+typedef enum emgss__mf_dim {
+    EMGSS__MF_D_NONE = 0,
+    EMGSS__MF_D_CH,      /**< n_ch */
+    EMGSS__MF_D_JOINT,   /**< n_joints */
+    EMGSS__MF_D_PAIR,    /**< n_pairs */
+    EMGSS__MF_D_STATE,   /**< n = 3 n_joints */
+    EMGSS__MF_D_MEAS,    /**< m = n_ch n_feat + (ridge_n_lags ? n_joints : 0) */
+    EMGSS__MF_D_NF,      /**< EMGSS_EST_NF features (rms, wc, mav), written by name */
+    EMGSS__MF_D_PSI,     /**< 3 coefficients of psi(load) */
+    EMGSS__MF_D_CHFEAT,  /**< channels[i0].n_feat */
+    EMGSS__MF_D_CHCOEF,  /**< 6 or 12 (channels[i0].n_joints) */
+    EMGSS__MF_D_RIDGE    /**< 1 + ridge_n_lags n_ch n_feat */
+} emgss__mf_dim;
+
+/** Range flags. */
+#define EMGSS__MF_LO_OPEN  1u  /**< lo excluded */
+#define EMGSS__MF_HI_OPEN  2u  /**< hi excluded */
+#define EMGSS__MF_HI_CH    4u  /**< hi = n_ch - 1 (a channel / muscle index) */
+#define EMGSS__MF_HI_JOINT 8u  /**< hi = n_joints - 1 (a joint index) */
+
+/** One value column of a key. */
+typedef struct emgss__mf_col {
+    const char *name;   /**< name in the file's comments and messages ("s0") */
+    const char *cname;  /**< C designator inside the record (".s0", ".joint[0]") */
+    emgss__mf_vt t;
+    size_t off;         /**< byte offset inside the record */
+    double lo, hi;      /**< closed range unless flagged; +-HUGE_VAL: unbounded (still finite) */
+    unsigned flags;
+    const char *unit;   /**< unit and meaning, for comments */
+} emgss__mf_col;
+
+/** One key (one line kind) of the model file. */
+typedef struct emgss__mf_key {
+    const char *key;            /**< base name in the file ("pair") */
+    const char *cname;          /**< C designator of the record, printf with up to two %u ("pairs[%u]") */
+    emgss__mf_dim idx[2];       /**< indices after the name (key.I.J) */
+    size_t off;                 /**< offset of record [0][0] in emgss_est_cfg */
+    size_t stride[2];           /**< bytes per index step; stride[0] == 0: compact matrix rows of
+                                     `rep` values (Q, R, P0) */
+    const emgss__mf_col *cols;  /**< record columns, or NULL: the single column `one` */
+    unsigned n_cols;
+    emgss__mf_col one;          /**< the column when cols == NULL */
+    emgss__mf_dim rep;          /**< != NONE: the (single) column repeated this many times */
+    unsigned phase;             /**< 0: scalars (the counts), 1: channel headers, 2: the rest */
+    unsigned since;             /**< first model-file version with this key */
+    const char *section;        /**< written as a section comment before the key, or NULL */
+    const char *help;           /**< comment: meaning (and unit) */
+} emgss__mf_key;
+
+extern const emgss__mf_key emgss__mf_keys[];
+extern const size_t emgss__mf_n_keys;
+
+/** Count of a dimension for cfg (i0: the first index, for per-channel dimensions). */
+size_t emgss__mf_dim_count(emgss__mf_dim d, const emgss_est_cfg *cfg, size_t i0);
+/** Number of value columns of k's line [i0][i1]. */
+size_t emgss__mf_n_values(const emgss__mf_key *k, const emgss_est_cfg *cfg, size_t i0);
+/** Column of value v. */
+const emgss__mf_col *emgss__mf_col_of(const emgss__mf_key *k, size_t v);
+/** Byte offset of value v of k's line [i0][i1] in emgss_est_cfg. */
+size_t emgss__mf_offset(const emgss__mf_key *k, const emgss_est_cfg *cfg, size_t i0, size_t i1, size_t v);
+/** Size in bytes of a value type. */
+size_t emgss__mf_size(emgss__mf_vt t);
+/** The value at p as a double (enums as their int value). */
+double emgss__mf_get(emgss__mf_vt t, const void *p);
+/** Enum names: file name (lower case) and C constant of value i; NULL past the end. */
+const char *emgss__mf_enum_name(emgss__mf_vt t, size_t i);
+const char *emgss__mf_enum_cname(emgss__mf_vt t, size_t i);
+/** C designator of value v of k's line [i0][i1] (".pairs[2].s0", ".Q[13]"), into buf[cap]. */
+void emgss__mf_cpath(const emgss__mf_key *k, const emgss_est_cfg *cfg, size_t i0, size_t i1, size_t v,
+                     char *buf, size_t cap);
+/** Calls fn(ctx, k, i0, i1) for every stored line of the keys of `phase` (all phases if
+ *  phase < 0), in table order (the file's order), with counts taken from c; stops at and
+ *  returns the first non-zero return of fn. */
+typedef int (*emgss__mf_visit_fn)(void *ctx, const emgss__mf_key *k, size_t i0, size_t i1);
+int emgss__mf_visit(const emgss_est_cfg *c, int phase, emgss__mf_visit_fn fn, void *ctx);
+/** Formats v of type t as the file writes it ("2000", "0.10000000000000001", "raw"). buf >= 48. */
+void emgss__mf_format(emgss__mf_vt t, double v, char *buf);
+
+#endif
