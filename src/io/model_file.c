@@ -401,7 +401,7 @@ void emgss__mf_format(emgss__mf_vt t, double v, char *buf)
 static void range_text(const emgss__mf_col *col, const emgss_est_cfg *c, char *buf, size_t cap)
 {
     double lo = col->lo, hi = col->hi;
-    char a[48], b[48];
+    char a[32], b[32];
     if (col->flags & EMGSS__MF_HI_CH) hi = (double)c->n_ch - 1.0;
     if (col->flags & EMGSS__MF_HI_JOINT) hi = (double)c->n_joints - 1.0;
     if (is_int(col->t)) {
@@ -1048,7 +1048,9 @@ static const mline *find_line(const parser *P, const char *key)
 /* Content end of a line: before a '#' comment, without trailing blanks. */
 static const char *content_end(const char *s, const char *e)
 {
-    const char *h = memchr(s, '#', (size_t)(e - s));
+    const char *h;
+    if (e <= s) return s;
+    h = memchr(s, '#', (size_t)(e - s));
     if (h) e = h;
     while (e > s && is_blank((unsigned char)e[-1])) e--;
     return e;
