@@ -119,7 +119,7 @@ emgss_status emgss_model_check(const emgss_est_cfg *cfg, emgss_io_err *err);
  * reading it back gives, so two configurations that store the same model compare equal with
  * memcmp after this. src must pass emgss_model_check() (otherwise dst is zeroed and the
  * function returns EMGSS_EINVAL). dst and src may be the same object.
- * @return EMGSS_OK; EMGSS_EINVAL.
+ * @return EMGSS_OK; EMGSS_EINVAL; EMGSS_EIO (out of memory for the ~30 kB scratch copy).
  */
 emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src);
 
