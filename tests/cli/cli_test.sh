@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# cli_test.sh EMGSS SRC CC INCLUDE_BUILD LIBCORE: simulate -> calibrate -> estimate -> export-c
+# (compiled and run) -> features -> evaluate (json), checking outputs, not only exit codes.
+set -euo pipefail
+emgss=$1 src=$2 cc=$3 incb=$4 lib=$5
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+cd "$work"
+
+"$emgss" --version | grep -q '^emgss ' || fail "--version"
+for c in simulate calibrate estimate evaluate features export-c; do
+  "$emgss" $c --help | grep -q "usage: emgss $c" || fail "$c --help"
+done
+
+# two knee sessions at 2 kHz: deterministic per seed
+"$emgss" simulate --joint knee --seed 5 --duration 10 -o a.csv
+"$emgss" simulate --joint knee --seed 5 --duration 10 -o a2.csv
+cmp -s a.csv a2.csv || fail "simulate is not deterministic"
+"$emgss" simulate --joint knee --seed 6 --duration 10 -o b.csv
+head -2 a.csv | tail -1 | grep -q '^time_s,RF_mV,VM_mV,BF_mV,ST_mV,knee_angle_deg,knee_true_deg$' || fail "simulate header"
+rows=$(grep -vc '^#' a.csv)
+[ "$rows" -eq 20001 ] || fail "simulate rows $rows"
+
+"$emgss" calibrate a.csv -o m.model 2> calib.log
+head -1 m.model | grep -q '^emgss-model 1' || fail "model magic"
+"$emgss" estimate --model m.model b.csv -o est.csv --plot est.svg
+head -1 est.csv | grep -q '^time_s,knee_angle_deg,knee_vel_deg_s,knee_angle_sd_deg,knee_vel_sd_deg_s,ch_in_use,flags$' || fail "estimate header"
+[ "$(wc -l < est.csv)" -eq 1001 ] || fail "estimate rows"
+grep -q '<svg' est.svg || fail "plot"
+# RMSE of the estimate against the truth of b.csv (frame means of knee_true_deg): < 10 deg
+awk -F, 'NR==FNR { if ($1 ~ /^[0-9]/) { s[int(n/20)] += $7; n++ } next }
+         FNR > 1 { k = FNR - 2; if (k >= 50) { d = $2 - s[k] / 20; e += d * d; m++ } }
+         END { r = sqrt(e / m); print "estimate RMSE vs truth: " r " deg"; exit !(r < 10) }' b.csv est.csv || fail "estimate accuracy"
+
+# export-c: the header compiles against the build and holds the model
+"$emgss" export-c m.model -o model.h --name subject_model
+cat > main.c <<'C'
+#include <stdio.h>
+#include "model.h"
+int main(void)
+{
+    static emgss_est est;
+    static emgss_real buf[16384];
+    if (emgss_est_buf_len(&subject_model) > sizeof buf / sizeof buf[0]) return 3;
+    if (emgss_est_init(&est, &subject_model, buf, sizeof buf / sizeof buf[0]) != EMGSS_OK) return 2;
+    printf("%u %u %.9g\n", (unsigned)subject_model.n_ch, (unsigned)subject_model.n_joints, (double)subject_model.fs_hz);
+    return 0;
+}
+C
+"$cc" -std=c11 -Wall -Wextra -Werror -I. -I"$src/include" -I"$incb" main.c "$lib" -lm -o fw
+[ "$(./fw)" = "4 1 2000" ] || fail "exported model"
+
+"$emgss" features b.csv --model m.model -o feat.csv
+head -1 feat.csv | grep -q '^time_s,RF_mV_rms,RF_mV_wc,RF_mV_mav' || fail "features header"
+
+# evaluate, JSON shape
+"$emgss" simulate --joint knee --seed 7 --load 3 --duration 10 -o c.csv
+printf 'emg_file,angle_file,load_kg\na.csv,,0\nc.csv,,3\n' > two.manifest.csv
+"$emgss" evaluate two.manifest.csv --folds 3 --format json > ev.json
+for key in '"protocol":' '"trials":' '"summary":' '"knee":' '"ukf":' '"hmm":' '"ridge":' '"emgss":' '"ukf_irl":' '"rmse_deg":' '"cc":' '"mean":' '"sd":'; do
+  grep -q "$key" ev.json || fail "evaluate json lacks $key"
+done
+if command -v python3 >/dev/null && python3 -c 'import json' 2>/dev/null; then
+  python3 -c 'import json,sys; d=json.load(open("ev.json")); assert len(d["trials"])==2; assert d["summary"]["knee"]["emgss"]["rmse_deg"]["mean"] > 0' \
+    || fail "evaluate json does not parse"
+fi
+echo "cli_roundtrip: ok"

@@ -1,0 +1,71 @@
+/* SPDX-License-Identifier: MIT */
+/* cli.h: shared pieces of the emgss command-line tool (argument parsing, trial loading). */
+#ifndef EMGSS_CLI_H
+#define EMGSS_CLI_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "emgss/estimator.h"
+#include "emgss/io.h"
+
+#define CLI_MAX_JOINTS EMGSS_EST_MAX_JOINTS
+/* NAN and INFINITY are float constants: spelled as doubles to keep -Wdouble-promotion quiet */
+#define CLI_NAN ((double)NAN)
+#define CLI_INF ((double)INFINITY)
+
+/** Options that say how to read a trial (shared by calibrate, estimate, evaluate, features). */
+typedef struct cli_trial_opts {
+    const char *emg_spec;     /**< --emg: columns (default: all but time and angle columns) */
+    const char *angle_spec;   /**< --angle: columns (default: *_angle_deg/_rad, else the last) */
+    const char *angles_file;  /**< --angles FILE: angles in another file, aligned on time */
+    double fs_hz;             /**< --fs (0: from the time column, the manifest, or the model) */
+    double angle_fs_hz;       /**< --angle-fs: rate the angle was sampled at (held between) */
+    int angle_unit;           /**< --angle-unit: 0 auto (column name; deg otherwise), 1 deg, 2 rad */
+    const char *joints;       /**< --joint knee|ankle|knee,ankle (names of the angle columns) */
+    double load_kg;           /**< --load */
+    int has_load;
+    int need_angle;           /**< 1: an angle column is required */
+} cli_trial_opts;
+
+/** One loaded trial: everything in memory, double. */
+typedef struct cli_trial {
+    char *path;
+    size_t n_samples;
+    unsigned n_ch, n_joints;
+    double fs_hz;
+    double load_kg;
+    double *emg;         /**< [n_samples * n_ch] */
+    double *angle_rad;   /**< [n_samples * n_joints] (NaN where missing), NULL if no angle */
+    char *ch_name[EMGSS_EST_MAX_CH];
+    char *joint_name[CLI_MAX_JOINTS];
+} cli_trial;
+
+/** Parse the trial options in argv (removing them); returns 0, or prints an error and returns 2. */
+int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int *consumed);
+
+/** Load trials named on the command line (files or manifests, a manifest ending in
+ *  `.manifest.csv` or having a header with emg_file). Errors are printed as FILE:LINE:COL. */
+int cli_load_trials(char **files, size_t n_files, const cli_trial_opts *o, cli_trial **out, size_t *n_out);
+void cli_free_trials(cli_trial *t, size_t n);
+
+/** Print an emgss_io_err as "emgss: FILE:LINE:COL: message". */
+void cli_print_err(const emgss_io_err *e);
+/** printf-style error "emgss: ..." to stderr. */
+void cli_error(const char *fmt, ...);
+
+/** Parse a double / unsigned option value; prints an error and returns -1 when invalid. */
+int cli_num(const char *opt, const char *val, double lo, double hi, double *out);
+
+/* subcommands */
+int cmd_simulate(int argc, char **argv);
+int cmd_calibrate(int argc, char **argv);
+int cmd_estimate(int argc, char **argv);
+int cmd_evaluate(int argc, char **argv);
+int cmd_features(int argc, char **argv);
+int cmd_export_c(int argc, char **argv);
+
+/** Trial-reading options' help text (shared by the subcommands' --help). */
+extern const char cli_trial_help[];
+
+#endif

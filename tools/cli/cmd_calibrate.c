@@ -1,0 +1,109 @@
+/* SPDX-License-Identifier: MIT */
+/* cmd_calibrate.c: `emgss calibrate TRIAL... -o MODEL`. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/model_file.h"
+#include "fit.h"
+
+static const char help_head[] =
+    "usage: emgss calibrate TRIAL... [--model emgss|paper] [--irl auto|on|off] [--map J,J,..]\n"
+    "                       [--wc-window N] [trial options] -o MODEL\n"
+    "\n"
+    "Fits a subject's model from trials with measured angles (docs/calibration.md) and writes\n"
+    "a versioned, human-readable MODEL file (docs/model-file.md). --model paper is Xi et al.\n"
+    "2021 exactly; --model emgss (default) adds joint damping and fuses a ridge read-out of\n"
+    "lagged log-features as an angle sensor. --map gives each EMG channel's joint index\n"
+    "(default: consecutive halves for two joints). --wc-window N: WC window in samples\n"
+    "(default: the frame, as the paper).\n\n";
+
+int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
+                         unsigned *wc_window);
+
+int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
+                         unsigned *wc_window)
+{
+    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
+    if (!strcmp(a, "--model")) {
+        if (val && !strcmp(val, "paper")) *model = EMGSS_CALIB_PAPER;
+        else if (val && !strcmp(val, "emgss")) *model = EMGSS_CALIB_EMGSS;
+        else { cli_error("--model: '%s' is not emgss or paper", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--irl")) {
+        if (val && !strcmp(val, "auto")) *irl = -1;
+        else if (val && !strcmp(val, "on")) *irl = 1;
+        else if (val && !strcmp(val, "off")) *irl = 0;
+        else { cli_error("--irl: '%s' is not auto, on or off", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--map")) {
+        if (!val) { cli_error("--map needs a value"); return 2; }
+        *map = val;
+    } else if (!strcmp(a, "--wc-window")) {
+        double v;
+        if (cli_num(a, val, 0, 65536, &v)) return 2;
+        *wc_window = (unsigned)v;
+    } else {
+        return -1;
+    }
+    (*i)++;
+    return 0;
+}
+
+int cmd_calibrate(int argc, char **argv)
+{
+    cli_trial_opts to;
+    memset(&to, 0, sizeof to);
+    to.need_angle = 1;
+    emgss_calib_model model = EMGSS_CALIB_EMGSS;
+    int irl = -1;
+    const char *map = NULL, *out = NULL;
+    unsigned wc_window = 0;
+    char **files = calloc((size_t)argc, sizeof *files);
+    size_t n_files = 0;
+    if (!files) return 1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        int used = 0, r;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); free(files); return 0; }
+        if (!strcmp(a, "-o")) { if (!val) { cli_error("-o needs a file"); free(files); return 2; } out = val; i++; continue; }
+        r = cli_parse_model_opts(argc, argv, &i, &model, &irl, &map, &wc_window);
+        if (r == 2) { free(files); return 2; }
+        if (r == 0) continue;
+        if (cli_parse_trial_opt(a, val, &to, &used)) { free(files); return 2; }
+        if (used) { i += used - 1; continue; }
+        if (a[0] == '-' && a[1]) { cli_error("calibrate: unknown option '%s' (see emgss calibrate --help)", a); free(files); return 2; }
+        files[n_files++] = argv[i];
+    }
+    if (!out || n_files == 0) { cli_error("calibrate: give TRIAL... and -o MODEL"); free(files); return 2; }
+    cli_trial *t = NULL;
+    size_t n = 0;
+    if (cli_load_trials(files, n_files, &to, &t, &n)) { free(files); return 1; }
+    free(files);
+    emgss_est_cfg *base = malloc(sizeof *base), *cfg = malloc(sizeof *cfg);
+    emgss_calib_report rep;
+    int rc = 1;
+    if (!base || !cfg) goto done;
+    if (cli_base_cfg(&t[0], map, wc_window, base)) goto done;
+    if (cli_calibrate(t, n, base, model, irl, NULL, cfg, &rep)) goto done;
+    char prov[4096];
+    int len = snprintf(prov, sizeof prov,
+                       "calibrated by emgss %s from %zu trial(s), %zu frames; model %s; IRL %s\n"
+                       "fit: activation A %g, g1 = g2 = %g, delay %u frames; passive exponent s4 %g\n",
+                       EMGSS_VERSION, n, rep.n_frames, model == EMGSS_CALIB_PAPER ? "paper" : "emgss",
+                       rep.irl_used ? "on" : "off", rep.act_shape, rep.act_g, rep.act_delay_frames, rep.s4);
+    for (unsigned j = 0; j < cfg->n_joints && len > 0 && (size_t)len < sizeof prov; j++)
+        len += snprintf(prov + len, sizeof prov - (size_t)len,
+                        "fit: joint %u (%s): dynamics R^2 %.3f, acceleration RMSE %.3g rad/s^2; ridge CV RMSE %.2f deg\n", j,
+                        t[0].joint_name[j] ? t[0].joint_name[j] : "?", rep.dyn_r2[j], rep.dyn_rmse_rad_s2[j],
+                        rep.ridge_cv_rmse_rad[j] * 57.29577951308232);
+    for (unsigned ch = 0; ch < cfg->n_ch && len > 0 && (size_t)len < sizeof prov; ch++)
+        len += snprintf(prov + len, sizeof prov - (size_t)len, "fit: channel %u (%s): eq. 18 R^2 RMS %.3f WC %.3f\n", ch,
+                        t[0].ch_name[ch], rep.meas_r2[ch][0], rep.meas_r2[ch][1]);
+    emgss_io_err err;
+    if (emgss_model_write(out, cfg, prov, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
+    fputs(prov, stderr);
+    rc = 0;
+done:
+    free(base);
+    free(cfg);
+    cli_free_trials(t, n);
+    return rc;
+}

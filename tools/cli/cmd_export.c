@@ -1,0 +1,40 @@
+/* SPDX-License-Identifier: MIT */
+/* cmd_export.c: `emgss export-c MODEL -o config.h [--name VAR]`. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "emgss/model_file.h"
+
+static const char help[] =
+    "usage: emgss export-c MODEL -o config.h [--name VAR]\n"
+    "\n"
+    "Writes MODEL as a C header holding `static const emgss_est_cfg VAR` (default\n"
+    "emgss_model), for firmware: pass &VAR to emgss_est_init. The header refuses to compile\n"
+    "against a build whose emgss_real differs from the one it was exported for.\n";
+
+int cmd_export_c(int argc, char **argv)
+{
+    const char *model = NULL, *out = NULL, *name = "emgss_model";
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(help, stdout); return 0; }
+        if (!strcmp(a, "-o") || !strcmp(a, "--name")) {
+            if (!val) { cli_error("%s needs a value", a); return 2; }
+            if (!strcmp(a, "-o")) out = val; else name = val;
+            i++;
+        } else if (a[0] == '-' && a[1]) { cli_error("export-c: unknown option '%s'", a); return 2; }
+        else if (model) { cli_error("export-c: one MODEL at a time"); return 2; }
+        else model = a;
+    }
+    if (!model || !out) { cli_error("export-c: give MODEL -o config.h"); return 2; }
+    emgss_est_cfg *cfg = malloc(sizeof *cfg);
+    emgss_io_err err;
+    int rc = 1;
+    if (!cfg) return 1;
+    if (emgss_model_read(model, cfg, &err) != EMGSS_OK) cli_print_err(&err);
+    else if (emgss_model_export_c(out, cfg, name, &err) != EMGSS_OK) cli_print_err(&err);
+    else rc = 0;
+    free(cfg);
+    return rc;
+}

@@ -1,0 +1,45 @@
+/* SPDX-License-Identifier: MIT */
+/* main.c: the emgss command-line tool: subcommand dispatch, --help, --version. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+#ifndef EMGSS_VERSION_STRING
+#define EMGSS_VERSION_STRING EMGSS_VERSION
+#endif
+
+static const char usage[] =
+    "usage: emgss COMMAND [options] ...\n"
+    "\n"
+    "Joint angles from surface EMG (Hill-model state space + UKF, Xi et al. 2021, and beyond).\n"
+    "\n"
+    "Commands:\n"
+    "  simulate    make a synthetic session with ground truth (CSV)\n"
+    "  calibrate   fit a subject's model from recorded trials -> MODEL file\n"
+    "  estimate    run a trial through the streaming estimator -> angles CSV (and SVG plot)\n"
+    "  evaluate    k-fold cross-validation: RMSE and CC of UKF, open-loop HMM, ridge\n"
+    "  features    per-frame features and activations of a trial, for inspection\n"
+    "  export-c    write a MODEL as a C header holding a const estimator configuration\n"
+    "\n"
+    "`emgss COMMAND --help` describes each; `emgss --version` prints the version.\n"
+    "Exit status: 0 success, 1 bad input or failed run (with FILE:LINE:COL), 2 usage error.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) { fputs(usage, stderr); return 2; }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--version") || !strcmp(cmd, "version")) {
+        printf("emgss %s (emgss_real = %s)\n", EMGSS_VERSION_STRING, EMGSS_REAL_IS_FLOAT ? "float" : "double");
+        return 0;
+    }
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) { fputs(usage, stdout); return 0; }
+    static const struct { const char *name; int (*fn)(int, char **); } cmds[] = {
+        {"simulate", cmd_simulate}, {"calibrate", cmd_calibrate}, {"estimate", cmd_estimate},
+        {"evaluate", cmd_evaluate}, {"features", cmd_features},   {"export-c", cmd_export_c},
+    };
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        if (!strcmp(cmd, cmds[i].name)) return cmds[i].fn(argc - 1, argv + 1);
+    fprintf(stderr, "emgss: unknown command '%s'\n\n%s", cmd, usage);
+    return 2;
+}

@@ -1,0 +1,395 @@
+/* SPDX-License-Identifier: MIT */
+/* trial.c: reading recorded trials (delimited text, .sto, manifests) for the CLI. */
+#define _POSIX_C_SOURCE 200809L
+#include <ctype.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "cli.h"
+
+const char cli_trial_help[] =
+    "Reading trials (files or manifests; a manifest is a CSV with emg_file,angle_file,load_kg):\n"
+    "  --emg COLS         EMG columns by 1-based index, range or name (default: all columns\n"
+    "                     but time, angle and *_true_* columns), e.g. 1-4 or RF,BF\n"
+    "  --angle COLS       angle columns (default: *_angle_deg / *_angle_rad, else the last)\n"
+    "  --angles FILE      angles in another file (.sto/.mot/.csv with a time column),\n"
+    "                     aligned on time by linear interpolation\n"
+    "  --fs HZ            EMG sampling rate (default: from the time column or the manifest)\n"
+    "  --angle-fs HZ      rate the angle was recorded at (informative; held samples are fine)\n"
+    "  --angle-unit U     deg or rad (default: from the column name, else deg)\n"
+    "  --joint NAMES      joint names of the angle columns, e.g. knee or knee,ankle\n"
+    "  --load KG          external load of the trials (manifests give it per trial)\n";
+
+void cli_error(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("emgss: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+void cli_print_err(const emgss_io_err *e)
+{
+    char buf[EMGSS_IO_PATH_MAX + EMGSS_IO_MSG_MAX + 64];
+    emgss_io_err_format(e, buf, sizeof buf);
+    fprintf(stderr, "emgss: %s\n", buf);
+}
+
+int cli_num(const char *opt, const char *val, double lo, double hi, double *out)
+{
+    char *end;
+    if (!val) { cli_error("%s needs a value", opt); return -1; }
+    double v = strtod(val, &end);
+    if (end == val || *end != '\0' || !isfinite(v) || v < lo || v > hi) {
+        cli_error("%s: '%s' is not a number in [%g, %g]", opt, val, lo, hi);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int *consumed)
+{
+    *consumed = 0;
+    if (!strcmp(arg, "--emg")) o->emg_spec = val;
+    else if (!strcmp(arg, "--angle")) o->angle_spec = val;
+    else if (!strcmp(arg, "--angles")) o->angles_file = val;
+    else if (!strcmp(arg, "--joint")) o->joints = val;
+    else if (!strcmp(arg, "--fs")) { if (cli_num(arg, val, 100, 100000, &o->fs_hz)) return 2; }
+    else if (!strcmp(arg, "--angle-fs")) { if (cli_num(arg, val, 1, 100000, &o->angle_fs_hz)) return 2; }
+    else if (!strcmp(arg, "--load")) { if (cli_num(arg, val, 0, 1000, &o->load_kg)) return 2; o->has_load = 1; }
+    else if (!strcmp(arg, "--angle-unit")) {
+        if (val && !strcmp(val, "deg")) o->angle_unit = 1;
+        else if (val && !strcmp(val, "rad")) o->angle_unit = 2;
+        else { cli_error("--angle-unit: '%s' is not deg or rad", val ? val : ""); return 2; }
+    } else return 0;
+    if (!val) { cli_error("%s needs a value", arg); return 2; }
+    *consumed = 2;
+    return 0;
+}
+
+static int ends_with_ci(const char *s, const char *suf)
+{
+    size_t ls = strlen(s), lf = strlen(suf);
+    return ls >= lf && strcasecmp(s + ls - lf, suf) == 0;
+}
+static int is_time_name(const char *s) { return !strcasecmp(s, "time") || !strcasecmp(s, "time_s") || !strcasecmp(s, "t"); }
+static int is_angle_name(const char *s) { return ends_with_ci(s, "_angle_deg") || ends_with_ci(s, "_angle_rad"); }
+static int is_truth_name(const char *s) { return ends_with_ci(s, "_true_deg") || ends_with_ci(s, "_true_rad"); }
+
+static char *xstrdup(const char *s)
+{
+    char *d = strdup(s ? s : "");
+    if (!d) { cli_error("out of memory"); exit(3); }
+    return d;
+}
+
+/* Joint name from an angle column name: "knee_angle_deg" -> "knee". */
+static char *joint_from_col(const char *col)
+{
+    const char *p = strstr(col, "_angle");
+    size_t n = p ? (size_t)(p - col) : strlen(col);
+    char *d = malloc(n + 1);
+    if (!d) exit(3);
+    memcpy(d, col, n);
+    d[n] = '\0';
+    return d;
+}
+
+/* Split "a,b" joint names into names[] (at most cap). */
+static unsigned split_names(const char *s, char **names, unsigned cap)
+{
+    unsigned n = 0;
+    while (s && *s && n < cap) {
+        const char *c = strchr(s, ',');
+        size_t l = c ? (size_t)(c - s) : strlen(s);
+        char *d = malloc(l + 1);
+        if (!d) exit(3);
+        memcpy(d, s, l);
+        d[l] = '\0';
+        names[n++] = d;
+        s = c ? c + 1 : NULL;
+    }
+    return n;
+}
+
+typedef struct grow { double *v; size_t n, cap; } grow;
+static void grow_push(grow *g, const double *x, size_t k)
+{
+    if (g->n + k > g->cap) {
+        g->cap = g->cap ? 2 * g->cap : 65536;
+        while (g->cap < g->n + k) g->cap *= 2;
+        g->v = realloc(g->v, g->cap * sizeof *g->v);
+        if (!g->v) { cli_error("out of memory"); exit(3); }
+    }
+    memcpy(g->v + g->n, x, k * sizeof *x);
+    g->n += k;
+}
+
+static int load_one(const char *path, const char *angles_path, const cli_trial_opts *o, double fs_hz,
+                    double load_kg, const char *joint_names, int angle_unit, cli_trial *t)
+{
+    emgss_io_reader r;
+    emgss_io_err err;
+    memset(t, 0, sizeof *t);
+    memset(&r, 0, sizeof r);
+    int rc = 1;
+    if (emgss_io_reader_open(&r, path, NULL, &err) != EMGSS_OK) { cli_print_err(&err); emgss_io_reader_close(&r); return 1; }
+    const size_t nc = r.n_cols;
+    const char *const *names = (const char *const *)r.names;
+    size_t emg_idx[EMGSS_EST_MAX_CH + 1], ang_idx[CLI_MAX_JOINTS + 1], n_emg = 0, n_ang = 0;
+    size_t tcol = r.time_col;
+    if (tcol == EMGSS_IO_NO_COL)
+        for (size_t c = 0; c < nc; c++) if (names[c] && is_time_name(names[c])) { tcol = c; break; }
+    unsigned char *taken = calloc(nc, 1);
+    if (!taken) exit(3);
+    if (tcol != EMGSS_IO_NO_COL) taken[tcol] = 1;
+    /* angle columns */
+    if (!angles_path) {
+        if (o->angle_spec) {
+            if (emgss_io_select(o->angle_spec, "--angle", names, nc, ang_idx, CLI_MAX_JOINTS, &n_ang, &err) != EMGSS_OK) {
+                cli_print_err(&err);
+                goto out;
+            }
+        } else {
+            for (size_t c = 0; c < nc && n_ang < CLI_MAX_JOINTS; c++)
+                if (names[c] && is_angle_name(names[c])) ang_idx[n_ang++] = c;
+            if (n_ang == 0 && !o->emg_spec && nc >= 2 && (int)(nc - 1) != (int)tcol) ang_idx[n_ang++] = nc - 1;
+        }
+        for (size_t i = 0; i < n_ang; i++) taken[ang_idx[i]] = 1;
+    }
+    /* EMG columns */
+    if (o->emg_spec) {
+        if (emgss_io_select(o->emg_spec, "--emg", names, nc, emg_idx, EMGSS_EST_MAX_CH, &n_emg, &err) != EMGSS_OK) {
+            cli_print_err(&err);
+            goto out;
+        }
+    } else {
+        for (size_t c = 0; c < nc; c++) {
+            if (taken[c] || (names[c] && is_truth_name(names[c]))) continue;
+            if (n_emg == EMGSS_EST_MAX_CH) {
+                cli_error("%s: more than %u EMG columns; choose them with --emg", path, EMGSS_EST_MAX_CH);
+                goto out;
+            }
+            emg_idx[n_emg++] = c;
+        }
+    }
+    if (n_emg == 0) { cli_error("%s: no EMG columns (choose them with --emg)", path); goto out; }
+    if (o->need_angle && n_ang == 0 && !angles_path) {
+        cli_error("%s: no angle column (choose it with --angle, or give --angles FILE)", path);
+        goto out;
+    }
+    emgss_io_reader_require(&r, emg_idx, n_emg);
+    /* rows */
+    grow emg = {0}, ang = {0}, tim = {0};
+    const double *row;
+    for (;;) {
+        if (emgss_io_reader_next(&r, &row, &err) != EMGSS_OK) {
+            cli_print_err(&err);
+            free(emg.v); free(ang.v); free(tim.v);
+            goto out;
+        }
+        if (!row) break;
+        double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
+        for (size_t i = 0; i < n_emg; i++) e[i] = row[emg_idx[i]];
+        grow_push(&emg, e, n_emg);
+        for (size_t i = 0; i < n_ang; i++) a[i] = row[ang_idx[i]];
+        if (n_ang) grow_push(&ang, a, n_ang);
+        if (tcol != EMGSS_IO_NO_COL) grow_push(&tim, &row[tcol], 1);
+    }
+    t->n_samples = emg.n / n_emg;
+    /* sampling rate */
+    if (!(fs_hz > 0) && tim.n >= 2) {
+        double dt = (tim.v[tim.n - 1] - tim.v[0]) / (double)(tim.n - 1);
+        if (dt > 0) fs_hz = floor(1.0 / dt + 0.5);
+    }
+    if (!(fs_hz > 0)) {
+        cli_error("%s: sampling rate unknown: give --fs HZ (no time column, no manifest fs_hz)", path);
+        free(emg.v); free(ang.v); free(tim.v);
+        goto out;
+    }
+    t->fs_hz = fs_hz;
+    t->emg = emg.v;
+    t->n_ch = (unsigned)n_emg;
+    for (size_t i = 0; i < n_emg; i++) {
+        const char *nm = names[emg_idx[i]];
+        char tmpn[32];
+        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
+        t->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn);
+    }
+    /* angles from the same file or from --angles */
+    char *jn[CLI_MAX_JOINTS] = {0};
+    unsigned n_jn = split_names(joint_names, jn, CLI_MAX_JOINTS);
+    if (angles_path) {
+        emgss_io_table at;
+        if (emgss_io_load(angles_path, NULL, NULL, 0, &at, &err) != EMGSS_OK) {
+            cli_print_err(&err);
+            emgss_io_table_free(&at);
+            free(ang.v); free(tim.v);
+            for (unsigned i = 0; i < n_jn; i++) free(jn[i]);
+            goto out;
+        }
+        size_t atc = at.time_col;
+        if (atc == EMGSS_IO_NO_COL)
+            for (size_t c = 0; c < at.n_cols; c++) if (at.names[c] && is_time_name(at.names[c])) { atc = c; break; }
+        size_t aidx[CLI_MAX_JOINTS + 1], na = 0;
+        if (atc == EMGSS_IO_NO_COL) {
+            cli_error("%s: no time column: an --angles file needs one to be aligned", angles_path);
+        } else if (o->angle_spec) {
+            if (emgss_io_select(o->angle_spec, "--angle", (const char *const *)at.names, at.n_cols, aidx,
+                                CLI_MAX_JOINTS, &na, &err) != EMGSS_OK) cli_print_err(&err);
+        } else {
+            for (size_t c = 0; c < at.n_cols && na < CLI_MAX_JOINTS; c++)
+                if (c != atc && at.names[c] && (strstr(at.names[c], "angle") || is_angle_name(at.names[c]))) aidx[na++] = c;
+            if (na == 0 && at.n_cols == 2) aidx[na++] = atc == 0 ? 1 : 0;
+            if (na == 0) cli_error("%s: cannot tell the angle column; choose it with --angle", angles_path);
+        }
+        if (atc == EMGSS_IO_NO_COL || na == 0) {
+            emgss_io_table_free(&at);
+            free(ang.v); free(tim.v);
+            for (unsigned i = 0; i < n_jn; i++) free(jn[i]);
+            goto out;
+        }
+        double *ts = malloc(at.n_rows * sizeof *ts), *ys = malloc(at.n_rows * na * sizeof *ys);
+        double *td = malloc(t->n_samples * sizeof *td);
+        ang.v = realloc(ang.v, t->n_samples * na * sizeof *ang.v);
+        if (!ts || !ys || !td || !ang.v) exit(3);
+        for (size_t i = 0; i < at.n_rows; i++) {
+            ts[i] = at.v[i * at.n_cols + atc];
+            for (size_t j = 0; j < na; j++) ys[i * na + j] = at.v[i * at.n_cols + aidx[j]];
+        }
+        for (size_t i = 0; i < t->n_samples; i++) td[i] = tim.n == t->n_samples ? tim.v[i] : (double)i / fs_hz;
+        size_t first = 0, count = 0;
+        emgss_status s2 = emgss_io_interp(ts, ys, at.n_rows, na, td, t->n_samples, ang.v, &first, &count, &err);
+        if (s2 != EMGSS_OK) cli_print_err(&err);
+        if (angle_unit == 0 && at.in_degrees == 0) angle_unit = 2;
+        if (angle_unit == 0 && at.in_degrees == 1) angle_unit = 1;
+        n_ang = na;
+        /* joint names from the angle columns unless --joint gave them */
+        if (n_jn == 0) for (size_t j = 0; j < na; j++) jn[j] = joint_from_col(at.names[aidx[j]] ? at.names[aidx[j]] : "joint");
+        if (n_jn == 0) n_jn = (unsigned)na;
+        free(ts); free(ys); free(td);
+        emgss_io_table_free(&at);
+        if (s2 != EMGSS_OK) { free(ang.v); free(tim.v); for (unsigned i = 0; i < n_jn; i++) free(jn[i]); goto out; }
+    } else if (n_ang && n_jn == 0) {
+        for (size_t j = 0; j < n_ang; j++) {
+            const char *nm = names[ang_idx[j]];
+            jn[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(n_ang == 1 ? "knee" : (j == 0 ? "knee" : "ankle"));
+        }
+        n_jn = (unsigned)n_ang;
+    }
+    if (n_ang && n_jn != n_ang) {
+        cli_error("%s: --joint names %u joints but there are %zu angle columns", path, n_jn, n_ang);
+        free(ang.v); free(tim.v);
+        for (unsigned i = 0; i < n_jn; i++) free(jn[i]);
+        goto out;
+    }
+    t->n_joints = (unsigned)n_ang;
+    for (unsigned j = 0; j < n_jn && j < CLI_MAX_JOINTS; j++) t->joint_name[j] = jn[j];
+    if (n_ang) {
+        int unit = angle_unit;
+        if (unit == 0 && !angles_path && names[ang_idx[0]] && ends_with_ci(names[ang_idx[0]], "_rad")) unit = 2;
+        double k = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
+        for (size_t i = 0; i < t->n_samples * n_ang; i++) ang.v[i] *= k;
+        t->angle_rad = ang.v;
+    } else {
+        free(ang.v);
+    }
+    free(tim.v);
+    t->path = xstrdup(path);
+    t->load_kg = load_kg;
+    rc = 0;
+out:
+    free(taken);
+    emgss_io_reader_close(&r);
+    return rc;
+}
+
+static int is_manifest(const char *path)
+{
+    if (ends_with_ci(path, ".manifest.csv") || ends_with_ci(path, "manifest.csv")) return 1;
+    FILE *f = fopen(path, "r");
+    if (!f) return 0;
+    char line[4096];
+    int yes = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == '\n' || line[0] == '\r') continue;
+        for (char *p = line; *p; p++) *p = (char)tolower((unsigned char)*p);
+        yes = strstr(line, "emg_file") != NULL;
+        break;
+    }
+    fclose(f);
+    return yes;
+}
+
+int cli_load_trials(char **files, size_t n_files, const cli_trial_opts *o, cli_trial **out, size_t *n_out)
+{
+    size_t cap = 16, n = 0;
+    cli_trial *t = calloc(cap, sizeof *t);
+    if (!t) exit(3);
+    for (size_t f = 0; f < n_files; f++) {
+        if (is_manifest(files[f])) {
+            emgss_io_manifest m;
+            emgss_io_err err;
+            if (emgss_io_manifest_read(files[f], &m, &err) != EMGSS_OK) {
+                cli_print_err(&err);
+                emgss_io_manifest_free(&m);
+                cli_free_trials(t, n);
+                return 1;
+            }
+            for (size_t i = 0; i < m.n_trials; i++) {
+                const emgss_io_trial *mt = &m.trials[i];
+                if (n == cap) { cap *= 2; t = realloc(t, cap * sizeof *t); if (!t) exit(3); }
+                int unit = o->angle_unit;
+                if (mt->angle_unit) unit = !strcmp(mt->angle_unit, "rad") ? 2 : 1;
+                double fs = o->fs_hz > 0 ? o->fs_hz : mt->fs_hz;
+                if (load_one(mt->emg_path, mt->angle_path ? mt->angle_path : o->angles_file, o, fs,
+                             o->has_load ? o->load_kg : mt->load_kg, mt->joint ? mt->joint : o->joints, unit, &t[n])) {
+                    fprintf(stderr, "emgss: (trial on line %zu of %s)\n", mt->line, files[f]);
+                    emgss_io_manifest_free(&m);
+                    cli_free_trials(t, n);
+                    return 1;
+                }
+                n++;
+            }
+            emgss_io_manifest_free(&m);
+        } else {
+            if (n == cap) { cap *= 2; t = realloc(t, cap * sizeof *t); if (!t) exit(3); }
+            if (load_one(files[f], o->angles_file, o, o->fs_hz, o->has_load ? o->load_kg : 0.0, o->joints,
+                         o->angle_unit, &t[n])) {
+                cli_free_trials(t, n);
+                return 1;
+            }
+            n++;
+        }
+    }
+    /* all trials must agree on channels and joints */
+    for (size_t i = 1; i < n; i++)
+        if (t[i].n_ch != t[0].n_ch || t[i].n_joints != t[0].n_joints || t[i].fs_hz != t[0].fs_hz) {
+            cli_error("%s has %u EMG channels, %u joints at %g Hz but %s has %u, %u at %g Hz", t[i].path, t[i].n_ch,
+                      t[i].n_joints, t[i].fs_hz, t[0].path, t[0].n_ch, t[0].n_joints, t[0].fs_hz);
+            cli_free_trials(t, n);
+            return 1;
+        }
+    *out = t;
+    *n_out = n;
+    return 0;
+}
+
+void cli_free_trials(cli_trial *t, size_t n)
+{
+    if (!t) return;
+    for (size_t i = 0; i < n; i++) {
+        free(t[i].path);
+        free(t[i].emg);
+        free(t[i].angle_rad);
+        for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(t[i].ch_name[c]);
+        for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(t[i].joint_name[j]);
+    }
+    free(t);
+}
