@@ -408,7 +408,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
 {
     const emgss_est_cfg *c = est->cfg;
     const unsigned n_ch = c->n_ch;
-    emgss_real e[EMGSS_EST_MAX_CH], a[EMGSS_EST_MAX_CH], z[EMGSS_UKF_MAX_M];
+    emgss_real e[EMGSS_EST_MAX_CH] = {0}, a[EMGSS_EST_MAX_CH] = {0}, z[EMGSS_UKF_MAX_M] = {0};
     emgss_real ridge_out[EMGSS_EST_MAX_JOINTS] = {0};
     uint8_t present[EMGSS_UKF_MAX_M];
     uint32_t in_use = 0;

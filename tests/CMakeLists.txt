@@ -34,3 +34,10 @@ file(GLOB EMGSS_TEST_CMAKE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests
 foreach(f ${EMGSS_TEST_CMAKE})
   include(${f})
 endforeach()
+
+# The model-file export test compiles a generated header with the project's own compiler.
+if(TARGET test_model_file)
+  target_compile_definitions(test_model_file PRIVATE
+    EMGSS_TEST_C_COMPILER="${CMAKE_C_COMPILER}"
+    EMGSS_TEST_INCLUDE_DIRS="${PROJECT_SOURCE_DIR}/include:${PROJECT_BINARY_DIR}/include")
+endif()

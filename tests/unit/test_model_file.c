@@ -613,12 +613,12 @@ static int find_toolchain(char *cc, size_t cc_cap, char *inc, size_t inc_cap)
     snprintf(cc, cc_cap, "%s", env && *env ? env : "cc");
 #endif
 #ifdef EMGSS_TEST_INCLUDE_DIRS
-    {   /* a CMake list "a;b" */
+    {   /* "a:b" (':' separated, as PATH) */
         const char *p = EMGSS_TEST_INCLUDE_DIRS;
         size_t n = 0;
         inc[0] = '\0';
         while (*p) {
-            const char *q = strchr(p, ';');
+            const char *q = strchr(p, ':');
             size_t l = q ? (size_t)(q - p) : strlen(p);
             n += (size_t)snprintf(inc + n, inc_cap - n, " -I'%.*s'", (int)l, p);
             if (!q || n >= inc_cap) break;
