@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: MIT
+# Benchmarks (built with the project, never run by ctest): see bench/run_bench.sh and
+# docs/performance.md.
+foreach(name bench_stages bench_estimator bench_calib)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.c)
+    add_executable(${name} ${name}.c)
+    target_link_libraries(${name} PRIVATE emgss_core)
+    if(TARGET emgss_offline)
+      target_link_libraries(${name} PRIVATE emgss_offline)
+    endif()
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_options(${name} PRIVATE ${EMGSS_WARNINGS} -Wno-missing-prototypes)
+  endif()
+endforeach()
