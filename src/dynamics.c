@@ -105,6 +105,11 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
                       size_t stride, const emgss_real *a, emgss_real *out)
 {
     for (unsigned j = 0; j < m->n_joints; j++) out[j] = EMGSS_R(0.0);
+    /* exp() memo: consecutive pairs with the same exponent argument (the same joint and s4,
+     * as calibration makes them) share one exp call. Reusing the value of the identical
+     * argument is bit-identical to recomputing it. */
+    emgss_real last_ex = EMGSS_R(0.0), last_val = EMGSS_R(0.0);
+    int have_last = 0;
     /* Per pair, in cfg order: eq. 12's muscle term. With one joint and one muscle the
      * arithmetic is exactly ((s0 + s1 th + s2 th^2) a + s3 e^{s4 th}) - s5 sin th, in
      * this order, so the paper's model is reproduced bit for bit (0 + x == x). */
@@ -120,7 +125,14 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
         }
         emgss_real term = poly * a[p->muscle];
         /* s3 == 0 (no passive part) skips the exp: 0 * e^x == 0 for every finite x. */
-        if (p->s3 != EMGSS_R(0.0)) term = term + p->s3 * emgss_exp(ex);
+        if (p->s3 != EMGSS_R(0.0)) {
+            if (!have_last || !(ex == last_ex)) {
+                last_ex = ex;
+                last_val = emgss_exp(ex);
+                have_last = 1;
+            }
+            term = term + p->s3 * last_val;
+        }
         out[p->joint] = out[p->joint] + term;
     }
     for (unsigned j = 0; j < m->n_joints; j++) {
