@@ -172,6 +172,7 @@ static emgss_status check_cfg(const emgss_est_cfg *c)
         if (c->notch_hz > 0.0 && !(c->notch_q > 0.0 && c->notch_hz < c->fs_hz / 2)) return EMGSS_EINVAL;
         if (!(c->flat_rms >= 0) || !(c->sat_abs >= 0)) return EMGSS_EINVAL;
         if (c->wc_window > 65536u) return EMGSS_EINVAL;
+        if (c->fault_hold_frames > 60000u) return EMGSS_EINVAL;
     } else if (c->n_feat != 1) {
         return EMGSS_EINVAL;
     }
@@ -180,7 +181,6 @@ static emgss_status check_cfg(const emgss_est_cfg *c)
     if (c->ridge_n_lags && (size_t)c->ridge_n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
     for (unsigned j = 0; j < c->n_joints; j++) {
         if (!(c->theta_min_rad[j] < c->theta_max_rad[j])) return EMGSS_EINVAL;
-        if (c->ridge_n_lags && !(c->ridge_var_rad2[j] > 0)) return EMGSS_EINVAL;
     }
     for (unsigned ch = 0; ch < c->n_ch; ch++) {
         if (c->channels[ch].n_feat != c->n_feat) return EMGSS_EINVAL;
@@ -221,6 +221,8 @@ emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *
     est->frame_len = frame_len_of(c);
     est->n_state = emgss_est_state_len(c);
     est->n_meas = emgss_est_meas_len(c);
+    est->dt_s = (emgss_real)c->frame_s;   /* converted once: no double on the frame path */
+    est->has_notch = (uint8_t)(c->input == EMGSS_EST_RAW && c->notch_hz > 0.0);
     st = compute_scales(c, c->load_kg, est->inv_scale);
     if (st != EMGSS_OK) return st;
 
@@ -309,7 +311,7 @@ void emgss_est_reset(emgss_est *est)
     const emgss_est_cfg *c = est->cfg;
     if (c->input == EMGSS_EST_RAW) {
         if (c->bp_order) emgss_sos_reset(&est->bp);
-        if (c->notch_hz > 0.0) emgss_sos_reset(&est->notch);
+        if (est->has_notch) emgss_sos_reset(&est->notch);
         emgss_rms_reset(&est->rms);
         if (c->n_feat >= 2) emgss_wc_reset(&est->wc);
     }
@@ -450,9 +452,9 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
             z[base + j] = ok ? th[j] : EMGSS_R(0.0);
             present[base + j] = (uint8_t)ok;
         }
-        if (ok) flags |= EMGSS_EST_FLAG_RIDGE_USED;
+        if (ok && !c->open_loop) flags |= EMGSS_EST_FLAG_RIDGE_USED;
     }
-    emgss_status st = emgss_ukf_predict(&est->ukf, est->a_prev, c->Q, (emgss_real)c->frame_s);
+    emgss_status st = emgss_ukf_predict(&est->ukf, est->a_prev, c->Q, est->dt_s);
     int failed = 0;
     if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_PREDICT_FAILED; failed = 1; }
     if (!c->open_loop) {
@@ -529,7 +531,7 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
             x[i] = v;
         }
         if (c->bp_order) emgss_sos_process(&est->bp, x, x, chunk);
-        if (c->notch_hz > 0.0) emgss_sos_process(&est->notch, x, x, chunk);
+        if (est->has_notch) emgss_sos_process(&est->notch, x, x, chunk);
         for (size_t i = 0; i < chunk; i++)
             for (unsigned ch = 0; ch < n_ch; ch++) est->mav_acc[ch] += emgss_fabs(x[i * n_ch + ch]);
         emgss_real rms[EMGSS_EST_MAX_CH], wc[EMGSS_EST_MAX_CH];

@@ -58,8 +58,9 @@ typedef struct emgss_calib_opts {
     emgss_calib_model model;
     double smooth_hz;          /**< angle low-pass before differentiation (default 4 Hz) */
     int irl;                   /**< -1 auto (>= 2 distinct loads), 0 off, 1 on (default -1) */
-    unsigned ridge_lags;       /**< ridge sensor lags (default 10) */
-    unsigned ridge_lag_step;   /**< frames between lags (default 2: 200 ms of history) */
+    unsigned ridge_lags;       /**< ridge sensor lags (default 16; fewer when lags x channels x
+                                    features would exceed EMGSS_EST_RIDGE_MAX) */
+    unsigned ridge_lag_step;   /**< frames between lags (default 6: about 1 s of history) */
     double limit_margin;       /**< joint-limit margin as a fraction of the range (0.05) */
 } emgss_calib_opts;
 

@@ -117,14 +117,17 @@ typedef struct emgss_est_cfg {
     uint8_t ridge_n_lags;
     uint8_t ridge_lag_step;
     emgss_real ridge_w[EMGSS_EST_MAX_JOINTS][1 + EMGSS_EST_RIDGE_MAX];
-    emgss_real ridge_var_rad2[EMGSS_EST_MAX_JOINTS];
+    emgss_real ridge_var_rad2[EMGSS_EST_MAX_JOINTS]; /**< informational: the cross-validated
+                                    variance calibration put on R's diagonal for the ridge
+                                    measurements (R is what the UKF uses) */
     /* joint limits */
     emgss_real theta_min_rad[EMGSS_EST_MAX_JOINTS];
     emgss_real theta_max_rad[EMGSS_EST_MAX_JOINTS];
     /* channel health (RAW) */
     emgss_real flat_rms;       /**< band-passed RMS below this = flat; 0 = off */
     emgss_real sat_abs;        /**< |raw| at or above this = saturated sample; 0 = off */
-    uint16_t fault_hold_frames;/**< frames a channel stays masked after its fault clears */
+    uint16_t fault_hold_frames;/**< frames a channel stays masked after its fault clears,
+                                    0..60000 */
     uint8_t open_loop;         /**< 1: predict only, never update (the open-loop Hill-model
                                     baseline, "HMM" in the paper's Fig. 6) */
 } emgss_est_cfg;
@@ -183,6 +186,8 @@ typedef struct emgss_est {
     size_t n_state, n_meas;  /**< read-only */
     uint64_t frame;
     uint16_t fail_run;
+    emgss_real dt_s;         /* frame_s in emgss_real */
+    uint8_t has_notch;
     emgss_real *scratch;     /* in buf: one frame of filtered samples */
 } emgss_est;
 

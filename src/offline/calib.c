@@ -34,8 +34,8 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->model = model;
     o->smooth_hz = 4.0;
     o->irl = -1;
-    o->ridge_lags = 10;
-    o->ridge_lag_step = 2;
+    o->ridge_lags = 16;
+    o->ridge_lag_step = 6;
     o->limit_margin = 0.05;
 }
 
@@ -647,6 +647,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* 6. ridge sensor */
     out->ridge_n_lags = 0;
     if (opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) {
+        /* fewer lags when channels x features x lags would exceed the estimator's capacity */
+        if ((size_t)opt.ridge_lags * nz > EMGSS_EST_RIDGE_MAX) opt.ridge_lags = (unsigned)(EMGSS_EST_RIDGE_MAX / nz);
         if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, opt.ridge_lag_step ? opt.ridge_lag_step : 1u, out, rep) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;

@@ -5,7 +5,7 @@
 
 #include <stddef.h>
 
-#define EMGSS_LSQ_MAX_P 160
+#define EMGSS_LSQ_MAX_P 260 /* ridge sensor: 1 + EMGSS_EST_RIDGE_MAX (256) columns */
 
 /** Normal-equation accumulator for y ~ X w with p columns (p <= EMGSS_LSQ_MAX_P). */
 typedef struct emgss_lsq {

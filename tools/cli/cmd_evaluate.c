@@ -30,6 +30,9 @@ static const char *const method_name[M_N] = {"hmm", "ukf", "ukf_irl", "ridge", "
 /* Frames around a test block whose training use could leak it: the feature history
  * (ridge lags, WC window, activation delay) after it, the angle smoothing on both sides. */
 #define SMOOTH_GUARD_FRAMES 25u
+/* the ridge baseline's history: 10 lags 2 frames apart = the last 200 ms at 10 ms frames */
+#define RIDGE_LAGS 10u
+#define RIDGE_STEP 2u
 
 typedef struct metrics { double rmse, cc; size_t n; } metrics;
 
@@ -181,15 +184,19 @@ int cmd_evaluate(int argc, char **argv)
             trn[n_trn] = tt[i];
             trn_use[n_trn++] = use[i];
         }
-        struct { int method; emgss_calib_model model; int irl; int open_loop; } runs[] = {
-            {M_UKF, EMGSS_CALIB_PAPER, 0, 0}, {M_HMM, EMGSS_CALIB_PAPER, 0, 1},
-            {M_UKF_IRL, EMGSS_CALIB_PAPER, 1, 0}, {M_EMGSS, EMGSS_CALIB_EMGSS, irl_opt, 0}};
+        /* the ridge baseline is a separate calibration over the last 200 ms (10 lags, 2 frames
+         * apart) of log-features; emgss fuses its own, longer read-out (calib.h defaults) */
+        struct { int method; emgss_calib_model model; int irl; int open_loop; unsigned lags, step; } runs[] = {
+            {M_UKF, EMGSS_CALIB_PAPER, 0, 0, 0, 0}, {M_HMM, EMGSS_CALIB_PAPER, 0, 1, 0, 0},
+            {M_UKF_IRL, EMGSS_CALIB_PAPER, 1, 0, 0, 0}, {M_RIDGE, EMGSS_CALIB_EMGSS, irl_opt, 0, RIDGE_LAGS, RIDGE_STEP},
+            {M_EMGSS, EMGSS_CALIB_EMGSS, irl_opt, 0, 0, 0}};
         int fail = n_trn == 0;
         for (size_t r = 0; r < sizeof runs / sizeof runs[0] && !fail; r++) {
             if (runs[r].method == M_UKF_IRL && !loads_differ) continue;
             emgss_calib_report rep;
             if (runs[r].method != M_HMM) {
-                if (cli_calibrate(trn, n_trn, base, runs[r].model, runs[r].irl, trn_use, cfg, &rep)) { fail = 1; break; }
+                if (cli_calibrate_ridge(trn, n_trn, base, runs[r].model, runs[r].irl, runs[r].lags, runs[r].step, trn_use,
+                                        cfg, &rep)) { fail = 1; break; }
             }
             emgss_est_cfg run_cfg = *cfg;
             run_cfg.open_loop = (uint8_t)runs[r].open_loop;
@@ -201,9 +208,10 @@ int cmd_evaluate(int argc, char **argv)
                 if (cli_run(&run_cfg, &t[i], &start, 1, init_measured, &o, &got)) { fail = 1; break; }
                 for (size_t k = lo[i]; k < hi[i] && k < got; k++)
                     for (unsigned j = 0; j < nj; j++) {
-                        pred[runs[r].method][i][k * nj + j] = (double)o[k].angle_rad[j];
-                        if (runs[r].method == M_EMGSS)
+                        if (runs[r].method == M_RIDGE)
                             pred[M_RIDGE][i][k * nj + j] = (o[k].flags & EMGSS_EST_FLAG_RIDGE_VALID) ? (double)o[k].ridge_angle_rad[j] : CLI_NAN;
+                        else
+                            pred[runs[r].method][i][k * nj + j] = (double)o[k].angle_rad[j];
                     }
                 free(o);
             }

@@ -54,6 +54,13 @@ emgss_real *cli_emg_real(const cli_trial *t)
 int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
                   uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep)
 {
+    return cli_calibrate_ridge(t, n, base, model, irl, 0, 0, use, out, rep);
+}
+
+int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
+                        unsigned ridge_lags, unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out,
+                        emgss_calib_report *rep)
+{
     emgss_calib_trial *ct = calloc(n, sizeof *ct);
     emgss_real **emg = calloc(n, sizeof *emg);
     int rc = 1;
@@ -71,6 +78,8 @@ int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss
     emgss_calib_opts opt;
     emgss_calib_opts_default(&opt, model);
     opt.irl = irl;
+    if (ridge_lags) opt.ridge_lags = ridge_lags;
+    if (ridge_step) opt.ridge_lag_step = ridge_step;
     emgss_status st = emgss_calib_run(base, &opt, ct, n, out, rep);
     if (st != EMGSS_OK) { cli_error("calibration failed: %s", emgss_status_str(st)); goto done; }
     rc = 0;
