@@ -6,9 +6,12 @@
 
 /**
  * @file
- * Multilevel DWT with orthogonal Daubechies / symlet filter banks, bit-for-bit in the layout of
- * PyWavelets (pywt 1.1.1) and equal to its numbers to rounding (<= 1e-15 of the signal's peak;
- * checked against pywt at 1e-12, tests/golden/ref/README.md).
+ * Multilevel DWT with orthogonal Daubechies / symlet filter banks in the layout of PyWavelets
+ * (pywt 1.1.1), with pywt's numbers: the same taps, the same extension values and the same order
+ * of additions, so that in the double build wavedec and every non-periodization waverec agree
+ * with pywt to the last bit (all 416 + 48 public cases and a 91,680-case sweep of every wavelet,
+ * mode, n = 1..48.., levels 1..7); periodization waverec agrees to 1e-15 of the signal's peak.
+ * The reference tolerance is 1e-12 (tests/golden/ref/README.md).
  *
  * One analysis level of a signal x[0..N-1] with the decomposition filters lo, hi of F taps:
  *
@@ -34,6 +37,8 @@
  *     SMOOTH         ... a+2(a-b) a+(a-b) | a b c d | d+(d-c) ...  first-order ('sp1'); N = 1 -> CONSTANT
  *     PERIODIC       ... c d | a b c d | a b ...     ('ppd'; output length as the modes above)
  *     PERIODIZATION  ceil(N/2) coefficients per level, circular ('per')
+ * A 1-sample level in REFLECT or ANTIREFLECT mode is extended by its value (pywt 1.1.1 never
+ * returns there: its boundary loops make no progress; no reference can exist for it).
  *
  * Wavelets are named by vanishing moments, as pywt does: dbK and symK have K vanishing moments
  * and F = 2K taps (db3 = 6 taps; GSL counts taps instead). haar is db1. Taps are pywt 1.1.1's
@@ -320,7 +325,9 @@ size_t emgss_dwt_stream_process(emgss_dwt_stream *s, const emgss_real *in, size_
  *
  * Cost per frame and channel: one copy of W samples plus about (W + F*J) * F multiply-adds
  * (the low-pass branch only; details are not computed), fixed for a given cfg: no data-dependent
- * loops. Memory: EMGSS_WC_BUF_LEN(n_ch, W) from the caller.
+ * loops. Memory: EMGSS_WC_BUF_LEN(n_ch, W) from the caller. The mean is summed the way numpy
+ * sums (pairwise, 8 accumulators), so WC equals numpy.mean(abs(pywt.wavedec(...)[0])) to the
+ * bit in the double build.
  *
  * Non-finite input: a NaN/Inf sample makes the WC of its channel non-finite for the frames whose
  * window contains it, and nothing else: once it has left the window, results are bit-identical
