@@ -26,6 +26,7 @@ typedef struct tdata {
     double *z;              /* [nf * nz] normalised measurement features */
     double *e;              /* [nf * n_ch] normalised MAV (activation-dynamics input) */
     double *a;              /* [nf * n_ch] activations at the current grid point */
+    double *lz;             /* [nf * nz] log of the normalised features (ridge sensor) */
 } tdata;
 
 void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
@@ -75,7 +76,7 @@ static void free_tdata(tdata *t, size_t n)
     if (!t) return;
     for (size_t i = 0; i < n; i++) {
         free(t[i].feat); free(t[i].th); free(t[i].thd); free(t[i].thdd);
-        free(t[i].use); free(t[i].z); free(t[i].e); free(t[i].a);
+        free(t[i].use); free(t[i].z); free(t[i].e); free(t[i].a); free(t[i].lz);
     }
     free(t);
 }
@@ -207,8 +208,7 @@ static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, un
         for (unsigned i = 0; i < pm->n; i++) if (pm->joint[i] == j) p += 4;
         p += 1u + (damping ? 1u : 0u);
         if (p > EMGSS_LSQ_MAX_P) return -1;
-        acc[j].p = p;
-        emgss__lsq_clear(&acc[j]);
+        emgss__lsq_clear(&acc[j], p);
         double sy = 0.0, syy = 0.0;
         size_t n = 0;
         for (size_t t = 0; t < n_trials; t++)
@@ -216,7 +216,7 @@ static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, un
                 if (!td[t].use[k] || !td[t].use[k + 1]) continue;
                 dyn_row(pm, j, &td[t], k, n_ch, nj, s4, damping, row);
                 double y = td[t].thdd[(k + 1) * nj + j];
-                emgss__lsq_add(&acc[j], row, y, 1.0);
+                emgss__lsq_add(&acc[j], row, &y, 1.0);
                 sy += y;
                 syy += y * y;
                 n++;
@@ -239,8 +239,7 @@ static int ridge_row(const tdata *t, size_t k, size_t nz, unsigned lags, unsigne
     size_t span = (size_t)(lags - 1u) * step;
     if (k < span) return 0;
     for (unsigned l = 0; l < lags; l++) {
-        const double *z = t->z + (k - (size_t)l * step) * nz;
-        for (size_t i = 0; i < nz; i++) row[(size_t)l * nz + i] = log(z[i] > 1e-6 ? z[i] : 1e-6);
+        memcpy(row + (size_t)l * nz, t->lz + (k - (size_t)l * step) * nz, nz * sizeof *row);
     }
     return 1;
 }
@@ -248,76 +247,84 @@ static int ridge_row(const tdata *t, size_t k, size_t nz, unsigned lags, unsigne
 static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
                      unsigned step, emgss_est_cfg *out, emgss_calib_report *rep)
 {
-    const size_t nz = (size_t)b->n_ch * b->n_feat, p = ridge_cols(b, lags);
-    if (p + 1 > EMGSS_LSQ_MAX_P || p > EMGSS_EST_RIDGE_MAX) return -1;
+    const size_t nz = (size_t)b->n_ch * b->n_feat, p = ridge_cols(b, lags), p1 = p + 1;
+    if (p1 > EMGSS_LSQ_MAX_P || p > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS) return -1;
     static const double lambdas[] = {1e-4, 1e-3, 1e-2, 1e-1, 1.0};
-    const unsigned n_fold = 4, nl = (unsigned)(sizeof lambdas / sizeof lambdas[0]);
-    double *row = malloc((p + 1) * sizeof *row);
-    emgss_lsq fold_acc[4];
-    double *w = malloc((p + 1) * sizeof *w);
-    double cv_err[5][NJ_MAX];
+    enum { N_FOLD = 4, N_LAMBDA = 5 };
+    double *row = malloc(p1 * sizeof *row), *w = malloc(nj * p1 * sizeof *w);
+    emgss_lsq acc[N_FOLD + 1], mrg[N_FOLD];
+    double cv_err[N_LAMBDA][NJ_MAX];
     int rc = -1;
     memset(cv_err, 0, sizeof cv_err);
-    for (unsigned f = 0; f < n_fold; f++) fold_acc[f].xtx = NULL;
+    memset(acc, 0, sizeof acc);
+    memset(mrg, 0, sizeof mrg);
     if (!row || !w) goto out;
-    for (unsigned f = 0; f < n_fold; f++) if (emgss__lsq_init(&fold_acc[f], p + 1) != 0) goto out;
-    /* fold of a frame: contiguous quarters of each trial; a margin of the ridge span around
-     * each fold boundary is left out of the other folds' training */
-    size_t span = (size_t)(lags - 1u) * step + 1u;
-    for (unsigned j = 0; j < nj; j++) {
-        for (unsigned f = 0; f < n_fold; f++) emgss__lsq_clear(&fold_acc[f]);
-        for (size_t t = 0; t < n_trials; t++) {
-            size_t nf = td[t].nf;
-            for (size_t k = 0; k < nf; k++) {
-                if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
-                row[0] = 1.0;
-                unsigned fk = (unsigned)(k * n_fold / nf);
-                for (unsigned f = 0; f < n_fold; f++) {
-                    if (f == fk) continue;
-                    size_t lo = f * nf / n_fold, hi = (f + 1) * nf / n_fold;
-                    if (k + span >= lo && k < hi + span) continue; /* too close to fold f */
-                    emgss__lsq_add(&fold_acc[f], row, td[t].th[k * nj + j], 1.0);
-                }
-            }
+    for (unsigned f = 0; f <= N_FOLD; f++) {
+        if (emgss__lsq_init(&acc[f], p1, nj) != 0) goto out;
+        emgss__lsq_clear(&acc[f], p1);
+        if (f < N_FOLD) {
+            if (emgss__lsq_init(&mrg[f], p1, nj) != 0) goto out;
+            emgss__lsq_clear(&mrg[f], p1);
         }
-        for (unsigned li = 0; li < nl; li++)
-            for (unsigned f = 0; f < n_fold; f++) {
-                if (emgss__lsq_solve(&fold_acc[f], lambdas[li], w, NULL) != 0) { cv_err[li][j] = DINF; continue; }
-                for (size_t t = 0; t < n_trials; t++) {
-                    size_t nf = td[t].nf;
-                    for (size_t k = f * nf / n_fold; k < (f + 1) * nf / n_fold; k++) {
-                        if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
-                        double yh = w[0];
-                        for (size_t i = 0; i < p; i++) yh += w[1 + i] * row[1 + i];
+    }
+    /* One pass. Every usable frame goes into the full sums (acc[N_FOLD]) and into the sums of
+     * the quarter it lies in (acc[fk]); frames within a ridge span of a quarter's boundaries
+     * (whose history could overlap it) also go into that quarter's margin sums (mrg[f]). The
+     * training sums of fold f are then full - quarter f - margin f: two rank-1 updates per
+     * frame instead of one per fold. All joints share X. */
+    const size_t span = (size_t)(lags - 1u) * step + 1u;
+    size_t n_used = 0;
+    for (size_t t = 0; t < n_trials; t++) {
+        const size_t nf = td[t].nf;
+        for (size_t k = 0; k < nf; k++) {
+            if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+            row[0] = 1.0;
+            const double *y = td[t].th + k * nj;
+            unsigned fk = (unsigned)(k * N_FOLD / nf);
+            emgss__lsq_add(&acc[fk], row, y, 1.0);
+            for (unsigned f = 0; f < N_FOLD; f++) {
+                if (f == fk) continue;
+                size_t lo = f * nf / N_FOLD, hi = (f + 1) * nf / N_FOLD;
+                if (k + span >= lo && k < hi + span) emgss__lsq_add(&mrg[f], row, y, 1.0);
+            }
+            emgss__lsq_add(&acc[N_FOLD], row, y, 1.0);
+            n_used++;
+        }
+    }
+    for (unsigned f = 0; f < N_FOLD; f++) emgss__lsq_train_of(&acc[N_FOLD], &acc[f], &mrg[f]);
+    if (n_used == 0) goto out;
+    for (unsigned li = 0; li < N_LAMBDA; li++)
+        for (unsigned f = 0; f < N_FOLD; f++) {
+            if (emgss__lsq_solve(&acc[f], lambdas[li], w, NULL) != 0) {
+                for (unsigned j = 0; j < nj; j++) cv_err[li][j] = DINF;
+                continue;
+            }
+            for (size_t t = 0; t < n_trials; t++) {
+                const size_t nf = td[t].nf;
+                for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
+                    if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+                    for (unsigned j = 0; j < nj; j++) {
+                        const double *wj = w + j * p1;
+                        double yh = wj[0];
+                        for (size_t i = 0; i < p; i++) yh += wj[1 + i] * row[1 + i];
                         double e = yh - td[t].th[k * nj + j];
                         cv_err[li][j] += e * e;
                     }
                 }
             }
-    }
+        }
     /* one lambda for all joints: the least total CV error */
     unsigned best = 0;
     double best_err = DINF;
-    for (unsigned li = 0; li < nl; li++) {
+    for (unsigned li = 0; li < N_LAMBDA; li++) {
         double s = 0.0;
         for (unsigned j = 0; j < nj; j++) s += cv_err[li][j];
         if (s < best_err) { best_err = s; best = li; }
     }
     if (!isfinite(best_err)) goto out;
-    /* final fit on all training frames */
-    size_t n_used = 0;
+    if (emgss__lsq_solve(&acc[N_FOLD], lambdas[best], w, NULL) != 0) goto out;
     for (unsigned j = 0; j < nj; j++) {
-        emgss__lsq_clear(&fold_acc[0]);
-        n_used = 0;
-        for (size_t t = 0; t < n_trials; t++)
-            for (size_t k = 0; k < td[t].nf; k++) {
-                if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
-                row[0] = 1.0;
-                emgss__lsq_add(&fold_acc[0], row, td[t].th[k * nj + j], 1.0);
-                n_used++;
-            }
-        if (emgss__lsq_solve(&fold_acc[0], lambdas[best], w, NULL) != 0 || n_used == 0) goto out;
-        for (size_t i = 0; i <= p; i++) out->ridge_w[j][i] = (emgss_real)w[i];
+        for (size_t i = 0; i < p1; i++) out->ridge_w[j][i] = (emgss_real)w[j * p1 + i];
         double var = cv_err[best][j] / (double)n_used;
         out->ridge_var_rad2[j] = (emgss_real)(var > 1e-8 ? var : 1e-8);
         rep->ridge_cv_rmse_rad[j] = sqrt(var);
@@ -327,7 +334,10 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     rep->ridge_lambda = lambdas[best];
     rc = 0;
 out:
-    for (unsigned f = 0; f < n_fold; f++) if (fold_acc[f].xtx) emgss__lsq_free(&fold_acc[f]);
+    for (unsigned f = 0; f <= N_FOLD; f++) {
+        if (acc[f].xtx) emgss__lsq_free(&acc[f]);
+        if (f < N_FOLD && mrg[f].xtx) emgss__lsq_free(&mrg[f]);
+    }
     free(row);
     free(w);
     return rc;
@@ -477,11 +487,17 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 td[t].e[k * n_ch + ch] = feat_of(&td[t].feat[k], ch, EMGSS_EST_F_MAV) / sc[EMGSS_EST_F_MAV];
             }
 
+    for (size_t t = 0; t < n_trials; t++) {
+        td[t].lz = malloc(td[t].nf * nz * sizeof *td[t].lz);
+        if (!td[t].lz) { st = EMGSS_EIO; goto out; }
+        for (size_t i = 0; i < td[t].nf * nz; i++) td[t].lz[i] = log(td[t].z[i] > 1e-6 ? td[t].z[i] : 1e-6);
+    }
+
     /* 4. dynamics: grid over (A, g, d, s4), least squares for the rest */
     pair_map pm;
     make_pairs(base, &pm);
     for (unsigned j = 0; j < nj; j++) {
-        if (emgss__lsq_init(&acc[j], EMGSS_LSQ_MAX_P) != 0) { for (unsigned i = 0; i < j; i++) emgss__lsq_free(&acc[i]); st = EMGSS_EIO; goto out; }
+        if (emgss__lsq_init(&acc[j], EMGSS_LSQ_MAX_P, 1) != 0) { for (unsigned i = 0; i < j; i++) emgss__lsq_free(&acc[i]); st = EMGSS_EIO; goto out; }
     }
     have_acc = 1;
     {
@@ -551,7 +567,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         double *res_sum = calloc(m_meas, sizeof *res_sum), *res_cross = calloc(m_meas * m_meas, sizeof *res_cross);
         double (*cw)[12] = calloc(m_meas, sizeof *cw);
         emgss_lsq ma;
-        if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12) != 0) {
+        if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12, 1) != 0) {
             free(res_sum); free(res_cross); free(cw); st = EMGSS_EIO; goto out;
         }
         for (unsigned ch = 0; ch < n_ch; ch++) {
@@ -560,8 +576,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
             const size_t p = two ? 12u : 6u;
             dc->n_feat = (uint8_t)nfe;
             for (unsigned f = 0; f < nfe; f++) {
-                ma.p = p;
-                emgss__lsq_clear(&ma);
+                emgss__lsq_clear(&ma, p);
                 double sy = 0, syy = 0;
                 size_t n = 0;
                 for (size_t t = 0; t < n_trials; t++)
@@ -573,7 +588,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                                                            td[t].thd[k * nj + jb], td[t].th[k * nj + jb], row);
                         else emgss_dyn_meas_regressor(td[t].thd[k * nj + ja], td[t].th[k * nj + ja], row);
                         double y = td[t].z[k * nz + ch * nfe + f];
-                        emgss__lsq_add(&ma, row, y, 1.0);
+                        emgss__lsq_add(&ma, row, &y, 1.0);
                         sy += y; syy += y * y; n++;
                     }
                 double rss = 0;

@@ -6,14 +6,18 @@
 #include <stdlib.h>
 #include <string.h>
 
-int emgss__lsq_init(emgss_lsq *a, size_t p)
+static size_t cap_p(const emgss_lsq *a) { return a->n; }
+
+int emgss__lsq_init(emgss_lsq *a, size_t p, size_t n_rhs)
 {
     memset(a, 0, sizeof *a);
-    if (p == 0 || p > EMGSS_LSQ_MAX_P) return -1;
+    if (p == 0 || p > EMGSS_LSQ_MAX_P || n_rhs == 0 || n_rhs > EMGSS_LSQ_MAX_RHS) return -1;
     a->p = p;
+    a->n_rhs = n_rhs;
     a->xtx = calloc(p * p, sizeof *a->xtx);
-    a->xty = calloc(p, sizeof *a->xty);
+    a->xty = calloc(n_rhs * p, sizeof *a->xty);
     if (!a->xtx || !a->xty) { emgss__lsq_free(a); return -1; }
+    a->n = p; /* allocated capacity, kept in n until the first clear */
     return 0;
 }
 
@@ -24,15 +28,17 @@ void emgss__lsq_free(emgss_lsq *a)
     memset(a, 0, sizeof *a);
 }
 
-void emgss__lsq_clear(emgss_lsq *a)
+void emgss__lsq_clear(emgss_lsq *a, size_t p)
 {
-    memset(a->xtx, 0, a->p * a->p * sizeof *a->xtx);
-    memset(a->xty, 0, a->p * sizeof *a->xty);
-    a->yty = 0.0;
+    (void)cap_p;
+    a->p = p;
+    memset(a->xtx, 0, p * p * sizeof *a->xtx);
+    memset(a->xty, 0, a->n_rhs * p * sizeof *a->xty);
+    memset(a->yty, 0, sizeof a->yty);
     a->n = 0;
 }
 
-void emgss__lsq_add(emgss_lsq *a, const double *row, double y, double weight)
+void emgss__lsq_add(emgss_lsq *a, const double *row, const double *y, double weight)
 {
     const size_t p = a->p;
     for (size_t i = 0; i < p; i++) {
@@ -40,38 +46,41 @@ void emgss__lsq_add(emgss_lsq *a, const double *row, double y, double weight)
         if (wi == 0.0) continue;
         double *r = a->xtx + i * p;
         for (size_t j = 0; j <= i; j++) r[j] += wi * row[j];
-        a->xty[i] += wi * y;
+        for (size_t k = 0; k < a->n_rhs; k++) a->xty[k * p + i] += wi * y[k];
     }
-    a->yty += weight * y * y;
+    for (size_t k = 0; k < a->n_rhs; k++) a->yty[k] += weight * y[k] * y[k];
     a->n++;
+}
+
+void emgss__lsq_train_of(const emgss_lsq *all, emgss_lsq *part, const emgss_lsq *other)
+{
+    const size_t p = all->p;
+    for (size_t i = 0; i < p; i++)
+        for (size_t j = 0; j <= i; j++)
+            part->xtx[i * p + j] = all->xtx[i * p + j] - part->xtx[i * p + j] - other->xtx[i * p + j];
+    for (size_t i = 0; i < all->n_rhs * p; i++) part->xty[i] = all->xty[i] - part->xty[i] - other->xty[i];
+    for (size_t k = 0; k < all->n_rhs; k++) part->yty[k] = all->yty[k] - part->yty[k] - other->yty[k];
+    part->n = all->n - part->n - other->n;
 }
 
 int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
 {
-    const size_t p = a->p;
-    double *A = malloc(p * p * sizeof *A), *b = malloc(p * sizeof *b), *sc = malloc(p * sizeof *sc);
+    const size_t p = a->p, nr = a->n_rhs;
+    double *A = malloc(p * p * sizeof *A), *b = malloc(nr * p * sizeof *b), *sc = malloc(p * sizeof *sc);
     int rc = 0;
     if (!A || !b || !sc) { rc = -1; goto out; }
     /* equilibrate: scale column i by 1/sqrt(XtX_ii) so the ridge acts evenly */
-    double mean_diag = 0.0;
-    size_t live = 0;
     for (size_t i = 0; i < p; i++) {
         double d = a->xtx[i * p + i];
         sc[i] = d > 0.0 ? 1.0 / sqrt(d) : 0.0;
-        if (d > 0.0) live++;
     }
     for (size_t i = 0; i < p; i++)
-        for (size_t j = 0; j <= i; j++) {
-            double v = a->xtx[i * p + j] * sc[i] * sc[j];
-            A[i * p + j] = A[j * p + i] = v;
-        }
-    for (size_t i = 0; i < p; i++) {
-        mean_diag += sc[i] > 0.0 ? 1.0 : 0.0;
-        b[i] = a->xty[i] * sc[i];
-    }
-    mean_diag = live ? mean_diag / (double)live : 1.0;
-    for (size_t i = 0; i < p; i++) A[i * p + i] = sc[i] > 0.0 ? A[i * p + i] + lambda * mean_diag + 1e-12 : 1.0;
-    /* Cholesky A = L L^T in place (lower) */
+        for (size_t j = 0; j <= i; j++) A[i * p + j] = a->xtx[i * p + j] * sc[i] * sc[j];
+    for (size_t k = 0; k < nr; k++)
+        for (size_t i = 0; i < p; i++) b[k * p + i] = a->xty[k * p + i] * sc[i];
+    /* every live equilibrated diagonal is 1: the ridge adds lambda; dead columns get 1 */
+    for (size_t i = 0; i < p; i++) A[i * p + i] = sc[i] > 0.0 ? A[i * p + i] + lambda + 1e-12 : 1.0;
+    /* Cholesky A = L L^T in place (lower triangle) */
     for (size_t j = 0; j < p; j++) {
         double d = A[j * p + j];
         for (size_t k = 0; k < j; k++) d -= A[j * p + k] * A[j * p + k];
@@ -84,27 +93,31 @@ int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
             A[i * p + j] = s / d;
         }
     }
-    for (size_t i = 0; i < p; i++) {
-        double s = b[i];
-        for (size_t k = 0; k < i; k++) s -= A[i * p + k] * b[k];
-        b[i] = s / A[i * p + i];
-    }
-    for (size_t ii = p; ii-- > 0;) {
-        double s = b[ii];
-        for (size_t k = ii + 1; k < p; k++) s -= A[k * p + ii] * b[k];
-        b[ii] = s / A[ii * p + ii];
-    }
-    for (size_t i = 0; i < p; i++) w[i] = b[i] * sc[i];
-    if (rss) {
-        /* rss = yty - 2 w.xty + w' XtX w */
-        double r = a->yty;
+    for (size_t k = 0; k < nr; k++) {
+        double *bk = b + k * p;
         for (size_t i = 0; i < p; i++) {
-            r -= 2.0 * w[i] * a->xty[i];
-            double s = 0.0;
-            for (size_t j = 0; j < p; j++) s += (j <= i ? a->xtx[i * p + j] : a->xtx[j * p + i]) * w[j];
-            r += w[i] * s;
+            double s = bk[i];
+            for (size_t q = 0; q < i; q++) s -= A[i * p + q] * bk[q];
+            bk[i] = s / A[i * p + i];
         }
-        *rss = r > 0.0 ? r : 0.0;
+        for (size_t ii = p; ii-- > 0;) {
+            double s = bk[ii];
+            for (size_t q = ii + 1; q < p; q++) s -= A[q * p + ii] * bk[q];
+            bk[ii] = s / A[ii * p + ii];
+        }
+        for (size_t i = 0; i < p; i++) w[k * p + i] = bk[i] * sc[i];
+        if (rss) {
+            /* rss = yty - 2 w.xty + w' XtX w */
+            double r = a->yty[k];
+            const double *wk = w + k * p, *xy = a->xty + k * p;
+            for (size_t i = 0; i < p; i++) {
+                r -= 2.0 * wk[i] * xy[i];
+                double s = 0.0;
+                for (size_t j = 0; j < p; j++) s += (j <= i ? a->xtx[i * p + j] : a->xtx[j * p + i]) * wk[j];
+                r += wk[i] * s;
+            }
+            rss[k] = r > 0.0 ? r : 0.0;
+        }
     }
 out:
     free(A);

@@ -6,24 +6,30 @@
 #include <stddef.h>
 
 #define EMGSS_LSQ_MAX_P 260 /* ridge sensor: 1 + EMGSS_EST_RIDGE_MAX (256) columns */
+#define EMGSS_LSQ_MAX_RHS 4
 
-/** Normal-equation accumulator for y ~ X w with p columns (p <= EMGSS_LSQ_MAX_P). */
+/** Normal-equation accumulator for Y ~ X W with p columns and n_rhs right-hand sides that
+ *  share X (e.g. one ridge read-out per joint). */
 typedef struct emgss_lsq {
-    size_t p, n;
-    double *xtx;   /* p*p */
-    double *xty;   /* p */
-    double yty;
+    size_t p, n, n_rhs;
+    double *xtx;   /* p*p, lower triangle accumulated */
+    double *xty;   /* n_rhs*p */
+    double yty[EMGSS_LSQ_MAX_RHS];
 } emgss_lsq;
 
-/** Allocate (malloc); returns 0 on success. */
-int emgss__lsq_init(emgss_lsq *a, size_t p);
+/** Allocate (malloc) for up to p columns and n_rhs right-hand sides; returns 0 on success. */
+int emgss__lsq_init(emgss_lsq *a, size_t p, size_t n_rhs);
 void emgss__lsq_free(emgss_lsq *a);
-void emgss__lsq_clear(emgss_lsq *a);
-void emgss__lsq_add(emgss_lsq *a, const double *row, double y, double weight);
-/** Solve (XtX + lambda * diag(XtX) mean) w = Xty by Cholesky with column equilibration;
- *  the ridge term is lambda times the mean diagonal (scale-free). Columns never excited get
- *  w = 0. Returns 0, or -1 if the system is singular even with the ridge. If rss is not NULL
- *  it receives the residual sum of squares of the fitted w on the accumulated data. */
+/** Zero the sums; p may be lowered (<= the allocated p) for a smaller problem. */
+void emgss__lsq_clear(emgss_lsq *a, size_t p);
+/** Add one row x[p] with targets y[n_rhs] and a weight. */
+void emgss__lsq_add(emgss_lsq *a, const double *row, const double *y, double weight);
+/** In place: part <- all - part - other (the sums of the rows in all but in neither part nor
+ *  other; all three with the same p and n_rhs), for cross-validation folds. */
+void emgss__lsq_train_of(const emgss_lsq *all, emgss_lsq *part, const emgss_lsq *other);
+/** Solve (XtX + lambda mean-diag I) W = XtY after column equilibration (the ridge is
+ *  scale-free); columns never excited get 0. w is [n_rhs][p]; rss (may be NULL) [n_rhs] gets
+ *  the residual sums of squares on the accumulated data. Returns 0, or -1 if singular. */
 int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss);
 
 #endif
