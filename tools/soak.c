@@ -58,9 +58,12 @@ static long max_rss_kb(void)
 
 int main(int argc, char **argv)
 {
-    const double hours = argc > 1 ? atof(argv[1]) : 24.0;
-    const unsigned seed = argc > 2 ? (unsigned)atoi(argv[2]) : 7u;
-    if (!(hours > 0 && hours <= 24)) {
+    char *end = NULL;
+    const double hours = argc > 1 ? strtod(argv[1], &end) : 24.0;
+    int bad = argc > 1 && *end != '\0';
+    const unsigned seed = argc > 2 ? (unsigned)strtoul(argv[2], &end, 10) : 7u;
+    bad |= argc > 2 && *end != '\0';
+    if (bad || !(hours > 0 && hours <= 24)) {
         fprintf(stderr, "usage: %s [HOURS 0..24] [SEED]\n", argv[0]);
         return 2;
     }
@@ -103,7 +106,7 @@ int main(int argc, char **argv)
     size_t done = 0, hour = 0;
     double se[EMGSS_EST_MAX_JOINTS] = {0};
     size_t n_se = 0, upd_fail = 0, cov_reset = 0, limited = 0, nonfin = 0;
-    double tr_min = INFINITY, tr_max = 0, c_min = INFINITY, c_max = 0, e_min = INFINITY;
+    double tr_min = (double)INFINITY, tr_max = 0, c_min = (double)INFINITY, c_max = 0, e_min = (double)INFINITY;
     double first_rmse[EMGSS_EST_MAX_JOINTS] = {0}, last_rmse[EMGSS_EST_MAX_JOINTS] = {0};
     double worst_cond = 0, worst_tr = 0;
     long rss_first = 0, rss_last = 0;
@@ -131,7 +134,7 @@ int main(int argc, char **argv)
         double tr = 0, ev[EMGSS_UKF_MAX_N];
         for (size_t i = 0; i < n; i++) tr += (double)est.ukf.P[i * n + i];
         sym_eig(est.ukf.P, n, ev);
-        double lo = INFINITY, hi = 0;
+        double lo = (double)INFINITY, hi = 0;
         for (size_t i = 0; i < n; i++) {
             lo = fmin(lo, ev[i]);
             hi = fmax(hi, ev[i]);
@@ -161,7 +164,7 @@ int main(int argc, char **argv)
             worst_tr = fmax(worst_tr, tr_max);
             memset(se, 0, sizeof se);
             n_se = upd_fail = cov_reset = limited = 0;
-            tr_min = INFINITY, tr_max = 0, c_min = INFINITY, c_max = 0, e_min = INFINITY;
+            tr_min = (double)INFINITY, tr_max = 0, c_min = (double)INFINITY, c_max = 0, e_min = (double)INFINITY;
         }
     }
     printf("# summary: hours %zu, RMSE first hour", hour);

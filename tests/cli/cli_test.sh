@@ -3,7 +3,7 @@
 # cli_test.sh EMGSS SRC CC INCLUDE_BUILD LIBCORE: simulate -> calibrate -> estimate -> export-c
 # (compiled and run) -> features -> evaluate (json), checking outputs, not only exit codes.
 set -euo pipefail
-emgss=$1 src=$2 cc=$3 incb=$4 lib=$5
+emgss=$1 src=$2 cc=$3 incb=$4 lib=$5 ldflags=${6:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -49,7 +49,8 @@ int main(void)
     return 0;
 }
 C
-"$cc" -std=c11 -Wall -Wextra -Werror -I. -I"$src/include" -I"$incb" main.c "$lib" -lm -o fw
+# shellcheck disable=SC2086
+"$cc" -std=c11 -Wall -Wextra -Werror $ldflags -I. -I"$src/include" -I"$incb" main.c "$lib" -lm -o fw
 [ "$(./fw)" = "4 1 2000" ] || fail "exported model"
 
 "$emgss" features b.csv --model m.model -o feat.csv

@@ -225,7 +225,7 @@ static void check_stream_col(const char *name, const xt_ref *r, size_t col, cons
         if (getenv("XT_VERBOSE")) printf("float %s col %zu: nw %.3g snr %.1f (limit %.3g %.1f)\n", name, col, e, snr, tnw, tsnr);
         XT_CHECK_MSG(e <= tnw, "%s col %zu: float nw err %.3g > %.3g", name, col, e, tnw);
         XT_CHECK_MSG(snr >= tsnr, "%s col %zu: float SNR %.1f dB < %.1f", name, col, snr, tsnr);
-        if (e > g_worst_stream_nw) { g_worst_stream_nw = e; snprintf(g_worst_stream_case, sizeof g_worst_stream_case, "%s", name); }
+        if (e > g_worst_stream_nw) { g_worst_stream_nw = e; snprintf(g_worst_stream_case, sizeof g_worst_stream_case, "%.200s", name); }
         if (snr < g_worst_stream_snr) g_worst_stream_snr = snr;
     }
     free(c);

@@ -309,7 +309,7 @@ static void test_load_change(void)
     XT_REQUIRE(emgss_est_init(&est, &c, buf, bl) == EMGSS_OK);
     size_t got = emgss_est_process(&est, run[0].emg, ns, o, 2 * nf);
     XT_CHECK(emgss_est_set_load(&est, -1.0) == EMGSS_EINVAL);
-    XT_CHECK(emgss_est_set_load(&est, NAN) == EMGSS_EINVAL);
+    XT_CHECK(emgss_est_set_load(&est, (double)NAN) == EMGSS_EINVAL);
     XT_CHECK(emgss_est_set_load(&est, 3.0) == EMGSS_OK);
     got += emgss_est_process(&est, run[1].emg, ns, o + got, 2 * nf - got);
     XT_EQ_INT(got, 2 * nf);
