@@ -49,6 +49,24 @@ int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int
 int cli_load_trials(char **files, size_t n_files, const cli_trial_opts *o, cli_trial **out, size_t *n_out);
 void cli_free_trials(cli_trial *t, size_t n);
 
+/** Row-by-row reading of one trial (memory independent of its length), with the same column
+ *  rules as cli_load_trials; angles only from the same file. */
+typedef struct cli_stream {
+    emgss_io_reader r;
+    size_t emg_idx[EMGSS_EST_MAX_CH + 1], n_emg;
+    size_t ang_idx[CLI_MAX_JOINTS + 1], n_ang;
+    size_t tcol;
+    double angle_scale;          /**< to rad */
+    char *path;
+    char *ch_name[EMGSS_EST_MAX_CH];
+    char *joint_name[CLI_MAX_JOINTS];
+} cli_stream;
+int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s);
+/** 1 row read (emg[n_emg], angle_rad[n_ang]), 0 end, -1 error (printed as FILE:LINE:COL). */
+int cli_stream_next(cli_stream *s, double *emg, double *angle_rad);
+void cli_stream_close(cli_stream *s);
+int cli_is_manifest(const char *path);
+
 /** Print an emgss_io_err as "emgss: FILE:LINE:COL: message". */
 void cli_print_err(const emgss_io_err *e);
 /** printf-style error "emgss: ..." to stderr. */

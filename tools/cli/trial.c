@@ -131,6 +131,64 @@ static void grow_push(grow *g, const double *x, size_t k)
     g->n += k;
 }
 
+/* The time, angle and EMG columns of an open reader from the options (shared by whole-file
+ * loading and streaming). Returns 0, or prints the error and returns 1. */
+static int pick_columns(emgss_io_reader *r, const char *path, const char *angles_path, const cli_trial_opts *o,
+                        size_t *emg_idx, size_t *n_emg, size_t *ang_idx, size_t *n_ang, size_t *tcol_out)
+{
+    emgss_io_err err;
+    const size_t nc = r->n_cols;
+    const char *const *names = (const char *const *)r->names;
+    *n_emg = *n_ang = 0;
+    size_t tcol = r->time_col;
+    if (tcol == EMGSS_IO_NO_COL)
+        for (size_t c = 0; c < nc; c++) if (names[c] && is_time_name(names[c])) { tcol = c; break; }
+    unsigned char *taken = calloc(nc, 1);
+    if (!taken) exit(3);
+    if (tcol != EMGSS_IO_NO_COL) taken[tcol] = 1;
+    /* angle columns */
+    if (!angles_path) {
+        if (o->angle_spec) {
+            if (emgss_io_select(o->angle_spec, "--angle", names, nc, ang_idx, CLI_MAX_JOINTS, n_ang, &err) != EMGSS_OK) {
+                cli_print_err(&err);
+                goto fail;
+            }
+        } else {
+            for (size_t c = 0; c < nc && *n_ang < CLI_MAX_JOINTS; c++)
+                if (names[c] && is_angle_name(names[c])) ang_idx[(*n_ang)++] = c;
+            if (*n_ang == 0 && !o->emg_spec && nc >= 2 && (int)(nc - 1) != (int)tcol) ang_idx[(*n_ang)++] = nc - 1;
+        }
+        for (size_t i = 0; i < *n_ang; i++) taken[ang_idx[i]] = 1;
+    }
+    /* EMG columns */
+    if (o->emg_spec) {
+        if (emgss_io_select(o->emg_spec, "--emg", names, nc, emg_idx, EMGSS_EST_MAX_CH, n_emg, &err) != EMGSS_OK) {
+            cli_print_err(&err);
+            goto fail;
+        }
+    } else {
+        for (size_t c = 0; c < nc; c++) {
+            if (taken[c] || (names[c] && (is_truth_name(names[c]) || is_angle_name(names[c])))) continue;
+            if (*n_emg == EMGSS_EST_MAX_CH) {
+                cli_error("%s: more than %u EMG columns; choose them with --emg", path, EMGSS_EST_MAX_CH);
+                goto fail;
+            }
+            emg_idx[(*n_emg)++] = c;
+        }
+    }
+    if (*n_emg == 0) { cli_error("%s: no EMG columns (choose them with --emg)", path); goto fail; }
+    if (o->need_angle && *n_ang == 0 && !angles_path) {
+        cli_error("%s: no angle column (choose it with --angle, or give --angles FILE)", path);
+        goto fail;
+    }
+    *tcol_out = tcol;
+    free(taken);
+    return 0;
+fail:
+    free(taken);
+    return 1;
+}
+
 static int load_one(const char *path, const char *angles_path, const cli_trial_opts *o, double fs_hz,
                     double load_kg, const char *joint_names, int angle_unit, cli_trial *t)
 {
@@ -140,50 +198,9 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     memset(&r, 0, sizeof r);
     int rc = 1;
     if (emgss_io_reader_open(&r, path, NULL, &err) != EMGSS_OK) { cli_print_err(&err); emgss_io_reader_close(&r); return 1; }
-    const size_t nc = r.n_cols;
     const char *const *names = (const char *const *)r.names;
-    size_t emg_idx[EMGSS_EST_MAX_CH + 1], ang_idx[CLI_MAX_JOINTS + 1], n_emg = 0, n_ang = 0;
-    size_t tcol = r.time_col;
-    if (tcol == EMGSS_IO_NO_COL)
-        for (size_t c = 0; c < nc; c++) if (names[c] && is_time_name(names[c])) { tcol = c; break; }
-    unsigned char *taken = calloc(nc, 1);
-    if (!taken) exit(3);
-    if (tcol != EMGSS_IO_NO_COL) taken[tcol] = 1;
-    /* angle columns */
-    if (!angles_path) {
-        if (o->angle_spec) {
-            if (emgss_io_select(o->angle_spec, "--angle", names, nc, ang_idx, CLI_MAX_JOINTS, &n_ang, &err) != EMGSS_OK) {
-                cli_print_err(&err);
-                goto out;
-            }
-        } else {
-            for (size_t c = 0; c < nc && n_ang < CLI_MAX_JOINTS; c++)
-                if (names[c] && is_angle_name(names[c])) ang_idx[n_ang++] = c;
-            if (n_ang == 0 && !o->emg_spec && nc >= 2 && (int)(nc - 1) != (int)tcol) ang_idx[n_ang++] = nc - 1;
-        }
-        for (size_t i = 0; i < n_ang; i++) taken[ang_idx[i]] = 1;
-    }
-    /* EMG columns */
-    if (o->emg_spec) {
-        if (emgss_io_select(o->emg_spec, "--emg", names, nc, emg_idx, EMGSS_EST_MAX_CH, &n_emg, &err) != EMGSS_OK) {
-            cli_print_err(&err);
-            goto out;
-        }
-    } else {
-        for (size_t c = 0; c < nc; c++) {
-            if (taken[c] || (names[c] && is_truth_name(names[c]))) continue;
-            if (n_emg == EMGSS_EST_MAX_CH) {
-                cli_error("%s: more than %u EMG columns; choose them with --emg", path, EMGSS_EST_MAX_CH);
-                goto out;
-            }
-            emg_idx[n_emg++] = c;
-        }
-    }
-    if (n_emg == 0) { cli_error("%s: no EMG columns (choose them with --emg)", path); goto out; }
-    if (o->need_angle && n_ang == 0 && !angles_path) {
-        cli_error("%s: no angle column (choose it with --angle, or give --angles FILE)", path);
-        goto out;
-    }
+    size_t emg_idx[EMGSS_EST_MAX_CH + 1], ang_idx[CLI_MAX_JOINTS + 1], n_emg = 0, n_ang = 0, tcol = 0;
+    if (pick_columns(&r, path, angles_path, o, emg_idx, &n_emg, ang_idx, &n_ang, &tcol)) goto out;
     emgss_io_reader_require(&r, emg_idx, n_emg);
     /* rows */
     grow emg = {0}, ang = {0}, tim = {0};
@@ -305,7 +322,6 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     t->load_kg = load_kg;
     rc = 0;
 out:
-    free(taken);
     emgss_io_reader_close(&r);
     return rc;
 }
@@ -393,3 +409,60 @@ void cli_free_trials(cli_trial *t, size_t n)
     }
     free(t);
 }
+
+int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
+{
+    emgss_io_err err;
+    memset(s, 0, sizeof *s);
+    if (emgss_io_reader_open(&s->r, path, NULL, &err) != EMGSS_OK) {
+        cli_print_err(&err);
+        emgss_io_reader_close(&s->r);
+        return 1;
+    }
+    if (pick_columns(&s->r, path, NULL, o, s->emg_idx, &s->n_emg, s->ang_idx, &s->n_ang, &s->tcol)) {
+        emgss_io_reader_close(&s->r);
+        return 1;
+    }
+    emgss_io_reader_require(&s->r, s->emg_idx, s->n_emg);
+    const char *const *names = (const char *const *)s->r.names;
+    int unit = o->angle_unit;
+    if (unit == 0 && s->n_ang && names[s->ang_idx[0]] && ends_with_ci(names[s->ang_idx[0]], "_rad")) unit = 2;
+    s->angle_scale = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
+    char *jn[CLI_MAX_JOINTS] = {0};
+    unsigned n_jn = split_names(o->joints, jn, CLI_MAX_JOINTS);
+    for (size_t j = 0; j < s->n_ang && n_jn == 0; j++) {
+        const char *nm = names[s->ang_idx[j]];
+        jn[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
+    }
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) s->joint_name[j] = jn[j];
+    for (size_t i = 0; i < s->n_emg; i++) {
+        const char *nm = names[s->emg_idx[i]];
+        char tmpn[32];
+        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
+        s->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn);
+    }
+    s->path = xstrdup(path);
+    return 0;
+}
+
+int cli_stream_next(cli_stream *s, double *emg, double *angle_rad)
+{
+    const double *row;
+    emgss_io_err err;
+    if (emgss_io_reader_next(&s->r, &row, &err) != EMGSS_OK) { cli_print_err(&err); return -1; }
+    if (!row) return 0;
+    for (size_t i = 0; i < s->n_emg; i++) emg[i] = row[s->emg_idx[i]];
+    for (size_t j = 0; j < s->n_ang; j++) angle_rad[j] = row[s->ang_idx[j]] * s->angle_scale;
+    return 1;
+}
+
+void cli_stream_close(cli_stream *s)
+{
+    emgss_io_reader_close(&s->r);
+    free(s->path);
+    for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(s->ch_name[c]);
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(s->joint_name[j]);
+    memset(s, 0, sizeof *s);
+}
+
+int cli_is_manifest(const char *path) { return is_manifest(path); }
