@@ -83,6 +83,13 @@ int cmd_evaluate(int argc, char **argv);
 int cmd_features(int argc, char **argv);
 int cmd_export_c(int argc, char **argv);
 
+/** A one-line progress display on stderr, only when stderr is a terminal and the run has
+ *  lasted more than 2 s; refreshed at most twice a second. */
+typedef struct cli_progress_t { double t0, last; int tty, shown; } cli_progress_t;
+void cli_progress_start(cli_progress_t *p);
+void cli_progress(cli_progress_t *p, const char *what, size_t frames, double data_s);
+void cli_progress_end(cli_progress_t *p);
+
 /** Trial-reading options' help text (shared by the subcommands' --help). */
 extern const char cli_trial_help[];
 

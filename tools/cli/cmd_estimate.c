@@ -65,7 +65,7 @@ int cmd_estimate(int argc, char **argv)
     emgss_real *blk = malloc(BLOCK_FRAMES * fl * nch * sizeof *blk);
     double *ang_blk = malloc(BLOCK_FRAMES * fl * CLI_MAX_JOINTS * sizeof *ang_blk);
     emgss_est_out *o = malloc(BLOCK_FRAMES * sizeof *o);
-    double *plot_est = NULL, *plot_meas = NULL;
+    double *plot_est = NULL, *plot_meas = NULL, *plot_sd = NULL;
     size_t plot_cap = 0, nf = 0;
     cli_trial *t = NULL;
     size_t nt = 0;
@@ -103,6 +103,8 @@ int cmd_estimate(int argc, char **argv)
     }
     emgss_io_writer_puts(&w, ",ch_in_use,flags\n");
     size_t row_total = 0;
+    cli_progress_t prog;
+    cli_progress_start(&prog);
     for (int first = 1;; first = 0) {
         /* fill one block of whole frames */
         size_t rows = 0;
@@ -155,22 +157,26 @@ int cmd_estimate(int argc, char **argv)
                 plot_cap = 2 * (nf + got) + 1024;
                 plot_est = realloc(plot_est, plot_cap * nj * sizeof *plot_est);
                 plot_meas = realloc(plot_meas, plot_cap * nj * sizeof *plot_meas);
-                if (!plot_est || !plot_meas) { cli_error("out of memory"); goto done; }
+                plot_sd = realloc(plot_sd, plot_cap * nj * sizeof *plot_sd);
+                if (!plot_est || !plot_meas || !plot_sd) { cli_error("out of memory"); goto done; }
             }
             for (size_t k = 0; k < got; k++)
                 for (unsigned j = 0; j < nj; j++) {
                     plot_est[(nf + k) * nj + j] = (double)o[k].angle_rad[j] * r2d;
+                    plot_sd[(nf + k) * nj + j] = sqrt((double)o[k].angle_var[j]) * r2d;
                     double m = 0;
                     for (size_t i = 0; i < fl && j < n_ang; i++) m += ang_blk[(k * fl + i) * CLI_MAX_JOINTS + j];
                     plot_meas[(nf + k) * nj + j] = j < n_ang ? m / (double)fl * r2d : CLI_NAN;
                 }
         }
         nf += got;
+        cli_progress(&prog, "estimate", nf, (double)nf * cfg->frame_s);
         if (rows < BLOCK_FRAMES * fl) break;
     }
+    cli_progress_end(&prog);
     if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { w_open = 0; cli_print_err(&err); goto done; }
     w_open = 0;
-    if (plot && cli_plot_svg(plot, file, cfg->frame_s, nf, nj, jnames, plot_est,
+    if (plot && cli_plot_svg(plot, file, cfg->frame_s, nf, nj, jnames, plot_est, plot_sd,
                              n_ang == nj ? plot_meas : NULL)) goto done;
     rc = 0;
 done:
@@ -179,6 +185,7 @@ done:
     cli_free_trials(t, nt);
     free(plot_est);
     free(plot_meas);
+    free(plot_sd);
     free(o);
     free(ang_blk);
     free(blk);

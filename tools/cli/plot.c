@@ -44,8 +44,30 @@ static void polyline(emgss_io_writer *w, const double *v, size_t n, unsigned nj,
     emgss_io_writer_puts(w, "\"/>\n");
 }
 
+/* The +-2 sigma band: a closed polygon along est + 2 sd and back along est - 2 sd. */
+static void band(emgss_io_writer *w, const double *v, const double *sd, size_t n, unsigned nj, unsigned j, double x0,
+                 double y0, double pw, double ph, double lo, double hi, double t_end, double frame_s)
+{
+    char buf[96];
+    size_t step = n > 2000 ? n / 2000 : 1;
+    emgss_io_writer_puts(w, "<polygon fill=\"#d62728\" fill-opacity=\"0.18\" stroke=\"none\" points=\"");
+    for (int side = 0; side < 2; side++)
+        for (size_t i = 0; i < n; i += step) {
+            size_t k = side ? n - 1 - i : i;
+            double val = v[k * nj + j] + (side ? -2.0 : 2.0) * sd[k * nj + j];
+            if (!isfinite(val)) continue;
+            if (val < lo) val = lo;
+            if (val > hi) val = hi;
+            double x = x0 + pw * ((double)(k + 1) * frame_s) / t_end;
+            double y = y0 + ph * (1.0 - (val - lo) / (hi - lo));
+            int len = snprintf(buf, sizeof buf, "%.1f,%.1f ", x, y);
+            emgss_io_writer_write(w, buf, (size_t)len);
+        }
+    emgss_io_writer_puts(w, "\"/>\n");
+}
+
 int cli_plot_svg(const char *path, const char *title, double frame_s, size_t n, unsigned nj,
-                 const char *const *names, const double *est, const double *meas)
+                 const char *const *names, const double *est, const double *est_sd, const double *meas)
 {
     emgss_io_writer w;
     emgss_io_err err;
@@ -58,7 +80,7 @@ int cli_plot_svg(const char *path, const char *title, double frame_s, size_t n, 
                        W, H, ML);
     emgss_io_writer_write(&w, buf, (size_t)len);
     esc(&w, title);
-    emgss_io_writer_puts(&w, " (black: measured, red: emgss estimate)</text>\n");
+    emgss_io_writer_puts(&w, " (black: measured, red: estimate with its +-2 sigma band)</text>\n");
     double t_end = (double)(n ? n : 1) * frame_s;
     for (unsigned j = 0; j < nj; j++) {
         double lo = CLI_INF, hi = -CLI_INF;
@@ -87,6 +109,7 @@ int cli_plot_svg(const char *path, const char *title, double frame_s, size_t n, 
         emgss_io_writer_write(&w, buf, (size_t)len);
         esc(&w, names && names[j] ? names[j] : "joint");
         emgss_io_writer_puts(&w, " angle (deg)</text>\n");
+        if (est_sd) band(&w, est, est_sd, n, nj, j, x0, y0, pw, ph, lo, hi, t_end, frame_s);
         if (meas) polyline(&w, meas, n, nj, j, x0, y0, pw, ph, lo, hi, t_end, frame_s, "black");
         polyline(&w, est, n, nj, j, x0, y0, pw, ph, lo, hi, t_end, frame_s, "#d62728");
     }

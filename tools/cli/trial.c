@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -466,3 +468,33 @@ void cli_stream_close(cli_stream *s)
 }
 
 int cli_is_manifest(const char *path) { return is_manifest(path); }
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void cli_progress_start(cli_progress_t *p)
+{
+    p->t0 = p->last = now_s();
+    p->tty = isatty(fileno(stderr));
+    p->shown = 0;
+}
+
+void cli_progress(cli_progress_t *p, const char *what, size_t frames, double data_s)
+{
+    if (!p->tty) return;
+    double t = now_s();
+    if (t - p->t0 < 2.0 || t - p->last < 0.5) return;
+    p->last = t;
+    p->shown = 1;
+    fprintf(stderr, "\remgss %s: %zu frames, %.1f s of data, %.1f s elapsed ", what, frames, data_s, t - p->t0);
+}
+
+void cli_progress_end(cli_progress_t *p)
+{
+    if (p->shown) fputc('\n', stderr);
+    p->shown = 0;
+}
