@@ -22,13 +22,23 @@ void emgss_act_rectify(const emgss_real *in, emgss_real *out, size_t n)
  * 1e-18 (double, |A| < 1e-6) or 1e-9 (float, |A| < 1e-3), under the rounding of either type.
  * Written as u + u*A*(u-1)*(...) so that A == 0 returns u exactly, and u = 0, u = 1 map to
  * 0 and 1 exactly in both branches. */
+#if EMGSS_REAL_IS_FLOAT
+#define ACT_EXP_MAX 88.0f /* expm1f(88) = 1.65e38 < FLT_MAX */
+#else
+#define ACT_EXP_MAX 709.0 /* expm1(709) = 8.2e307 < DBL_MAX */
+#endif
 static inline emgss_real nonlin(emgss_real u, emgss_real A, emgss_real den)
 {
     if (emgss_fabs(A) < EMGSS_ACT_SERIES_A) {
         const emgss_real c = EMGSS_R(0.5) + A * (EMGSS_R(2) * u - EMGSS_R(1)) / EMGSS_R(12);
         return u + u * (A * (u - EMGSS_R(1)) * c);
     }
-    return emgss_expm1(A * u) / den;
+    /* A u above ACT_EXP_MAX would overflow expm1 to +inf (a finite but absurd u, e.g. an
+     * input far above its reference with A < 0 and u < 0): clamp the exponent so that a stays
+     * finite, monotone and saturated there. Values that did not overflow are unchanged. */
+    emgss_real x = A * u;
+    if (x > ACT_EXP_MAX) x = ACT_EXP_MAX;
+    return emgss_expm1(x) / den;
 }
 
 emgss_real emgss_act_nonlin(emgss_real u, emgss_real shape)
