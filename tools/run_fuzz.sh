@@ -34,15 +34,16 @@ cmake --build "$build" -j"$par" "${tlist[@]}" >/dev/null
 run_one() {
   local t=$1 w="$build/fuzz-work/$1"
   mkdir -p "$w/corpus" "$w/artifacts"
-  local extra=()
+  local extra=() rc
+  rm -f "$w/rc"
   # the config target's inputs are small structs; the text formats get room for a few KB
   case $t in cfg) extra=(-max_len=4096) ;; model_file) extra=(-max_len=16384) ;; *) extra=(-max_len=8192) ;; esac
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$build/tests/fuzz_${t}_libfuzzer" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$w/artifacts/" "${extra[@]}" \
-      "$w/corpus" "tests/fuzz/corpus/$t" >"$w/log.txt" 2>&1
-  echo $? >"$w/rc"
+      "$w/corpus" "tests/fuzz/corpus/$t" >"$w/log.txt" 2>&1 && rc=0 || rc=$?
+  echo "$rc" >"$w/rc"
 }
 
 pids=()

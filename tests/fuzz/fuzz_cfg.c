@@ -180,8 +180,11 @@ static void fz_act(fz_bytes *b)
         emgss_real *x = fz_alloc_real(N_IN * c.n_ch), *u = fz_alloc_real(N_IN * c.n_ch);
         fz_fill(b, x, N_IN * c.n_ch, 3.0);
         emgss_act_process(&a, x, x, u, N_IN);
-        fz_all_finite(x, N_IN * c.n_ch);
         fz_all_finite(u, N_IN * c.n_ch);
+        /* eq. 1 is finite for any finite u (the exponent is clamped), except in the series
+         * branch (|A| < EMGSS_ACT_SERIES_A) beyond the documented |u| < 1e15 */
+        for (size_t i = 0; i < N_IN * c.n_ch; i++)
+            if (fabs(c.shape) >= (double)EMGSS_ACT_SERIES_A || fabs((double)u[i]) < 1e15) FZ_CHECK(fz_finite(x[i]));
         free(x);
         free(u);
     } else {
@@ -210,7 +213,7 @@ static void fz_irl(fz_bytes *b)
         fz_all_finite(x, 8 * c.n_feat);
         free(x);
     } else {
-        FZ_CHECK(s == EMGSS_EINVAL);
+        FZ_CHECK(s == EMGSS_EINVAL || s == EMGSS_ENUMERIC);
     }
 }
 

@@ -115,6 +115,7 @@ typedef struct fz_gen {
 } fz_gen;
 static inline void fz_gen_put(fz_gen *g, const char *s, size_t n)
 {
+    if (n == 0) return; /* memcpy to a NULL buffer, even of 0 bytes, is undefined */
     if (g->n + n > g->cap) {
         g->cap = (g->n + n) * 2 + 64;
         g->p = realloc(g->p, g->cap);
