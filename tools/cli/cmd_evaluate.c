@@ -17,6 +17,7 @@ static const char help_head[] =
     "prior (--init prior, default, as a device would) or from the measured angle (--init\n"
     "measured, as the paper's protocol allows). Reported per trial and as mean +- sd over\n"
     "trials, RMSE (deg) and Pearson CC per joint, for:\n"
+    "  mean     the training frames' mean angle (the floor any method must beat)\n"
     "  hmm      the paper's Hill model run open loop (no measurement update)\n"
     "  ukf      the paper's sEMG state-space model + UKF (eqs. 12-21, 24-27), no IRL\n"
     "  ukf_irl  the same with IRL normalisation (only when the trials' loads differ)\n"
@@ -24,8 +25,8 @@ static const char help_head[] =
     "           blocked CV inside the training folds)\n"
     "  emgss    emgss's model: the paper's + damping + the ridge read-out fused as a sensor\n\n";
 
-enum { M_HMM, M_UKF, M_UKF_IRL, M_RIDGE, M_EMGSS, M_N };
-static const char *const method_name[M_N] = {"hmm", "ukf", "ukf_irl", "ridge", "emgss"};
+enum { M_MEAN, M_HMM, M_UKF, M_UKF_IRL, M_RIDGE, M_EMGSS, M_N };
+static const char *const method_name[M_N] = {"mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss"};
 
 /* Frames around a test block whose training use could leak it: the feature history
  * (ridge lags, WC window, activation delay) after it, the angle smoothing on both sides. */
@@ -186,6 +187,24 @@ int cmd_evaluate(int argc, char **argv)
         }
         /* the ridge baseline is a separate calibration over the last 200 ms (10 lags, 2 frames
          * apart) of log-features; emgss fuses its own, longer read-out (calib.h defaults) */
+        /* the training mean, per joint */
+        {
+            double sm[CLI_MAX_JOINTS] = {0};
+            size_t cnt = 0;
+            for (size_t i = 0; i < n; i++)
+                for (size_t k = 0; k < nf[i]; k++) {
+                    if (!use[i][k]) continue;
+                    if (k >= lo[i] && k < hi[i]) continue;
+                    int ok = 1;
+                    for (unsigned j = 0; j < nj; j++) if (!isfinite(ref[i][k * nj + j])) ok = 0;
+                    if (!ok) continue;
+                    for (unsigned j = 0; j < nj; j++) sm[j] += ref[i][k * nj + j];
+                    cnt++;
+                }
+            for (size_t i = 0; i < n; i++)
+                for (size_t k = lo[i]; k < hi[i]; k++)
+                    for (unsigned j = 0; j < nj; j++) pred[M_MEAN][i][k * nj + j] = cnt ? sm[j] / (double)cnt : CLI_NAN;
+        }
         struct { int method; emgss_calib_model model; int irl; int open_loop; unsigned lags, step; } runs[] = {
             {M_UKF, EMGSS_CALIB_PAPER, 0, 0, 0, 0}, {M_HMM, EMGSS_CALIB_PAPER, 0, 1, 0, 0},
             {M_UKF_IRL, EMGSS_CALIB_PAPER, 1, 0, 0, 0}, {M_RIDGE, EMGSS_CALIB_EMGSS, irl_opt, 0, RIDGE_LAGS, RIDGE_STEP},
