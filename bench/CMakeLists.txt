@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Benchmarks (built with the project, never run by ctest): see bench/run_bench.sh and
 # docs/performance.md.
-foreach(name bench_stages bench_estimator bench_calib)
+foreach(name bench_stages bench_estimator bench_calib bench_accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.c)
     add_executable(${name} ${name}.c)
     target_link_libraries(${name} PRIVATE emgss_core)

@@ -1,0 +1,127 @@
+/* SPDX-License-Identifier: MIT */
+/* bench_accuracy.c: accuracy on simulated sessions over many seeds (issue 4, point 4).
+ * For each motion (knee, ankle, both) and seed s: calibrate on two 20 s trials (0 and 3 kg,
+ * seeds s and s+1000) and test on two unseen 20 s trials (0 and 3 kg, seeds s+2000, s+3000),
+ * started from the training prior. Prints one CSV row per (motion, seed, method, joint) with
+ * RMSE (deg) and CC, and a summary per (motion, method, joint). Not a ctest test: run it as
+ *     build/bench/bench_accuracy [n_seeds]      (default 10)                              */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/calib.h"
+#include "emgss/estimator.h"
+#include "emgss/sim.h"
+
+#define R2D 57.29577951308232
+#define DUR_S 20.0
+#define SKIP_FRAMES 110
+
+typedef struct sess { emgss_sim_layout lay; emgss_real *emg; double *fa; double *angle; double load; } sess;
+
+static int make(sess *s, emgss_sim_motion mo, double load, unsigned seed)
+{
+    emgss_sim_cfg c;
+    emgss_sim_cfg_default(&c, mo);
+    c.load_kg = load;
+    c.seed = seed;
+    c.duration_s = DUR_S;
+    if (emgss_sim_layout_of(&c, &s->lay) != EMGSS_OK) return -1;
+    size_t ns = s->lay.n_samples, nch = s->lay.n_ch, nj = s->lay.n_joints;
+    double *e = malloc(ns * nch * sizeof *e);
+    s->angle = malloc(ns * nj * sizeof *s->angle);
+    s->emg = malloc(ns * nch * sizeof *s->emg);
+    s->fa = malloc(s->lay.n_frames * nj * sizeof *s->fa);
+    if (!e || !s->angle || !s->emg || !s->fa) return -1;
+    emgss_sim_out o = {e, s->angle, NULL, NULL, NULL};
+    if (emgss_sim_run(&c, &o) != EMGSS_OK) return -1;
+    for (size_t i = 0; i < ns * nch; i++) s->emg[i] = (emgss_real)e[i];
+    free(e);
+    emgss_calib_frame_angle(s->angle, s->lay.n_frames * s->lay.frame_len, (unsigned)nj, s->lay.frame_len, s->fa);
+    s->load = load;
+    return 0;
+}
+
+static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc)
+{
+    static emgss_est est;
+    size_t bl = emgss_est_buf_len(cfg), nf = s->lay.n_frames, nj = s->lay.n_joints;
+    emgss_real *buf = malloc(bl * sizeof *buf);
+    emgss_est_out *o = malloc(nf * sizeof *o);
+    emgss_est_cfg c = *cfg;
+    c.load_kg = s->load;
+    *rmse = *cc = NAN;
+    if (buf && o && emgss_est_init(&est, &c, buf, bl) == EMGSS_OK) {
+        size_t got = emgss_est_process(&est, s->emg, s->lay.n_samples, o, nf);
+        double se = 0, sp = 0, sr = 0, spp = 0, srr = 0, spr = 0;
+        size_t m = 0;
+        for (size_t k = SKIP_FRAMES; k < got; k++) {
+            double p = (double)o[k].angle_rad[j], r = s->fa[k * nj + j];
+            se += (p - r) * (p - r); sp += p; sr += r; spp += p * p; srr += r * r; spr += p * r; m++;
+        }
+        *rmse = sqrt(se / (double)m) * R2D;
+        double vp = spp - sp * sp / (double)m, vr = srr - sr * sr / (double)m;
+        *cc = (spr - sp * sr / (double)m) / sqrt(vp * vr);
+    }
+    free(o);
+    free(buf);
+}
+
+int main(int argc, char **argv)
+{
+    unsigned n_seeds = argc > 1 ? (unsigned)atoi(argv[1]) : 10u;
+    static const emgss_sim_motion motions[] = {EMGSS_SIM_KNEE, EMGSS_SIM_ANKLE, EMGSS_SIM_BOTH};
+    static const char *mname[] = {"knee", "ankle", "both"};
+    enum { HMM, UKF, UKF_IRL, EMG, NM };
+    static const char *meth[NM] = {"hmm", "ukf", "ukf_irl", "emgss"};
+    printf("motion,seed,method,joint,rmse_deg,cc\n");
+    for (unsigned mi = 0; mi < 3; mi++) {
+        double sum_r[NM][2] = {{0}}, sum_c[NM][2] = {{0}}, worst[NM][2] = {{0}};
+        unsigned nj = 0;
+        for (unsigned sd = 1; sd <= n_seeds; sd++) {
+            sess tr[2], te[2];
+            if (make(&tr[0], motions[mi], 0, sd) || make(&tr[1], motions[mi], 3, sd + 1000) ||
+                make(&te[0], motions[mi], 0, sd + 2000) || make(&te[1], motions[mi], 3, sd + 3000)) return 1;
+            nj = tr[0].lay.n_joints;
+            emgss_est_cfg base;
+            emgss_est_cfg_default(&base, (uint16_t)tr[0].lay.n_ch, (uint8_t)nj, 2000.0);
+            for (unsigned ch = 0; ch < tr[0].lay.n_ch; ch++)
+                base.channels[ch].joint[0] = (uint8_t)(nj > 1 ? ch * nj / tr[0].lay.n_ch : 0);
+            emgss_calib_trial ct[2];
+            for (int i = 0; i < 2; i++) {
+                ct[i].emg = tr[i].emg; ct[i].n_samples = tr[i].lay.n_samples; ct[i].angle_rad = tr[i].angle;
+                ct[i].load_kg = tr[i].load; ct[i].use_frame = NULL;
+            }
+            static emgss_est_cfg cfg[NM];
+            emgss_calib_opts opt;
+            emgss_calib_report rep;
+            emgss_calib_opts_default(&opt, EMGSS_CALIB_PAPER);
+            opt.irl = 0;
+            int bad = emgss_calib_run(&base, &opt, ct, 2, &cfg[UKF], &rep) != EMGSS_OK;
+            cfg[HMM] = cfg[UKF];
+            cfg[HMM].open_loop = 1;
+            opt.irl = 1;
+            bad |= emgss_calib_run(&base, &opt, ct, 2, &cfg[UKF_IRL], &rep) != EMGSS_OK;
+            emgss_calib_opts_default(&opt, EMGSS_CALIB_EMGSS);
+            bad |= emgss_calib_run(&base, &opt, ct, 2, &cfg[EMG], &rep) != EMGSS_OK;
+            if (bad) { fprintf(stderr, "%s seed %u: calibration failed\n", mname[mi], sd); return 1; }
+            for (int m = 0; m < NM; m++)
+                for (unsigned j = 0; j < nj; j++) {
+                    double r0, c0, r1, c1;
+                    run(&cfg[m], &te[0], j, &r0, &c0);
+                    run(&cfg[m], &te[1], j, &r1, &c1);
+                    double r = 0.5 * (r0 + r1), c = 0.5 * (c0 + c1);
+                    printf("%s,%u,%s,%u,%.3f,%.4f\n", mname[mi], sd, meth[m], j, r, c);
+                    sum_r[m][j] += r; sum_c[m][j] += c;
+                    if (r > worst[m][j]) worst[m][j] = r;
+                }
+            for (int i = 0; i < 2; i++) { free(tr[i].emg); free(tr[i].fa); free(tr[i].angle); free(te[i].emg); free(te[i].fa); free(te[i].angle); }
+        }
+        for (int m = 0; m < NM; m++)
+            for (unsigned j = 0; j < nj; j++)
+                fprintf(stderr, "summary %s %-8s joint %u: mean RMSE %.2f deg (worst seed %.2f), mean CC %.3f over %u seeds\n",
+                        mname[mi], meth[m], j, sum_r[m][j] / n_seeds, worst[m][j], sum_c[m][j] / n_seeds, n_seeds);
+    }
+    return 0;
+}
