@@ -14,7 +14,7 @@ if command -v pkg-config >/dev/null 2>&1; then
   flags=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig:$prefix/lib64/pkgconfig" pkg-config --cflags --libs --static emgss)
   # shellcheck disable=SC2086
   cc -std=c11 -o "$work/consumer_pc" "$here/consumer/main.c" $flags
-  "$work/consumer_pc"
+  LD_LIBRARY_PATH="$prefix/lib:$prefix/lib64${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" "$work/consumer_pc"
 else
   echo "pkg-config not installed: checked the .pc file exists only"
   ls "$prefix"/lib*/pkgconfig/emgss.pc
