@@ -23,9 +23,9 @@ void emgss_act_rectify(const emgss_real *in, emgss_real *out, size_t n)
  * Written as u + u*A*(u-1)*(...) so that A == 0 returns u exactly, and u = 0, u = 1 map to
  * 0 and 1 exactly in both branches. */
 #if EMGSS_REAL_IS_FLOAT
-#define ACT_EXP_MAX 88.0f /* expm1f(88) = 1.65e38 < FLT_MAX */
+#define ACT_EXP_MAX 80.0f /* expm1f(80) / 1e-3 (smallest |expm1(A)| of the series cut-off) < FLT_MAX */
 #else
-#define ACT_EXP_MAX 709.0 /* expm1(709) = 8.2e307 < DBL_MAX */
+#define ACT_EXP_MAX 690.0 /* expm1(690) / 1e-6 (smallest |expm1(A)| of the series cut-off) < DBL_MAX */
 #endif
 static inline emgss_real nonlin(emgss_real u, emgss_real A, emgss_real den)
 {

@@ -67,10 +67,10 @@ void emgss_act_rectify(const emgss_real *in, emgss_real *out, size_t n);
  * The nonlinearity of eq. 1, a = (e^{A u} - 1)/(e^{A} - 1), evaluated without cancellation.
  * @param[in] u      neural activation (normally in [0, 1]; any finite value is computed)
  * @param[in] shape  A; meant for [-3, 0]. Not checked (pure function); |A| up to about 80
- *                   (float) or 700 (double) does not overflow. A u is clamped to 88 (float) or
- *                   709 (double) before the exponential, so a finite u gives a finite a
- *                   (outside the series branch |A| < EMGSS_ACT_SERIES_A, which is finite for
- *                   |u| < 1e15).
+ *                   (float) or 700 (double) does not overflow. A u is clamped to 80 (float) or
+ *                   690 (double) before the exponential, so a finite u gives a finite a
+ *                   for A in [-3, 0] (outside the series branch |A| < EMGSS_ACT_SERIES_A,
+ *                   which is finite for |u| < 1e15).
  * @return a; a(0) = 0 and a(1) = 1 exactly for every A; a = u exactly when A == 0; NaN for NaN.
  * For |A| >= EMGSS_ACT_SERIES_A it is expm1(A u) / expm1(A) (no cancellation for any A, since
  * expm1 is accurate near 0); below, where A u may underflow and 0/0 looms, it is the series
