@@ -188,8 +188,84 @@ static void test_faults(void)
     xt_session_free(&s);
 }
 
+/* Frame-rate inputs: ENVELOPE (e.g. OpenSim .sto envelopes) and ACTIVATION rows. A model
+ * calibrated on RMS alone (n_feat = 1) is fed the per-frame RMS envelopes that the RAW front
+ * end computes: the estimate tracks, splits are bit-identical, and a NaN envelope is masked. */
+static void test_frame_rate_inputs(void)
+{
+    xt_session s[2];
+    XT_REQUIRE(xt_session_make(&s[0], EMGSS_SIM_KNEE, 0.0, 11, 20.0) == 0);
+    XT_REQUIRE(xt_session_make(&s[1], EMGSS_SIM_KNEE, 0.0, 12, 20.0) == 0);
+    static emgss_est_cfg base, cfg, env;
+    xt_base_cfg(&s[0], &base);
+    base.n_feat = 1;
+    for (unsigned ch = 0; ch < s[0].lay.n_ch; ch++) base.channels[ch].n_feat = 1;
+    emgss_calib_trial tr = {s[0].emg, s[0].lay.n_samples, s[0].angle, 0.0, NULL};
+    emgss_calib_opts opt;
+    emgss_calib_opts_default(&opt, EMGSS_CALIB_PAPER);
+    emgss_calib_report rep;
+    XT_REQUIRE(emgss_calib_run(&base, &opt, &tr, 1, &cfg, &rep) == EMGSS_OK);
+    /* the envelopes: RMS per frame from the RAW front end of the test session */
+    const size_t nf = s[1].lay.n_frames, nch = s[1].lay.n_ch;
+    emgss_est fe;
+    size_t bl = emgss_est_buf_len(&cfg);
+    emgss_real *buf = malloc(bl * sizeof *buf), *envs = malloc(nf * nch * sizeof *envs);
+    emgss_est_feat *fr = malloc(nf * sizeof *fr);
+    XT_REQUIRE(buf && envs && fr && emgss_est_init(&fe, &cfg, buf, bl) == EMGSS_OK);
+    XT_EQ_INT(emgss_est_features(&fe, s[1].emg, s[1].lay.n_samples, fr, nf), nf);
+    for (size_t k = 0; k < nf; k++)
+        for (size_t ch = 0; ch < nch; ch++) envs[k * nch + ch] = fr[k].rms[ch];
+    free(buf);
+    env = cfg;
+    env.input = EMGSS_EST_ENVELOPE;
+    /* the activation dynamics read the envelope scaled like the RMS feature */
+    for (size_t ch = 0; ch < nch; ch++) env.feat_ref[ch][EMGSS_EST_F_MAV] = cfg.feat_ref[ch][EMGSS_EST_F_RMS];
+    emgss_est est;
+    bl = emgss_est_buf_len(&env);
+    buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_est_out *o1 = malloc(nf * sizeof *o1), *o2 = malloc(nf * sizeof *o2);
+    XT_REQUIRE(buf && o1 && o2);
+    XT_REQUIRE(emgss_est_init(&est, &env, buf, bl) == EMGSS_OK);
+    XT_EQ_INT(emgss_est_rows_for(&est, 5), 5); /* one row per input row */
+    size_t got = emgss_est_process(&est, envs, nf, o1, nf);
+    XT_EQ_INT(got, nf);
+    double e_env = rmse_deg(o1, got, &s[1], 0, 50);
+    XT_CHECK_MSG(e_env < 15.0, "envelope-mode RMSE %.2f deg", e_env);
+    /* split rows: bit-identical */
+    emgss_est_reset(&est);
+    size_t done = 0, g2 = 0;
+    while (done < nf) {
+        size_t c = (done * 7 + 3) % 13 + 1;
+        if (done + c > nf) c = nf - done;
+        g2 += emgss_est_process(&est, envs + done * nch, c, o2 + g2, nf - g2);
+        done += c;
+    }
+    XT_EQ_INT(g2, nf);
+    XT_CHECK(memcmp(o1, o2, nf * sizeof *o1) == 0);
+    /* a NaN envelope: masked, reported, the estimate stays finite and inside the limits */
+    for (size_t k = 400; k < 420; k++) envs[k * nch + 1] = (emgss_real)NAN;
+    emgss_est_reset(&est);
+    got = emgss_est_process(&est, envs, nf, o2, nf);
+    XT_CHECK(o2[410].ch_nonfinite & 2u);
+    XT_CHECK(!(o2[410].ch_in_use & 2u));
+    for (size_t k = 0; k < got; k++)
+        XT_CHECK(isfinite((double)o2[k].angle_rad[0]) && o2[k].angle_rad[0] >= env.theta_min_rad[0] &&
+                 o2[k].angle_rad[0] <= env.theta_max_rad[0]);
+    /* ACTIVATION rows (here the same envelopes, clipped to [0, 1] by the estimator): the
+     * activation dynamics are skipped; the output stays finite */
+    env.input = EMGSS_EST_ACTIVATION;
+    XT_REQUIRE(emgss_est_init(&est, &env, buf, bl) == EMGSS_OK);
+    got = emgss_est_process(&est, envs, nf, o2, nf);
+    XT_EQ_INT(got, nf);
+    for (size_t k = 0; k < got; k++) XT_CHECK(isfinite((double)o2[k].angle_rad[0]));
+    free(o1); free(o2); free(buf); free(envs); free(fr);
+    xt_session_free(&s[0]);
+    xt_session_free(&s[1]);
+}
+
 int main(void)
 {
+    test_frame_rate_inputs();
     test_rejection();
     test_accuracy_and_blocks();
     test_faults();
