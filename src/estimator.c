@@ -67,7 +67,7 @@ void emgss_est_cfg_default(emgss_est_cfg *c, uint16_t n_ch, uint8_t n_joints, do
     }
     for (size_t i = 0; i < n && i < EMGSS_UKF_MAX_N; i++) {
         c->Q[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : (i % 3 == 1 ? EMGSS_R(1e-2) : EMGSS_R(1e-4));
-        c->P0[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : (i % 3 == 1 ? EMGSS_R(0.1) : EMGSS_R(0.1));
+        c->P0[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : EMGSS_R(0.1);
     }
     const size_t m = emgss_est_meas_len(c);
     for (size_t i = 0; i < m && i < EMGSS_UKF_MAX_M; i++) c->R[i * m + i] = EMGSS_R(0.01);
@@ -440,7 +440,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         a[ch] = clip01(a[ch]);
     }
     if (est->ridge_span) {
-        emgss_real th[EMGSS_EST_MAX_JOINTS];
+        emgss_real th[EMGSS_EST_MAX_JOINTS] = {0};
         int valid = ridge_step(est, z, th);
         int ok = valid && in_use == ((n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u));
         if (valid) {
@@ -497,15 +497,17 @@ static void process_frame_rows(emgss_est *est, const emgss_real *in, size_t n_ro
 {
     const emgss_est_cfg *c = est->cfg;
     for (size_t r = 0; r < n_rows; r++) {
-        emgss_real env[EMGSS_EST_MAX_CH];
+        emgss_real env[EMGSS_EST_MAX_CH] = {0};
         uint32_t nonfinite = 0;
         for (unsigned ch = 0; ch < c->n_ch; ch++) {
             emgss_real v = in[r * c->n_ch + ch];
             if (!emgss_isfinite(v)) { nonfinite |= 1u << ch; v = 0; }
             env[ch] = v < 0 ? -v : v;
         }
-        emgss_est_out tmp, *o = *n_out < out_cap ? &out[*n_out] : &tmp;
-        end_of_frame(est, NULL, NULL, env, 0, 0, nonfinite, o);
+        emgss_est_out tmp, *o = &tmp;
+        if (*n_out < out_cap) o = &out[*n_out];
+        else memset(&tmp, 0, sizeof tmp);
+        end_of_frame(est, env, env, env, 0, 0, nonfinite, o);
         if (*n_out < out_cap) (*n_out)++;
     }
 }
@@ -523,18 +525,18 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
         size_t chunk = est->frame_len - est->pos;
         if (chunk > n_rows) chunk = n_rows;
         emgss_real *x = est->scratch;
-        for (size_t i = 0; i < chunk * n_ch; i++) {
-            emgss_real v = in[i];
-            unsigned ch = (unsigned)(i % n_ch);
-            if (!emgss_isfinite(v)) { est->nonfinite_mask |= 1u << ch; v = 0; }
-            if (c->sat_abs > 0 && emgss_fabs(v) >= c->sat_abs) est->sat_count[ch]++;
-            x[i] = v;
-        }
+        for (size_t i = 0; i < chunk; i++)
+            for (unsigned ch = 0; ch < n_ch; ch++) {
+                emgss_real v = in[i * n_ch + ch];
+                if (!emgss_isfinite(v)) { est->nonfinite_mask |= 1u << ch; v = 0; }
+                if (c->sat_abs > 0 && emgss_fabs(v) >= c->sat_abs) est->sat_count[ch]++;
+                x[i * n_ch + ch] = v;
+            }
         if (c->bp_order) emgss_sos_process(&est->bp, x, x, chunk);
         if (est->has_notch) emgss_sos_process(&est->notch, x, x, chunk);
         for (size_t i = 0; i < chunk; i++)
             for (unsigned ch = 0; ch < n_ch; ch++) est->mav_acc[ch] += emgss_fabs(x[i * n_ch + ch]);
-        emgss_real rms[EMGSS_EST_MAX_CH], wc[EMGSS_EST_MAX_CH];
+        emgss_real rms[EMGSS_EST_MAX_CH] = {0}, wc[EMGSS_EST_MAX_CH] = {0};
         size_t got = emgss_rms_process(&est->rms, x, chunk, rms, 1);
         if (c->n_feat >= 2) (void)emgss_wc_process(&est->wc, x, chunk, wc, 1);
         else for (unsigned ch = 0; ch < n_ch; ch++) wc[ch] = 0;
@@ -553,7 +555,9 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
             est->sat_count[ch] = 0;
         }
         if (out) {
-            emgss_est_out tmp, *o = n_out < out_cap ? &out[n_out] : &tmp;
+            emgss_est_out tmp, *o = &tmp;
+            if (n_out < out_cap) o = &out[n_out];
+            else memset(&tmp, 0, sizeof tmp);
             end_of_frame(est, rms, wc, mav, flat, sat, est->nonfinite_mask, o);
         } else if (n_out < out_cap) {
             emgss_est_feat *fr = &feat[n_out];

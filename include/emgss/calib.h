@@ -80,8 +80,9 @@ typedef struct emgss_calib_report {
 void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);
 
 /**
- * Calibrate. base gives the preprocessing (fs_hz, frame_s, n_ch, band-pass, notch,
- * wc_window, n_feat, input = RAW), n_joints and the channel-to-joint assignment
+ * Calibrate. base gives the preprocessing (input, fs_hz, frame_s, n_ch, band-pass, notch,
+ * wc_window, n_feat; ENVELOPE and ACTIVATION inputs: one row per frame, n_feat = 1, the row's
+ * values are both the feature and the activation input, as in the estimator), n_joints and the channel-to-joint assignment
  * (base->channels[c].n_joints / joint[]); everything else of *out is computed.
  * @return EMGSS_OK; EMGSS_EINVAL (base invalid, no trial, a trial shorter than 2 s of frames,
  *         loads < 0, a channel whose features are all zero); EMGSS_ENUMERIC (no usable

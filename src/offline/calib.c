@@ -152,6 +152,19 @@ static int compute_activation(const tdata *t, unsigned n_ch, double A, double g,
     return 0;
 }
 
+/* ACTIVATION input: the (normalised) rows are the activations; the estimator only clips them. */
+static int direct_activation(const tdata *t, unsigned n_ch, double *a)
+{
+    for (size_t i = 0; i < t->nf * n_ch; i++) a[i] = t->e[i] < 0 ? 0 : (t->e[i] > 1 ? 1 : t->e[i]);
+    return 0;
+}
+
+static int activation_of(const emgss_est_cfg *base, const tdata *t, unsigned n_ch, double A, double g, unsigned d,
+                         double *a)
+{
+    return base->input == EMGSS_EST_ACTIVATION ? direct_activation(t, n_ch, a) : compute_activation(t, n_ch, A, g, d, a);
+}
+
 /* Pairs of the model: one per (channel, joint it is assigned to). */
 typedef struct pair_map { unsigned n; unsigned ch[EMGSS_DYN_MAX_PAIRS], joint[EMGSS_DYN_MAX_PAIRS]; } pair_map;
 
@@ -353,7 +366,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     if (opt_in) opt = *opt_in; else emgss_calib_opts_default(&opt, EMGSS_CALIB_EMGSS);
     if (!rep) rep = &rep_local;
     memset(rep, 0, sizeof *rep);
-    if (base->input != EMGSS_EST_RAW) return EMGSS_EINVAL;
+    if (base->input != EMGSS_EST_RAW && base->n_feat != 1) return EMGSS_EINVAL;
     const unsigned n_ch = base->n_ch, nj = base->n_joints, nfe = base->n_feat;
     const size_t nz = (size_t)n_ch * nfe;
     /* a model-free copy of base runs the front end */
@@ -397,14 +410,29 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         d->z = malloc(nf * nz * sizeof *d->z);
         d->e = malloc(nf * n_ch * sizeof *d->e);
         d->a = malloc(nf * n_ch * sizeof *d->a);
-        double *ang = malloc(nf * nj * sizeof *ang);
+        double *ang = calloc(nf * nj, sizeof *ang);
         if (!d->feat || !d->th || !d->thd || !d->thdd || !d->use || !d->z || !d->e || !d->a || !ang) {
             free(ang);
             st = EMGSS_EIO;
             goto out;
         }
-        emgss_est_reset(fe);
-        size_t got = emgss_est_features(fe, tr->emg, nf * fl, d->feat, nf);
+        size_t got = nf;
+        if (base->input == EMGSS_EST_RAW) {
+            emgss_est_reset(fe);
+            got = emgss_est_features(fe, tr->emg, nf * fl, d->feat, nf);
+        } else {
+            /* frame-rate inputs (envelopes or activations): each row is a frame, and its value
+             * is both the feature and the activation-dynamics input, as the estimator reads it */
+            for (size_t k = 0; k < nf; k++) {
+                memset(&d->feat[k], 0, sizeof d->feat[k]);
+                for (unsigned ch = 0; ch < n_ch; ch++) {
+                    emgss_real v = tr->emg[k * n_ch + ch];
+                    if (!isfinite(v)) { d->feat[k].nonfinite |= 1u << ch; v = 0; }
+                    v = v < 0 ? -v : v;
+                    d->feat[k].rms[ch] = d->feat[k].mav[ch] = v;
+                }
+            }
+        }
         emgss_calib_frame_angle(tr->angle_rad, nf * fl, nj, fl, ang);
         int bad = got != nf || smooth_angle(ang, nf, nj, frame_s, opt.smooth_hz, d->th, d->thd, d->thdd) != 0;
         for (size_t k = 0; k < nf; k++) {
@@ -516,7 +544,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 for (size_t id = 0; id < sizeof d_grid / sizeof *d_grid; id++) {
                     int ok = 1;
                     for (size_t t = 0; t < n_trials && ok; t++)
-                        ok = compute_activation(&td[t], n_ch, A_grid[ia], g_grid[ig], d_grid[id], td[t].a) == 0;
+                        ok = activation_of(base, &td[t], n_ch, A_grid[ia], g_grid[ig], d_grid[id], td[t].a) == 0;
                     if (!ok) { free(best); free(cur); st = EMGSS_EIO; goto out; }
                     for (size_t is = 0; is < sizeof s4_grid / sizeof *s4_grid; is++) {
                         if (fit_dynamics(&pm, td, n_trials, n_ch, nj, s4_grid[is], damping, acc, cur) != 0) continue;
@@ -555,7 +583,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
             rep->dyn_r2[j] = best->tss[j] > 0 ? 1.0 - best->rss[j] / best->tss[j] : 0.0;
         }
         /* activations at the chosen point, for the rest of the fit */
-        for (size_t t = 0; t < n_trials; t++) compute_activation(&td[t], n_ch, bA, bg, bd, td[t].a);
+        for (size_t t = 0; t < n_trials; t++) activation_of(base, &td[t], n_ch, bA, bg, bd, td[t].a);
         free(best);
         free(cur);
     }
@@ -606,7 +634,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         for (size_t t = 0; t < n_trials; t++)
             for (size_t k = 0; k < td[t].nf; k++) {
                 if (!td[t].use[k]) continue;
-                double r[2 * NCH_MAX];
+                double r[2 * NCH_MAX] = {0};
                 for (unsigned ch = 0; ch < n_ch; ch++) {
                     const emgss_dyn_channel *dc = &out->channels[ch];
                     double row[12];

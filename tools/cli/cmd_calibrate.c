@@ -8,23 +8,30 @@
 
 static const char help_head[] =
     "usage: emgss calibrate TRIAL... [--model emgss|paper] [--irl auto|on|off] [--map J,J,..]\n"
-    "                       [--wc-window N] [trial options] -o MODEL\n"
+    "                       [--wc-window N] [--input raw|envelope|activation] [trial options] -o MODEL\n"
     "\n"
     "Fits a subject's model from trials with measured angles (docs/calibration.md) and writes\n"
     "a versioned, human-readable MODEL file (docs/model-file.md). --model paper is Xi et al.\n"
     "2021 exactly; --model emgss (default) adds joint damping and fuses a ridge read-out of\n"
     "lagged log-features as an angle sensor. --map gives each EMG channel's joint index\n"
     "(default: consecutive halves for two joints). --wc-window N: WC window in samples\n"
-    "(default: the frame, as the paper).\n\n";
+    "(default: the frame, as the paper). --input envelope|activation: the EMG columns hold\n"
+    "normalised envelopes or activations, one row per frame (e.g. OpenSim .sto files; the frame\n"
+    "rate is the file's row rate), instead of raw samples.\n\n";
 
 int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
-                         unsigned *wc_window);
+                         unsigned *wc_window, emgss_est_input *input);
 
 int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
-                         unsigned *wc_window)
+                         unsigned *wc_window, emgss_est_input *input)
 {
     const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
-    if (!strcmp(a, "--model")) {
+    if (!strcmp(a, "--input")) {
+        if (val && !strcmp(val, "raw")) *input = EMGSS_EST_RAW;
+        else if (val && !strcmp(val, "envelope")) *input = EMGSS_EST_ENVELOPE;
+        else if (val && !strcmp(val, "activation")) *input = EMGSS_EST_ACTIVATION;
+        else { cli_error("--input: '%s' is not raw, envelope or activation", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--model")) {
         if (val && !strcmp(val, "paper")) *model = EMGSS_CALIB_PAPER;
         else if (val && !strcmp(val, "emgss")) *model = EMGSS_CALIB_EMGSS;
         else { cli_error("--model: '%s' is not emgss or paper", val ? val : ""); return 2; }
@@ -56,6 +63,7 @@ int cmd_calibrate(int argc, char **argv)
     int irl = -1;
     const char *map = NULL, *out = NULL;
     unsigned wc_window = 0;
+    emgss_est_input input = EMGSS_EST_RAW;
     char **files = calloc((size_t)argc, sizeof *files);
     size_t n_files = 0;
     if (!files) return 1;
@@ -64,7 +72,7 @@ int cmd_calibrate(int argc, char **argv)
         int used = 0, r;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); free(files); return 0; }
         if (!strcmp(a, "-o")) { if (!val) { cli_error("-o needs a file"); free(files); return 2; } out = val; i++; continue; }
-        r = cli_parse_model_opts(argc, argv, &i, &model, &irl, &map, &wc_window);
+        r = cli_parse_model_opts(argc, argv, &i, &model, &irl, &map, &wc_window, &input);
         if (r == 2) { free(files); return 2; }
         if (r == 0) continue;
         if (cli_parse_trial_opt(a, val, &to, &used)) { free(files); return 2; }
@@ -81,7 +89,7 @@ int cmd_calibrate(int argc, char **argv)
     emgss_calib_report rep;
     int rc = 1;
     if (!base || !cfg) goto done;
-    if (cli_base_cfg(&t[0], map, wc_window, base)) goto done;
+    if (cli_base_cfg(&t[0], map, wc_window, input, base)) goto done;
     if (cli_calibrate(t, n, base, model, irl, NULL, cfg, &rep)) goto done;
     char prov[4096];
     int len = snprintf(prov, sizeof prov,

@@ -155,10 +155,13 @@ int cmd_estimate(int argc, char **argv)
         if (plot && got) {
             if (nf + got > plot_cap) {
                 plot_cap = 2 * (nf + got) + 1024;
-                plot_est = realloc(plot_est, plot_cap * nj * sizeof *plot_est);
-                plot_meas = realloc(plot_meas, plot_cap * nj * sizeof *plot_meas);
-                plot_sd = realloc(plot_sd, plot_cap * nj * sizeof *plot_sd);
-                if (!plot_est || !plot_meas || !plot_sd) { cli_error("out of memory"); goto done; }
+                double *pe = realloc(plot_est, plot_cap * nj * sizeof *pe);
+                if (pe) plot_est = pe;
+                double *pm = realloc(plot_meas, plot_cap * nj * sizeof *pm);
+                if (pm) plot_meas = pm;
+                double *ps = realloc(plot_sd, plot_cap * nj * sizeof *ps);
+                if (ps) plot_sd = ps;
+                if (!pe || !pm || !ps) { cli_error("out of memory"); goto done; }
             }
             for (size_t k = 0; k < got; k++)
                 for (unsigned j = 0; j < nj; j++) {

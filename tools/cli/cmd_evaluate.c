@@ -8,7 +8,8 @@
 
 static const char help_head[] =
     "usage: emgss evaluate TRIAL... [--folds K] [--split blocks|trials] [--init prior|measured]\n"
-    "                      [--format text|json] [--map J,J,..] [--wc-window N] [trial options]\n"
+    "                      [--format text|json] [--map J,J,..] [--wc-window N]\n"
+    "                      [--input raw|envelope|activation] [trial options]\n"
     "\n"
     "K-fold cross-validation (default 5 folds, docs/evaluation.md). --split blocks (default):\n"
     "fold f tests the f-th contiguous block of every trial and calibrates on the rest, leaving\n"
@@ -72,7 +73,7 @@ static void json_num(FILE *f, double v)
 }
 
 int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
-                         unsigned *wc_window);
+                         unsigned *wc_window, emgss_est_input *input);
 
 int cmd_evaluate(int argc, char **argv)
 {
@@ -84,6 +85,7 @@ int cmd_evaluate(int argc, char **argv)
     emgss_calib_model model_unused = EMGSS_CALIB_EMGSS;
     const char *map = NULL;
     unsigned wc_window = 0;
+    emgss_est_input input = EMGSS_EST_RAW;
     char **files = calloc((size_t)argc, sizeof *files);
     size_t n_files = 0;
     if (!files) return 1;
@@ -101,7 +103,7 @@ int cmd_evaluate(int argc, char **argv)
             i++;
             continue;
         }
-        r = cli_parse_model_opts(argc, argv, &i, &model_unused, &irl_opt, &map, &wc_window);
+        r = cli_parse_model_opts(argc, argv, &i, &model_unused, &irl_opt, &map, &wc_window, &input);
         if (r == 2) { free(files); return 2; }
         if (r == 0) continue;
         if (cli_parse_trial_opt(a, val, &to, &used)) { free(files); return 2; }
@@ -130,7 +132,7 @@ int cmd_evaluate(int argc, char **argv)
     for (int m = 0; m < M_N; m++) pred[m] = calloc(n, sizeof **pred);
     if (!base || !cfg || !ref || !use || !valid || !tt || !nf) goto done;
     for (int m = 0; m < M_N; m++) if (!pred[m]) goto done;
-    if (cli_base_cfg(&t[0], map, wc_window, base)) goto done;
+    if (cli_base_cfg(&t[0], map, wc_window, input, base)) goto done;
     const size_t fl = (size_t)(base->fs_hz * base->frame_s + 0.5);
     emgss_calib_opts dopt;
     emgss_calib_opts_default(&dopt, EMGSS_CALIB_EMGSS);
@@ -159,8 +161,8 @@ int cmd_evaluate(int argc, char **argv)
         for (size_t i = 0; i < n && i < 1024; i++) {
             if (split_trials) {
                 int test = (unsigned)(i % K) == f;
-                lo[i] = test ? 0 : nf[i];
-                hi[i] = test ? nf[i] : nf[i];
+                lo[i] = test ? 0 : nf[i]; /* an empty [nf, nf) block: not tested in this fold */
+                hi[i] = nf[i];
             } else {
                 lo[i] = f * nf[i] / K;
                 hi[i] = (f + 1) * nf[i] / K;

@@ -54,8 +54,13 @@ int cmd_features(int argc, char **argv)
         if (emgss_model_read(model, cfg, &err) != EMGSS_OK) { cli_print_err(&err); free(cfg); return 1; }
         if (!(to.fs_hz > 0)) to.fs_hz = cfg->fs_hz;
     }
+    if (model && cfg->input != EMGSS_EST_RAW) {
+        cli_error("features: %s reads envelopes or activations, one row per frame: features are computed from raw EMG", model);
+        free(cfg);
+        return 1;
+    }
     if (cli_load_trials(files, 1, &to, &t, &n)) { free(cfg); return 1; }
-    if (!model && cli_base_cfg(&t[0], NULL, wc_window, cfg)) goto done;
+    if (!model && cli_base_cfg(&t[0], NULL, wc_window, EMGSS_EST_RAW, cfg)) goto done;
     if (t[0].n_ch != cfg->n_ch || t[0].fs_hz != cfg->fs_hz) {
         cli_error("%s: %u channels at %g Hz, the model wants %u at %g Hz", file, t[0].n_ch, t[0].fs_hz, cfg->n_ch, cfg->fs_hz);
         goto done;

@@ -78,7 +78,12 @@ int cmd_simulate(int argc, char **argv)
     double *emg = malloc(chunk * fl * nch * sizeof *emg), *ang = malloc(chunk * fl * nj * sizeof *ang);
     double *moc = malloc((chunk * fl + 2) * nj * sizeof *moc);
     size_t *mi = malloc((chunk * fl + 2) * sizeof *mi);
-    if (!emg || !ang || !moc || !mi) { cli_error("out of memory"); emgss_io_writer_abort(&w); return 1; }
+    if (!emg || !ang || !moc || !mi) {
+        cli_error("out of memory");
+        free(emg); free(ang); free(moc); free(mi);
+        emgss_io_writer_abort(&w);
+        return 1;
+    }
     double held[2] = {0, 0};
     const double r2d = 180.0 / 3.14159265358979323846;
     size_t next_moc = 0, nm = 0, mpos = 0;

@@ -6,11 +6,21 @@
 
 #include "fit.h"
 
-int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_cfg *base)
+int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base)
 {
     const unsigned nj = t->n_joints ? t->n_joints : 1u;
     emgss_est_cfg_default(base, (uint16_t)t->n_ch, (uint8_t)nj, t->fs_hz);
     base->wc_window = wc_window;
+    if (input != EMGSS_EST_RAW) {
+        /* frame-rate rows (envelopes, activations): a frame per row, one feature per channel */
+        base->input = input;
+        base->n_feat = 1;
+        base->frame_s = 1.0 / t->fs_hz;
+        if (!(base->frame_s >= 0.001 && base->frame_s <= 0.1)) {
+            cli_error("%s: %g rows per second is not a frame rate of 10..1000 Hz", t->path, t->fs_hz);
+            return 1;
+        }
+    }
     /* the upper band edge follows emgss_est_init's rule; the frame must hold whole samples */
     double fl = t->fs_hz * base->frame_s;
     if (fabs(fl - floor(fl + 0.5)) > 1e-9) {

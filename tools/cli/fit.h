@@ -7,8 +7,10 @@
 #include "emgss/calib.h"
 
 /** The base configuration of a set of trials: preprocessing defaults, channel-to-joint map
- *  (`map`: joint index per channel, "0,0,1,1"; NULL = consecutive halves). 0 or 1 (error). */
-int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_cfg *base);
+ *  (`map`: joint index per channel, "0,0,1,1"; NULL = consecutive halves), the input kind
+ *  (RAW samples, or ENVELOPE / ACTIVATION rows at the frame rate, which is then the trial's
+ *  row rate). 0 or 1 (error). */
+int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base);
 /** A trial's EMG as emgss_real (malloc'd). */
 emgss_real *cli_emg_real(const cli_trial *t);
 /** Calibrate on the trials (use: per-trial frame masks or NULL). 0 or 1 (error printed). */

@@ -123,6 +123,7 @@ static unsigned split_names(const char *s, char **names, unsigned cap)
 typedef struct grow { double *v; size_t n, cap; } grow;
 static void grow_push(grow *g, const double *x, size_t k)
 {
+    if (k == 0) return;
     if (g->n + k > g->cap) {
         g->cap = g->cap ? 2 * g->cap : 65536;
         while (g->cap < g->n + k) g->cap *= 2;
@@ -145,7 +146,7 @@ static int pick_columns(emgss_io_reader *r, const char *path, const char *angles
     size_t tcol = r->time_col;
     if (tcol == EMGSS_IO_NO_COL)
         for (size_t c = 0; c < nc; c++) if (names[c] && is_time_name(names[c])) { tcol = c; break; }
-    unsigned char *taken = calloc(nc, 1);
+    unsigned char *taken = calloc(nc ? nc : 1, 1);
     if (!taken) exit(3);
     if (tcol != EMGSS_IO_NO_COL) taken[tcol] = 1;
     /* angle columns */
@@ -221,7 +222,7 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
         if (n_ang) grow_push(&ang, a, n_ang);
         if (tcol != EMGSS_IO_NO_COL) grow_push(&tim, &row[tcol], 1);
     }
-    t->n_samples = emg.n / n_emg;
+    t->n_samples = n_emg ? emg.n / n_emg : 0; /* n_emg >= 1 (pick_columns) */
     /* sampling rate */
     if (!(fs_hz > 0) && tim.n >= 2) {
         double dt = (tim.v[tim.n - 1] - tim.v[0]) / (double)(tim.n - 1);
