@@ -77,6 +77,8 @@ void emgss_est_cfg_default(emgss_est_cfg *c, uint16_t n_ch, uint8_t n_joints, do
     }
 }
 
+static emgss_status check_cfg(const emgss_est_cfg *c);
+
 /* ---- the WC feature (wavelet.h): W = wc_window, or the frame as the paper does ---- */
 static size_t wc_window_of(const emgss_est_cfg *c, size_t frame_len)
 {
@@ -131,7 +133,8 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
 
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg)
 {
-    if (!cfg || cfg->n_ch == 0 || cfg->n_ch > EMGSS_EST_MAX_CH) return 0;
+    /* validate first: the layout converts fs_hz * frame_s to a size (fuzz finding F1) */
+    if (!cfg || check_cfg(cfg) != EMGSS_OK) return 0;
     buf_layout L;
     layout_of(cfg, &L);
     return L.total;
