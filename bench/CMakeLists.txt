@@ -12,3 +12,8 @@ foreach(name bench_stages bench_estimator bench_calib bench_accuracy)
     target_compile_options(${name} PRIVATE ${EMGSS_WARNINGS} -Wno-missing-prototypes)
   endif()
 endforeach()
+
+# the accuracy benchmark shares the tests' simulated-session helper
+if(TARGET bench_accuracy)
+  target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+endif()

@@ -13,51 +13,36 @@
 #include "emgss/calib.h"
 #include "emgss/estimator.h"
 #include "emgss/sim.h"
+#include "simdata.h"
 
 #define R2D 57.29577951308232
 #define DUR_S 20.0
 #define SKIP_FRAMES 110
 
-typedef struct sess { emgss_sim_layout lay; emgss_real *emg; double *fa; double *angle; double load; } sess;
+/* a test session (tests/common/simdata.h) and its load */
+typedef struct sess { xt_session x; double load; } sess;
 
 static int make(sess *s, emgss_sim_motion mo, double load, unsigned seed)
 {
-    emgss_sim_cfg c;
-    emgss_sim_cfg_default(&c, mo);
-    c.load_kg = load;
-    c.seed = seed;
-    c.duration_s = DUR_S;
-    if (emgss_sim_layout_of(&c, &s->lay) != EMGSS_OK) return -1;
-    size_t ns = s->lay.n_samples, nch = s->lay.n_ch, nj = s->lay.n_joints;
-    double *e = malloc(ns * nch * sizeof *e);
-    s->angle = malloc(ns * nj * sizeof *s->angle);
-    s->emg = malloc(ns * nch * sizeof *s->emg);
-    s->fa = malloc(s->lay.n_frames * nj * sizeof *s->fa);
-    if (!e || !s->angle || !s->emg || !s->fa) return -1;
-    emgss_sim_out o = {e, s->angle, NULL, NULL, NULL};
-    if (emgss_sim_run(&c, &o) != EMGSS_OK) return -1;
-    for (size_t i = 0; i < ns * nch; i++) s->emg[i] = (emgss_real)e[i];
-    free(e);
-    emgss_calib_frame_angle(s->angle, s->lay.n_frames * s->lay.frame_len, (unsigned)nj, s->lay.frame_len, s->fa);
     s->load = load;
-    return 0;
+    return xt_session_make(&s->x, mo, load, seed, DUR_S);
 }
 
 static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc)
 {
     static emgss_est est;
-    size_t bl = emgss_est_buf_len(cfg), nf = s->lay.n_frames, nj = s->lay.n_joints;
+    size_t bl = emgss_est_buf_len(cfg), nf = s->x.lay.n_frames, nj = s->x.lay.n_joints;
     emgss_real *buf = malloc(bl * sizeof *buf);
     emgss_est_out *o = malloc(nf * sizeof *o);
     emgss_est_cfg c = *cfg;
     c.load_kg = s->load;
     *rmse = *cc = NAN;
     if (buf && o && emgss_est_init(&est, &c, buf, bl) == EMGSS_OK) {
-        size_t got = emgss_est_process(&est, s->emg, s->lay.n_samples, o, nf);
+        size_t got = emgss_est_process(&est, s->x.emg, s->x.lay.n_samples, o, nf);
         double se = 0, sp = 0, sr = 0, spp = 0, srr = 0, spr = 0;
         size_t m = 0;
         for (size_t k = SKIP_FRAMES; k < got; k++) {
-            double p = (double)o[k].angle_rad[j], r = s->fa[k * nj + j];
+            double p = (double)o[k].angle_rad[j], r = s->x.frame_angle[k * nj + j];
             se += (p - r) * (p - r); sp += p; sr += r; spp += p * p; srr += r * r; spr += p * r; m++;
         }
         *rmse = sqrt(se / (double)m) * R2D;
@@ -83,14 +68,14 @@ int main(int argc, char **argv)
             sess tr[2], te[2];
             if (make(&tr[0], motions[mi], 0, sd) || make(&tr[1], motions[mi], 3, sd + 1000) ||
                 make(&te[0], motions[mi], 0, sd + 2000) || make(&te[1], motions[mi], 3, sd + 3000)) return 1;
-            nj = tr[0].lay.n_joints;
+            nj = tr[0].x.lay.n_joints;
             emgss_est_cfg base;
-            emgss_est_cfg_default(&base, (uint16_t)tr[0].lay.n_ch, (uint8_t)nj, 2000.0);
-            for (unsigned ch = 0; ch < tr[0].lay.n_ch; ch++)
-                base.channels[ch].joint[0] = (uint8_t)(nj > 1 ? ch * nj / tr[0].lay.n_ch : 0);
+            emgss_est_cfg_default(&base, (uint16_t)tr[0].x.lay.n_ch, (uint8_t)nj, 2000.0);
+            for (unsigned ch = 0; ch < tr[0].x.lay.n_ch; ch++)
+                base.channels[ch].joint[0] = (uint8_t)(nj > 1 ? ch * nj / tr[0].x.lay.n_ch : 0);
             emgss_calib_trial ct[2];
             for (int i = 0; i < 2; i++) {
-                ct[i].emg = tr[i].emg; ct[i].n_samples = tr[i].lay.n_samples; ct[i].angle_rad = tr[i].angle;
+                ct[i].emg = tr[i].x.emg; ct[i].n_samples = tr[i].x.lay.n_samples; ct[i].angle_rad = tr[i].x.angle;
                 ct[i].load_kg = tr[i].load; ct[i].use_frame = NULL;
             }
             static emgss_est_cfg cfg[NM];
@@ -116,7 +101,7 @@ int main(int argc, char **argv)
                     sum_r[m][j] += r; sum_c[m][j] += c;
                     if (r > worst[m][j]) worst[m][j] = r;
                 }
-            for (int i = 0; i < 2; i++) { free(tr[i].emg); free(tr[i].fa); free(tr[i].angle); free(te[i].emg); free(te[i].fa); free(te[i].angle); }
+            for (int i = 0; i < 2; i++) { xt_session_free(&tr[i].x); xt_session_free(&te[i].x); }
         }
         for (int m = 0; m < NM; m++)
             for (unsigned j = 0; j < nj; j++)
