@@ -36,7 +36,7 @@ static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rms
     emgss_est_out *o = malloc(nf * sizeof *o);
     emgss_est_cfg c = *cfg;
     c.load_kg = s->load;
-    *rmse = *cc = NAN;
+    *rmse = *cc = (double)NAN;
     if (buf && o && emgss_est_init(&est, &c, buf, bl) == EMGSS_OK) {
         size_t got = emgss_est_process(&est, s->x.emg, s->x.lay.n_samples, o, nf);
         double se = 0, sp = 0, sr = 0, spp = 0, srr = 0, spr = 0;

@@ -445,6 +445,9 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     if (est->ridge_span) {
         emgss_real th[EMGSS_EST_MAX_JOINTS] = {0};
         int valid = ridge_step(est, z, th);
+        /* a read-out that is not finite (absurd weights or features) is neither reported nor
+         * fused (fuzz finding F3) */
+        for (unsigned j = 0; j < c->n_joints && valid; j++) if (!emgss_isfinite(th[j])) valid = 0;
         int ok = valid && in_use == ((n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u));
         if (valid) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;

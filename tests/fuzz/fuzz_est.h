@@ -30,13 +30,8 @@ static inline void fz_check_out(const emgss_est_cfg *c, const emgss_est_out *o)
  * Returns the init status. */
 static inline emgss_status fz_run_est(const emgss_est_cfg *c, fz_bytes *b, size_t n_frames, double amp)
 {
-#ifndef FZ_NO_WORKAROUND_F1
-    /* Finding F1 (docs/robustness.md): emgss_est_buf_len() converts fs_hz * frame_s to size_t
-     * before validating it (UB for NaN or > 2^64). Until src/estimator.c checks first, such
-     * configurations are skipped; the regression inputs stay in the corpus
-     * (regress_est_buf_len_*); build with -DFZ_NO_WORKAROUND_F1 to check the fix. */
-    if (c->input == EMGSS_EST_RAW && !(c->fs_hz * c->frame_s >= 0 && c->fs_hz * c->frame_s < 1e9)) return EMGSS_EINVAL;
-#endif
+    /* F1 (fs_hz * frame_s converted before validation) is fixed in emgss_est_buf_len: the
+     * regression inputs regress_est_buf_len_* run unguarded. */
     size_t bl = emgss_est_buf_len(c);
     if (bl > ((size_t)64 << 20)) return EMGSS_ESIZE; /* a valid but huge window: too big to fuzz */
     emgss_est *est = malloc(sizeof *est);
