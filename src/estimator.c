@@ -322,6 +322,7 @@ void emgss_est_reset(emgss_est *est)
     emgss_ukf_reset(&est->ukf);
     if (est->ridge_hist) memset(est->ridge_hist, 0, est->ridge_span * c->n_ch * c->n_feat * sizeof *est->ridge_hist);
     est->ridge_pos = est->ridge_filled = 0;
+    est->ridge_clean = 0;
     for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++) {
         est->mav_acc[ch] = 0;
         est->a_prev[ch] = ch < c->n_ch ? c->act_rest[ch] : 0;
@@ -448,7 +449,12 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         /* a read-out that is not finite (absurd weights or features) is neither reported nor
          * fused (fuzz finding F3) */
         for (unsigned j = 0; j < c->n_joints && valid; j++) if (!emgss_isfinite(th[j])) valid = 0;
-        int ok = valid && in_use == ((n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u));
+        /* fused only when every channel is in use and has been for the whole history, so no
+         * fault-time feature (sanitised to 0) is in the read-out */
+        const uint32_t all = (n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u);
+        if (in_use != all) est->ridge_clean = 0;
+        else if (est->ridge_clean < est->ridge_span) est->ridge_clean++;
+        int ok = valid && in_use == all && est->ridge_clean >= est->ridge_span;
         if (valid) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;
             memcpy(ridge_out, th, c->n_joints * sizeof *th);

@@ -178,6 +178,7 @@ typedef struct emgss_est {
     emgss_real a_prev[EMGSS_EST_MAX_CH];
     emgss_real *ridge_hist;  /* in buf: ring of ridge_span frames x n_ch n_feat log-features */
     size_t ridge_span, ridge_pos, ridge_filled;
+    size_t ridge_clean;      /* frames since a channel was last out of use (capped at the span) */
     uint16_t sat_count[EMGSS_EST_MAX_CH];
     uint16_t hold[EMGSS_EST_MAX_CH];
     uint32_t nonfinite_mask;
