@@ -64,14 +64,14 @@ static void test_uci_style(void)
     for (int j = 0; j < 5; j++) XT_CHECK(strcmp(t.names[j], names[j]) == 0);
     XT_EQ_INT(t.declared_count[0], 6);
     XT_EQ_INT(t.declared_count[4], 1);
-    XT_CHECK(t.v[0] == 0.0007 && t.v[1] == -0.0008 && t.v[4] == 70.1);
-    XT_CHECK(t.v[4 * 5 + 4] == 71.0);
+    XT_CHECK(t.v[0] == 0.0011 && t.v[1] == -0.0012 && t.v[4] == 64.2);
+    XT_CHECK(t.v[4 * 5 + 4] == 65.0);
     emgss_io_table_free(&t);
 
     load_ok(DATA "uci_style.txt", &t, emg, 4);    /* EMG required: the angle is held */
     XT_EQ_INT(t.n_rows, 6);
-    XT_CHECK(t.v[5 * 5 + 0] == 0.0007 && t.v[5 * 5 + 3] == -0.003);
-    XT_CHECK(t.v[5 * 5 + 4] == 71.0);
+    XT_CHECK(t.v[5 * 5 + 0] == 0.0011 && t.v[5 * 5 + 3] == -0.0026);
+    XT_CHECK(t.v[5 * 5 + 4] == 65.0);
     emgss_io_table_free(&t);
 
     {   /* counters on the streaming reader */
