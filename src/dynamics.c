@@ -73,25 +73,9 @@ emgss_status emgss_dyn_init(emgss_dyn_model *m, const emgss_dyn_cfg *cfg)
     m->n_state = (uint8_t)(3u * cfg->n_joints);
     m->n_meas = (uint8_t)n_meas;
     m->integrator = cfg->integrator;
-    memcpy(m->joints, cfg->joints, cfg->n_joints * sizeof m->joints[0]);
-    memcpy(m->pairs, cfg->pairs, cfg->n_pairs * sizeof m->pairs[0]);
-    if (cfg->n_channels > 0) memcpy(m->channels, cfg->channels, cfg->n_channels * sizeof m->channels[0]);
-    /* Unused optional fields are cleared so that they can never leak into a result. */
-    for (unsigned i = 0; i < m->n_pairs; i++) {
-        emgss_dyn_pair *p = &m->pairs[i];
-        if (!p->coupled) {
-            p->other_joint = 0;
-            p->sx1 = p->sx2 = p->sx3 = p->s4x = EMGSS_R(0.0);
-        }
-    }
-    for (unsigned c = 0; c < m->n_channels; c++) {
-        emgss_dyn_channel *ch = &m->channels[c];
-        if (ch->n_joints == 1) ch->joint[1] = 0;
-        for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++)
-            for (unsigned k = (f < ch->n_feat ? EMGSS_DYN_MEAS_REG_LEN((unsigned)ch->n_joints) : 0u);
-                 k < EMGSS_DYN_CH_NCOEF; k++)
-                ch->c[f][k] = EMGSS_R(0.0);
-    }
+    m->joints = cfg->joints;
+    m->pairs = cfg->pairs;
+    m->channels = cfg->n_channels > 0 ? cfg->channels : NULL;
     return EMGSS_OK;
 }
 
@@ -179,30 +163,44 @@ emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, e
     return EMGSS_OK;
 }
 
-/* Eq. 18: c0 + c1 v + c2 q + c3 v^2 + c4 q^2 + c5 v q, in numpy's left-to-right order. */
-static emgss_real eq18_terms(emgss_real acc, const emgss_real *c, emgss_real v, emgss_real q)
-{
-    return acc + c[0] * v + c[1] * q + c[2] * (v * v) + c[3] * (q * q) + c[4] * v * q;
-}
-
+/* Eq. 18 per channel and feature, in numpy's left-to-right order:
+ *     acc + c0 v + c1 q + c2 v^2 + c3 q^2 + c4 v q     (c4 v q = (c4 v) q)
+ * v^2 and q^2 of each joint are formed once per call (the same products, so the same bits). */
 emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
 {
     const emgss_dyn_model *m = (const emgss_dyn_model *)user;
     EMGSS_ASSERT(m != NULL && x != NULL && (z != NULL || m->n_meas == 0));
+    emgss_real v[EMGSS_DYN_MAX_JOINTS], q[EMGSS_DYN_MAX_JOINTS];
+    emgss_real vv[EMGSS_DYN_MAX_JOINTS], qq[EMGSS_DYN_MAX_JOINTS];
+    for (unsigned j = 0; j < m->n_joints; j++) {
+        v[j] = x[3 * j + 1];
+        q[j] = x[3 * j + 2];
+        vv[j] = v[j] * v[j];
+        qq[j] = q[j] * q[j];
+    }
     emgss_real zz[EMGSS_DYN_MAX_MEAS];
     unsigned k = 0;
     for (unsigned c = 0; c < m->n_channels; c++) {
         const emgss_dyn_channel *ch = &m->channels[c];
-        const emgss_real va = x[3 * ch->joint[0] + 1], qa = x[3 * ch->joint[0] + 2];
-        for (unsigned f = 0; f < ch->n_feat; f++) {
-            const emgss_real *cf = ch->c[f];
-            emgss_real y = eq18_terms(cf[0], cf + 1, va, qa);
-            if (ch->n_joints == 2) {
-                const emgss_real vb = x[3 * ch->joint[1] + 1], qb = x[3 * ch->joint[1] + 2];
-                y = eq18_terms(y, cf + 6, vb, qb);
-                y = y + cf[11] * qa * qb;
+        const unsigned ja = ch->joint[0];
+        const emgss_real va = v[ja], qa = q[ja], vva = vv[ja], qqa = qq[ja];
+        if (ch->n_joints == 1) {
+            for (unsigned f = 0; f < ch->n_feat; f++) {
+                const emgss_real *cf = ch->c[f];
+                const emgss_real y = cf[0] + cf[1] * va + cf[2] * qa + cf[3] * vva + cf[4] * qqa +
+                                     cf[5] * va * qa;
+                zz[k++] = y;
             }
-            zz[k++] = y;
+        } else {
+            const unsigned jb = ch->joint[1];
+            const emgss_real vb = v[jb], qb = q[jb];
+            for (unsigned f = 0; f < ch->n_feat; f++) {
+                const emgss_real *cf = ch->c[f];
+                emgss_real y = cf[0] + cf[1] * va + cf[2] * qa + cf[3] * vva + cf[4] * qqa +
+                               cf[5] * va * qa;
+                y = y + cf[6] * vb + cf[7] * qb + cf[8] * vv[jb] + cf[9] * qq[jb] + cf[10] * vb * qb;
+                zz[k++] = y + cf[11] * qa * qb;
+            }
         }
     }
     for (unsigned i = 0; i < k; i++)

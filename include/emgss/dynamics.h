@@ -107,9 +107,9 @@ typedef struct emgss_dyn_cfg {
     uint8_t n_muscles;                 /**< 1..EMGSS_DYN_MAX_MUSCLES; each must appear in a pair */
     uint8_t n_pairs;                   /**< 1..EMGSS_DYN_MAX_PAIRS */
     uint8_t n_channels;                /**< 0..EMGSS_DYN_MAX_CHANNELS (0: no measurement model) */
-    const emgss_dyn_joint *joints;     /**< [n_joints], copied */
-    const emgss_dyn_pair *pairs;       /**< [n_pairs], copied; at most one pair per (muscle, joint) */
-    const emgss_dyn_channel *channels; /**< [n_channels], copied; may be NULL if n_channels == 0 */
+    const emgss_dyn_joint *joints;     /**< [n_joints], borrowed */
+    const emgss_dyn_pair *pairs;       /**< [n_pairs], borrowed; at most one pair per (muscle, joint) */
+    const emgss_dyn_channel *channels; /**< [n_channels], borrowed; may be NULL if n_channels == 0 */
     emgss_dyn_integrator integrator;   /**< default EMGSS_DYN_EULER_PAPER (0) */
 } emgss_dyn_cfg;
 
@@ -118,12 +118,17 @@ typedef struct emgss_dyn_model {
     uint8_t n_joints, n_muscles, n_pairs, n_channels;
     uint8_t n_state, n_meas;
     emgss_dyn_integrator integrator;
-    emgss_dyn_joint joints[EMGSS_DYN_MAX_JOINTS];
-    emgss_dyn_pair pairs[EMGSS_DYN_MAX_PAIRS];
-    emgss_dyn_channel channels[EMGSS_DYN_MAX_CHANNELS];
+    const emgss_dyn_joint *joints;     /* borrowed from the cfg (see emgss_dyn_init) */
+    const emgss_dyn_pair *pairs;
+    const emgss_dyn_channel *channels;
 } emgss_dyn_model;
 
-/** Validate cfg and copy it into m.
+/** Validate cfg and make m a view of it. The arrays cfg->joints, cfg->pairs and cfg->channels
+ *  are borrowed, not copied (CMSIS-style coefficient borrowing: a firmware's const model stays
+ *  in flash and costs no RAM): they must outlive m and stay unchanged while m is used; the
+ *  cfg struct itself is not kept. Fields the model does not read (a non-coupled pair's sx*,
+ *  s4x and other_joint; a one-joint channel's joint[1] and c[f][6..11]; rows f >= n_feat)
+ *  may hold anything, NaN included.
  *  @return EMGSS_OK;
  *          EMGSS_EINVAL: m or cfg NULL; a count out of range (n_joints = 0 or 5, n_muscles = 17,
  *            n_pairs = 0 or 33, n_channels = 17); a needed array NULL; a pair's muscle or joint

@@ -16,17 +16,24 @@ XT_MAIN_DEFS
  * E = thd^2/2 + V(th) is the mechanical energy per unit inertia. */
 typedef struct spring { double c, b, d; } spring;
 
-static void spring_model(emgss_dyn_model *m, const spring *s, emgss_dyn_integrator integ)
-{
-    emgss_dyn_joint J = {EMGSS_R(0.0), (emgss_real)s->d};
+/* The model and the arrays it borrows (emgss_dyn_init keeps pointers to them). */
+typedef struct spring_model_t {
+    emgss_dyn_model m;
+    emgss_dyn_joint J;
     emgss_dyn_pair P[2];
-    memset(P, 0, sizeof P);
+} spring_model_t;
+
+static void spring_model(spring_model_t *h, const spring *s, emgss_dyn_integrator integ)
+{
+    memset(h, 0, sizeof *h);
+    h->J.damping_per_s = (emgss_real)s->d;
+    emgss_dyn_pair *P = h->P;
     P[0].muscle = 0; P[0].s3 = (emgss_real)s->c; P[0].s4 = (emgss_real)-s->b;
     P[1].muscle = 1; P[1].s3 = (emgss_real)-s->c; P[1].s4 = (emgss_real)s->b;
     /* active parts present but unused (a = 0) */
     P[0].s0 = EMGSS_R(3.0); P[1].s0 = EMGSS_R(-2.0);
-    emgss_dyn_cfg cfg = {1, 2, 2, 0, &J, P, NULL, integ};
-    XT_REQUIRE(emgss_dyn_init(m, &cfg) == EMGSS_OK);
+    emgss_dyn_cfg cfg = {1, 2, 2, 0, &h->J, h->P, NULL, integ};
+    XT_REQUIRE(emgss_dyn_init(&h->m, &cfg) == EMGSS_OK);
 }
 
 static double energy(const spring *s, const emgss_real *x)
@@ -39,8 +46,9 @@ static double energy(const spring *s, const emgss_real *x)
 static double run_energy(const spring *s, emgss_dyn_integrator integ, double dt, double th0, double thd0,
                          int n_steps, double *e_end)
 {
-    emgss_dyn_model m;
-    spring_model(&m, s, integ);
+    spring_model_t h;
+    spring_model(&h, s, integ);
+    emgss_dyn_model m = h.m;
     const emgss_real u[2] = {EMGSS_R(0.0), EMGSS_R(0.0)};
     emgss_real x[3] = {EMGSS_R(0.0), (emgss_real)thd0, (emgss_real)th0};
     /* a consistent start: thdd_0 = A(x_0), as a filter that has been running would hold */

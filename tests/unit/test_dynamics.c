@@ -16,20 +16,28 @@ static const double TAB1_S[2][6] = {{5.26, -8.57, -5.37, 0.02, -0.13, 0.58}, {1.
 static const double TAB1_C1[2][6] = {{-2.67, -0.07, 4.43, -0.24, -1.59, 0.02}, {-0.39, 0.01, 1.57, 0.12, -0.29, 0.24}};
 static const double TAB1_C2[2][6] = {{-6.43, 0.22, 8.35, 0.03, -2.54, -0.04}, {-2.34, 0.23, 8.69, 0.48, -2.41, -0.15}};
 
-static void paper_model(emgss_dyn_model *m, const double s[6], const double c1[6], const double c2[6],
+/* A model with the arrays it borrows (emgss_dyn_init keeps pointers to them). */
+typedef struct held_model {
+    emgss_dyn_model m;
+    emgss_dyn_joint J[2];
+    emgss_dyn_pair P[4];
+    emgss_dyn_channel C[2];
+} held_model;
+
+static void paper_model(held_model *h, const double s[6], const double c1[6], const double c2[6],
                         emgss_dyn_integrator integ, double damping)
 {
-    emgss_dyn_joint J = {(emgss_real)s[5], (emgss_real)damping};
-    emgss_dyn_pair P;
-    memset(&P, 0, sizeof P);
-    P.s0 = (emgss_real)s[0]; P.s1 = (emgss_real)s[1]; P.s2 = (emgss_real)s[2];
-    P.s3 = (emgss_real)s[3]; P.s4 = (emgss_real)s[4];
-    emgss_dyn_channel C;
-    memset(&C, 0, sizeof C);
-    C.n_joints = 1; C.n_feat = 2;
-    for (int i = 0; i < 6; i++) { C.c[0][i] = (emgss_real)c1[i]; C.c[1][i] = (emgss_real)c2[i]; }
-    emgss_dyn_cfg cfg = {1, 1, 1, 1, &J, &P, &C, integ};
-    XT_REQUIRE(emgss_dyn_init(m, &cfg) == EMGSS_OK);
+    memset(h, 0, sizeof *h);
+    h->J[0].s5 = (emgss_real)s[5];
+    h->J[0].damping_per_s = (emgss_real)damping;
+    emgss_dyn_pair *P = &h->P[0];
+    P->s0 = (emgss_real)s[0]; P->s1 = (emgss_real)s[1]; P->s2 = (emgss_real)s[2];
+    P->s3 = (emgss_real)s[3]; P->s4 = (emgss_real)s[4];
+    emgss_dyn_channel *C = &h->C[0];
+    C->n_joints = 1; C->n_feat = 2;
+    for (int i = 0; i < 6; i++) { C->c[0][i] = (emgss_real)c1[i]; C->c[1][i] = (emgss_real)c2[i]; }
+    emgss_dyn_cfg cfg = {1, 1, 1, 1, h->J, h->P, h->C, integ};
+    XT_REQUIRE(emgss_dyn_init(&h->m, &cfg) == EMGSS_OK);
 }
 
 /* Hand-written eqs. 12/14 and 18 (eq. 21), in double, numpy's operation order. */
@@ -51,8 +59,9 @@ static void test_paper_reduction(void)
     xt_rng r = {1u};
     double worst_f = 0.0, worst_h = 0.0;
     for (int set = 0; set < 2; set++) {
-        emgss_dyn_model m;
-        paper_model(&m, TAB1_S[set], TAB1_C1[set], TAB1_C2[set], EMGSS_DYN_EULER_PAPER, 0.0);
+        held_model h;
+        paper_model(&h, TAB1_S[set], TAB1_C1[set], TAB1_C2[set], EMGSS_DYN_EULER_PAPER, 0.0);
+        emgss_dyn_model m = h.m; /* a struct copy: a second view of h's arrays */
         XT_EQ_INT(emgss_dyn_state_len(&m), 3);
         XT_EQ_INT(emgss_dyn_input_len(&m), 1);
         XT_EQ_INT(emgss_dyn_meas_len(&m), 2);
@@ -93,8 +102,9 @@ static void test_paper_reduction(void)
  * thd' = -0.2 + 0.1*0.01 = -0.199; th' = 0.3 - 0.2*0.01 = 0.298. */
 static void test_paper_point(void)
 {
-    emgss_dyn_model m;
-    paper_model(&m, TAB1_S[0], TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_EULER_PAPER, 0.0);
+    held_model h;
+    paper_model(&h, TAB1_S[0], TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_EULER_PAPER, 0.0);
+    emgss_dyn_model m = h.m;
     const emgss_real x[3] = {EMGSS_R(0.1), EMGSS_R(-0.2), EMGSS_R(0.3)}, u[1] = {EMGSS_R(0.5)};
     emgss_real xn[3], z[2];
     XT_REQUIRE(emgss_dyn_f(&m, x, u, EMGSS_R(0.01), xn) == EMGSS_OK);
@@ -150,7 +160,7 @@ static void fill_pair(emgss_dyn_pair *P, int muscle, int joint, const double *s5
  * model's shared muscle (tau_s = as (m0 + m1 th1 + m2 th2), weighted w1, w2) is a coupled
  * pair on each joint; its channel 2 is a two-joint channel (z3 = P(d1; joint 2) + e1 th1,
  * z4 = P(d2; joint 2) + e2 th1 th2). */
-static int ref_model(const xt_ref *ref, emgss_dyn_model *m, int *n_joints, double *T)
+static int ref_model(const xt_ref *ref, held_model *h, int *n_joints, double *T)
 {
     const char *params = xt_ref_get(ref, "params");
     const char *model = xt_ref_get(ref, "model");
@@ -161,11 +171,11 @@ static int ref_model(const xt_ref *ref, emgss_dyn_model *m, int *n_joints, doubl
     XT_REQUIRE(param_list(params, "c2", c2, 8) == 6);
     *T = param_T(params);
     XT_REQUIRE(isfinite(*T));
-    emgss_dyn_joint J[2];
-    emgss_dyn_pair P[4];
-    emgss_dyn_channel C[2];
-    memset(J, 0, sizeof J);
-    memset(C, 0, sizeof C);
+    memset(h, 0, sizeof *h);
+    emgss_dyn_model *m = &h->m;
+    emgss_dyn_joint *J = h->J;
+    emgss_dyn_pair *P = h->P;
+    emgss_dyn_channel *C = h->C;
     J[0].s5 = (emgss_real)s[5];
     fill_pair(&P[0], 0, 0, s, 5);
     C[0].n_joints = 1; C[0].joint[0] = 0; C[0].n_feat = 2;
@@ -210,10 +220,11 @@ static void golden_ukf_models(const char *prefix, size_t min_cases)
     for (size_t f = 0; f < n; f++) {
         xt_ref ref;
         XT_REQUIRE(xt_ref_load(&ref, names[f]) == 0);
-        emgss_dyn_model m;
+        held_model h;
         int nj = 0;
         double T;
-        XT_REQUIRE(ref_model(&ref, &m, &nj, &T) == EMGSS_OK);
+        XT_REQUIRE(ref_model(&ref, &h, &nj, &T) == EMGSS_OK);
+        emgss_dyn_model m = h.m;
         const size_t ns = emgss_dyn_state_len(&m), nz = emgss_dyn_meas_len(&m);
         XT_REQUIRE((size_t)xt_ref_num(&ref, "n") == ns && (size_t)xt_ref_num(&ref, "m") == nz);
         XT_REQUIRE(ref.cols == 3 * ns + nz);
@@ -399,9 +410,10 @@ static void test_regressors(void)
 static void test_integrators(void)
 {
     const double s[6] = {5.26, -8.57, -5.37, 0.02, -0.13, 0.58};
-    emgss_dyn_model mp, ms;
-    paper_model(&mp, s, TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_EULER_PAPER, 0.4);
-    paper_model(&ms, s, TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_SEMI_IMPLICIT, 0.4);
+    held_model hp, hs;
+    paper_model(&hp, s, TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_EULER_PAPER, 0.4);
+    paper_model(&hs, s, TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_SEMI_IMPLICIT, 0.4);
+    emgss_dyn_model mp = hp.m, ms = hs.m;
     const emgss_real x[3] = {EMGSS_R(0.7), EMGSS_R(-0.3), EMGSS_R(0.5)}, u[1] = {EMGSS_R(0.25)}, T = EMGSS_R(0.02);
     emgss_real xp[3], xs[3];
     XT_REQUIRE(emgss_dyn_f(&mp, x, u, T, xp) == EMGSS_OK);
@@ -578,8 +590,9 @@ static void test_rejection(void)
  * EMGSS_EMODEL and leaves the output untouched. */
 static void test_nonfinite(void)
 {
-    emgss_dyn_model m;
-    paper_model(&m, TAB1_S[0], TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_EULER_PAPER, 0.0);
+    held_model h;
+    paper_model(&h, TAB1_S[0], TAB1_C1[0], TAB1_C2[0], EMGSS_DYN_EULER_PAPER, 0.0);
+    emgss_dyn_model m = h.m;
     const emgss_real S = EMGSS_R(4321.0);
     emgss_real out[3] = {S, S, S}, z[2] = {S, S};
     const emgss_real good[3] = {EMGSS_R(0.1), EMGSS_R(0.2), EMGSS_R(0.3)}, u[1] = {EMGSS_R(0.5)};
