@@ -86,21 +86,37 @@ static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, si
 }
 
 /* Lower triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T with
- * d_i = Y_i - mean. The ns rows of d are formed one at a time in a local row. */
-static void weighted_cov_lower(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
+ * d_i = Y_i - mean.
+ * Points 1..2n four at a time (a last pair when 2n % 4 == 2): one load/store of C per four
+ * rank-1 terms; this is the UKF's largest loop (2n m^2/2 multiply-adds for S). The four
+ * deviation rows live in k->dev (scratch). */
+static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
                                const emgss_real *mean, emgss_real *C, size_t ld)
 {
-    emgss_real d[EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M];
-    emgss_real e[EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M];
+    const size_t cap = EMGSS_ARRAY_LEN(k->dev) / 4u;
+    emgss_real *d = k->dev, *e = d + cap, *f = e + cap, *g = f + cap;
     for (size_t r = 0; r < len; r++)
         for (size_t c = 0; c <= r; c++) C[r * ld + c] = EMGSS_R(0.0);
-    /* Points 1..2n two at a time (ns - 1 = 2n is even): one load/store of C per two rank-1
-     * terms halves the memory traffic of this, the UKF's largest loop (L m^2/2 for S). */
-    for (size_t i = 1; i + 1 < ns; i += 2) {
-        const emgss_real *yi = Y + i * len, *yj = yi + len;
+    size_t i = 1;
+    for (; i + 3 < ns; i += 4) {
+        const emgss_real *y0 = Y + i * len, *y1 = y0 + len, *y2 = y1 + len, *y3 = y2 + len;
         for (size_t r = 0; r < len; r++) {
-            d[r] = yi[r] - mean[r];
-            e[r] = yj[r] - mean[r];
+            d[r] = y0[r] - mean[r];
+            e[r] = y1[r] - mean[r];
+            f[r] = y2[r] - mean[r];
+            g[r] = y3[r] - mean[r];
+        }
+        for (size_t r = 0; r < len; r++) {
+            emgss_real *cr = C + r * ld;
+            const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
+            for (size_t c = 0; c <= r; c++) cr[c] += (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
+        }
+    }
+    if (i + 1 < ns) {   /* ns - 1 = 2n is even: at most one pair is left */
+        const emgss_real *y0 = Y + i * len, *y1 = y0 + len;
+        for (size_t r = 0; r < len; r++) {
+            d[r] = y0[r] - mean[r];
+            e[r] = y1[r] - mean[r];
         }
         for (size_t r = 0; r < len; r++) {
             emgss_real *cr = C + r * ld;
@@ -335,6 +351,12 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     weighted_cov_lower(k, Z, ns, mu, k->zp, S, mu);
     if (rform == EMGSS_UKF_R_DIAG) {
         for (size_t a = 0; a < mu; a++) S[a * mu + a] += R[k->idx[a]];
+    } else if (mu == m) {
+        for (size_t a = 0; a < m; a++) {
+            const emgss_real *Ra = R + a * m;
+            emgss_real *Sa = S + a * m;
+            for (size_t b = 0; b <= a; b++) Sa[b] += Ra[b];
+        }
     } else {
         for (size_t a = 0; a < mu; a++) {
             const emgss_real *Ra = R + (size_t)k->idx[a] * m;

@@ -124,7 +124,9 @@ typedef struct emgss_ukf {
     uint16_t idx[EMGSS_UKF_MAX_M];        /**< channel of each used measurement, m_used */
 
     /* --- private --- */
-    emgss_real Wcov[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M]; /* Pxz Ls^-T, n rows of m_used */
+    emgss_real Wcov[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M]; /* W = Pxz Ls^-T, n rows of m_used */
+    /* scratch: deviations of four sigma points, 4 rows of max(MAX_N, MAX_M) */
+    emgss_real dev[4 * (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)];
     emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* strict upper: S; lower: chol(S) */
     emgss_real S_diag[EMGSS_UKF_MAX_M];                 /* diagonal of S */
     emgss_real S_inv_diag[EMGSS_UKF_MAX_M];             /* 1 / chol(S)_ii */
