@@ -157,8 +157,9 @@ emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, e
             xn[3 * j + 2] = th + thd * dt_s;
         }
     }
-    for (unsigned i = 0; i < m->n_state; i++)
-        if (!fin(xn[i])) return EMGSS_EMODEL;
+    emgss_real chk = EMGSS_R(0.0);   /* 0 if every value is finite, NaN otherwise */
+    for (unsigned i = 0; i < m->n_state; i++) chk += xn[i] - xn[i];
+    if (!fin(chk)) return EMGSS_EMODEL;
     for (unsigned i = 0; i < m->n_state; i++) x_next[i] = xn[i];
     return EMGSS_OK;
 }
@@ -203,8 +204,10 @@ emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
             }
         }
     }
-    for (unsigned i = 0; i < k; i++)
-        if (!fin(zz[i])) return EMGSS_EMODEL;
+    /* one finiteness test for all values: y - y is 0 for a finite y and NaN otherwise */
+    emgss_real chk = EMGSS_R(0.0);
+    for (unsigned i = 0; i < k; i++) chk += zz[i] - zz[i];
+    if (!fin(chk)) return EMGSS_EMODEL;
     for (unsigned i = 0; i < k; i++) z[i] = zz[i];
     return EMGSS_OK;
 }

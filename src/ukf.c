@@ -77,12 +77,16 @@ static void draw_sigmas(emgss_ukf *k)
 static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
                           emgss_real *out)
 {
+    /* rows added one after the other (contiguous), each element summed in the order
+     * i = 1, 2, ...: the same sums as a per-element loop */
     const emgss_real w0 = k->Wm[0], w1 = k->Wm[1];
-    for (size_t r = 0; r < len; r++) {
-        emgss_real s = EMGSS_R(0.0);
-        for (size_t i = 1; i < ns; i++) s += Y[i * len + r];
-        out[r] = w0 * Y[r] + w1 * s;
+    for (size_t r = 0; r < len; r++) out[r] = Y[len + r];
+    for (size_t i = 2; i < ns; i++) {
+        const emgss_real *restrict yi = Y + i * len;
+        emgss_real *restrict o = out;
+        for (size_t r = 0; r < len; r++) o[r] += yi[r];
     }
+    for (size_t r = 0; r < len; r++) out[r] = w0 * Y[r] + w1 * out[r];
 }
 
 /* Lower triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T with
