@@ -528,32 +528,162 @@ void emgss_wc_cfg_default(emgss_wc_cfg *cfg, uint16_t n_ch, uint32_t frame_len)
     cfg->emit_max = 0;
 }
 
+/* Scratch of the in-place low-pass cascade below: the extended input of the longest level
+ * (ext_len, whose one extra sample only periodization's odd-length padding uses). */
+static size_t casc_scratch_len(size_t win, size_t f_len, emgss_dwt_mode mode)
+{
+    return ext_len(max_level_len(win, f_len), f_len) - (mode != EMGSS_DWT_MODE_PERIODIZATION);
+}
+
+/* cA_J of the n samples at xe + F - 1, computed in place: level l's output o goes to xe[o]
+ * once its taps have been read, and those taps sit at xe[2o + 1 ..] (xe[F/2 + 2o ..] for
+ * periodization), beyond o and beyond every earlier output, so no unread input is
+ * overwritten. The arithmetic is analysis()'s, so the result has the same bits as wavedec's
+ * cA_J. Returns len(cA_J), the coefficients at xe[0 ..). */
+static size_t lo_cascade(emgss_real *xe, size_t n, const emgss_wavelet *w, unsigned levels,
+                         emgss_dwt_mode mode)
+{
+    size_t f1 = w->filter_len - 1u, cur = n;
+    for (unsigned l = 1; l <= levels; l++) {
+        if (l > 1) memmove(xe + f1, xe, cur * sizeof *xe);
+        cur = analysis(xe, cur, w, mode, xe, NULL);
+    }
+    return cur;
+}
+
+/* Validated cfg -> (wavelet, levels, W); 0 when the cfg is invalid. */
+static int wc_cfg_ok(const emgss_wc_cfg *cfg, const emgss_wavelet **wv, unsigned *levels,
+                     size_t *win)
+{
+    *wv = cfg->wavelet ? cfg->wavelet : emgss_wavelet_get(EMGSS_WAVELET_DB3);
+    *levels = cfg->levels ? cfg->levels : 4u;
+    *win = cfg->window_len ? cfg->window_len : cfg->frame_len;
+    if (!wavelet_ok(*wv) || (*wv)->filter_len > EMGSS_WAVELET_MAX_LEN || cfg->n_ch == 0 ||
+        cfg->frame_len == 0 || *levels > EMGSS_DWT_MAX_LEVELS || !mode_ok(cfg->mode) ||
+        cfg->emit_max > 1u)
+        return 0;
+    return *win <= ((size_t)-1) / 4u / ((size_t)cfg->n_ch + 2u);   /* no size overflow */
+}
+
+static size_t wc_ca_len_of(size_t win, const emgss_wavelet *wv, unsigned levels,
+                           emgss_dwt_mode mode)
+{
+    size_t len[EMGSS_DWT_MAX_LEVELS + 1u];
+    (void)emgss_dwt_lengths(win, wv->filter_len, levels, mode, len);
+    return len[0];
+}
+
+size_t emgss_wc_buf_len(const emgss_wc_cfg *cfg)
+{
+    const emgss_wavelet *wv;
+    unsigned levels;
+    size_t win;
+    if (!cfg || !wc_cfg_ok(cfg, &wv, &levels, &win)) return 0;
+    size_t base = EMGSS_WC_BUF_LEN(cfg->n_ch, win);
+    if (win > EMGSS_WC_MATRIX_MAX_WINDOW) return base;
+    size_t ca = wc_ca_len_of(win, wv, levels, cfg->mode);
+    size_t ring = (size_t)cfg->n_ch * win, sl = casc_scratch_len(win, wv->filter_len, cfg->mode);
+    size_t need = 2u * ca + ca * win + (ring > sl ? ring : sl);   /* band <= ca * W (dense) */
+    return need > base ? need : base;
+}
+
+/* The matrix path. cA_J of a window is linear in the window (every extension mode is linear):
+ * cA_J = M x, M of cA_len x W. Row k only depends on the columns in its band [lo_k, lo_k +
+ * len_k): the samples cA_J[k] depends on structurally, found by pushing a NaN through the
+ * cascade at each window position (a NaN reaches exactly the coefficients whose dependency
+ * tree holds that sample). Only the bands are stored, row after row, so a sample outside a row's
+ * band never meets that row: M x has the cascade's NaN reach, and zeros outside the band are
+ * neither stored nor multiplied. The values are the cascade's response to unit vectors.
+ *
+ * Layout when taken: buf = [band: 2 * cA_len | M bands: mat_len | ring: n_ch * W]; the init
+ * scratch (casc_scratch_len) sits where the ring goes (reset zeroes it afterwards), or right
+ * after the band table during the first pass. band[2k], band[2k + 1] are lo_k, len_k stored as
+ * exact integers (W <= EMGSS_WC_MATRIX_MAX_WINDOW < 2^24). Returns 0, having written only
+ * buf[0 .. buf_len), when the bands do not fit; the caller then uses the cascade. */
+static int wc_build_matrix(emgss_wc *w, emgss_real *buf, size_t buf_len)
+{
+    size_t win = w->window_len, f1 = w->w->filter_len - 1u, ca = w->cA_len;
+    size_t sl = casc_scratch_len(win, w->w->filter_len, w->mode), hl = 2u * ca;
+    size_t ring = (size_t)w->n_ch * win;
+    if (win > EMGSS_WC_MATRIX_MAX_WINDOW || ca == 0 || hl + sl > buf_len) return 0;
+    emgss_real *band = buf, *xe = buf + hl;
+
+    /* pass 1: bands. band[2k] = lo, band[2k + 1] = hi (exclusive) while scanning. */
+    for (size_t k = 0; k < ca; k++) {
+        band[2u * k] = (emgss_real)win;
+        band[2u * k + 1u] = EMGSS_R(0.0);
+    }
+    for (size_t i = 0; i < win; i++) {
+        for (size_t j = 0; j < win; j++) xe[f1 + j] = EMGSS_R(0.0);
+        xe[f1 + i] = (emgss_real)NAN;
+        size_t got = lo_cascade(xe, win, w->w, w->levels, w->mode);
+        EMGSS_ASSERT(got == ca);
+        (void)got;
+        for (size_t k = 0; k < ca; k++) {
+            if (xe[k] == xe[k]) continue;   /* not reached by sample i */
+            if ((emgss_real)i < band[2u * k]) band[2u * k] = (emgss_real)i;
+            band[2u * k + 1u] = (emgss_real)(i + 1u);
+        }
+    }
+    size_t nnz = 0;
+    for (size_t k = 0; k < ca; k++) {
+        size_t lo = (size_t)band[2u * k], hi = (size_t)band[2u * k + 1u];
+        if (hi <= lo) lo = hi = 0;   /* a row no sample reaches: cA_J[k] = 0 */
+        band[2u * k] = (emgss_real)lo;
+        band[2u * k + 1u] = (emgss_real)(hi - lo);
+        nnz += hi - lo;
+    }
+    if (hl + nnz + (ring > sl ? ring : sl) > buf_len) return 0;
+
+    /* pass 2: values, M[k][i] = cA_J[k] of the unit vector e_i, for i inside band k */
+    emgss_real *mat = buf + hl;
+    xe = mat + nnz;
+    for (size_t i = 0; i < win; i++) {
+        for (size_t j = 0; j < win; j++) xe[f1 + j] = EMGSS_R(0.0);
+        xe[f1 + i] = EMGSS_R(1.0);
+        (void)lo_cascade(xe, win, w->w, w->levels, w->mode);
+        size_t off = 0;
+        for (size_t k = 0; k < ca; k++) {
+            size_t lo = (size_t)band[2u * k], len = (size_t)band[2u * k + 1u];
+            if (i >= lo && i < lo + len) mat[off + (i - lo)] = xe[k];
+            off += len;
+        }
+    }
+    w->band = band;
+    w->mat = mat;
+    w->mat_len = nnz;
+    w->ring = mat + nnz;
+    w->scratch = NULL;
+    w->matrix = 1u;
+    return 1;
+}
+
 emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgss_real *buf, size_t buf_len)
 {
     if (!w || !cfg || !buf) return EMGSS_EINVAL;
-    const emgss_wavelet *wv = cfg->wavelet ? cfg->wavelet : emgss_wavelet_get(EMGSS_WAVELET_DB3);
-    unsigned levels = cfg->levels ? cfg->levels : 4u;
-    size_t win = cfg->window_len ? cfg->window_len : cfg->frame_len;
-    if (!wavelet_ok(wv) || wv->filter_len > EMGSS_WAVELET_MAX_LEN || cfg->n_ch == 0 ||
-        cfg->frame_len == 0 || levels > EMGSS_DWT_MAX_LEVELS || !mode_ok(cfg->mode) ||
-        cfg->emit_max > 1u)
-        return EMGSS_EINVAL;
-    if (win > ((size_t)-1) / 4u / ((size_t)cfg->n_ch + 2u)) return EMGSS_EINVAL;   /* overflow */
+    const emgss_wavelet *wv;
+    unsigned levels;
+    size_t win;
+    if (!wc_cfg_ok(cfg, &wv, &levels, &win)) return EMGSS_EINVAL;
     if (buf_len < EMGSS_WC_BUF_LEN(cfg->n_ch, win)) return EMGSS_ESIZE;
     memset(w, 0, sizeof *w);
     w->w = wv;
-    w->ring = buf;
-    w->scratch = buf + (size_t)cfg->n_ch * win;
     w->window_len = win;
     w->frame_len = cfg->frame_len;
     w->mode = cfg->mode;
     w->n_ch = cfg->n_ch;
     w->levels = (uint8_t)levels;
     w->emit_max = cfg->emit_max;
-    size_t len[EMGSS_DWT_MAX_LEVELS + 1u];
-    (void)emgss_dwt_lengths(win, wv->filter_len, levels, cfg->mode, len);
-    w->cA_len = len[0];
+    w->cA_len = wc_ca_len_of(win, wv, levels, cfg->mode);
     w->first_full = (win + w->frame_len - 1u) / w->frame_len - 1u;
+    if (!wc_build_matrix(w, buf, buf_len)) {
+        /* the cascade: buf = [ring: n_ch * W | scratch] */
+        w->matrix = 0;
+        w->band = w->mat = NULL;
+        w->mat_len = 0;
+        w->ring = buf;
+        w->scratch = buf + (size_t)cfg->n_ch * win;
+    }
     emgss_wc_reset(w);
     return EMGSS_OK;
 }
@@ -570,6 +700,10 @@ void emgss_wc_reset(emgss_wc *w)
 size_t emgss_wc_ca_len(const emgss_wc *w) { return w->cA_len; }
 
 size_t emgss_wc_first_full_row(const emgss_wc *w) { return w->first_full; }
+
+int emgss_wc_uses_matrix(const emgss_wc *w) { return w->matrix != 0; }
+
+size_t emgss_wc_matrix_len(const emgss_wc *w) { return w->mat_len; }
 
 /* numpy's pairwise summation (pairwise_sum in numpy's loops, block 128, 8 accumulators), which
  * numpy.mean uses; summing the same way makes WC equal to the reference's mean to the bit.
@@ -596,14 +730,19 @@ static emgss_real pairwise_sum(const emgss_real *a, size_t n)
     return pairwise_sum(a, n2) + pairwise_sum(a + n2, n - n2);
 }
 
-/* cA_J of the current window of channel ch (low-pass branch only), then mean and max of |.|.
- * Work depends on the cfg only. */
+/* max |.| that stays NaN once a NaN was seen */
+static emgss_real nan_max(emgss_real m, emgss_real a)
+{
+    if (a > m || a != a) m = (m != m) ? m : a;
+    return m;
+}
+
+/* Cascade path: cA_J of the current window of channel ch (low-pass branch only, pywt's bits),
+ * then mean and max of |.|. Work depends on the cfg only. */
 static void wc_channel(const emgss_wc *w, size_t ch, emgss_real *mean, emgss_real *mx)
 {
     size_t f_len = w->w->filter_len, win = w->window_len, n_ch = w->n_ch;
-    size_t big = max_level_len(win, f_len);
     emgss_real *xe = w->scratch;
-    emgss_real *approx = w->scratch + ext_len(big, f_len);
     /* window oldest-first: the ring's next write slot holds the oldest sample */
     emgss_real *x = xe + (f_len - 1u);
     size_t p = w->pos;
@@ -611,19 +750,140 @@ static void wc_channel(const emgss_wc *w, size_t ch, emgss_real *mean, emgss_rea
         x[i] = w->ring[p * n_ch + ch];
         p = (p + 1u == win) ? 0u : p + 1u;
     }
-    size_t cur = win;
-    for (unsigned l = 1; l <= w->levels; l++) {
-        if (l > 1) memcpy(x, approx, cur * sizeof *approx);
-        cur = analysis(xe, cur, w->w, w->mode, approx, NULL);
-    }
+    size_t cur = lo_cascade(xe, win, w->w, w->levels, w->mode);
     emgss_real m = EMGSS_R(0.0);
     for (size_t i = 0; i < cur; i++) {
-        emgss_real a = emgss_fabs(approx[i]);
-        approx[i] = a;
-        if (a > m || a != a) m = (m != m) ? m : a;   /* a NaN maximum stays NaN */
+        emgss_real a = emgss_fabs(xe[i]);
+        xe[i] = a;
+        m = nan_max(m, a);
     }
-    *mean = pairwise_sum(approx, cur) / (emgss_real)cur;
+    *mean = pairwise_sum(xe, cur) / (emgss_real)cur;
     *mx = m;
+}
+
+/* Matrix path. For a group of nl channels (ch .. ch + nl - 1) and each row k: cA_J[k] =
+ * sum over the band of M[k][i] * x[i], i ascending from lo_k, with one accumulator per channel
+ * (the channels are independent lanes, so keeping them in registers or in SIMD lanes changes no
+ * sum and every group size gives the same bits), reading the window straight from the ring in
+ * its two contiguous pieces: window index i sits in slot pos + i for i < W - pos, in slot
+ * i - (W - pos) after. Then |cA_J[k]| goes into the channel's sum (k ascending, the order numpy
+ * uses for fewer than 8 terms) and max. */
+#define WC_LANES 8u   /* wc_dot8 below is written for 8 */
+
+#if !defined(EMGSS_WC_SCALAR) && defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON))
+/* GNU C vectors of 16 bytes where the target has such SIMD (x86-64, AArch64), lane = channel;
+ * elsewhere (Cortex-M4F) the plain scalar lanes below. Each lane does exactly the scalar
+ * operations (multiply, then add; contraction is off in ISO C mode), so both give the same bits. */
+typedef emgss_real wc_vec __attribute__((vector_size(16)));
+#define WC_VLEN (16u / sizeof(emgss_real))
+
+static inline void wc_dot_lanes(const emgss_real *v, size_t n, const emgss_real *x,
+                                size_t stride, size_t nl, emgss_real *acc)
+{
+    wc_vec a[WC_LANES / WC_VLEN];
+    const size_t nv = nl / WC_VLEN;
+    memcpy(a, acc, nl * sizeof *acc);
+    for (size_t i = 0; i < n; i++, x += stride) {
+        const emgss_real c = v[i];
+        for (size_t q = 0; q < nv; q++) {
+            wc_vec xq;
+            memcpy(&xq, x + q * WC_VLEN, sizeof xq);
+            a[q] += c * xq;
+        }
+    }
+    memcpy(acc, a, nl * sizeof *acc);
+}
+#else
+/* Scalar lanes, written out so that the accumulators stay in registers even at -Os (a loop
+ * over a runtime lane count keeps them in memory: 6 instead of 2 instructions per
+ * multiply-add on a Cortex-M4F). */
+static void wc_dot4(const emgss_real *v, size_t n, const emgss_real *x, size_t stride,
+                    emgss_real *acc)
+{
+    emgss_real a0 = acc[0], a1 = acc[1], a2 = acc[2], a3 = acc[3];
+    for (size_t i = 0; i < n; i++, x += stride) {
+        const emgss_real c = v[i];
+        a0 += c * x[0];
+        a1 += c * x[1];
+        a2 += c * x[2];
+        a3 += c * x[3];
+    }
+    acc[0] = a0; acc[1] = a1; acc[2] = a2; acc[3] = a3;
+}
+
+static void wc_dot8(const emgss_real *v, size_t n, const emgss_real *x, size_t stride,
+                    emgss_real *acc)
+{
+    emgss_real a0 = acc[0], a1 = acc[1], a2 = acc[2], a3 = acc[3];
+    emgss_real a4 = acc[4], a5 = acc[5], a6 = acc[6], a7 = acc[7];
+    for (size_t i = 0; i < n; i++, x += stride) {
+        const emgss_real c = v[i];
+        a0 += c * x[0];
+        a1 += c * x[1];
+        a2 += c * x[2];
+        a3 += c * x[3];
+        a4 += c * x[4];
+        a5 += c * x[5];
+        a6 += c * x[6];
+        a7 += c * x[7];
+    }
+    acc[0] = a0; acc[1] = a1; acc[2] = a2; acc[3] = a3;
+    acc[4] = a4; acc[5] = a5; acc[6] = a6; acc[7] = a7;
+}
+
+static inline void wc_dot_lanes(const emgss_real *v, size_t n, const emgss_real *x,
+                                size_t stride, size_t nl, emgss_real *acc)
+{
+    if (nl == 8u) wc_dot8(v, n, x, stride, acc);
+    else wc_dot4(v, n, x, stride, acc);
+}
+#endif
+
+/* nl = 1, 4 or WC_LANES (a multiple of WC_VLEN when > 1); mean[nl], mx[nl]. */
+static inline void wc_mat_group(const emgss_wc *w, size_t ch, size_t nl, emgss_real *mean,
+                                emgss_real *mx)
+{
+    const size_t n_ch = w->n_ch, pos = w->pos, s = w->window_len - pos;
+    const emgss_real *v = w->mat, *xb = w->ring + ch;
+    emgss_real sum[WC_LANES], m[WC_LANES];
+    for (size_t j = 0; j < nl; j++) sum[j] = m[j] = EMGSS_R(0.0);
+    for (size_t k = 0; k < w->cA_len; k++) {
+        const size_t lo = (size_t)(int32_t)w->band[2u * k];
+        const size_t hi = lo + (size_t)(int32_t)w->band[2u * k + 1u];
+        const size_t e = hi < s ? hi : s;
+        emgss_real a[WC_LANES];
+        for (size_t j = 0; j < nl; j++) a[j] = EMGSS_R(0.0);
+        if (lo < e) {
+            if (nl == 1u) {
+                const emgss_real *x = xb + (pos + lo) * n_ch;
+                for (size_t i = 0; i < e - lo; i++, x += n_ch) a[0] += v[i] * *x;
+            } else {
+                wc_dot_lanes(v, e - lo, xb + (pos + lo) * n_ch, n_ch, nl, a);
+            }
+        }
+        const size_t b = lo > e ? lo : e;   /* second piece: slots from b - s */
+        if (b < hi) {
+            if (nl == 1u) {
+                const emgss_real *x = xb + (b - s) * n_ch;
+                for (size_t i = b - lo; i < hi - lo; i++, x += n_ch) a[0] += v[i] * *x;
+            } else {
+                wc_dot_lanes(v + (b - lo), hi - b, xb + (b - s) * n_ch, n_ch, nl, a);
+            }
+        }
+        v += hi - lo;
+        for (size_t j = 0; j < nl; j++) {
+            const emgss_real aj = emgss_fabs(a[j]);
+            sum[j] += aj;
+            m[j] = aj > m[j] ? aj : m[j];
+        }
+    }
+    const emgss_real n = (emgss_real)w->cA_len;
+    for (size_t j = 0; j < nl; j++) {
+        mean[j] = sum[j] / n;
+        /* a NaN |cA| made the sum NaN (all terms are >= 0, so nothing else can): the max is NaN
+         * too, as numpy's max would be */
+        mx[j] = (sum[j] != sum[j]) ? sum[j] : m[j];
+    }
 }
 
 size_t emgss_wc_process(emgss_wc *w, const emgss_real *in, size_t n_frames, emgss_real *out,
@@ -632,20 +892,46 @@ size_t emgss_wc_process(emgss_wc *w, const emgss_real *in, size_t n_frames, emgs
     EMGSS_ASSERT(w && (in || n_frames == 0));
     size_t n_ch = w->n_ch, rows = 0;
     size_t row_len = EMGSS_WC_ROW_LEN(n_ch, w->emit_max);
-    for (size_t t = 0; t < n_frames; t++) {
-        emgss_real *dst = w->ring + w->pos * n_ch;
-        for (size_t ch = 0; ch < n_ch; ch++) dst[ch] = in[t * n_ch + ch];
-        w->pos = (w->pos + 1u == w->window_len) ? 0u : w->pos + 1u;
-        if (++w->phase < w->frame_len) continue;
+    size_t t = 0;
+    while (t < n_frames) {
+        /* the ring is interleaved by time like the input: copy the longest run that neither
+         * wraps the ring nor crosses a frame end */
+        size_t step = n_frames - t;
+        if (step > w->frame_len - w->phase) step = w->frame_len - w->phase;
+        if (step > w->window_len - w->pos) step = w->window_len - w->pos;
+        memcpy(w->ring + w->pos * n_ch, in + t * n_ch, step * n_ch * sizeof *in);
+        t += step;
+        w->pos += step;
+        if (w->pos == w->window_len) w->pos = 0;
+        w->phase += step;
+        if (w->phase < w->frame_len) continue;
         w->phase = 0;
         EMGSS_ASSERT(rows < out_cap_rows);
         if (rows >= out_cap_rows) continue;   /* Release: no room, the row is dropped */
         emgss_real *row = out + rows * row_len;
-        for (size_t ch = 0; ch < n_ch; ch++) {
-            emgss_real mean, mx;
-            wc_channel(w, ch, &mean, &mx);
-            row[ch] = mean;
-            if (w->emit_max) row[n_ch + ch] = mx;
+        emgss_real mxl[WC_LANES];
+        if (w->matrix) {
+            size_t ch = 0;
+            for (; ch + WC_LANES <= n_ch; ch += WC_LANES) {
+                wc_mat_group(w, ch, WC_LANES, row + ch, mxl);
+                if (w->emit_max) memcpy(row + n_ch + ch, mxl, WC_LANES * sizeof *mxl);
+            }
+            if (ch + 4u <= n_ch) {
+                wc_mat_group(w, ch, 4u, row + ch, mxl);
+                if (w->emit_max) memcpy(row + n_ch + ch, mxl, 4u * sizeof *mxl);
+                ch += 4u;
+            }
+            for (; ch < n_ch; ch++) {
+                wc_mat_group(w, ch, 1u, row + ch, mxl);
+                if (w->emit_max) row[n_ch + ch] = mxl[0];
+            }
+        } else {
+            for (size_t ch = 0; ch < n_ch; ch++) {
+                emgss_real mean, mx;
+                wc_channel(w, ch, &mean, &mx);
+                row[ch] = mean;
+                if (w->emit_max) row[n_ch + ch] = mx;
+            }
         }
         rows++;
     }

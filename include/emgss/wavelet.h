@@ -323,21 +323,56 @@ size_t emgss_dwt_stream_process(emgss_dwt_stream *s, const emgss_real *in, size_
  * coefficient, at the price of lag (the window's centre is W/2 samples behind the frame end:
  * 32 ms for W = 128 at 2 kHz) and of cost and memory proportional to W.
  *
- * Cost per frame and channel: one copy of W samples plus about (W + F*J) * F multiply-adds
- * (the low-pass branch only; details are not computed), fixed for a given cfg: no data-dependent
- * loops. Memory: EMGSS_WC_BUF_LEN(n_ch, W) from the caller. The mean is summed the way numpy
- * sums (pairwise, 8 accumulators), so WC equals numpy.mean(abs(pywt.wavedec(...)[0])) to the
+ * Two computations, chosen once at init (emgss_wc_uses_matrix() says which):
+ *
+ * Matrix path (the usual one). cA_J of a window is a linear map of the window in every mode,
+ * cA_J = M x with M of cA_len x W, so init precomputes M by pushing unit vectors through the
+ * cascade below and stores, for each row, only its band: the columns [lo_k, lo_k + len_k) whose
+ * samples cA_J[k] depends on (found by pushing a NaN through the cascade at each position).
+ * Per frame and channel: sum_k len_k multiply-adds straight from the window ring (no copy, no
+ * extension; db3, J = 4, W = 20: 100), channels 4 at a time, then |.|, sum and max over the
+ * cA_len values. Taken when W <= EMGSS_WC_MATRIX_MAX_WINDOW and buf_len holds the band table,
+ * the bands and the ring (emgss_wc_buf_len() gives a length that always does; EMGSS_WC_BUF_LEN
+ * does for short windows: the default db3, J = 4 at W = 10 and W = 20 for 1..16 channels,
+ * tested; not at W = 128 or 256, whose bands hold 640 and 1,248 values). A band has at
+ * most (F-1)(2^J - 1) + 1 columns away from the window's ends, against F(2^J - 1) multiply-adds
+ * per cA_J coefficient for the cascade (amortised), so whenever it fits this path does no more
+ * arithmetic than the cascade, and none of its boundary work. Init costs 2W cascades, once
+ * (x86-64 instructions: 0.09 M for W = 20, 1.3 M for W = 128, 4.1 M for W = 256).
+ *
+ * Cascade path (long windows in a short buffer, W > EMGSS_WC_MATRIX_MAX_WINDOW). Per frame and
+ * channel: one copy of W samples plus about (W + F*J) * F multiply-adds (the low-pass branch of
+ * wavedec, in pywt's order; details are not computed). The mean is summed the way numpy sums
+ * (pairwise, 8 accumulators), so this path equals numpy.mean(abs(pywt.wavedec(...)[0])) to the
  * bit in the double build.
+ *
+ * Accuracy. The matrix path adds the same terms in another order (and M's entries are rounded
+ * once), so it agrees with pywt to rounding, not to the bit: worst relative error over the 3
+ * public and 10 extra reference cases 4.0e-15 (double; tolerance 1e-12) and 9.6e-7 (float;
+ * tolerance 5e-5). Against a long-double evaluation of the same windows it is no less accurate
+ * than pywt itself (worst 2.0e-15 vs pywt's 3.1e-15, W = 10..256; docs/modules/wavelet.md). Both paths are deterministic: the result for a
+ * window depends on the window's samples only (not on the ring's rotation or the call split).
+ * Work is fixed for a given cfg: no data-dependent loops. No libm beyond fabs.
+ *
+ * Memory: EMGSS_WC_BUF_LEN(n_ch, W) from the caller (always accepted), or more (emgss_wc_buf_len
+ * for the matrix path). Matrix path: 2 cA_len + sum_k len_k + n_ch W elements are used (db3,
+ * J = 4, W = 20, 8 ch: 10 + 100 + 160 = 270 of EMGSS_WC_BUF_LEN's 280); cascade path: n_ch W +
+ * casc scratch. Nothing else; the object itself is a few pointers and counters.
  *
  * Non-finite input: a NaN/Inf sample makes the WC of its channel non-finite for the frames whose
  * window contains it, and nothing else: once it has left the window, results are bit-identical
- * to those of an object that never saw it.
+ * to those of an object that never saw it (in both paths the row is a function of the window's
+ * samples only; in the matrix path a sample only meets the rows whose band holds it).
  */
 
-/** Caller buffer for emgss_wc_init: the window ring (n_ch * window_len) plus the transform
- *  scratch for any built-in wavelet. window_len is the actual W (frame_len when cfg says 0). */
+/** Caller buffer for emgss_wc_init that is always enough: the window ring (n_ch * window_len)
+ *  plus the cascade's scratch for any built-in wavelet; the matrix path is taken in it when its
+ *  bands fit (see above). window_len is the actual W (frame_len when cfg says 0). */
 #define EMGSS_WC_BUF_LEN(n_ch, window_len) \
     ((size_t)(n_ch) * (size_t)(window_len) + EMGSS_DWT_SCRATCH_LEN(window_len, EMGSS_WAVELET_MAX_LEN))
+
+/** Longest window W for which init builds the matrix (its cost is 2W cascades of W samples). */
+#define EMGSS_WC_MATRIX_MAX_WINDOW 256u
 
 /** Values per output row: n_ch means, then n_ch maxima when emit_max. */
 #define EMGSS_WC_ROW_LEN(n_ch, emit_max) ((size_t)(n_ch) * ((emit_max) ? 2u : 1u))
@@ -355,7 +390,10 @@ typedef struct emgss_wc_cfg {
 typedef struct emgss_wc {          /* private: use the functions below */
     const emgss_wavelet *w;
     emgss_real *ring;              /* [window_len * n_ch], interleaved by time */
-    emgss_real *scratch;
+    emgss_real *scratch;           /* cascade path: transform scratch; NULL otherwise */
+    const emgss_real *band;        /* matrix path: [2 * cA_len] lo_k, len_k (exact integers) */
+    const emgss_real *mat;         /* matrix path: [mat_len] the bands of M, row after row */
+    size_t mat_len;
     size_t window_len, frame_len;
     size_t pos;                    /* next ring slot (time index) */
     size_t phase;                  /* samples into the current frame */
@@ -364,21 +402,39 @@ typedef struct emgss_wc {          /* private: use the functions below */
     emgss_dwt_mode mode;
     uint16_t n_ch;
     uint8_t levels, emit_max;
+    uint8_t matrix;                /* 1: matrix path, 0: cascade */
 } emgss_wc;
 
 /** cfg with the paper's defaults: db3, 4 levels, symmetric, window = frame, no maxima. */
 void emgss_wc_cfg_default(emgss_wc_cfg *cfg, uint16_t n_ch, uint32_t frame_len);
 
-/** Initialise (and reset) a WC object.
+/** A buffer length with which emgss_wc_init always takes the matrix path when W <=
+ *  EMGSS_WC_MATRIX_MAX_WINDOW (it counts dense rows, cA_len * W, plus the ring and the init
+ *  scratch; init may use less), and never less than EMGSS_WC_BUF_LEN(n_ch, W). Longer windows:
+ *  EMGSS_WC_BUF_LEN. @return that length; 0 for a cfg emgss_wc_init rejects with EMGSS_EINVAL
+ *  (or cfg NULL). O(levels). */
+size_t emgss_wc_buf_len(const emgss_wc_cfg *cfg);
+
+/** Initialise (and reset) a WC object. Chooses the path (see above) and, for the matrix path,
+ *  builds M in buf: 2W cascades of a W-sample window (db3, J = 4, W = 20: about 0.1 M
+ *  instructions), once.
  *  @param[in] cfg  scalars copied, wavelet borrowed.
  *  @param     buf  [buf_len] >= EMGSS_WC_BUF_LEN(n_ch, W); borrowed for the object's lifetime.
+ *                  Only buf[0 .. buf_len) is written, whichever path.
  *  @return EMGSS_OK; EMGSS_EINVAL (w, cfg or buf NULL; n_ch == 0; frame_len == 0; levels >
  *          EMGSS_DWT_MAX_LEVELS; mode not an emgss_dwt_mode; e.g. frame_len = 0);
- *          EMGSS_ESIZE (buf_len too small). */
+ *          EMGSS_ESIZE (buf_len < EMGSS_WC_BUF_LEN(n_ch, W)). */
 emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgss_real *buf, size_t buf_len);
 
-/** Back to just-initialised: zero history, frame phase 0. */
+/** Back to just-initialised: zero history, frame phase 0 (M, if any, is kept). */
 void emgss_wc_reset(emgss_wc *w);
+
+/** 1 when init took the matrix path, 0 for the cascade. */
+int emgss_wc_uses_matrix(const emgss_wc *w);
+
+/** Stored elements of M's bands (sum_k len_k = multiply-adds per frame and channel); 0 for the
+ *  cascade path. */
+size_t emgss_wc_matrix_len(const emgss_wc *w);
 
 /** Length of cA_J per window (5 for db3, 4 levels, W = 20; 12 for W = 128). */
 size_t emgss_wc_ca_len(const emgss_wc *w);
@@ -399,6 +455,10 @@ size_t emgss_wc_first_full_row(const emgss_wc *w);
  *                  rows guarantees nothing is lost (EMGSS_ASSERT on overflow); rows past
  *                  out_cap_rows are computed and dropped.
  * in and out must not overlap. Any split of a signal into calls gives bit-identical rows.
+ * Cost per frame: the copy of frame_len * n_ch samples into the ring (memcpy runs), then per
+ * channel sum_k len_k multiply-adds (matrix path) or the cascade above. Measured with
+ * bench/run_bench.sh (x86-64, gcc 12 -O3, callgrind): 8 ch, 2 kHz, W = 20: 2,574 instructions
+ * per frame (the cascade: 19,208); 4 ch, 1 kHz, W = 10: 1,135 (9,100). See docs/modules/wavelet.md.
  * @return rows written.
  */
 size_t emgss_wc_process(emgss_wc *w, const emgss_real *in, size_t n_frames, emgss_real *out,

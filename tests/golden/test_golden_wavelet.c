@@ -38,7 +38,8 @@ XT_MAIN_DEFS
 typedef struct fam_stat { const char *name; int cases; double worst; char where[96]; } fam_stat;
 static fam_stat st_dwt = {"dwt", 0, 0, ""}, st_rec = {"waverec", 0, 0, ""},
                 st_fb = {"wavelet_filters", 0, 0, ""}, st_ml = {"dwt_max_level", 0, 0, ""},
-                st_cl = {"dwt_coeff_len", 0, 0, ""}, st_wc = {"wc", 0, 0, ""};
+                st_cl = {"dwt_coeff_len", 0, 0, ""}, st_wc = {"wc", 0, 0, ""},
+                st_wcm = {"wc:matrix,rel", 0, 0, ""}, st_wcc = {"wc:cascade,rel", 0, 0, ""};
 static const char *cur_case = "";
 /* worst nwx error per mode (dwt and waverec), printed for the optional sweep */
 static double worst_mode[EMGSS_DWT_MODE_COUNT];
@@ -275,33 +276,39 @@ static void check_coeff_len(const xt_ref *r)
 }
 
 /* WC through the streaming object, 3 channels: x, -x and 2x (negation and scaling by 2 are
- * exact, so channels 1 and 2 must equal -> exactly |ch0| and 2*ch0). */
-static void check_wc(const char *dir, const xt_ref *r)
+ * exact, so channels 1 and 2 must equal -> exactly |ch0| and 2*ch0); and 13 channels (x, -x,
+ * 2x, x, ...: lane groups of 8, 4 and 1 must agree to the bit). Twice: with EMGSS_WC_BUF_LEN
+ * (the matrix path where its bands fit, else the cascade) and with emgss_wc_buf_len (the
+ * matrix path for every case here, W <= 256). The cascade reproduces pywt's bits; the matrix
+ * path sums in another order (worst measured in the summary lines "wc(matrix)"). */
+static void check_wc_one(const xt_ref *r, const xt_ref *in, uint16_t nch, int big)
 {
     size_t win = (size_t)xt_ref_num(r, "window"), hop = (size_t)xt_ref_num(r, "hop");
     double t = pick_tol(tol_of(r), TOL_F32_WC);
-    xt_ref in;
-    load_in(dir, need(r, "input"), &in);
-    size_t n = in.rows * in.cols;
+    size_t n = in->rows * in->cols;
     emgss_wc_cfg cfg;
-    emgss_wc_cfg_default(&cfg, 3, (uint32_t)hop);
+    emgss_wc_cfg_default(&cfg, nch, (uint32_t)hop);
     cfg.window_len = (uint32_t)win;
     cfg.wavelet = wavelet_of(r);
     cfg.levels = (uint8_t)xt_ref_num(r, "level");
     cfg.mode = mode_of(r);
     cfg.emit_max = 1;
-    size_t bl = EMGSS_WC_BUF_LEN(3, win);
-    emgss_real *buf = malloc(bl * sizeof *buf), *x = malloc(3 * n * sizeof *x);
-    size_t rl = EMGSS_WC_ROW_LEN(3, 1), max_rows = EMGSS_WC_MAX_ROWS(n, hop);
+    size_t bl = big ? emgss_wc_buf_len(&cfg) : EMGSS_WC_BUF_LEN(nch, win);
+    emgss_real *buf = malloc(bl * sizeof *buf), *x = malloc(nch * n * sizeof *x);
+    size_t rl = EMGSS_WC_ROW_LEN(nch, 1), max_rows = EMGSS_WC_MAX_ROWS(n, hop);
     emgss_real *out = malloc(max_rows * rl * sizeof *out);
     XT_REQUIRE(buf && x && out);
     for (size_t i = 0; i < n; i++) {
-        x[3 * i] = (emgss_real)in.data[i];
-        x[3 * i + 1] = -(emgss_real)in.data[i];
-        x[3 * i + 2] = EMGSS_R(2.0) * (emgss_real)in.data[i];
+        for (size_t c = 0; c < nch; c++) {
+            emgss_real v = (emgss_real)in->data[i];
+            x[nch * i + c] = (c % 3 == 0) ? v : (c % 3 == 1) ? -v : EMGSS_R(2.0) * v;
+        }
     }
     emgss_wc w;
     XT_REQUIRE(emgss_wc_init(&w, &cfg, buf, bl) == EMGSS_OK);
+    int mat = emgss_wc_uses_matrix(&w);
+    if (big) XT_CHECK_MSG(mat, "%s: no matrix path with emgss_wc_buf_len", r->path);
+    fam_stat *ps = mat ? &st_wcm : &st_wcc;
     XT_EQ_INT(emgss_wc_ca_len(&w), (long long)xt_ref_num(r, "cA_len"));
     size_t rows = emgss_wc_process(&w, x, n, out, max_rows);
     XT_EQ_INT(rows, n / hop);
@@ -315,17 +322,33 @@ static void check_wc(const char *dir, const xt_ref *r)
         XT_EQ_INT(xt_ref_at(r, i, 1), hop * (k + 1));
         const emgss_real *row = out + k * rl;
         for (int c = 0; c < 2; c++) {
-            double ref = xt_ref_at(r, i, 2 + (size_t)c), got = (double)row[c * 3];
+            const emgss_real *g = row + (size_t)c * nch;
+            double ref = xt_ref_at(r, i, 2 + (size_t)c), got = (double)g[0];
             double e = fabs(got - ref) / fabs(ref);
             note(&st_wc, e / t);
-            XT_CHECK_MSG(e <= t, "%s: row %zu %s %.17g vs %.17g (rel %.3g)", r->path, k,
-                         c ? "max" : "mean", got, ref, e);
-            XT_CHECK(row[c * 3 + 1] == row[c * 3]);
-            XT_CHECK(row[c * 3 + 2] == EMGSS_R(2.0) * row[c * 3]);
+            note(ps, e);
+            XT_CHECK_MSG(e <= t, "%s (%s, %u ch): row %zu %s %.17g vs %.17g (rel %.3g)", r->path,
+                         mat ? "matrix" : "cascade", (unsigned)nch, k, c ? "max" : "mean", got,
+                         ref, e);
+            for (size_t ch = 1; ch < nch; ch++) {
+                emgss_real want = (ch % 3 == 2) ? EMGSS_R(2.0) * g[0] : g[0];
+                XT_CHECK(g[ch] == want);
+            }
         }
     }
-    st_wc.cases++;
+    ps->cases++;
     free(buf); free(x); free(out);
+}
+
+static void check_wc(const char *dir, const xt_ref *r)
+{
+    xt_ref in;
+    load_in(dir, need(r, "input"), &in);
+    for (int big = 0; big < 2; big++) {
+        check_wc_one(r, &in, 3, big);
+        check_wc_one(r, &in, 13, big);
+    }
+    st_wc.cases++;
     xt_ref_free(&in);
 }
 
@@ -380,6 +403,8 @@ int main(void)
     summary("public", &st_ml, 1);
     summary("public", &st_cl, 1);
     summary("public", &st_wc, 3);
+    summary("public", &st_wcm, -1);
+    summary("public", &st_wcc, -1);
 
     /* extra cases of tools/ref/gen_wavelet.py (counts as that script writes them) */
     run_prefix("extra_wavelet_");
@@ -389,6 +414,8 @@ int main(void)
     summary("extra", &st_ml, 1);
     summary("extra", &st_cl, 1);
     summary("extra", &st_wc, 10);
+    summary("extra", &st_wcm, -1);
+    summary("extra", &st_wcc, -1);
 
     /* optional local sweep: EMGSS_WAVELET_EXTRA_DIR=/tmp/wsweep (gen_wavelet.py --sweep) */
     const char *dir = getenv("EMGSS_WAVELET_EXTRA_DIR");

@@ -198,7 +198,8 @@ static void prop_wc(xt_rng *r)
         c.levels = (uint8_t)xt_rng_int(r, 1, 6);
         c.wavelet = emgss_wavelet_get((emgss_wavelet_id)xt_rng_int(r, 0, EMGSS_WAVELET_COUNT - 1));
         size_t win = c.window_len ? c.window_len : c.frame_len, n = 400;
-        size_t bl = EMGSS_WC_BUF_LEN(2, win), cap = EMGSS_WC_MAX_ROWS(n, c.frame_len);
+        size_t bl = (it % 2) ? emgss_wc_buf_len(&c) : EMGSS_WC_BUF_LEN(2, win);
+        size_t cap = EMGSS_WC_MAX_ROWS(n, c.frame_len);
         emgss_real *buf = malloc(bl * sizeof *buf), *x = malloc(2 * n * sizeof *x);
         emgss_real *o = malloc(cap * 2 * sizeof *o);
         emgss_wc w;
@@ -224,6 +225,88 @@ static void prop_wc(xt_rng *r)
         XT_CHECK_MSG(worst <= XT_TOL(1e-10, 1e-4) * want, "WC of a constant: %s L=%u err %.3g",
                      c.wavelet->name, (unsigned)c.levels, worst / want);
         free(buf); free(x); free(o); free(o2);
+    }
+}
+
+/* WC, the two paths: a random cfg run with the matrix path (emgss_wc_buf_len) and with the
+ * cascade (a window past EMGSS_WC_MATRIX_MAX_WINDOW cannot be used, so the cascade is forced by
+ * running the same window through emgss_wavedec directly, as the cascade does): rows agree to
+ * rounding; and a NaN at a random time in a random channel of up to 12 channels (lane groups of
+ * 8, 4 and 1) makes exactly that channel's rows whose window holds it NaN (mean and max), leaves
+ * every other value bit-identical to a clean run, and the rows after it bit-identical too. */
+static void prop_wc_paths(xt_rng *r)
+{
+    for (int it = 0; it < 60; it++) {
+        emgss_wc_cfg c;
+        uint16_t nch = (uint16_t)xt_rng_int(r, 1, 12);
+        emgss_wc_cfg_default(&c, nch, (uint32_t)xt_rng_int(r, 3, 40));
+        c.window_len = (uint32_t)xt_rng_int(r, 0, 90);
+        c.levels = (uint8_t)xt_rng_int(r, 1, 6);
+        c.mode = (emgss_dwt_mode)xt_rng_int(r, 0, EMGSS_DWT_MODE_COUNT - 1);
+        c.wavelet = emgss_wavelet_get((emgss_wavelet_id)xt_rng_int(r, 0, EMGSS_WAVELET_COUNT - 1));
+        c.emit_max = 1;
+        size_t win = c.window_len ? c.window_len : c.frame_len, n = 3 * (win + c.frame_len) + 11;
+        size_t bl = emgss_wc_buf_len(&c), cap = EMGSS_WC_MAX_ROWS(n, c.frame_len);
+        size_t rl = EMGSS_WC_ROW_LEN(nch, 1);
+        emgss_real *buf = malloc(bl * sizeof *buf), *buf2 = malloc(bl * sizeof *buf2);
+        emgss_real *x = malloc(n * nch * sizeof *x), *xn = malloc(n * nch * sizeof *xn);
+        emgss_real *o = malloc(cap * rl * sizeof *o), *on = malloc(cap * rl * sizeof *on);
+        XT_REQUIRE(buf && buf2 && x && xn && o && on);
+        emgss_wc w, wn;
+        XT_REQUIRE(emgss_wc_init(&w, &c, buf, bl) == EMGSS_OK);
+        XT_REQUIRE(emgss_wc_init(&wn, &c, buf2, bl) == EMGSS_OK);
+        XT_CHECK(emgss_wc_uses_matrix(&w));
+        for (size_t i = 0; i < n * nch; i++) x[i] = (emgss_real)xt_rng_normal(r);
+        size_t rows = emgss_wc_process(&w, x, n, o, cap);
+        /* against the batch transform of each window (the cascade's arithmetic) */
+        size_t F = c.wavelet->filter_len, cl = EMGSS_DWT_COEF_LEN(win, F, c.levels);
+        size_t sl = EMGSS_DWT_SCRATCH_LEN(win, F), len[EMGSS_DWT_MAX_LEVELS + 1];
+        emgss_real *seg = malloc(win * sizeof *seg), *co = malloc(cl * sizeof *co);
+        emgss_real *sc = malloc(sl * sizeof *sc);
+        XT_REQUIRE(seg && co && sc);
+        double worst = 0;
+        for (size_t k = 0; k < rows; k++) {
+            size_t e = c.frame_len * (k + 1);
+            for (size_t ch = 0; ch < nch; ch++) {
+                for (size_t i = 0; i < win; i++) {
+                    long t = (long)e - (long)win + (long)i;
+                    seg[i] = t < 0 ? EMGSS_R(0.0) : x[(size_t)t * nch + ch];
+                }
+                XT_REQUIRE(emgss_wavedec(seg, win, c.wavelet, c.levels, c.mode, co, cl, len, sc, sl) == EMGSS_OK);
+                double sum = 0, mx = 0, peak = 0;
+                for (size_t i = 0; i < len[0]; i++) {
+                    sum += fabs((double)co[i]);
+                    mx = fmax(mx, fabs((double)co[i]));
+                }
+                for (size_t i = 0; i < win; i++) peak = fmax(peak, fabs((double)seg[i]));
+                /* relative to max(max |cA_J|, the window's peak): smooth and antireflect
+                 * extrapolate, so their coefficients are differences of values far larger than
+                 * the window (see test_golden_wavelet); an all-zero window has WC 0 */
+                double sc2 = fmax(fmax(mx, peak), 1e-300);
+                worst = fmax(worst, fabs((double)o[k * rl + ch] - sum / (double)len[0]) / sc2);
+                worst = fmax(worst, fabs((double)o[k * rl + nch + ch] - mx) / sc2);
+            }
+        }
+        XT_CHECK_MSG(worst <= XT_TOL(1e-13, 1e-4), "WC matrix vs cascade: %s %s L=%u W=%zu err %.3g",
+                     c.wavelet->name, emgss_dwt_mode_name(c.mode), (unsigned)c.levels, win, worst);
+        /* NaN at t0 in channel cn */
+        size_t t0 = (size_t)xt_rng_int(r, 0, (int)n - 1), cn = (size_t)xt_rng_int(r, 0, nch - 1);
+        memcpy(xn, x, n * nch * sizeof *x);
+        xn[t0 * nch + cn] = (emgss_real)NAN;
+        XT_EQ_INT(emgss_wc_process(&wn, xn, n, on, cap), rows);
+        int ok = 1;
+        for (size_t k = 0; k < rows; k++) {
+            size_t e = c.frame_len * (k + 1);
+            int inside = t0 < e && t0 + win >= e;
+            for (size_t j = 0; j < rl; j++) {
+                int mine = (j % nch) == cn;
+                if (mine && inside) ok &= o[k * rl + j] == o[k * rl + j] && on[k * rl + j] != on[k * rl + j];
+                else ok &= memcmp(&o[k * rl + j], &on[k * rl + j], sizeof *o) == 0;
+            }
+        }
+        XT_CHECK_MSG(ok, "WC NaN reach: %s %s L=%u W=%zu n_ch=%u t0=%zu ch=%zu", c.wavelet->name,
+                     emgss_dwt_mode_name(c.mode), (unsigned)c.levels, win, (unsigned)nch, t0, cn);
+        free(buf); free(buf2); free(x); free(xn); free(o); free(on); free(seg); free(co); free(sc);
     }
 }
 
@@ -281,6 +364,7 @@ int main(void)
     prop_linear(&r);
     prop_stream(&r);
     prop_wc(&r);
+    prop_wc_paths(&r);
     prop_extra_cases(&r);
     return XT_DONE();
 }
