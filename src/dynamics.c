@@ -180,33 +180,36 @@ emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
         qq[j] = q[j] * q[j];
     }
     emgss_real zz[EMGSS_DYN_MAX_MEAS];
+    /* chk: one finiteness test for all values (y - y is 0 for a finite y, NaN otherwise) */
+    emgss_real chk = EMGSS_R(0.0);
     unsigned k = 0;
     for (unsigned c = 0; c < m->n_channels; c++) {
         const emgss_dyn_channel *ch = &m->channels[c];
-        const unsigned ja = ch->joint[0];
+        const unsigned ja = ch->joint[0], nf = ch->n_feat;   /* nf is 1 or 2 */
         const emgss_real va = v[ja], qa = q[ja], vva = vv[ja], qqa = qq[ja];
-        if (ch->n_joints == 1) {
-            for (unsigned f = 0; f < ch->n_feat; f++) {
-                const emgss_real *cf = ch->c[f];
-                const emgss_real y = cf[0] + cf[1] * va + cf[2] * qa + cf[3] * vva + cf[4] * qqa +
-                                     cf[5] * va * qa;
-                zz[k++] = y;
-            }
-        } else {
+        emgss_real y[EMGSS_DYN_MAX_FEAT];
+        for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {   /* fixed trip count */
+            const emgss_real *cf = ch->c[f];   /* rows f >= nf are computed, never stored */
+            y[f] = cf[0] + cf[1] * va + cf[2] * qa + cf[3] * vva + cf[4] * qqa + cf[5] * va * qa;
+        }
+        if (ch->n_joints == 2) {
             const unsigned jb = ch->joint[1];
-            const emgss_real vb = v[jb], qb = q[jb];
-            for (unsigned f = 0; f < ch->n_feat; f++) {
+            const emgss_real vb = v[jb], qb = q[jb], vvb = vv[jb], qqb = qq[jb];
+            for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {
                 const emgss_real *cf = ch->c[f];
-                emgss_real y = cf[0] + cf[1] * va + cf[2] * qa + cf[3] * vva + cf[4] * qqa +
-                               cf[5] * va * qa;
-                y = y + cf[6] * vb + cf[7] * qb + cf[8] * vv[jb] + cf[9] * qq[jb] + cf[10] * vb * qb;
-                zz[k++] = y + cf[11] * qa * qb;
+                const emgss_real t = y[f] + cf[6] * vb + cf[7] * qb + cf[8] * vvb + cf[9] * qqb +
+                                     cf[10] * vb * qb;
+                y[f] = t + cf[11] * qa * qb;
             }
         }
+        zz[k] = y[0];
+        chk += y[0] - y[0];
+        if (nf == 2) {
+            zz[k + 1] = y[1];
+            chk += y[1] - y[1];
+        }
+        k += nf;
     }
-    /* one finiteness test for all values: y - y is 0 for a finite y and NaN otherwise */
-    emgss_real chk = EMGSS_R(0.0);
-    for (unsigned i = 0; i < k; i++) chk += zz[i] - zz[i];
     if (!fin(chk)) return EMGSS_EMODEL;
     for (unsigned i = 0; i < k; i++) z[i] = zz[i];
     return EMGSS_OK;

@@ -367,9 +367,8 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
             for (size_t b = 0; b <= a; b++) S[a * mu + b] += Ra[k->idx[b]];
         }
     }
-    /* Keep S in the strict upper triangle and its diagonal aside; factor the lower in place. */
-    for (size_t a = 0; a < mu; a++) k->S_diag[a] = S[a * mu + a];
-    emgss__mirror_lower(S, mu, mu);
+    /* Factor S's lower triangle in place (S itself is not kept: emgss_ukf_get_S rebuilds it
+     * from the factor on demand). */
     if (emgss__chol_lower(S, mu, mu, k->S_inv_diag) != EMGSS_OK) return EMGSS_ENUMERIC;
 
     /* Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T. */
@@ -445,13 +444,14 @@ void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
 {
     EMGSS_ASSERT(k != NULL && S_out != NULL);
     const size_t mu = k->m_used;
-    for (size_t a = 0; a < mu; a++) {
-        S_out[a * mu + a] = k->S_diag[a];
-        for (size_t b = a + 1; b < mu; b++) {
-            S_out[a * mu + b] = k->S[a * mu + b];
-            S_out[b * mu + a] = k->S[a * mu + b];
+    const emgss_real *L = k->S;   /* lower factor, stride mu */
+    for (size_t a = 0; a < mu; a++)
+        for (size_t b = 0; b <= a; b++) {
+            emgss_real s = EMGSS_R(0.0);
+            for (size_t c = 0; c <= b; c++) s += L[a * mu + c] * L[b * mu + c];
+            S_out[a * mu + b] = s;
+            S_out[b * mu + a] = s;
         }
-    }
 }
 
 void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)

@@ -127,8 +127,7 @@ typedef struct emgss_ukf {
     emgss_real Wcov[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M]; /* W = Pxz Ls^-T, n rows of m_used */
     /* scratch: deviations of four sigma points, 4 rows of max(MAX_N, MAX_M) */
     emgss_real dev[4 * (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)];
-    emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* strict upper: S; lower: chol(S) */
-    emgss_real S_diag[EMGSS_UKF_MAX_M];                 /* diagonal of S */
+    emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* lower: chol(S); strict upper unused */
     emgss_real S_inv_diag[EMGSS_UKF_MAX_M];             /* 1 / chol(S)_ii */
     emgss_real L[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];    /* lower chol(P) when chol_ok */
     emgss_real Pn[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: candidate P */
@@ -226,7 +225,9 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
                                      emgss_ukf_rform rform, const uint8_t *present);
 
 /** Diagnostics: the innovation covariance S of the last successful update,
- *  [m_used*m_used] row-major into S_out. Cost m_used^2 copies. */
+ *  [m_used*m_used] row-major into S_out, rebuilt from its Cholesky factor (S = Ls Ls^T: equal
+ *  to the S that was factorised to rounding, exactly symmetric). Cost m_used^3/6 mul-adds
+ *  (S is not kept, which saves its copy on every update). */
 void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out);
 
 /** Diagnostics: the Kalman gain K = Pxz S^-1 of the last successful update, [n*m_used]
