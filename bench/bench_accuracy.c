@@ -4,7 +4,9 @@
  * seeds s and s+1000) and test on two unseen 20 s trials (0 and 3 kg, seeds s+2000, s+3000),
  * started from the training prior. Prints one CSV row per (motion, seed, method, joint) with
  * RMSE (deg) and CC, and a summary per (motion, method, joint). Not a ctest test: run it as
- *     build/bench/bench_accuracy [n_seeds]      (default 10)                              */
+ *     build/bench/bench_accuracy [n_seeds [dump_prefix]]      (default 10)
+ * With dump_prefix, each emgss test run also writes PREFIX_motion_sSEED_jJOINT_LOADkg.csv
+ * (frame, truth, estimate, ridge read-out, deg) for plotting.                            */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +30,10 @@ static int make(sess *s, emgss_sim_motion mo, double load, unsigned seed)
     return xt_session_make(&s->x, mo, load, seed, DUR_S);
 }
 
+/* optional per-frame dump (argv[2] = a file prefix): frame, truth, estimate, ridge read-out */
+static const char *dump_prefix;
+static char dump_name[512];
+
 static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc)
 {
     static emgss_est est;
@@ -48,6 +54,14 @@ static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rms
         *rmse = sqrt(se / (double)m) * R2D;
         double vp = spp - sp * sp / (double)m, vr = srr - sr * sr / (double)m;
         *cc = (spr - sp * sr / (double)m) / sqrt(vp * vr);
+        FILE *df = dump_prefix && dump_name[0] ? fopen(dump_name, "w") : NULL;
+        if (df) {
+            fputs("frame,truth_deg,est_deg,sensor_deg\n", df);
+            for (size_t k = 0; k < got; k++)
+                fprintf(df, "%zu,%.4f,%.4f,%.4f\n", k, s->x.frame_angle[k * nj + j] * R2D, (double)o[k].angle_rad[j] * R2D,
+                        (double)o[k].ridge_angle_rad[j] * R2D);
+            fclose(df);
+        }
     }
     free(o);
     free(buf);
@@ -56,6 +70,7 @@ static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rms
 int main(int argc, char **argv)
 {
     unsigned n_seeds = argc > 1 ? (unsigned)atoi(argv[1]) : 10u;
+    dump_prefix = argc > 2 ? argv[2] : NULL;
     static const emgss_sim_motion motions[] = {EMGSS_SIM_KNEE, EMGSS_SIM_ANKLE, EMGSS_SIM_BOTH};
     static const char *mname[] = {"knee", "ankle", "both"};
     enum { HMM, UKF, UKF_IRL, EMG, NM };
@@ -94,7 +109,12 @@ int main(int argc, char **argv)
             for (int m = 0; m < NM; m++)
                 for (unsigned j = 0; j < nj; j++) {
                     double r0, c0, r1, c1;
+                    dump_name[0] = 0;
+                    if (dump_prefix && m == EMG)
+                        snprintf(dump_name, sizeof dump_name, "%s_%s_s%u_j%u_0kg.csv", dump_prefix, mname[mi], sd, j);
                     run(&cfg[m], &te[0], j, &r0, &c0);
+                    if (dump_prefix && m == EMG)
+                        snprintf(dump_name, sizeof dump_name, "%s_%s_s%u_j%u_3kg.csv", dump_prefix, mname[mi], sd, j);
                     run(&cfg[m], &te[1], j, &r1, &c1);
                     double r = 0.5 * (r0 + r1), c = 0.5 * (c0 + c1);
                     printf("%s,%u,%s,%u,%.3f,%.4f\n", mname[mi], sd, meth[m], j, r, c);

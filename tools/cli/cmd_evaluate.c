@@ -9,7 +9,7 @@
 static const char help_head[] =
     "usage: emgss evaluate TRIAL... [--folds K] [--split blocks|trials] [--init prior|measured]\n"
     "                      [--format text|json] [--map J,J,..] [--wc-window N]\n"
-    "                      [--input raw|envelope|activation] [trial options]\n"
+    "                      [--input raw|envelope|activation] [--dump FILE.csv] [trial options]\n"
     "\n"
     "K-fold cross-validation (default 5 folds, docs/evaluation.md). --split blocks (default):\n"
     "fold f tests the f-th contiguous block of every trial and calibrates on the rest, leaving\n"
@@ -24,7 +24,9 @@ static const char help_head[] =
     "  ukf_irl  the same with IRL normalisation (only when the trials' loads differ)\n"
     "  ridge    ridge regression over the last 200 ms of log-features (lambda chosen by\n"
     "           blocked CV inside the training folds)\n"
-    "  emgss    emgss's model: the paper's + damping + the ridge read-out fused as a sensor\n\n";
+    "  emgss    emgss's model: the paper's + damping + the ridge read-out fused as a sensor\n"
+    "--dump FILE.csv writes every frame's measured angle and every method's estimate (deg), plus\n"
+    "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n\n";
 
 enum { M_MEAN, M_HMM, M_UKF, M_UKF_IRL, M_RIDGE, M_EMGSS, M_N };
 static const char *const method_name[M_N] = {"mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss"};
@@ -83,7 +85,7 @@ int cmd_evaluate(int argc, char **argv)
     double folds_d = 5;
     int split_trials = 0, init_measured = 0, json = 0, irl_opt = -1;
     emgss_calib_model model_unused = EMGSS_CALIB_EMGSS;
-    const char *map = NULL;
+    const char *map = NULL, *dump = NULL;
     unsigned wc_window = 0;
     emgss_est_input input = EMGSS_EST_RAW;
     char **files = calloc((size_t)argc, sizeof *files);
@@ -100,6 +102,12 @@ int cmd_evaluate(int argc, char **argv)
             else if (ok && !strcmp(a, "--init")) { ok = !strcmp(val, "prior") || !strcmp(val, "measured"); init_measured = ok && !strcmp(val, "measured"); }
             else if (ok) { ok = !strcmp(val, "text") || !strcmp(val, "json"); json = ok && !strcmp(val, "json"); }
             if (!ok) { cli_error("%s: bad value '%s'", a, val ? val : ""); free(files); return 2; }
+            i++;
+            continue;
+        }
+        if (!strcmp(a, "--dump")) {
+            if (!val) { cli_error("--dump: give FILE.csv"); free(files); return 2; }
+            dump = val;
             i++;
             continue;
         }
@@ -125,12 +133,12 @@ int cmd_evaluate(int argc, char **argv)
     int loads_differ = 0;
     for (size_t i = 1; i < n; i++) if (fabs(t[i].load_kg - t[0].load_kg) > 1e-9) loads_differ = 1;
     emgss_est_cfg *base = malloc(sizeof *base), *cfg = malloc(sizeof *cfg);
-    double **pred[M_N], **ref = calloc(n, sizeof *ref);
+    double **pred[M_N], **ref = calloc(n, sizeof *ref), **sensor = calloc(n, sizeof *sensor);
     uint8_t **use = calloc(n, sizeof *use), **valid = calloc(n, sizeof *valid);
     cli_trial *tt = calloc(n, sizeof *tt);   /* training copies: test-block angles masked */
     size_t *nf = calloc(n, sizeof *nf);
     for (int m = 0; m < M_N; m++) pred[m] = calloc(n, sizeof **pred);
-    if (!base || !cfg || !ref || !use || !valid || !tt || !nf) goto done;
+    if (!base || !cfg || !ref || !use || !valid || !tt || !nf || !sensor) goto done;
     for (int m = 0; m < M_N; m++) if (!pred[m]) goto done;
     if (cli_base_cfg(&t[0], map, wc_window, input, base)) goto done;
     const size_t fl = (size_t)(base->fs_hz * base->frame_s + 0.5);
@@ -149,6 +157,9 @@ int cmd_evaluate(int argc, char **argv)
         if (!ref[i] || !use[i] || !valid[i] || !tt[i].angle_rad) goto done;
         emgss_calib_frame_angle(t[i].angle_rad, nf[i] * fl, nj, fl, ref[i]);
         for (size_t k = 0; k < nf[i]; k++) valid[i][k] = k >= skip_start;
+        sensor[i] = malloc(nf[i] * nj * sizeof **sensor);
+        if (!sensor[i]) goto done;
+        for (size_t k = 0; k < nf[i] * nj; k++) sensor[i][k] = CLI_NAN;
         for (int m = 0; m < M_N; m++) {
             pred[m][i] = malloc(nf[i] * nj * sizeof ***pred);
             if (!pred[m][i]) goto done;
@@ -233,6 +244,8 @@ int cmd_evaluate(int argc, char **argv)
                             pred[M_RIDGE][i][k * nj + j] = (o[k].flags & EMGSS_EST_FLAG_RIDGE_VALID) ? (double)o[k].ridge_angle_rad[j] : CLI_NAN;
                         else
                             pred[runs[r].method][i][k * nj + j] = (double)o[k].angle_rad[j];
+                        if (runs[r].method == M_EMGSS && (o[k].flags & EMGSS_EST_FLAG_RIDGE_VALID))
+                            sensor[i][k * nj + j] = (double)o[k].ridge_angle_rad[j];
                     }
                 free(o);
             }
@@ -240,6 +253,21 @@ int cmd_evaluate(int argc, char **argv)
         free(trn);
         free(trn_use);
         if (fail) { cli_error("evaluate: fold %u failed", f + 1); goto done; }
+    }
+    if (dump) {
+        FILE *df = fopen(dump, "w");
+        if (!df) { cli_error("%s: cannot write", dump); goto done; }
+        fputs("trial,frame,joint,scored,measured_deg", df);
+        for (int m = 0; m < M_N; m++) fprintf(df, ",%s_deg", method_name[m]);
+        fputs(",emgss_sensor_deg\n", df);
+        for (size_t i = 0; i < n; i++)
+            for (size_t k = 0; k < nf[i]; k++)
+                for (unsigned j = 0; j < nj; j++) {
+                    fprintf(df, "%zu,%zu,%u,%d,%.4f", i, k, j, valid[i][k] ? 1 : 0, ref[i][k * nj + j] * 57.29577951308232);
+                    for (int m = 0; m < M_N; m++) fprintf(df, ",%.4f", pred[m][i][k * nj + j] * 57.29577951308232);
+                    fprintf(df, ",%.4f\n", sensor[i][k * nj + j] * 57.29577951308232);
+                }
+        if (fclose(df) != 0) { cli_error("%s: write failed", dump); goto done; }
     }
     /* metrics */
     {
@@ -342,11 +370,12 @@ done:
         if (ref) free(ref[i]);
         if (use) free(use[i]);
         if (valid) free(valid[i]);
+        if (sensor) free(sensor[i]);
         if (tt) free(tt[i].angle_rad);
         for (int m = 0; m < M_N; m++) if (pred[m]) free(pred[m][i]);
     }
     for (int m = 0; m < M_N; m++) free(pred[m]);
-    free(ref); free(use); free(valid); free(tt); free(nf);
+    free(ref); free(use); free(valid); free(sensor); free(tt); free(nf);
     free(base); free(cfg);
     cli_free_trials(t, n);
     return rc;
