@@ -18,10 +18,15 @@
 size_t emgss_est_state_len(const emgss_est_cfg *cfg) { return 3u * (size_t)cfg->n_joints; }
 
 static size_t ridge_joints(const emgss_est_cfg *cfg) { return cfg->ridge_n_lags ? cfg->n_joints : 0u; }
+/* velocity read-outs: one per joint when the ridge sensor and ridge_vel are on */
+static size_t ridge_vel_joints(const emgss_est_cfg *cfg)
+{
+    return cfg->ridge_n_lags && cfg->ridge_vel ? cfg->n_joints : 0u;
+}
 
 size_t emgss_est_meas_len(const emgss_est_cfg *cfg)
 {
-    return (size_t)cfg->n_ch * cfg->n_feat + ridge_joints(cfg);
+    return (size_t)cfg->n_ch * cfg->n_feat + ridge_joints(cfg) + ridge_vel_joints(cfg);
 }
 
 void emgss_est_cfg_default(emgss_est_cfg *c, uint16_t n_ch, uint8_t n_joints, double fs_hz)
@@ -182,6 +187,7 @@ static emgss_status check_cfg(const emgss_est_cfg *c)
     if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS) return EMGSS_EINVAL;
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N || emgss_est_meas_len(c) > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
     if (c->ridge_n_lags && (size_t)c->ridge_n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
+    if (c->ridge_vel > 1) return EMGSS_EINVAL;
     for (unsigned j = 0; j < c->n_joints; j++) {
         if (!(c->theta_min_rad[j] < c->theta_max_rad[j])) return EMGSS_EINVAL;
     }
@@ -200,7 +206,9 @@ static emgss_status est_h(void *user, const emgss_real *x, emgss_real *z)
     emgss_status st = emgss_dyn_h((void *)&est->dyn, x, z);
     if (st != EMGSS_OK) return st;
     const size_t base = (size_t)est->cfg->n_ch * est->cfg->n_feat;
-    for (size_t j = 0; j < ridge_joints(est->cfg); j++) z[base + j] = x[3 * j + 2];
+    const size_t nr = ridge_joints(est->cfg);
+    for (size_t j = 0; j < nr; j++) z[base + j] = x[3 * j + 2];
+    for (size_t j = 0; j < ridge_vel_joints(est->cfg); j++) z[base + nr + j] = x[3 * j + 1];
     return EMGSS_OK;
 }
 
@@ -382,9 +390,22 @@ static int apply_limits(emgss_est *est)
     return hit;
 }
 
-/* The ridge sensor: push this frame's log-features and evaluate theta_j. Returns 1 when the
- * history is full and the read-out was computed into th[]. */
-static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th)
+/* One read-out: w[0] + sum over lags and features of w[1 + l nf + i] hist(l)[i]. */
+static emgss_real ridge_dot(const emgss_est *est, const emgss_real *w, size_t newest, size_t nf, size_t step)
+{
+    emgss_real acc = w[0];
+    for (size_t l = 0; l < est->cfg->ridge_n_lags; l++) {
+        size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
+        const emgss_real *r = est->ridge_hist + slot * nf, *wl = w + 1 + l * nf;
+        for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i];
+    }
+    return acc;
+}
+
+/* The ridge sensor: push this frame's log-features and evaluate theta_j (and thd_j when
+ * ridge_vel is on, into vel[]). Returns 1 when the history is full and the read-outs were
+ * computed. */
+static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th, emgss_real *vel)
 {
     const emgss_est_cfg *c = est->cfg;
     const size_t nf = (size_t)c->n_ch * c->n_feat, step = c->ridge_lag_step ? c->ridge_lag_step : 1u;
@@ -395,14 +416,8 @@ static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th)
     est->ridge_pos = (est->ridge_pos + 1u) % est->ridge_span;
     if (est->ridge_filled < est->ridge_span) return 0;
     for (unsigned j = 0; j < c->n_joints; j++) {
-        const emgss_real *w = c->ridge_w[j];
-        emgss_real acc = w[0];
-        for (size_t l = 0; l < c->ridge_n_lags; l++) {
-            size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
-            const emgss_real *r = est->ridge_hist + slot * nf, *wl = w + 1 + l * nf;
-            for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i];
-        }
-        th[j] = acc;
+        th[j] = ridge_dot(est, c->ridge_w[j], newest, nf, step);
+        vel[j] = c->ridge_vel ? ridge_dot(est, c->ridge_wv[j], newest, nf, step) : EMGSS_R(0.0);
     }
     return 1;
 }
@@ -415,7 +430,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     const emgss_est_cfg *c = est->cfg;
     const unsigned n_ch = c->n_ch;
     emgss_real e[EMGSS_EST_MAX_CH] = {0}, a[EMGSS_EST_MAX_CH] = {0}, z[EMGSS_UKF_MAX_M] = {0};
-    emgss_real ridge_out[EMGSS_EST_MAX_JOINTS] = {0};
+    emgss_real ridge_out[EMGSS_EST_MAX_JOINTS] = {0}, ridge_vout[EMGSS_EST_MAX_JOINTS] = {0};
     uint8_t present[EMGSS_UKF_MAX_M];
     uint32_t in_use = 0;
     uint16_t flags = 0;
@@ -444,11 +459,12 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         a[ch] = clip01(a[ch]);
     }
     if (est->ridge_span) {
-        emgss_real th[EMGSS_EST_MAX_JOINTS] = {0};
-        int valid = ridge_step(est, z, th);
+        emgss_real th[EMGSS_EST_MAX_JOINTS] = {0}, vel[EMGSS_EST_MAX_JOINTS] = {0};
+        int valid = ridge_step(est, z, th, vel);
         /* a read-out that is not finite (absurd weights or features) is neither reported nor
          * fused (fuzz finding F3) */
-        for (unsigned j = 0; j < c->n_joints && valid; j++) if (!emgss_isfinite(th[j])) valid = 0;
+        for (unsigned j = 0; j < c->n_joints && valid; j++)
+            if (!emgss_isfinite(th[j]) || !emgss_isfinite(vel[j])) valid = 0;
         /* fused only when every channel is in use and has been for the whole history, so no
          * fault-time feature (sanitised to 0) is in the read-out */
         const uint32_t all = (n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u);
@@ -458,11 +474,16 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         if (valid) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;
             memcpy(ridge_out, th, c->n_joints * sizeof *th);
+            memcpy(ridge_vout, vel, c->n_joints * sizeof *vel);
         }
-        const size_t base = (size_t)n_ch * c->n_feat;
+        const size_t base = (size_t)n_ch * c->n_feat, nr = ridge_joints(c);
         for (unsigned j = 0; j < c->n_joints; j++) {
             z[base + j] = ok ? th[j] : EMGSS_R(0.0);
             present[base + j] = (uint8_t)ok;
+        }
+        for (unsigned j = 0; j < ridge_vel_joints(c); j++) {
+            z[base + nr + j] = ok ? vel[j] : EMGSS_R(0.0);
+            present[base + nr + j] = (uint8_t)ok;
         }
         if (ok && !c->open_loop) flags |= EMGSS_EST_FLAG_RIDGE_USED;
     }
@@ -496,6 +517,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         o->angle_var[j] = est->ukf.P[(3 * j + 2) * n + 3 * j + 2];
     }
     memcpy(o->ridge_angle_rad, ridge_out, sizeof ridge_out);
+    memcpy(o->ridge_vel_rad_s, ridge_vout, sizeof ridge_vout);
     o->nis = (flags & EMGSS_EST_FLAG_UPDATE_FAILED) || c->open_loop ? EMGSS_R(0.0) : est->ukf.nis;
     o->ch_in_use = in_use;
     o->ch_flat = flat;

@@ -62,6 +62,8 @@ typedef struct emgss_calib_opts {
                                     features would exceed EMGSS_EST_RIDGE_MAX) */
     unsigned ridge_lag_step;   /**< frames between lags (default 6: about 1 s of history) */
     double limit_margin;       /**< joint-limit margin as a fraction of the range (0.05) */
+    int ridge_vel;             /**< EMGSS model: also read out each joint's velocity from the
+                                    ridge features and fuse it (default 1) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {
@@ -73,6 +75,8 @@ typedef struct emgss_calib_report {
     double meas_r2[EMGSS_EST_MAX_CH][2];          /**< eq. 18 fit R^2 per channel, feature */
     double ridge_lambda;
     double ridge_cv_rmse_rad[EMGSS_EST_MAX_JOINTS];
+    double ridge_vel_lambda;   /**< velocity read-out (ridge_vel) */
+    double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

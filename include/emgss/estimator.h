@@ -120,6 +120,13 @@ typedef struct emgss_est_cfg {
     emgss_real ridge_var_rad2[EMGSS_EST_MAX_JOINTS]; /**< informational: the cross-validated
                                     variance calibration put on R's diagonal for the ridge
                                     measurements (R is what the UKF uses) */
+    /* velocity read-out (needs the ridge sensor): thd_j = wv[j][0] + sum_i wv[j][1 + i] (the
+     * same lagged log-features), fused as a measurement of the state's velocity after the
+     * angle read-outs; 0 = off (the default, and the paper's model) */
+    uint8_t ridge_vel;
+    emgss_real ridge_wv[EMGSS_EST_MAX_JOINTS][1 + EMGSS_EST_RIDGE_MAX];
+    emgss_real ridge_vel_var[EMGSS_EST_MAX_JOINTS]; /**< informational: (rad/s)^2, the CV
+                                    variance calibration put on R's diagonal */
     /* joint limits */
     emgss_real theta_min_rad[EMGSS_EST_MAX_JOINTS];
     emgss_real theta_max_rad[EMGSS_EST_MAX_JOINTS];
@@ -147,6 +154,8 @@ typedef struct emgss_est_out {
     emgss_real acc_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s^2)^2 */
     emgss_real ridge_angle_rad[EMGSS_EST_MAX_JOINTS]; /**< the ridge sensor's own read-out
                                                    (valid when flags has RIDGE_VALID) */
+    emgss_real ridge_vel_rad_s[EMGSS_EST_MAX_JOINTS]; /**< its velocity read-out (ridge_vel;
+                                                   valid with RIDGE_VALID, else 0) */
     emgss_real nis;                              /**< NIS of this frame's update (0 if none) */
     uint32_t ch_in_use;      /**< bit c: channel c's features were used */
     uint32_t ch_flat;        /**< bit c: channel c flat this frame */

@@ -24,8 +24,8 @@
  * channels / joints / state (act_rest, theta_min_rad, ..., x0). Every key must be present
  * exactly once; only the meaningful part of each array is stored (n_ch channels, n_joints
  * joints, n_pairs pairs, n x n of Q and P0 with n = 3 n_joints, m x m of R with m =
- * n_ch n_feat + (ridge_n_lags ? n_joints : 0), 1 + ridge_n_lags n_ch n_feat ridge weights per
- * joint, 6 or 12 eq.-18 coefficients per channel feature); everything else reads as zero.
+ * n_ch n_feat + (ridge_n_lags ? n_joints (1 + ridge_vel) : 0), 1 + ridge_n_lags n_ch n_feat
+ * ridge weights per joint (and per joint for ridge_wv when ridge_vel = 1), 6 or 12 eq.-18 coefficients per channel feature); everything else reads as zero.
  * Keys may come in any order; '#' starts a comment anywhere; blank lines are ignored; LF or
  * CRLF; an optional UTF-8 BOM.
  *
@@ -52,7 +52,7 @@ extern "C" {
 #endif
 
 /** The model-file format version this emgss writes (and the newest it reads). */
-#define EMGSS_MODEL_FILE_VERSION 1u
+#define EMGSS_MODEL_FILE_VERSION 2u /* 2: ridge_vel, ridge_vel_var, ridge_wv */
 
 /** Largest model file the reader accepts, in bytes (a full cfg is about 100 kB). */
 #define EMGSS_MODEL_FILE_MAX_BYTES (16u << 20)

@@ -140,8 +140,9 @@ const emgss__mf_key emgss__mf_keys[] = {
     MATRIX(P0, D(STATE), NULL, "P0.I = row I of the initial covariance, n x n (n = 3 n_joints), units of x_i x_j"),
     MATRIX(Q, D(STATE), NULL, "Q.I = row I of the process noise, n x n, per frame"),
     MATRIX(R, D(MEAS), NULL,
-           "R.I = row I of the measurement noise, m x m, m = n_ch n_feat + (ridge_n_lags ? n_joints : 0); "
-           "z = [ch0 f0, ch0 f1, ch1 f0, ..., then theta_j of the ridge sensor]"),
+           "R.I = row I of the measurement noise, m x m, m = n_ch n_feat + (ridge_n_lags ? n_joints (1 + "
+           "ridge_vel) : 0); z = [ch0 f0, ch0 f1, ch1 f0, ..., then theta_j of the ridge sensor, then its "
+           "thd_j when ridge_vel = 1]"),
     /* ---- ridge sensor ---- */
     SCALAR(ridge_n_lags, T(U8), 0, 255, 0u, "ridge sensor (learned linear angle read-out)",
            "lags, 0 = off; ridge_n_lags n_ch n_feat <= 256"),
@@ -152,6 +153,17 @@ const emgss__mf_key emgss__mf_keys[] = {
      NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(RIDGE), 2, 1, NULL,
      "ridge_w.J = w0 w1 .. : theta_j (rad) = w0 + sum_i w_i log(max(feature_i, 1e-6)), 1 + "
      "ridge_n_lags n_ch n_feat values, i lag-major over (lag, channel, feature)"},
+    /* velocity read-out (model-file version 2) */
+    {"ridge_vel", "ridge_vel", NOIDX, OFF(ridge_vel), {0, 0}, NULL, 0,
+     {"ridge_vel", "", T(U8), 0, 0, 1, 0u, NULL}, D(NONE), 0, 2, NULL,
+     "1: also fuse a velocity read-out ridge_wv from the same features (needs ridge_n_lags > 0)"},
+    {"ridge_vel_var", "ridge_vel_var", NOIDX, OFF(ridge_vel_var), {0, 0}, NULL, 0,
+     {"ridge_vel_var", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(JOINT), 2, 2, NULL,
+     "(rad/s)^2, n_joints values: variance of the fused velocity read-out (> 0 when used)"},
+    {"ridge_wv", "ridge_wv[%u]", {D(VJOINT), D(NONE)}, OFF(ridge_wv), {sizeof(emgss_real) * (1u + EMGSS_EST_RIDGE_MAX), 0},
+     NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(RIDGE), 2, 2, NULL,
+     "ridge_wv.J = w0 w1 .. (only when ridge_vel = 1): thd_j (rad/s) = w0 + sum_i w_i "
+     "log(max(feature_i, 1e-6)), the same features as ridge_w"},
     /* ---- joint limits ---- */
     VECTOR(theta_min_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, "joint limits", "rad, n_joints values"),
     VECTOR(theta_max_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, NULL, "rad, n_joints values (> theta_min_rad)"),
@@ -166,9 +178,14 @@ const size_t emgss__mf_n_keys = EMGSS_ARRAY_LEN(emgss__mf_keys);
 
 /* =================================================================== table helpers (shared) */
 
+static size_t vel_joints(const emgss_est_cfg *c)
+{
+    return c->ridge_n_lags && c->ridge_vel ? (size_t)c->n_joints : 0u;
+}
+
 static size_t meas_len(const emgss_est_cfg *c)
 {
-    return (size_t)c->n_ch * c->n_feat + (c->ridge_n_lags ? (size_t)c->n_joints : 0u);
+    return (size_t)c->n_ch * c->n_feat + (c->ridge_n_lags ? (size_t)c->n_joints : 0u) + vel_joints(c);
 }
 
 static size_t ridge_n(const emgss_est_cfg *c) { return (size_t)c->ridge_n_lags * c->n_ch * c->n_feat; }
@@ -188,6 +205,7 @@ size_t emgss__mf_dim_count(emgss__mf_dim d, const emgss_est_cfg *c, size_t i0)
     case EMGSS__MF_D_CHCOEF:
         return i0 < EMGSS_EST_MAX_CH ? (size_t)EMGSS_DYN_MEAS_REG_LEN(c->channels[i0].n_joints) : 0u;
     case EMGSS__MF_D_RIDGE: return 1u + ridge_n(c);
+    case EMGSS__MF_D_VJOINT: return vel_joints(c);
     }
     return 0;
 }
@@ -207,6 +225,7 @@ static size_t dim_cap(emgss__mf_dim d)
     case EMGSS__MF_D_CHFEAT: return EMGSS_DYN_MAX_FEAT;
     case EMGSS__MF_D_CHCOEF: return EMGSS_DYN_CH_NCOEF;
     case EMGSS__MF_D_RIDGE: return 1u + EMGSS_EST_RIDGE_MAX;
+    case EMGSS__MF_D_VJOINT: return EMGSS_EST_MAX_JOINTS;
     }
     return 0;
 }
@@ -219,12 +238,13 @@ static const char *dim_what(emgss__mf_dim d)
     case EMGSS__MF_D_JOINT: return "n_joints";
     case EMGSS__MF_D_PAIR: return "n_pairs";
     case EMGSS__MF_D_STATE: return "n = 3 n_joints";
-    case EMGSS__MF_D_MEAS: return "m = n_ch n_feat + (ridge_n_lags ? n_joints : 0)";
+    case EMGSS__MF_D_MEAS: return "m = n_ch n_feat + (ridge_n_lags ? n_joints (1 + ridge_vel) : 0)";
     case EMGSS__MF_D_NF: return "features rms, wc, mav";
     case EMGSS__MF_D_PSI: return "psi coefficients l0 l1 l2";
     case EMGSS__MF_D_CHFEAT: return "the channel's n_feat";
     case EMGSS__MF_D_CHCOEF: return "6 for a one-joint channel, 12 for two joints";
     case EMGSS__MF_D_RIDGE: return "1 + ridge_n_lags n_ch n_feat";
+    case EMGSS__MF_D_VJOINT: return "n_joints with ridge_vel = 1 and ridge_n_lags > 0, else 0";
     case EMGSS__MF_D_NONE: break;
     }
     return "";
@@ -470,7 +490,7 @@ static const char *check_dims(const emgss_est_cfg *c, char *msg, size_t cap, con
     }
     if (meas_len(c) > EMGSS_UKF_MAX_M) {
         *key_name = c->ridge_n_lags ? "ridge_n_lags" : "n_feat";
-        snprintf(msg, cap, "measurement length n_ch n_feat + (ridge_n_lags ? n_joints : 0) = %zu exceeds "
+        snprintf(msg, cap, "measurement length n_ch n_feat + (ridge_n_lags ? n_joints (1 + ridge_vel) : 0) = %zu exceeds "
                  "EMGSS_UKF_MAX_M = %u", meas_len(c), (unsigned)EMGSS_UKF_MAX_M);
         return msg;
     }
@@ -775,6 +795,7 @@ static void key_shape(const emgss__mf_key *k, char *buf, size_t cap)
         case EMGSS__MF_D_NONE: return;
         case EMGSS__MF_D_CH: nm = "C"; break;
         case EMGSS__MF_D_JOINT: nm = "J"; break;
+        case EMGSS__MF_D_VJOINT: nm = "J"; break;
         case EMGSS__MF_D_PAIR: nm = "K"; break;
         case EMGSS__MF_D_NF: nm = "FEAT"; break;
         case EMGSS__MF_D_CHFEAT: nm = "F"; break;

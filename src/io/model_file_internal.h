@@ -27,12 +27,14 @@ typedef enum emgss__mf_dim {
     EMGSS__MF_D_JOINT,   /**< n_joints */
     EMGSS__MF_D_PAIR,    /**< n_pairs */
     EMGSS__MF_D_STATE,   /**< n = 3 n_joints */
-    EMGSS__MF_D_MEAS,    /**< m = n_ch n_feat + (ridge_n_lags ? n_joints : 0) */
+    EMGSS__MF_D_MEAS,    /**< m = n_ch n_feat + (ridge_n_lags ? n_joints (1 + ridge_vel) : 0) */
     EMGSS__MF_D_NF,      /**< EMGSS_EST_NF features (rms, wc, mav), written by name */
     EMGSS__MF_D_PSI,     /**< 3 coefficients of psi(load) */
     EMGSS__MF_D_CHFEAT,  /**< channels[i0].n_feat */
     EMGSS__MF_D_CHCOEF,  /**< 6 or 12 (channels[i0].n_joints) */
-    EMGSS__MF_D_RIDGE    /**< 1 + ridge_n_lags n_ch n_feat */
+    EMGSS__MF_D_RIDGE,   /**< 1 + ridge_n_lags n_ch n_feat */
+    EMGSS__MF_D_VJOINT   /**< n_joints when the velocity read-out is on (ridge_n_lags and
+                              ridge_vel), else 0 */
 } emgss__mf_dim;
 
 /** Range flags. */

@@ -37,6 +37,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->irl = -1;
     o->ridge_lags = 16;
     o->ridge_lag_step = 6;
+    o->ridge_vel = 1;
     o->limit_margin = 0.05;
 }
 
@@ -257,11 +258,31 @@ static int ridge_row(const tdata *t, size_t k, size_t nz, unsigned lags, unsigne
     return 1;
 }
 
-static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
-                     unsigned step, emgss_est_cfg *out, emgss_calib_report *rep)
+/* Row of the velocity read-out: differences of consecutive lags, d_l = x(k - l s) -
+ * x(k - (l + 1) s), l = 0..L-2, so that the read-out's weights over the lags of every feature
+ * sum to zero (a constant offset of a feature, e.g. a gain change, gives no velocity). */
+static int ridge_row_diff(const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step, double *row)
 {
-    const size_t nz = (size_t)b->n_ch * b->n_feat, p = ridge_cols(b, lags), p1 = p + 1;
-    if (p1 > EMGSS_LSQ_MAX_P || p > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS) return -1;
+    size_t span = (size_t)(lags - 1u) * step;
+    if (k < span) return 0;
+    for (unsigned l = 0; l + 1 < lags; l++) {
+        const double *x0 = t->lz + (k - (size_t)l * step) * nz, *x1 = t->lz + (k - (size_t)(l + 1) * step) * nz;
+        for (size_t i = 0; i < nz; i++) row[(size_t)l * nz + i] = x0[i] - x1[i];
+    }
+    return 1;
+}
+
+/* One ridge read-out per joint from the lagged log-features, lambda by blocked 4-fold CV.
+ * vel = 0: theta_j from the lags (p = L nz columns); vel = 1: thd_j from the lag differences
+ * (p = (L - 1) nz), mapped back to lag weights. Writes w[j][1 + L nz] (emgss_real, the cfg's
+ * layout), var[j] (the CV mean squared error), *lambda. */
+static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
+                     unsigned step, int vel, emgss_real (*w_out)[1 + EMGSS_EST_RIDGE_MAX], double *var_out,
+                     double *lambda_out)
+{
+    const size_t nz = (size_t)b->n_ch * b->n_feat, pl = ridge_cols(b, lags);
+    const size_t p = vel ? pl - nz : pl, p1 = p + 1;
+    if (pl + 1 > EMGSS_LSQ_MAX_P || pl > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS || (vel && lags < 2)) return -1;
     static const double lambdas[] = {1e-4, 1e-3, 1e-2, 1e-1, 1.0};
     enum { N_FOLD = 4, N_LAMBDA = 5 };
     double *row = malloc(p1 * sizeof *row), *w = malloc(nj * p1 * sizeof *w);
@@ -286,13 +307,17 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
      * training sums of fold f are then full - quarter f - margin f: two rank-1 updates per
      * frame instead of one per fold. All joints share X. */
     const size_t span = (size_t)(lags - 1u) * step + 1u;
+    const double *tgt;
     size_t n_used = 0;
     for (size_t t = 0; t < n_trials; t++) {
         const size_t nf = td[t].nf;
+        tgt = vel ? td[t].thd : td[t].th;
         for (size_t k = 0; k < nf; k++) {
-            if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+            if (!td[t].use[k]) continue;
+            if (!(vel ? ridge_row_diff(&td[t], k, nz, lags, step, row + 1) : ridge_row(&td[t], k, nz, lags, step, row + 1)))
+                continue;
             row[0] = 1.0;
-            const double *y = td[t].th + k * nj;
+            const double *y = tgt + k * nj;
             unsigned fk = (unsigned)(k * N_FOLD / nf);
             emgss__lsq_add(&acc[fk], row, y, 1.0);
             for (unsigned f = 0; f < N_FOLD; f++) {
@@ -314,13 +339,17 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf;
+                tgt = vel ? td[t].thd : td[t].th;
                 for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
-                    if (!td[t].use[k] || !ridge_row(&td[t], k, nz, lags, step, row + 1)) continue;
+                    if (!td[t].use[k]) continue;
+                    if (!(vel ? ridge_row_diff(&td[t], k, nz, lags, step, row + 1)
+                              : ridge_row(&td[t], k, nz, lags, step, row + 1)))
+                        continue;
                     for (unsigned j = 0; j < nj; j++) {
                         const double *wj = w + j * p1;
                         double yh = wj[0];
                         for (size_t i = 0; i < p; i++) yh += wj[1 + i] * row[1 + i];
-                        double e = yh - td[t].th[k * nj + j];
+                        double e = yh - tgt[k * nj + j];
                         cv_err[li][j] += e * e;
                     }
                 }
@@ -337,14 +366,23 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     if (!isfinite(best_err)) goto out;
     if (emgss__lsq_solve(&acc[N_FOLD], lambdas[best], w, NULL) != 0) goto out;
     for (unsigned j = 0; j < nj; j++) {
-        for (size_t i = 0; i < p1; i++) out->ridge_w[j][i] = (emgss_real)w[j * p1 + i];
-        double var = cv_err[best][j] / (double)n_used;
-        out->ridge_var_rad2[j] = (emgss_real)(var > 1e-8 ? var : 1e-8);
-        rep->ridge_cv_rmse_rad[j] = sqrt(var);
+        const double *wj = w + j * p1;
+        memset(w_out[j], 0, sizeof w_out[j]);
+        w_out[j][0] = (emgss_real)wj[0];
+        if (!vel) {
+            for (size_t i = 0; i < p; i++) w_out[j][1 + i] = (emgss_real)wj[1 + i];
+        } else {
+            /* sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0 */
+            for (unsigned l = 0; l < lags; l++)
+                for (size_t i = 0; i < nz; i++) {
+                    double cl = l + 1 < lags ? wj[1 + (size_t)l * nz + i] : 0.0;
+                    double cm = l > 0 ? wj[1 + (size_t)(l - 1) * nz + i] : 0.0;
+                    w_out[j][1 + (size_t)l * nz + i] = (emgss_real)(cl - cm);
+                }
+        }
+        var_out[j] = cv_err[best][j] / (double)n_used;
     }
-    out->ridge_n_lags = (uint8_t)lags;
-    out->ridge_lag_step = (uint8_t)step;
-    rep->ridge_lambda = lambdas[best];
+    *lambda_out = lambdas[best];
     rc = 0;
 out:
     for (unsigned f = 0; f <= N_FOLD; f++) {
@@ -655,7 +693,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 }
                 n++;
             }
-        const size_t m = nz + ((opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) ? nj : 0u);
+        const size_t m = nz + ((opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) ? nj * (opt.ridge_vel && opt.ridge_lags >= 2 ? 2u : 1u) : 0u);
         memset(out->R, 0, sizeof out->R);
         for (size_t i = 0; i < m_meas; i++)
             for (size_t j2 = 0; j2 < m_meas; j2++) {
@@ -689,17 +727,41 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
 
     /* 6. ridge sensor */
     out->ridge_n_lags = 0;
+    out->ridge_vel = 0;
     if (opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) {
         /* fewer lags when channels x features x lags would exceed the estimator's capacity */
         if ((size_t)opt.ridge_lags * nz > EMGSS_EST_RIDGE_MAX) opt.ridge_lags = (unsigned)(EMGSS_EST_RIDGE_MAX / nz);
-        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, opt.ridge_lag_step ? opt.ridge_lag_step : 1u, out, rep) != 0) {
+        const unsigned step = opt.ridge_lag_step ? opt.ridge_lag_step : 1u;
+        double var[NJ_MAX];
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, out->ridge_w, var, &rep->ridge_lambda) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;
+        }
+        for (unsigned j = 0; j < nj; j++) {
+            out->ridge_var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
+            rep->ridge_cv_rmse_rad[j] = sqrt(var[j]);
+        }
+        out->ridge_n_lags = (uint8_t)opt.ridge_lags;
+        out->ridge_lag_step = (uint8_t)step;
+        if (opt.ridge_vel && opt.ridge_lags >= 2) {
+            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, out->ridge_wv, var, &rep->ridge_vel_lambda) != 0) {
+                st = EMGSS_ENUMERIC;
+                goto out;
+            }
+            for (unsigned j = 0; j < nj; j++) {
+                out->ridge_vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
+                rep->ridge_vel_cv_rmse_rad_s[j] = sqrt(var[j]);
+            }
+            out->ridge_vel = 1;
         }
         const size_t m = emgss_est_meas_len(out);
         for (unsigned j = 0; j < nj; j++) {
             size_t i = nz + j;
             out->R[i * m + i] = out->ridge_var_rad2[j];
+            if (out->ridge_vel) {
+                i = nz + nj + j;
+                out->R[i * m + i] = out->ridge_vel_var[j];
+            }
         }
     }
 
