@@ -64,6 +64,9 @@ typedef struct emgss_calib_opts {
     double limit_margin;       /**< joint-limit margin as a fraction of the range (0.05) */
     int ridge_vel;             /**< EMGSS model: also read out each joint's velocity from the
                                     ridge features and fuse it (default 1) */
+    int q_select;              /**< EMGSS model: scale each joint's Q by the factor of
+                                    {0.5, 1, 2, 4, 8} with the least blocked-CV angle error of
+                                    the whole estimator (default 1) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {
@@ -77,6 +80,7 @@ typedef struct emgss_calib_report {
     double ridge_cv_rmse_rad[EMGSS_EST_MAX_JOINTS];
     double ridge_vel_lambda;   /**< velocity read-out (ridge_vel) */
     double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
+    double q_scale[EMGSS_EST_MAX_JOINTS]; /**< the Q scale chosen per joint (1 = none) */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

@@ -38,6 +38,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->ridge_lags = 16;
     o->ridge_lag_step = 6;
     o->ridge_vel = 1;
+    o->q_select = 1;
     o->limit_margin = 0.05;
 }
 
@@ -276,9 +277,26 @@ static int ridge_row_diff(const tdata *t, size_t k, size_t nz, unsigned lags, un
  * vel = 0: theta_j from the lags (p = L nz columns); vel = 1: thd_j from the lag differences
  * (p = (L - 1) nz), mapped back to lag weights. Writes w[j][1 + L nz] (emgss_real, the cfg's
  * layout), var[j] (the CV mean squared error), *lambda. */
+typedef emgss_real ridge_wrow[1 + EMGSS_EST_RIDGE_MAX];
+
+/* Lag weights of the solved ridge columns: as they are (angle) or from the lag differences
+ * (velocity: sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0). */
+static void ridge_store(const double *wj, int vel, unsigned lags, size_t nz, emgss_real *dst)
+{
+    memset(dst, 0, sizeof(ridge_wrow));
+    dst[0] = (emgss_real)wj[0];
+    for (unsigned l = 0; l < lags; l++)
+        for (size_t i = 0; i < nz; i++) {
+            double v;
+            if (!vel) v = wj[1 + (size_t)l * nz + i];
+            else v = (l + 1 < lags ? wj[1 + (size_t)l * nz + i] : 0.0) - (l > 0 ? wj[1 + (size_t)(l - 1) * nz + i] : 0.0);
+            dst[1 + (size_t)l * nz + i] = (emgss_real)v;
+        }
+}
+
 static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
                      unsigned step, int vel, emgss_real (*w_out)[1 + EMGSS_EST_RIDGE_MAX], double *var_out,
-                     double *lambda_out)
+                     double *lambda_out, ridge_wrow (*fold_w)[NJ_MAX])
 {
     const size_t nz = (size_t)b->n_ch * b->n_feat, pl = ridge_cols(b, lags);
     const size_t p = vel ? pl - nz : pl, p1 = p + 1;
@@ -366,23 +384,16 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     if (!isfinite(best_err)) goto out;
     if (emgss__lsq_solve(&acc[N_FOLD], lambdas[best], w, NULL) != 0) goto out;
     for (unsigned j = 0; j < nj; j++) {
-        const double *wj = w + j * p1;
-        memset(w_out[j], 0, sizeof w_out[j]);
-        w_out[j][0] = (emgss_real)wj[0];
-        if (!vel) {
-            for (size_t i = 0; i < p; i++) w_out[j][1 + i] = (emgss_real)wj[1 + i];
-        } else {
-            /* sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0 */
-            for (unsigned l = 0; l < lags; l++)
-                for (size_t i = 0; i < nz; i++) {
-                    double cl = l + 1 < lags ? wj[1 + (size_t)l * nz + i] : 0.0;
-                    double cm = l > 0 ? wj[1 + (size_t)(l - 1) * nz + i] : 0.0;
-                    w_out[j][1 + (size_t)l * nz + i] = (emgss_real)(cl - cm);
-                }
-        }
+        ridge_store(w + j * p1, vel, lags, nz, w_out[j]);
         var_out[j] = cv_err[best][j] / (double)n_used;
     }
     *lambda_out = lambdas[best];
+    /* the read-outs of the CV folds at the chosen lambda (for the Q selection) */
+    if (fold_w)
+        for (unsigned f = 0; f < N_FOLD; f++) {
+            if (emgss__lsq_solve(&acc[f], lambdas[best], w, NULL) != 0) goto out;
+            for (unsigned j = 0; j < nj; j++) ridge_store(w + j * p1, vel, lags, nz, fold_w[f][j]);
+        }
     rc = 0;
 out:
     for (unsigned f = 0; f <= N_FOLD; f++) {
@@ -391,6 +402,73 @@ out:
     }
     free(row);
     free(w);
+    return rc;
+}
+
+/* Process-noise scale per joint, chosen by the blocked CV of the ridge sensor: for each
+ * scale c of the grid, the calibrated estimator with Q's block of every joint times c and the
+ * ridge read-outs of fold f (trained without quarter f) runs causally over every trial,
+ * restarting from the prior at quarter f's first frame, as a device would; the squared angle
+ * error against the smoothed training angle over the quarter's usable frames is summed per
+ * joint. Each joint keeps the scale with its least error (joints scored separately, all
+ * scaled together: a fixed grid of runs). */
+#define QSEL_N 5
+static const double qsel_grid[QSEL_N] = {0.5, 1.0, 2.0, 4.0, 8.0};
+
+static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
+                    ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], double *scale_out)
+{
+    const unsigned nj = out->n_joints;
+    const size_t n = 3u * nj;
+    emgss_est_cfg *c = malloc(sizeof *c);
+    emgss_est *est = malloc(sizeof *est);
+    size_t bl = emgss_est_buf_len(out), fl = (size_t)(out->fs_hz * out->frame_s + 0.5), nmax = 0;
+    if (out->input != EMGSS_EST_RAW) fl = 1;
+    for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
+    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
+    double err[QSEL_N][NJ_MAX];
+    int rc = -1;
+    memset(err, 0, sizeof err);
+    if (!c || !est || !buf || !o || bl == 0) goto done;
+    for (unsigned qi = 0; qi < QSEL_N; qi++)
+        for (unsigned f = 0; f < 4; f++) {
+            *c = *out;
+            for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid[qi]);
+            for (unsigned j = 0; j < nj; j++) {
+                memcpy(c->ridge_w[j], fw_a[f][j], sizeof(ridge_wrow));
+                if (c->ridge_vel) memcpy(c->ridge_wv[j], fw_v[f][j], sizeof(ridge_wrow));
+            }
+            for (size_t t = 0; t < n_trials; t++) {
+                const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+                if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
+                c->load_kg = trials[t].load_kg;
+                (void)emgss_est_set_load(est, trials[t].load_kg);
+                size_t got = emgss_est_process(est, trials[t].emg, lo * fl, o, nmax);
+                (void)emgss_est_set_state(est, NULL, NULL);
+                got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
+                for (size_t k = lo; k < hi && k < got; k++) {
+                    if (!td[t].use[k] || !(o[k].flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                    for (unsigned j = 0; j < nj; j++) {
+                        double e = (double)o[k].angle_rad[j] - td[t].th[k * nj + j];
+                        err[qi][j] += e * e;
+                    }
+                }
+            }
+        }
+    for (unsigned j = 0; j < nj; j++) {
+        unsigned best = 1; /* 1.0 on ties */
+        for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[qi][j] < err[best][j]) best = qi;
+        scale_out[j] = qsel_grid[best];
+        for (unsigned a = 0; a < 3; a++)
+            out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid[best]);
+    }
+    rc = 0;
+done:
+    free(o);
+    free(buf);
+    free(est);
+    free(c);
     return rc;
 }
 
@@ -410,6 +488,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* a model-free copy of base runs the front end */
     emgss_est_cfg *fe_cfg = malloc(sizeof *fe_cfg);
     emgss_est *fe = malloc(sizeof *fe);
+    ridge_wrow (*fold_a)[NJ_MAX] = NULL, (*fold_v)[NJ_MAX] = NULL; /* ridge read-outs of the 4 CV folds */
     tdata *td = calloc(n_trials, sizeof *td);
     emgss_lsq acc[NJ_MAX];
     double *tmp = NULL;
@@ -733,7 +812,10 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         if ((size_t)opt.ridge_lags * nz > EMGSS_EST_RIDGE_MAX) opt.ridge_lags = (unsigned)(EMGSS_EST_RIDGE_MAX / nz);
         const unsigned step = opt.ridge_lag_step ? opt.ridge_lag_step : 1u;
         double var[NJ_MAX];
-        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, out->ridge_w, var, &rep->ridge_lambda) != 0) {
+        fold_a = malloc(4 * sizeof *fold_a);
+        fold_v = malloc(4 * sizeof *fold_v);
+        if (!fold_a || !fold_v) { st = EMGSS_EIO; goto out; }
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, out->ridge_w, var, &rep->ridge_lambda, fold_a) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;
         }
@@ -744,7 +826,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         out->ridge_n_lags = (uint8_t)opt.ridge_lags;
         out->ridge_lag_step = (uint8_t)step;
         if (opt.ridge_vel && opt.ridge_lags >= 2) {
-            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, out->ridge_wv, var, &rep->ridge_vel_lambda) != 0) {
+            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, out->ridge_wv, var, &rep->ridge_vel_lambda,
+                          fold_v) != 0) {
                 st = EMGSS_ENUMERIC;
                 goto out;
             }
@@ -800,7 +883,14 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     }
     out->open_loop = 0;
     out->load_kg = trials[0].load_kg;
+    /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
+    for (unsigned j = 0; j < nj; j++) rep->q_scale[j] = 1.0;
+    if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
+        if (select_q(trials, td, n_trials, out, fold_a, fold_v, rep->q_scale) != 0) { st = EMGSS_EIO; goto out; }
+    }
 out:
+    free(fold_a);
+    free(fold_v);
     if (have_acc) for (unsigned j = 0; j < nj; j++) emgss__lsq_free(&acc[j]);
     free_tdata(td, n_trials);
     free(tmp);
