@@ -68,6 +68,38 @@ static void test_accuracy_and_blocks(void)
     run(&ours, &s[1], o2, 0);
     double e_ours = rmse_deg(o2, got, &s[1], 0, 50);
     XT_CHECK_MSG(e_ours < 8.0, "emgss RMSE %.2f deg", e_ours);
+    /* the EMGSS model's velocity read-out: on, one more measurement per joint, weights that
+     * sum to zero over the lags of every feature (a constant feature offset gives no
+     * velocity), and a read-out that follows the true velocity; the paper's model has none */
+    XT_EQ_INT(ours.ridge_vel, 1);
+    XT_EQ_INT(paper.ridge_vel, 0);
+    XT_EQ_INT(emgss_est_meas_len(&ours), 4u * ours.n_feat + 2u);
+    XT_CHECK(ours.ridge_vel_var[0] > 0);
+    {
+        const size_t nz = (size_t)ours.n_ch * ours.n_feat;
+        double worst = 0, wmax = 0;
+        for (size_t i = 0; i < nz; i++) {
+            double sum = 0;
+            for (size_t l = 0; l < ours.ridge_n_lags; l++) {
+                double w = (double)ours.ridge_wv[0][1 + l * nz + i];
+                sum += w;
+                wmax = fmax(wmax, fabs(w));
+            }
+            worst = fmax(worst, fabs(sum));
+        }
+        XT_CHECK_MSG(wmax > 0 && worst <= 1e-5 * wmax, "velocity weights sum %.3g (max weight %.3g)", worst, wmax);
+        double se = 0, sv = 0, sm = 0;
+        size_t m = 0;
+        for (size_t k = 100; k + 1 < got; k++) {
+            if (!(o2[k].flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+            double v = (s[1].frame_angle[k + 1] - s[1].frame_angle[k - 1]) / (2 * (double)ours.frame_s);
+            double d = (double)o2[k].ridge_vel_rad_s[0] - v;
+            se += d * d; sv += v * v; sm += v; m++;
+        }
+        double var_v = sv / (double)m - (sm / (double)m) * (sm / (double)m);
+        printf("velocity read-out: RMSE %.3f rad/s, velocity sd %.3f rad/s\n", sqrt(se / (double)m), sqrt(var_v));
+        XT_CHECK_MSG(m > 1000 && se / (double)m < 0.7 * var_v, "velocity read-out explains < 30%% of the variance (measured 53%%)");
+    }
     /* every output finite, the angle inside the joint limits, all channels in use */
     for (size_t k = 0; k < got; k++) {
         XT_CHECK(isfinite((double)o1[k].angle_rad[0]) && isfinite((double)o1[k].angle_var[0]));
