@@ -4,6 +4,7 @@
 #include "emgss/filter.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "internal/check.h"
 
@@ -16,17 +17,37 @@
  * the pole values decides, so the arithmetic below follows numpy's own operation by operation:
  * complex multiply (ar*br - ai*bi, ar*bi + ai*br), numpy's Smith division, glibc's csqrt
  * algorithm, hypot for |z|, stable sorts where numpy's sorts are stable (lexsort; argsort of
- * <= 16 elements is an insertion sort) and first-index argmin. */
+ * <= 16 elements is an insertion sort) and first-index argmin.
+ *
+ * The design runs at init on the target (soft double on a Cortex-M4F), so its stack is part of
+ * the firmware budget: the libm calls with deep frames (sin, cos, tan, pow) are made first,
+ * into the caller's output buffer (butter_prep), before the pole array exists; the poles are
+ * transformed in place in one 16-entry array, _cplxreal works in place, the zeros (equal
+ * values by construction) are kept as counted groups, and each section is checked and stored
+ * as soon as zpk2sos completes it, as float rows in the float build. The values are the same,
+ * operation for operation, as those of the straightforward port with scipy's array copies. */
 
 typedef struct cplx { double re, im; } cplx;
 
-/* Capacity of the pole/zero arrays: 2 * order (band designs), + 1 padding. */
-#define ZPK_CAP (2u * EMGSS_BUTTER_MAX_ORDER + 2u)
+/* Functions of the design are kept out of line where that bounds the stack (every double
+ * temporary of a soft-float target costs a stack slot, and GCC does not share the slots of
+ * inlined callees well): the deepest path of a design at init is counted against the
+ * firmware's 2 KB stack budget (tools/check_budget.sh). */
+#if defined(__GNUC__)
+#define DESIGN_NOINLINE __attribute__((noinline))
+#else
+#define DESIGN_NOINLINE
+#endif
+
+/* Capacity of the pole/zero arrays: 2 * order for band designs; a low/high-pass has order
+ * poles, padded to order + 1 <= EMGSS_BUTTER_MAX_ORDER when odd. Everything below works in
+ * place on these two arrays (the firmware budget counts every stack byte of a design at init). */
+#define ZPK_CAP (2u * EMGSS_BUTTER_MAX_ORDER)
 
 static cplx cx(double re, double im) { cplx c; c.re = re; c.im = im; return c; }
 static cplx c_add(cplx a, cplx b) { return cx(a.re + b.re, a.im + b.im); }
 static cplx c_sub(cplx a, cplx b) { return cx(a.re - b.re, a.im - b.im); }
-static cplx c_mul(cplx a, cplx b) { return cx(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re); }
+DESIGN_NOINLINE static cplx c_mul(cplx a, cplx b) { return cx(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re); }
 static double c_abs(cplx a) { return hypot(a.re, a.im); }
 
 /* numpy's complex division (Smith's algorithm, numpy/core/src/umath/loops.c.src). */
@@ -93,26 +114,6 @@ static size_t idx_worst(const cplx *p, size_t n)
 
 enum which { WHICH_ANY, WHICH_REAL, WHICH_COMPLEX };
 
-/* scipy _nearest_real_complex_idx: order = argsort(|fro - to|) (stable for n <= 16), then the
- * first entry of the wanted kind. Returns n when there is none (scipy would raise). */
-static size_t nearest_idx(const cplx *fro, size_t n, cplx to, enum which w)
-{
-    size_t order[ZPK_CAP];
-    double dist[ZPK_CAP];
-    for (size_t i = 0; i < n; i++) { order[i] = i; dist[i] = c_abs(c_sub(fro[i], to)); }
-    for (size_t i = 1; i < n; i++) {            /* stable insertion sort */
-        const size_t oi = order[i];
-        size_t j = i;
-        while (j > 0 && dist[order[j - 1]] > dist[oi]) { order[j] = order[j - 1]; j--; }
-        order[j] = oi;
-    }
-    for (size_t i = 0; i < n; i++) {
-        const int r = c_isreal(fro[order[i]]);
-        if (w == WHICH_ANY || (w == WHICH_REAL && r) || (w == WHICH_COMPLEX && !r)) return order[i];
-    }
-    return n;
-}
-
 /* lexsort key (real, then |imag|), stable. */
 static int lex_gt(cplx a, cplx b)
 {
@@ -140,21 +141,39 @@ static void sort_absimag(cplx *a, size_t n)
     }
 }
 
+/* Class of a value after cplxreal's real test (real ones have im == +0): the order of the
+ * groups cplxreal works on, im > 0 first, then im < 0, then real. */
+static int cls(cplx a)
+{
+    if (a.im == 0.0) return 2;
+    return a.im > 0.0 ? 0 : 1;
+}
+
 /* scipy _cplxreal followed by np.concatenate((zc, zr)): one element (imag > 0) per conjugate
  * pair, sorted by real part then |imag|, then the real elements sorted. Returns -1 when a
- * complex value has no conjugate (cannot happen for a Butterworth design). */
+ * complex value has no conjugate (cannot happen for a Butterworth design).
+ * In place: after the lexsort the values are stably grouped as [zp | zn | zr] (scipy's three
+ * boolean-indexed arrays, each in lexsort order), the runs are sorted within zp and zn, and
+ * the averaged pairs and then the reals are written back to the front. */
 static int cplxreal(cplx *z, size_t *n)
 {
     const double tol = 100.0 * 2.220446049250313e-16;
-    cplx zp[ZPK_CAP], zn[ZPK_CAP], zr[ZPK_CAP];
-    size_t np_ = 0, nn = 0, nr = 0;
-    sort_lex(z, *n);
-    for (size_t i = 0; i < *n; i++) {
-        if (fabs(z[i].im) <= tol * c_abs(z[i])) zr[nr++] = cx(z[i].re, 0.0);
-        else if (z[i].im > 0.0) zp[np_++] = z[i];
-        else zn[nn++] = z[i];
+    const size_t m = *n;
+    size_t np_ = 0, nr = 0;
+    sort_lex(z, m);
+    for (size_t i = 0; i < m; i++) {
+        if (fabs(z[i].im) <= tol * c_abs(z[i])) { z[i].im = 0.0; nr++; }
+        else if (z[i].im > 0.0) np_++;
     }
-    if (np_ != nn) return -1;
+    if (2u * np_ + nr != m) return -1;   /* as many im < 0 as im > 0 */
+    for (size_t i = 1; i < m; i++) {     /* stable insertion sort by class */
+        const cplx v = z[i];
+        const int cv = cls(v);
+        size_t j = i;
+        while (j > 0 && cls(z[j - 1]) > cv) { z[j] = z[j - 1]; j--; }
+        z[j] = v;
+    }
+    cplx *zp = z, *zn = z + np_;
     /* runs of (nearly) equal real part among zp: sort each run of zp and of zn by |imag| */
     size_t i = 0;
     while (i + 1 < np_) {
@@ -168,77 +187,151 @@ static int cplxreal(cplx *z, size_t *n)
             i++;
         }
     }
-    size_t m = 0;
+    /* z[k] (= zp[k]) is written after zn[k] = z[np_ + k] is read; k < np_ never reaches zn */
     for (size_t k = 0; k < np_; k++) {
         const cplx c = cx(zn[k].re, -zn[k].im);
         if (c_abs(c_sub(zp[k], c)) > tol * c_abs(zn[k])) return -1;
         const cplx s = c_add(zp[k], c);
-        z[m++] = cx(s.re * 0.5, s.im * 0.5);   /* numpy's /2 is exactly *0.5 */
+        z[k] = cx(s.re * 0.5, s.im * 0.5);   /* numpy's /2 is exactly *0.5 */
     }
-    for (size_t k = 0; k < nr; k++) z[m++] = zr[k];
-    *n = m;
+    for (size_t k = 0; k < nr; k++) z[np_ + k] = z[2u * np_ + k];
+    *n = np_ + nr;
     return 0;
 }
 
-/* np.poly of up to two roots, real part (the imaginary part is exactly zero for the conjugate
- * or real pairs zpk2sos forms), right-aligned into out[3] as _single_zpksos does. */
-static void poly_row(const cplx *r, size_t n, double *out)
+/* The digital zeros of a Butterworth design as scipy's zpk2sos holds them after _cplxreal, as
+ * at most three groups of equal values in array order: LOW N x -1, HIGH N x +1, PASS N x -1
+ * then N x +1, STOP N x e^{j theta} (one per conjugate pair), plus one zero at 0 that pads an
+ * odd LOW/HIGH order (in its lexsort place). zpk2sos only asks for the nearest zero of a kind
+ * (argsort of the distances, stable: the first index on ties), removes one copy and counts
+ * them; the copies of a group are equal and contiguous, so a group of n stands for its n array
+ * entries exactly, in 3 x 24 bytes instead of a 16-entry complex array. */
+typedef struct zgroup { cplx v; size_t n; } zgroup;
+typedef struct zset { zgroup g[3]; size_t ng; } zset;
+
+static void zs_add(zset *zs, cplx v, size_t n)
 {
-    out[0] = out[1] = out[2] = 0.0;
-    if (n == 0) {
-        out[2] = 1.0;
-    } else if (n == 1) {
-        out[1] = 1.0;
-        out[2] = -r[0].re;
-    } else {
-        const cplx m0 = cx(-r[0].re, -r[0].im), m1 = cx(-r[1].re, -r[1].im);
-        out[0] = 1.0;
-        out[1] = m1.re + m0.re;
-        out[2] = c_mul(m0, m1).re;
+    if (n == 0) return;
+    zs->g[zs->ng].v = v;
+    zs->g[zs->ng].n = n;
+    zs->ng++;
+}
+
+/* number of zeros left, of all of them (real_only 0) or of the real ones */
+static size_t zs_count(const zset *zs, int real_only)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < zs->ng; i++)
+        if (!real_only || c_isreal(zs->g[i].v)) n += zs->g[i].n;
+    return n;
+}
+
+/* scipy _nearest_real_complex_idx: order = argsort(|z - to|) (stable), then the first entry
+ * of the wanted kind, i.e. the zero of that kind at the smallest distance, the first in array
+ * order on ties (the distances of a design are finite). Returns the group, ng when there is
+ * none (scipy would raise). */
+static size_t zs_nearest(const zset *zs, cplx to, enum which w)
+{
+    size_t best = zs->ng;
+    double bd = 0.0;
+    for (size_t i = 0; i < zs->ng; i++) {
+        if (zs->g[i].n == 0) continue;
+        const int r = c_isreal(zs->g[i].v);
+        if (!(w == WHICH_ANY || (w == WHICH_REAL && r) || (w == WHICH_COMPLEX && !r))) continue;
+        const double d = c_abs(c_sub(zs->g[i].v, to));
+        if (best == zs->ng || d < bd) { bd = d; best = i; }
     }
+    return best;
 }
 
-static void single_zpksos(const cplx *z, size_t nz, const cplx *p, size_t np_, double *sec)
+/* np.poly of two roots r0, r1, real part (the imaginary part is exactly zero for the conjugate
+ * or real pairs zpk2sos forms): {1, -(r0 + r1), r0 r1} as numpy forms it. */
+static void poly2(cplx r0, cplx r1, double *out)
 {
-    poly_row(z, nz, sec);
-    poly_row(p, np_, sec + 3);
+    const cplx m0 = cx(-r0.re, -r0.im), m1 = cx(-r1.re, -r1.im);
+    out[0] = 1.0;
+    out[1] = m1.re + m0.re;
+    out[2] = c_mul(m0, m1).re;
 }
 
-/* scipy zpk2sos(z, p, k) with pairing='nearest', analog=False. z, p modified. */
-static int zpk2sos(cplx *z, size_t nz, cplx *p, size_t np_, double k, double *sos, size_t *n_sec)
+/* np.poly of one root, right-aligned into out[3] as _single_zpksos does: {0, 1, -r}. */
+static void poly1(cplx r, double *out)
 {
-    while (np_ < nz) p[np_++] = cx(0.0, 0.0);
-    while (nz < np_) z[nz++] = cx(0.0, 0.0);
+    out[0] = 0.0;
+    out[1] = 1.0;
+    out[2] = -r.re;
+}
+
+/* Jury's test for 1 + a1 z^-1 + a2 z^-2 (NaN fails). */
+static int sec_stable_d(double a1, double a2)
+{
+    return (fabs(a2) < 1.0) && (fabs(a1) < 1.0 + a2);
+}
+
+/* Where zpk2sos puts its sections: rows of double (d), or rows of emgss_real (r: the bytes of
+ * the caller's double buffer, written with memcpy, so that the float rows can share the
+ * buffer that held butter_prep's doubles without a second array). */
+typedef struct sos_sink {
+    double *d;
+    unsigned char *r;
+    int rounded_unstable;   /* r: a section whose rounded coefficients fail Jury's test */
+} sos_sink;
+
+/* Section si of the design: -1 unless finite and stable in double; for an emgss_real sink
+ * rounded once, and the rounded section's stability recorded. */
+static int put_sec(sos_sink *out, size_t si, const double *sec)
+{
+    for (size_t i = 0; i < 6; i++)
+        if (!isfinite(sec[i])) return -1;
+    if (!sec_stable_d(sec[4], sec[5])) return -1;
+    if (out->d) {
+        for (size_t i = 0; i < 6; i++) out->d[6 * si + i] = sec[i];
+        return 0;
+    }
+    emgss_real r[6];
+    for (size_t i = 0; i < 6; i++) r[i] = (emgss_real)sec[i];
+    if (!sec_stable_d((double)r[4], (double)r[5])) out->rounded_unstable = 1;
+    memcpy(out->r + 6 * si * sizeof r[0], r, sizeof r);
+    return 0;
+}
+
+/* scipy zpk2sos(z, p, k) with pairing='nearest', analog=False, into sos[6 * n_sec]: p (capacity
+ * ZPK_CAP, n_p poles, padded here to an even count as scipy pads both z and p) and zs (the
+ * zeros, as many as the poles before _cplxreal, already padded and in _cplxreal form, see
+ * zset) are consumed. The sections come out last first; section 0, the last, carries the gain
+ * k in its b, and each is checked and stored by put_sec as soon as it is complete. */
+DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, double k, sos_sink *out,
+                                   size_t *n_sec)
+{
+    const cplx zero = cx(0.0, 0.0);
     const size_t ns = (np_ + 1) / 2;
-    if (np_ % 2 == 1) { p[np_++] = cx(0.0, 0.0); z[nz++] = cx(0.0, 0.0); }
-    if (cplxreal(z, &nz) != 0 || cplxreal(p, &np_) != 0) return -1;
+    if (np_ % 2 == 1) p[np_++] = zero;
+    if (cplxreal(p, &np_) != 0) return -1;
 
     for (size_t si = ns; si-- > 0;) {
-        double *sec = sos + 6 * si;
+        double sec[6];
         const size_t p1_idx = idx_worst(p, np_);
         const cplx p1 = p[p1_idx];
         arr_delete(p, &np_, p1_idx);
-        size_t n_real_p = 0, n_real_z = 0;
+        size_t n_real_p = 0;
         for (size_t i = 0; i < np_; i++) n_real_p += (size_t)c_isreal(p[i]);
-        for (size_t i = 0; i < nz; i++) n_real_z += (size_t)c_isreal(z[i]);
+        const size_t nz = zs_count(zs, 0), n_real_z = zs_count(zs, 1);
 
         if (c_isreal(p1) && n_real_p == 0) {
             /* special case (1): last remaining real pole */
-            const size_t z1_idx = nearest_idx(z, nz, p1, WHICH_REAL);
-            if (z1_idx >= nz) return -1;
-            const cplx zz[2] = { z[z1_idx], cx(0.0, 0.0) };
-            const cplx pp[2] = { p1, cx(0.0, 0.0) };
-            arr_delete(z, &nz, z1_idx);
-            single_zpksos(zz, 2, pp, 2, sec);
+            const size_t z1 = zs_nearest(zs, p1, WHICH_REAL);
+            if (z1 >= zs->ng) return -1;
+            poly2(zs->g[z1].v, zero, sec);
+            poly2(p1, zero, sec + 3);
+            zs->g[z1].n--;
         } else if (np_ + 1 == nz && !c_isreal(p1) && n_real_p == 1 && n_real_z == 1) {
             /* special case (2): one real pole and one real zero left: pair with a complex zero */
-            const size_t z1_idx = nearest_idx(z, nz, p1, WHICH_COMPLEX);
-            if (z1_idx >= nz) return -1;
-            const cplx z1 = z[z1_idx];
-            const cplx zz[2] = { z1, cx(z1.re, -z1.im) };
-            const cplx pp[2] = { p1, cx(p1.re, -p1.im) };
-            arr_delete(z, &nz, z1_idx);
-            single_zpksos(zz, 2, pp, 2, sec);
+            const size_t z1_idx = zs_nearest(zs, p1, WHICH_COMPLEX);
+            if (z1_idx >= zs->ng) return -1;
+            const cplx z1 = zs->g[z1_idx].v;
+            poly2(z1, cx(z1.re, -z1.im), sec);
+            poly2(p1, cx(p1.re, -p1.im), sec + 3);
+            zs->g[z1_idx].n--;
         } else {
             cplx p2;
             if (c_isreal(p1)) {
@@ -256,139 +349,195 @@ static int zpk2sos(cplx *z, size_t nz, cplx *p, size_t np_, double k, double *so
             } else {
                 p2 = cx(p1.re, -p1.im);
             }
-            const cplx pp[2] = { p1, p2 };
+            poly2(p1, p2, sec + 3);
             if (nz > 0) {
-                const size_t z1_idx = nearest_idx(z, nz, p1, WHICH_ANY);
-                const cplx z1 = z[z1_idx];
-                arr_delete(z, &nz, z1_idx);
+                const size_t z1_idx = zs_nearest(zs, p1, WHICH_ANY);
+                const cplx z1 = zs->g[z1_idx].v;
+                zs->g[z1_idx].n--;
                 if (!c_isreal(z1)) {
-                    const cplx zz[2] = { z1, cx(z1.re, -z1.im) };
-                    single_zpksos(zz, 2, pp, 2, sec);
-                } else if (nz > 0) {
-                    const size_t z2_idx = nearest_idx(z, nz, p1, WHICH_REAL);
-                    if (z2_idx >= nz) return -1;
-                    const cplx zz[2] = { z1, z[z2_idx] };
-                    arr_delete(z, &nz, z2_idx);
-                    single_zpksos(zz, 2, pp, 2, sec);
+                    poly2(z1, cx(z1.re, -z1.im), sec);
+                } else if (nz > 1) {
+                    const size_t z2 = zs_nearest(zs, p1, WHICH_REAL);
+                    if (z2 >= zs->ng) return -1;
+                    poly2(z1, zs->g[z2].v, sec);
+                    zs->g[z2].n--;
                 } else {
-                    single_zpksos(&z1, 1, pp, 2, sec);
+                    poly1(z1, sec);
                 }
             } else {
-                single_zpksos(NULL, 0, pp, 2, sec);
+                sec[0] = sec[1] = 0.0;   /* np.poly([]) = [1], right-aligned */
+                sec[2] = 1.0;
             }
         }
+        if (si == 0) {
+            sec[0] *= k;
+            sec[1] *= k;
+            sec[2] *= k;
+        }
+        if (put_sec(out, si, sec) != 0) return -1;
     }
-    if (np_ != 0 || nz != 0) return -1;
-    sos[0] *= k;
-    sos[1] *= k;
-    sos[2] *= k;
+    if (np_ != 0 || zs_count(zs, 0) != 0) return -1;
     *n_sec = ns;
     return 0;
 }
 
-/* Sequential complex product (np.prod). */
-static cplx c_prod(const cplx *a, size_t n)
+/* _cplxreal of the STOP zeros [za x N, zb x N] (the images of +j wo and -j wo) into zs.
+ * zb == conj(za) exactly: Smith's division of conjugated operands takes the same branch with
+ * rat negated, so it returns the exact conjugate. Then the lexsort keys are equal and cplxreal
+ * averages equal pairs: N copies of the one with im > 0, or, when |im| is within cplxreal's
+ * tolerance, 2N real zeros at Re za. -1 if the conjugate were not exact (cplxreal could then
+ * average; that never happens in IEEE arithmetic). */
+static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
 {
-    cplx r = cx(1.0, 0.0);
-    for (size_t i = 0; i < n; i++) r = (i == 0) ? a[0] : c_mul(r, a[i]);
-    return r;
+    const double tol = 100.0 * 2.220446049250313e-16;
+    if (!(zb.re == za.re && zb.im == -za.im)) return -1;
+    if (fabs(za.im) <= tol * c_abs(za)) zs_add(zs, cx(za.re, 0.0), 2u * N);
+    else zs_add(zs, za.im > 0.0 ? za : zb, N);
+    return 0;
 }
 
-/* scipy.signal.butter(..., output='zpk') in digital form (fs = 2 after normalisation).
- * wn[0..1] = 2 f / fs. Fills z, p (complex, im = 0 for real values) and k. */
-static void butter_zpk(unsigned N, emgss_band band, const double *wn, cplx *z, size_t *nz,
-                       cplx *p, size_t *np_, double *k)
+/* The libm values of a design, computed first into tv[0 .. BUTTER_TV_LEN(N) - 1] (the caller's
+ * sos buffer, not yet in use), so that no trigonometric call, with libm's deep argument
+ * reduction, happens below the frame that holds the pole/zero arrays:
+ *   tv[0], tv[1]  pre-warped edges 2 fs tan(pi Wn / fs) with fs = 2 (tv[1] = 0 for LOW/HIGH),
+ *   tv[2]         pow(w0, N) (LOW) or pow(bw, N) (PASS), tv[3] = sqrt(w0 w1) (PASS/STOP),
+ *   tv[4 + 2i], tv[5 + 2i]  buttap's pole i: -exp(1j pi m / (2N)), m = -N+1, -N+3, ..., N-1;
+ *                 numpy divides the complex value by 2N as multiplication by 1/(2N) (its
+ *                 Smith division with a real divisor). */
+#define BUTTER_TV_LEN(N) (4u + 2u * (size_t)(N))
+
+static void butter_prep(unsigned N, emgss_band band, const double *wn, double *tv)
 {
+    EMGSS_ASSERT(N <= EMGSS_BUTTER_MAX_ORDER);
     const double pi = 3.141592653589793;
-    cplx proto[EMGSS_BUTTER_MAX_ORDER];
-    /* buttap: p = -exp(1j*pi*m/(2N)), m = -N+1, -N+3, ..., N-1; numpy divides the complex
-     * value by 2N as multiplication by 1/(2N) (its Smith division with a real divisor). */
     const double inv2n = 1.0 / (2.0 * (double)N);
     for (unsigned i = 0; i < N; i++) {
         const double m = (double)(-(int)N + 1 + 2 * (int)i);
         const double th = (pi * m) * inv2n;
-        proto[i] = (m == 0.0) ? cx(-1.0, -0.0) : cx(-cos(th), -sin(th));
+        tv[4 + 2 * i] = (m == 0.0) ? -1.0 : -cos(th);
+        tv[5 + 2 * i] = (m == 0.0) ? -0.0 : -sin(th);
     }
-    /* pre-warp: warped = 2 * fs * tan(pi * Wn / fs), fs = 2 */
-    double warped[2];
-    warped[0] = 4.0 * tan(pi * wn[0] / 2.0);
-    warped[1] = (band == EMGSS_BAND_PASS || band == EMGSS_BAND_STOP) ? 4.0 * tan(pi * wn[1] / 2.0) : 0.0;
-
-    size_t n_z = 0, n_p = 0;
-    double kk = 1.0;
-    cplx zz[ZPK_CAP];   /* zeros after the analog transform */
-    if (band == EMGSS_BAND_LOW) {
-        const double wo = warped[0];
-        for (unsigned i = 0; i < N; i++) p[n_p++] = cx(wo * proto[i].re, wo * proto[i].im);
-        kk = pow(wo, (double)N);
-    } else if (band == EMGSS_BAND_HIGH) {
-        const double wo = warped[0];
-        cplx negp[EMGSS_BUTTER_MAX_ORDER];
-        for (unsigned i = 0; i < N; i++) {
-            p[n_p++] = c_div(cx(wo, 0.0), proto[i]);
-            negp[i] = cx(-proto[i].re, -proto[i].im);
-            zz[n_z++] = cx(0.0, 0.0);
-        }
-        kk = c_div(cx(1.0, 0.0), c_prod(negp, N)).re;
-    } else {
-        const double bw = warped[1] - warped[0];
-        const double wo = sqrt(warped[0] * warped[1]);
-        const double wo2 = wo * wo;
-        cplx base[EMGSS_BUTTER_MAX_ORDER], negp[EMGSS_BUTTER_MAX_ORDER];
-        for (unsigned i = 0; i < N; i++) {
-            negp[i] = cx(-proto[i].re, -proto[i].im);
-            if (band == EMGSS_BAND_PASS) {
-                base[i] = cx((proto[i].re * bw) * 0.5, (proto[i].im * bw) * 0.5);  /* p*bw/2 */
-            } else {
-                base[i] = c_div(cx(bw / 2.0, 0.0), proto[i]);                      /* (bw/2)/p */
-            }
-        }
-        for (unsigned i = 0; i < N; i++) {
-            const cplx sq = c_mul(base[i], base[i]);
-            const cplx r = c_sqrt(cx(sq.re - wo2, sq.im));
-            p[i] = c_add(base[i], r);
-            p[N + i] = c_sub(base[i], r);
-        }
-        n_p = 2u * N;
-        if (band == EMGSS_BAND_PASS) {
-            for (unsigned i = 0; i < N; i++) zz[n_z++] = cx(0.0, 0.0);
-            kk = pow(bw, (double)N);
-        } else {
-            for (unsigned i = 0; i < N; i++) zz[n_z++] = cx(0.0, wo);
-            for (unsigned i = 0; i < N; i++) zz[n_z++] = cx(0.0, -wo);
-            kk = c_div(cx(1.0, 0.0), c_prod(negp, N)).re;
-        }
-    }
-    /* bilinear_zpk(z, p, k, fs=2): z -> (4 + z)/(4 - z), zeros at infinity -> -1,
-     * k *= real(prod(4 - z) / prod(4 - p)) */
-    const double fs2 = 4.0;
-    cplx dz[ZPK_CAP], dp[ZPK_CAP];
-    const size_t degree = n_p - n_z;
-    for (size_t i = 0; i < n_z; i++) {
-        dz[i] = c_sub(cx(fs2, 0.0), zz[i]);
-        if (band == EMGSS_BAND_HIGH) z[i] = cx((fs2 + zz[i].re) / (fs2 - zz[i].re), 0.0);
-        else z[i] = c_div(c_add(cx(fs2, 0.0), zz[i]), dz[i]);
-    }
-    for (size_t i = 0; i < degree; i++) z[n_z + i] = cx(-1.0, 0.0);
-    for (size_t i = 0; i < n_p; i++) {
-        dp[i] = c_sub(cx(fs2, 0.0), p[i]);
-        p[i] = c_div(c_add(cx(fs2, 0.0), p[i]), dp[i]);
-    }
-    const cplx num = (n_z == 0) ? cx(1.0, 0.0) : c_prod(dz, n_z);
-    kk = kk * c_div(num, c_prod(dp, n_p)).re;
-    *nz = n_z + degree;
-    *np_ = n_p;
-    *k = kk;
+    const int is_band = (band == EMGSS_BAND_PASS || band == EMGSS_BAND_STOP);
+    const double w0 = 4.0 * tan(pi * wn[0] / 2.0);
+    const double w1 = is_band ? 4.0 * tan(pi * wn[1] / 2.0) : 0.0;
+    tv[0] = w0;
+    tv[1] = w1;
+    tv[2] = (band == EMGSS_BAND_LOW) ? pow(w0, (double)N) : (band == EMGSS_BAND_PASS) ? pow(w1 - w0, (double)N) : 0.0;
+    tv[3] = is_band ? sqrt(w0 * w1) : 0.0;
 }
 
-/* Jury's test for 1 + a1 z^-1 + a2 z^-2 (NaN fails). */
-static int sec_stable_d(double a1, double a2)
+
+/* lp2lp / lp2hp / lp2bp / lp2bs of the prototype in p[0..N-1] (from tv, see butter_prep), in
+ * place; returns the number of analog poles (N or 2N) and sets *k to the analog gain. */
+DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band band, const double *tv, cplx *p,
+                                           double *k)
 {
-    return (fabs(a2) < 1.0) && (fabs(a1) < 1.0 + a2);
+    for (unsigned i = 0; i < N; i++) p[i] = cx(tv[4 + 2 * i], tv[5 + 2 * i]);
+    const double w0 = tv[0], w1 = tv[1];
+    cplx negprod = cx(1.0, 0.0);   /* np.prod(-p) of the prototype */
+    if (band == EMGSS_BAND_LOW) {
+        for (unsigned i = 0; i < N; i++) p[i] = cx(w0 * p[i].re, w0 * p[i].im);
+        *k = tv[2];
+        return N;
+    }
+    if (band == EMGSS_BAND_HIGH) {
+        for (unsigned i = 0; i < N; i++) {
+            const cplx negp = cx(-p[i].re, -p[i].im);
+            negprod = (i == 0) ? negp : c_mul(negprod, negp);
+            p[i] = c_div(cx(w0, 0.0), p[i]);
+        }
+        *k = c_div(cx(1.0, 0.0), negprod).re;
+        return N;
+    }
+    const double bw = w1 - w0;
+    const double wo = tv[3];
+    const double wo2 = wo * wo;
+    for (unsigned i = 0; i < N; i++) {
+        const cplx negp = cx(-p[i].re, -p[i].im);
+        negprod = (i == 0) ? negp : c_mul(negprod, negp);
+        if (band == EMGSS_BAND_PASS) p[i] = cx((p[i].re * bw) * 0.5, (p[i].im * bw) * 0.5);  /* p*bw/2 */
+        else p[i] = c_div(cx(bw / 2.0, 0.0), p[i]);                                          /* (bw/2)/p */
+    }
+    /* base +- sqrt(base^2 - wo^2): the + root stays at i, the - root goes to N + i */
+    for (unsigned i = 0; i < N; i++) {
+        const cplx base = p[i];
+        const cplx sq = c_mul(base, base);
+        const cplx r = c_sqrt(cx(sq.re - wo2, sq.im));
+        p[i] = c_add(base, r);
+        p[N + i] = c_sub(base, r);
+    }
+    *k = (band == EMGSS_BAND_PASS) ? tv[2] : c_div(cx(1.0, 0.0), negprod).re;
+    return 2u * N;
 }
 
-emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_hz, double f2_hz,
-                                     double fs_hz, double *sos, size_t sos_len, uint16_t *n_sec)
+/* The bilinear images of the analog zeros into zs (see zset) and prod(4 - z) into *num. The
+ * analog zeros: none (LOW), N at 0 (HIGH, PASS), N at +j wo then N at -j wo (STOP); the
+ * zeros at infinity map to -1. -1 where scipy's _cplxreal would fail. */
+DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band, const double *tv, zset *zs,
+                                         cplx *num)
+{
+    const double fs2 = 4.0;
+    const cplx four = cx(fs2, 0.0);
+    *num = cx(1.0, 0.0);
+    zs->ng = 0;
+    if (band == EMGSS_BAND_LOW) {
+        zs_add(zs, cx(-1.0, 0.0), N);                          /* N zeros at infinity */
+        zs_add(zs, cx(0.0, 0.0), N % 2);                       /* zpk2sos's pad, lexsorted after -1 */
+    } else if (band == EMGSS_BAND_HIGH || band == EMGSS_BAND_PASS) {
+        const cplx za = cx(0.0, 0.0), d = c_sub(four, za);
+        for (unsigned i = 0; i < N; i++) *num = (i == 0) ? d : c_mul(*num, d);
+        if (band == EMGSS_BAND_HIGH) {
+            zs_add(zs, cx(0.0, 0.0), N % 2);                   /* the pad, lexsorted before +1 */
+            zs_add(zs, cx((fs2 + za.re) / (fs2 - za.re), 0.0), N);
+        } else {
+            const cplx zd = c_div(c_add(four, za), d);         /* +1 */
+            zs_add(zs, cx(-1.0, 0.0), N);                      /* N zeros at infinity */
+            zs_add(zs, cx(zd.re, 0.0), N);
+        }
+    } else {
+        const double wo = tv[3];
+        const cplx za = cx(0.0, wo), zb = cx(0.0, -wo);
+        const cplx da = c_sub(four, za), db = c_sub(four, zb);
+        for (unsigned i = 0; i < 2u * N; i++) *num = (i == 0) ? da : c_mul(*num, (i < N) ? da : db);
+        return stop_zeros(c_div(c_add(four, za), da), c_div(c_add(four, zb), db), N, zs);
+    }
+    return 0;
+}
+
+/* The bilinear images of the n analog poles, in place, and prod(4 - p) into *den. */
+DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *den)
+{
+    const cplx four = cx(4.0, 0.0);
+    for (size_t i = 0; i < n; i++) {
+        const cplx d = c_sub(four, p[i]);
+        *den = (i == 0) ? d : c_mul(*den, d);
+        p[i] = c_div(c_add(four, p[i]), d);
+    }
+}
+
+/* scipy.signal.butter(..., output='zpk') in digital form (fs = 2 after normalisation): buttap,
+ * lp2*_zpk, bilinear_zpk(fs=2), in place in p (capacity ZPK_CAP), from the values tv of
+ * butter_prep. Fills p (complex, im = 0 for real values), the zero set zs and k; -1 where
+ * scipy's _cplxreal would fail. The analog prototype is built in p and every transform
+ * overwrites it; the products scipy takes over whole arrays (np.prod, sequential) are
+ * accumulated in the same order while the array is transformed:
+ * k = k_analog * real(prod(4 - z) / prod(4 - p)). */
+static int butter_zpk(unsigned N, emgss_band band, const double *tv, zset *zs, cplx *p,
+                      size_t *np_, double *k)
+{
+    double ka = 1.0;
+    cplx num, den = cx(1.0, 0.0);
+    const size_t n_p = analog_poles(N, band, tv, p, &ka);
+    if (digital_zeros(N, band, tv, zs, &num) != 0) return -1;
+    digital_poles(p, n_p, &den);
+    *k = ka * c_div(num, den).re;
+    *np_ = n_p;
+    return 0;
+}
+
+/* scipy's argument checks of butter(): wn = 2 f / fs, 0 < wn < 1, wn[0] < wn[1] for bands. */
+static emgss_status butter_args(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+                                double fs_hz, double *wn)
 {
     if (order < 1 || order > EMGSS_BUTTER_MAX_ORDER) return EMGSS_EINVAL;
     if (band != EMGSS_BAND_LOW && band != EMGSS_BAND_HIGH && band != EMGSS_BAND_PASS &&
@@ -396,8 +545,6 @@ emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_
     const int is_band = (band == EMGSS_BAND_PASS || band == EMGSS_BAND_STOP);
     if (!isfinite(fs_hz) || !(fs_hz > 0.0) || !isfinite(f1_hz)) return EMGSS_EINVAL;
     if (is_band && !isfinite(f2_hz)) return EMGSS_EINVAL;
-    double wn[2];
-    /* scipy: Wn = 2*Wn/fs, then 0 < Wn < 1 and Wn[0] < Wn[1] */
     wn[0] = 2.0 * f1_hz / fs_hz;
     wn[1] = is_band ? 2.0 * f2_hz / fs_hz : 0.0;
     if (!(f1_hz > 0.0) || !(f1_hz < fs_hz / 2.0) || !(wn[0] > 0.0) || !(wn[0] < 1.0)) return EMGSS_EINVAL;
@@ -405,52 +552,89 @@ emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_
         if (!(f2_hz < fs_hz / 2.0) || !(wn[1] < 1.0)) return EMGSS_EINVAL;
         if (!(f1_hz < f2_hz) || !(wn[0] < wn[1])) return EMGSS_EINVAL;
     }
-    const size_t ns_expect = EMGSS_BUTTER_N_SEC(order, band);
-    if (!sos || sos_len < EMGSS_SOS_COEF_LEN(ns_expect)) return EMGSS_ESIZE;
+    return EMGSS_OK;
+}
 
-    cplx z[ZPK_CAP], p[ZPK_CAP];
-    size_t nz = 0, np_ = 0, ns = 0;
+/* The checked design from butter_prep's values tv into out (which may share tv's storage):
+ * EMGSS_EUNSTABLE unless every pole is inside the unit circle, k and every coefficient are
+ * finite and every section passes Jury's test. The pole and zero arrays live only here. */
+static emgss_status butter_sos(unsigned order, emgss_band band, const double *tv, sos_sink *out,
+                               size_t *n_sec)
+{
+    cplx p[ZPK_CAP];
+    zset zs = { .ng = 0 };
+    size_t np_ = 0, ns = 0;
     double k = 0.0;
-    butter_zpk(order, band, wn, z, &nz, p, &np_, &k);
+    if (butter_zpk(order, band, tv, &zs, p, &np_, &k) != 0) return EMGSS_EUNSTABLE;
     double rmax = 0.0;
     for (size_t i = 0; i < np_; i++) {
         const double r = c_abs(p[i]);
         if (!(r <= rmax)) rmax = r;    /* NaN propagates */
     }
     if (!(rmax < 1.0) || !isfinite(k)) return EMGSS_EUNSTABLE;
-    double tmp[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)];
-    if (zpk2sos(z, nz, p, np_, k, tmp, &ns) != 0 || ns != ns_expect) return EMGSS_EUNSTABLE;
-    for (size_t i = 0; i < 6 * ns; i++)
-        if (!isfinite(tmp[i])) return EMGSS_EUNSTABLE;
-    for (size_t s = 0; s < ns; s++)
-        if (!sec_stable_d(tmp[6 * s + 4], tmp[6 * s + 5])) return EMGSS_EUNSTABLE;
+    if (zpk2sos(&zs, p, np_, k, out, &ns) != 0 || ns != EMGSS_BUTTER_N_SEC(order, band))
+        return EMGSS_EUNSTABLE;
+    *n_sec = ns;
+    return EMGSS_OK;
+}
+
+emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+                                     double fs_hz, double *sos, size_t sos_len, uint16_t *n_sec)
+{
+    double wn[2];
+    emgss_status st = butter_args(order, band, f1_hz, f2_hz, fs_hz, wn);
+    if (st != EMGSS_OK) return st;
+    if (!sos || sos_len < EMGSS_SOS_COEF_LEN(EMGSS_BUTTER_N_SEC(order, band))) return EMGSS_ESIZE;
+    double tmp[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)];   /* sos untouched on failure */
+    sos_sink out = { tmp, NULL, 0 };
+    size_t ns = 0;
+    butter_prep(order, band, wn, tmp);
+    st = butter_sos(order, band, tmp, &out, &ns);
+    if (st != EMGSS_OK) return st;
     for (size_t i = 0; i < 6 * ns; i++) sos[i] = tmp[i];
     if (n_sec) *n_sec = (uint16_t)ns;
     return EMGSS_OK;
 }
 
-/* Round a double design to emgss_real and check the rounded sections are still stable. */
+/* Round a double design to emgss_real, after checking the rounded sections are still stable
+ * (coef untouched when they are not). */
 static emgss_status to_real(const double *d, size_t ns, emgss_real *coef)
 {
-    emgss_real tmp[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)];
-    for (size_t i = 0; i < 6 * ns; i++) tmp[i] = (emgss_real)d[i];
     for (size_t s = 0; s < ns; s++)
-        if (!sec_stable_d((double)tmp[6 * s + 4], (double)tmp[6 * s + 5])) return EMGSS_EUNSTABLE;
-    for (size_t i = 0; i < 6 * ns; i++) coef[i] = tmp[i];
+        if (!sec_stable_d((double)(emgss_real)d[6 * s + 4], (double)(emgss_real)d[6 * s + 5]))
+            return EMGSS_EUNSTABLE;
+    for (size_t i = 0; i < 6 * ns; i++) coef[i] = (emgss_real)d[i];
     return EMGSS_OK;
 }
 
+/* Doubles of emgss_butter_design's buffer: butter_prep's values first, then the emgss_real
+ * rows (192 bytes in the float build instead of a 384-byte double design). */
+#define REAL_ROWS_IN_DOUBLES \
+    ((EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC) * sizeof(emgss_real) + sizeof(double) - 1) / sizeof(double))
+#define DESIGN_BUF_LEN \
+    (REAL_ROWS_IN_DOUBLES > BUTTER_TV_LEN(EMGSS_BUTTER_MAX_ORDER) ? REAL_ROWS_IN_DOUBLES \
+                                                                 : BUTTER_TV_LEN(EMGSS_BUTTER_MAX_ORDER))
+
+/* The same checks in the same order as emgss_butter_design_f64 (the rounding cannot change a
+ * double design's coefficients into non-finite ones), then the size of coef, then the
+ * stability of the rounded sections. */
 emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                  double fs_hz, emgss_real *coef, size_t coef_len, uint16_t *n_sec)
 {
-    double d[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)];
-    uint16_t ns = 0;
-    emgss_status st = emgss_butter_design_f64(order, band, f1_hz, f2_hz, fs_hz, d, EMGSS_ARRAY_LEN(d), &ns);
+    double wn[2];
+    emgss_status st = butter_args(order, band, f1_hz, f2_hz, fs_hz, wn);
+    if (st != EMGSS_OK) return st;
+    double buf[DESIGN_BUF_LEN];
+    sos_sink out = { NULL, (unsigned char *)buf, 0 };
+    size_t ns = 0;
+    butter_prep(order, band, wn, buf);
+    st = butter_sos(order, band, buf, &out, &ns);
     if (st != EMGSS_OK) return st;
     if (!coef || coef_len < EMGSS_SOS_COEF_LEN(ns)) return EMGSS_ESIZE;
-    st = to_real(d, ns, coef);
-    if (st == EMGSS_OK && n_sec) *n_sec = ns;
-    return st;
+    if (out.rounded_unstable) return EMGSS_EUNSTABLE;
+    memcpy(coef, buf, EMGSS_SOS_COEF_LEN(ns) * sizeof *coef);
+    if (n_sec) *n_sec = (uint16_t)ns;
+    return EMGSS_OK;
 }
 
 emgss_status emgss_notch_design_f64(double f0_hz, double q, double fs_hz, double *sos, size_t sos_len)
@@ -530,19 +714,24 @@ static int sos_valid(const double *sos, unsigned n_sec)
     return 1;
 }
 
+/* One section of sosfilt_zi: lfilter_zi of c scaled by the DC gain of the sections before it
+ * (*scale, then multiplied by this section's). */
+static int zi_sec(const double *c, double *scale, double *z)
+{
+    if (sec_zi(c, z) != 0) return -1;
+    z[0] = *scale * z[0];
+    z[1] = *scale * z[1];
+    /* b.sum()/a.sum(): the section's DC gain, the steady state of its step response */
+    *scale *= ((c[0] + c[1]) + c[2]) / ((c[3] + c[4]) + c[5]);
+    return 0;
+}
+
 /* sosfilt_zi on a validated cascade into out (no checks of out). */
 static int zi_core(const double *sos, unsigned n_sec, double *out)
 {
     double scale = 1.0;
-    for (unsigned s = 0; s < n_sec; s++) {
-        const double *c = sos + 6 * s;
-        double z[2];
-        if (sec_zi(c, z) != 0) return -1;
-        out[2 * s] = scale * z[0];
-        out[2 * s + 1] = scale * z[1];
-        /* b.sum()/a.sum(): the section's DC gain, the steady state of its step response */
-        scale *= ((c[0] + c[1]) + c[2]) / ((c[3] + c[4]) + c[5]);
-    }
+    for (unsigned s = 0; s < n_sec; s++)
+        if (zi_sec(sos + 6 * s, &scale, out + 2 * s) != 0) return -1;
     return 0;
 }
 
@@ -556,15 +745,24 @@ emgss_status emgss_sosfilt_zi(const double *sos, unsigned n_sec, double *zi, siz
     return EMGSS_OK;
 }
 
+/* emgss_sosfilt_zi of the exact double values of coef, section by section (no double copy of
+ * the whole cascade), rounded once to emgss_real. */
 emgss_status emgss_sos_zi(const emgss_real *coef, unsigned n_sec, emgss_real *zi, size_t zi_len)
 {
-    double d[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)], t[EMGSS_SOS_ZI_LEN(EMGSS_SOS_MAX_SEC)];
     if (!coef || n_sec < 1 || n_sec > EMGSS_SOS_MAX_SEC) return EMGSS_EINVAL;
-    for (size_t i = 0; i < EMGSS_SOS_COEF_LEN(n_sec); i++) d[i] = (double)coef[i];
-    emgss_status st = emgss_sosfilt_zi(d, n_sec, t, EMGSS_ARRAY_LEN(t));
-    if (st != EMGSS_OK) return st;
+    for (size_t i = 0; i < EMGSS_SOS_COEF_LEN(n_sec); i++)
+        if (!isfinite((double)coef[i]) || (i % 6 == 3 && coef[i] != EMGSS_R(1.0))) return EMGSS_EINVAL;
+    emgss_real t[EMGSS_SOS_ZI_LEN(EMGSS_SOS_MAX_SEC)];
+    double scale = 1.0;
+    for (unsigned s = 0; s < n_sec; s++) {
+        double c[6], z[2];
+        for (size_t i = 0; i < 6; i++) c[i] = (double)coef[6 * s + i];
+        if (zi_sec(c, &scale, z) != 0) return EMGSS_EINVAL;
+        t[2 * s] = (emgss_real)z[0];
+        t[2 * s + 1] = (emgss_real)z[1];
+    }
     if (!zi || zi_len < EMGSS_SOS_ZI_LEN(n_sec)) return EMGSS_ESIZE;
-    for (size_t i = 0; i < EMGSS_SOS_ZI_LEN(n_sec); i++) zi[i] = (emgss_real)t[i];
+    for (size_t i = 0; i < EMGSS_SOS_ZI_LEN(n_sec); i++) zi[i] = t[i];
     return EMGSS_OK;
 }
 
