@@ -25,8 +25,8 @@
  *     s2 = b2*x - a2*y
  *
  * Frames are interleaved over n_ch channels ([t0c0 t0c1 .. t1c0 ..]); each channel has its own
- * (s1, s2) per section. State layout: state[2*(ch*n_sec + k) + {0,1}] = {s1, s2} of section k
- * of channel ch.
+ * (s1, s2) per section. State layout (private; EMGSS_SOS_STATE_LEN elements): s1 and s2 of
+ * section k, channel ch at state[2 k n_ch + ch] and state[(2k + 1) n_ch + ch].
  *
  * Design reproduces scipy 1.10 exactly in structure: scipy.signal.butter(N, Wn, btype, fs=fs,
  * output='sos') = buttap -> lp2{lp,hp,bp,bs}_zpk on the pre-warped edges 4 tan(pi f/fs) ->
@@ -113,7 +113,8 @@ emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_
  * @param coef_len  length of coef in elements
  * @return as emgss_butter_design_f64; in addition EMGSS_EUNSTABLE when the ROUNDED
  *         coefficients (float build) have a section with a pole on/outside the unit circle.
- * Cost: as emgss_butter_design_f64.
+ * Cost: as emgss_butter_design_f64; stack about 1.4 KB deepest on a Cortex-M4F, float build,
+ * soft double and libm included (tools/check_budget.sh, docs/modules/filter.md).
  */
 emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                  double fs_hz, emgss_real *coef, size_t coef_len, uint16_t *n_sec);
@@ -277,7 +278,9 @@ void emgss_sos_reset(emgss_sos *f);
  * Non-finite input: a NaN/Inf sample makes that channel's output and state non-finite (IIR
  * memory) until emgss_sos_reset() or emgss_sos_set_steady(); other channels are unaffected.
  * No check is made per sample.
- * Cost: 5 mul + 4 add per section per channel per frame; no libm, no branches on data.
+ * Cost: 5 mul + 4 add per section per channel per frame; no libm, no branches on data. The
+ * block is run per group of 4 channels (then single channels), section by section, the
+ * samples innermost with the state in registers: out holds the intermediate section outputs.
  */
 void emgss_sos_process(emgss_sos *f, const emgss_real *in, emgss_real *out, size_t n_frames);
 

@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* test_filter.c: filter API: config rejection (every invalid design / init argument), the six
  * stateful tests of the SOS cascade (golden, split-block, reset, canaries, rejection,
- * non-finite), steady state, in-place, copy, sosfiltfilt edges. */
+ * non-finite), steady state, in-place, copy, every channel count against a sample-major
+ * reference, sosfiltfilt edges. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -358,6 +359,64 @@ static void test_nonfinite(void)
     }
 }
 
+/* Sample-major reference of the cascade (frame by frame, section by section, channel by
+ * channel, scipy's operation order), for the channel-grouped block loops of emgss_sos_process. */
+static void ref_cascade(const emgss_real *coef, size_t ns, size_t nch, emgss_real *st,
+                        const emgss_real *x, emgss_real *y, size_t nfr)
+{
+    for (size_t t = 0; t < nfr; t++)
+        for (size_t c = 0; c < nch; c++) {
+            emgss_real v = x[t * nch + c];
+            for (size_t k = 0; k < ns; k++) {
+                const emgss_real *q = coef + 6 * k;
+                emgss_real *s = st + 2 * (k * nch + c);
+                const emgss_real yv = q[0] * v + s[0];
+                s[0] = q[1] * v - q[4] * yv + s[1];
+                s[1] = q[2] * v - q[5] * yv;
+                v = yv;
+            }
+            y[t * nch + c] = v;
+        }
+}
+
+/* every channel count (groups of 4 and single channels) and section count: out of place, in
+ * place and in random blocks, bit-identical to the sample-major reference */
+static void test_channel_groups(void)
+{
+    enum { MAXCH = 11, NF = 157 };
+    static const struct { unsigned order; emgss_band band; } d[] = {
+        { 1, EMGSS_BAND_LOW }, { 5, EMGSS_BAND_HIGH }, { 4, EMGSS_BAND_PASS }, { 8, EMGSS_BAND_STOP },
+    };
+    static emgss_real x[NF * MAXCH], yr[NF * MAXCH], y[NF * MAXCH];
+    xt_rng r = { 77 };
+    for (size_t di = 0; di < EMGSS_ARRAY_LEN(d); di++) {
+        emgss_real coef[48];
+        uint16_t ns = 0;
+        XT_REQUIRE(emgss_butter_design(d[di].order, d[di].band, 30, 300, 1000, coef, 48, &ns) == EMGSS_OK);
+        for (size_t nch = 1; nch <= MAXCH; nch++) {
+            emgss_real sr[EMGSS_SOS_STATE_LEN(EMGSS_SOS_MAX_SEC, MAXCH)] = { 0 };
+            emgss_real st[EMGSS_SOS_STATE_LEN(EMGSS_SOS_MAX_SEC, MAXCH)];
+            make_signal(x, NF, nch, 100 + nch);
+            ref_cascade(coef, ns, nch, sr, x, yr, NF);
+            emgss_sos f;
+            const emgss_sos_cfg cfg = { coef, ns, (uint16_t)nch };
+            XT_REQUIRE(emgss_sos_init(&f, &cfg, st, EMGSS_ARRAY_LEN(st)) == EMGSS_OK);
+            emgss_sos_process(&f, x, y, NF);
+            XT_CHECK_MSG(memcmp(y, yr, NF * nch * sizeof *y) == 0, "design %zu n_ch %zu", di, nch);
+            emgss_sos_reset(&f);
+            memcpy(y, x, NF * nch * sizeof *y);
+            size_t t = 0;
+            while (t < NF) {
+                size_t k = (size_t)xt_rng_int(&r, 0, 25);
+                if (k > NF - t) k = NF - t;
+                emgss_sos_process(&f, y + t * nch, y + t * nch, k);   /* in place, in blocks */
+                t += k;
+            }
+            XT_CHECK_MSG(memcmp(y, yr, NF * nch * sizeof *y) == 0, "in place, design %zu n_ch %zu", di, nch);
+        }
+    }
+}
+
 /* steady state: constant input from zi * x0 gives a constant output H(1) x0 */
 static void test_steady(void)
 {
@@ -448,6 +507,7 @@ int main(void)
     test_reset();
     test_canaries();
     test_nonfinite();
+    test_channel_groups();
     test_steady();
     test_filtfilt_edges();
     return XT_DONE();
