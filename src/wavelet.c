@@ -427,7 +427,7 @@ emgss_status emgss_dwt_stream_init(emgss_dwt_stream *s, const emgss_dwt_stream_c
                                    emgss_real *state, size_t state_len)
 {
     if (!s || !cfg || !state) return EMGSS_EINVAL;
-    const emgss_wavelet *w = cfg->wavelet ? cfg->wavelet : emgss_wavelet_get(EMGSS_WAVELET_DB3);
+    const emgss_wavelet *w = cfg->wavelet ? cfg->wavelet : emgss_wavelet_db3();
     if (!wavelet_ok(w) || cfg->n_ch == 0 || cfg->levels == 0 ||
         cfg->levels > EMGSS_DWT_STREAM_MAX_LEVELS)
         return EMGSS_EINVAL;
@@ -522,7 +522,7 @@ void emgss_wc_cfg_default(emgss_wc_cfg *cfg, uint16_t n_ch, uint32_t frame_len)
     cfg->n_ch = n_ch;
     cfg->frame_len = frame_len;
     cfg->window_len = 0;
-    cfg->wavelet = emgss_wavelet_get(EMGSS_WAVELET_DB3);
+    cfg->wavelet = emgss_wavelet_db3();
     cfg->levels = 4;
     cfg->mode = EMGSS_DWT_MODE_SYMMETRIC;
     cfg->emit_max = 0;
@@ -555,7 +555,7 @@ static size_t lo_cascade(emgss_real *xe, size_t n, const emgss_wavelet *w, unsig
 static int wc_cfg_ok(const emgss_wc_cfg *cfg, const emgss_wavelet **wv, unsigned *levels,
                      size_t *win)
 {
-    *wv = cfg->wavelet ? cfg->wavelet : emgss_wavelet_get(EMGSS_WAVELET_DB3);
+    *wv = cfg->wavelet ? cfg->wavelet : emgss_wavelet_db3();
     *levels = cfg->levels ? cfg->levels : 4u;
     *win = cfg->window_len ? cfg->window_len : cfg->frame_len;
     if (!wavelet_ok(*wv) || (*wv)->filter_len > EMGSS_WAVELET_MAX_LEN || cfg->n_ch == 0 ||

@@ -1009,31 +1009,43 @@ static const emgss_real t_sym10[4 * 20] = {
     EMGSS_R(0.00045932942100465878),
 };
 
-static const emgss_wavelet table[EMGSS_WAVELET_COUNT] = {
-    { "db1", 2, 1, t_db1, t_db1 + 2, t_db1 + 4, t_db1 + 6 },
-    { "db2", 4, 2, t_db2, t_db2 + 4, t_db2 + 8, t_db2 + 12 },
-    { "db3", 6, 3, t_db3, t_db3 + 6, t_db3 + 12, t_db3 + 18 },
-    { "db4", 8, 4, t_db4, t_db4 + 8, t_db4 + 16, t_db4 + 24 },
-    { "db5", 10, 5, t_db5, t_db5 + 10, t_db5 + 20, t_db5 + 30 },
-    { "db6", 12, 6, t_db6, t_db6 + 12, t_db6 + 24, t_db6 + 36 },
-    { "db7", 14, 7, t_db7, t_db7 + 14, t_db7 + 28, t_db7 + 42 },
-    { "db8", 16, 8, t_db8, t_db8 + 16, t_db8 + 32, t_db8 + 48 },
-    { "db9", 18, 9, t_db9, t_db9 + 18, t_db9 + 36, t_db9 + 54 },
-    { "db10", 20, 10, t_db10, t_db10 + 20, t_db10 + 40, t_db10 + 60 },
-    { "sym2", 4, 2, t_sym2, t_sym2 + 4, t_sym2 + 8, t_sym2 + 12 },
-    { "sym3", 6, 3, t_sym3, t_sym3 + 6, t_sym3 + 12, t_sym3 + 18 },
-    { "sym4", 8, 4, t_sym4, t_sym4 + 8, t_sym4 + 16, t_sym4 + 24 },
-    { "sym5", 10, 5, t_sym5, t_sym5 + 10, t_sym5 + 20, t_sym5 + 30 },
-    { "sym6", 12, 6, t_sym6, t_sym6 + 12, t_sym6 + 24, t_sym6 + 36 },
-    { "sym7", 14, 7, t_sym7, t_sym7 + 14, t_sym7 + 28, t_sym7 + 42 },
-    { "sym8", 16, 8, t_sym8, t_sym8 + 16, t_sym8 + 32, t_sym8 + 48 },
-    { "sym9", 18, 9, t_sym9, t_sym9 + 18, t_sym9 + 36, t_sym9 + 54 },
-    { "sym10", 20, 10, t_sym10, t_sym10 + 20, t_sym10 + 40, t_sym10 + 60 },
+/* One object per wavelet (its own section with -fdata-sections): a firmware that uses only
+ * the default db3 through emgss_wavelet_db3() links db3's taps alone, not the whole table. */
+#define WAVELET(nm, len, vm) \
+    static const emgss_wavelet w_##nm = {#nm, len, vm, t_##nm, t_##nm + (len), t_##nm + 2 * (len), t_##nm + 3 * (len)}
+WAVELET(db1, 2, 1);
+WAVELET(db2, 4, 2);
+WAVELET(db3, 6, 3);
+WAVELET(db4, 8, 4);
+WAVELET(db5, 10, 5);
+WAVELET(db6, 12, 6);
+WAVELET(db7, 14, 7);
+WAVELET(db8, 16, 8);
+WAVELET(db9, 18, 9);
+WAVELET(db10, 20, 10);
+WAVELET(sym2, 4, 2);
+WAVELET(sym3, 6, 3);
+WAVELET(sym4, 8, 4);
+WAVELET(sym5, 10, 5);
+WAVELET(sym6, 12, 6);
+WAVELET(sym7, 14, 7);
+WAVELET(sym8, 16, 8);
+WAVELET(sym9, 18, 9);
+WAVELET(sym10, 20, 10);
+#undef WAVELET
+
+static const emgss_wavelet *const table[EMGSS_WAVELET_COUNT] = {
+    &w_db1, &w_db2, &w_db3, &w_db4, &w_db5, &w_db6,
+    &w_db7, &w_db8, &w_db9, &w_db10, &w_sym2, &w_sym3,
+    &w_sym4, &w_sym5, &w_sym6, &w_sym7, &w_sym8, &w_sym9,
+    &w_sym10,
 };
 
 const emgss_wavelet *emgss_wavelet_get(emgss_wavelet_id id)
 {
     /* unsigned compare also rejects negative ids */
     if ((unsigned)id >= (unsigned)EMGSS_WAVELET_COUNT) return NULL;
-    return &table[id];
+    return table[id];
 }
+
+const emgss_wavelet *emgss_wavelet_db3(void) { return &w_db3; }

@@ -96,6 +96,11 @@ typedef struct emgss_wavelet {
  *  in [0, EMGSS_WAVELET_COUNT). Cost O(1). */
 const emgss_wavelet *emgss_wavelet_get(emgss_wavelet_id id);
 
+/** db3, the paper's wavelet: the same object as emgss_wavelet_get(EMGSS_WAVELET_DB3). It
+ *  references db3 alone, so a firmware that needs only the default links only db3's taps
+ *  (with --gc-sections) instead of every built-in wavelet (about 4 KB of flash in float). */
+const emgss_wavelet *emgss_wavelet_db3(void);
+
 /** The built-in wavelet by pywt name ("db3", "sym8", "haar"; lower case, exact).
  *  @return a static constant table, or NULL for an unknown name or name == NULL. O(19) strcmp. */
 const emgss_wavelet *emgss_wavelet_find(const char *name);

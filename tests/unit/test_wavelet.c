@@ -59,6 +59,7 @@ static void test_tables(void)
     }
     XT_CHECK(emgss_wavelet_find("haar") == W(EMGSS_WAVELET_DB1));
     XT_CHECK(emgss_wavelet_find("db3") == W(EMGSS_WAVELET_DB3));
+    XT_CHECK(emgss_wavelet_db3() == W(EMGSS_WAVELET_DB3));
     XT_CHECK(W(EMGSS_WAVELET_DB3)->filter_len == 6);   /* named by vanishing moments */
     XT_CHECK(emgss_wavelet_find("sym10")->filter_len == 20);
     XT_CHECK(emgss_wavelet_find("db11") == NULL);
