@@ -28,9 +28,9 @@ void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg)
 
 static int all_finite(const emgss_real *v, size_t len)
 {
-    for (size_t i = 0; i < len; i++)
-        if (!emgss_isfinite(v[i])) return 0;
-    return 1;
+    emgss_real chk = EMGSS_R(0.0);   /* v - v is 0 for a finite v, NaN otherwise */
+    for (size_t i = 0; i < len; i++) chk += v[i] - v[i];
+    return emgss_isfinite(chk) ? 1 : 0;
 }
 
 /* dst (n*n) <- lower triangle of src, mirrored: an exactly symmetric copy. */
@@ -99,10 +99,11 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
 {
     const size_t cap = EMGSS_ARRAY_LEN(k->dev) / 4u;
     emgss_real *d = k->dev, *e = d + cap, *f = e + cap, *g = f + cap;
-    for (size_t r = 0; r < len; r++)
-        for (size_t c = 0; c <= r; c++) C[r * ld + c] = EMGSS_R(0.0);
+    /* The first block of points assigns C, later blocks add (0 + t == t: the same sums as
+     * starting from a zeroed C, without the zeroing pass). */
+    int first = 1;
     size_t i = 1;
-    for (; i + 3 < ns; i += 4) {
+    for (; i + 3 < ns; i += 4, first = 0) {
         const emgss_real *y0 = Y + i * len, *y1 = y0 + len, *y2 = y1 + len, *y3 = y2 + len;
         for (size_t r = 0; r < len; r++) {
             d[r] = y0[r] - mean[r];
@@ -113,7 +114,10 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
         for (size_t r = 0; r < len; r++) {
             emgss_real *cr = C + r * ld;
             const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
-            for (size_t c = 0; c <= r; c++) cr[c] += (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
+            if (first)
+                for (size_t c = 0; c <= r; c++) cr[c] = (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
+            else
+                for (size_t c = 0; c <= r; c++) cr[c] += (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
         }
     }
     if (i + 1 < ns) {   /* ns - 1 = 2n is even: at most one pair is left */
@@ -125,7 +129,10 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
         for (size_t r = 0; r < len; r++) {
             emgss_real *cr = C + r * ld;
             const emgss_real dr = d[r], er = e[r];
-            for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c] + er * e[c];
+            if (first)
+                for (size_t c = 0; c <= r; c++) cr[c] = dr * d[c] + er * e[c];
+            else
+                for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c] + er * e[c];
         }
     }
     const emgss_real w0 = k->Wc[0], w1 = k->Wc[1];
