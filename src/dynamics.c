@@ -158,27 +158,24 @@ emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, e
         }
     }
     emgss_real chk = EMGSS_R(0.0);   /* 0 if every value is finite, NaN otherwise */
-    for (unsigned i = 0; i < m->n_state; i++) chk += xn[i] - xn[i];
+    for (unsigned j = 0; j < m->n_joints; j++)
+        chk += (xn[3 * j] - xn[3 * j]) + (xn[3 * j + 1] - xn[3 * j + 1]) + (xn[3 * j + 2] - xn[3 * j + 2]);
     if (!fin(chk)) return EMGSS_EMODEL;
-    for (unsigned i = 0; i < m->n_state; i++) x_next[i] = xn[i];
+    for (unsigned j = 0; j < m->n_joints; j++) {
+        x_next[3 * j] = xn[3 * j];
+        x_next[3 * j + 1] = xn[3 * j + 1];
+        x_next[3 * j + 2] = xn[3 * j + 2];
+    }
     return EMGSS_OK;
 }
 
 /* Eq. 18 per channel and feature, in numpy's left-to-right order:
  *     acc + c0 v + c1 q + c2 v^2 + c3 q^2 + c4 v q     (c4 v q = (c4 v) q)
- * v^2 and q^2 of each joint are formed once per call (the same products, so the same bits). */
+ * v^2 and q^2 are formed once per channel (the same products, so the same bits). */
 emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
 {
     const emgss_dyn_model *m = (const emgss_dyn_model *)user;
     EMGSS_ASSERT(m != NULL && x != NULL && (z != NULL || m->n_meas == 0));
-    emgss_real v[EMGSS_DYN_MAX_JOINTS], q[EMGSS_DYN_MAX_JOINTS];
-    emgss_real vv[EMGSS_DYN_MAX_JOINTS], qq[EMGSS_DYN_MAX_JOINTS];
-    for (unsigned j = 0; j < m->n_joints; j++) {
-        v[j] = x[3 * j + 1];
-        q[j] = x[3 * j + 2];
-        vv[j] = v[j] * v[j];
-        qq[j] = q[j] * q[j];
-    }
     emgss_real zz[EMGSS_DYN_MAX_MEAS];
     /* chk: one finiteness test for all values (y - y is 0 for a finite y, NaN otherwise) */
     emgss_real chk = EMGSS_R(0.0);
@@ -186,7 +183,7 @@ emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
     for (unsigned c = 0; c < m->n_channels; c++) {
         const emgss_dyn_channel *ch = &m->channels[c];
         const unsigned ja = ch->joint[0], nf = ch->n_feat;   /* nf is 1 or 2 */
-        const emgss_real va = v[ja], qa = q[ja], vva = vv[ja], qqa = qq[ja];
+        const emgss_real va = x[3 * ja + 1], qa = x[3 * ja + 2], vva = va * va, qqa = qa * qa;
         emgss_real y[EMGSS_DYN_MAX_FEAT];
         for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {   /* fixed trip count */
             const emgss_real *cf = ch->c[f];   /* rows f >= nf are computed, never stored */
@@ -194,7 +191,7 @@ emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
         }
         if (ch->n_joints == 2) {
             const unsigned jb = ch->joint[1];
-            const emgss_real vb = v[jb], qb = q[jb], vvb = vv[jb], qqb = qq[jb];
+            const emgss_real vb = x[3 * jb + 1], qb = x[3 * jb + 2], vvb = vb * vb, qqb = qb * qb;
             for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {
                 const emgss_real *cf = ch->c[f];
                 const emgss_real t = y[f] + cf[6] * vb + cf[7] * qb + cf[8] * vvb + cf[9] * qqb +

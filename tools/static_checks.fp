@@ -8,6 +8,6 @@ clang-tidy|clang-analyzer-core.uninitialized.Assign|src/offline/sim.c|kj[jm].sin
 clang-tidy|clang-analyzer-core.uninitialized.Assign|src/filter_design.c|sos[0] *= k|the loop above writes every section (np_ == nz == 0 on this path means all poles were paired into sections)
 clang-tidy|clang-analyzer-core.NonNullParamChecker|src/io/io_writer.c|strrchr(w->dst_path, '/')|dst_path is NULL only for stdout writers, which returned above
 clang-tidy|clang-analyzer-core.DivideZero|src/wavelet.c|ptrdiff_t q = a / b|fdiv is documented and only called with b > 0 (the filter length or 2)
-clang-tidy|clang-analyzer-core.CallAndMessage|src/dynamics.c|if (!fin(xn[i])) return EMGSS_EMODEL;|xn[0..n_state-1] is written by the loop above (n_state == 3 n_joints, set by emgss_dyn_init)
+clang-tidy|clang-analyzer-core.uninitialized.Assign|src/dynamics.c|z[i] = zz[i]|zz[0..k-1] is written by the channel loop above: k advances by exactly the n_feat values each channel stores
 clang-tidy|performance-no-int-to-ptr|src/dynamics.c|(void *)(uintptr_t)m|deliberate: drops const for the callback's void *user without -Wcast-qual noise; f never writes through it
 clang-tidy|clang-analyzer-unix.Malloc|src/io/io_reader.c|d[n] = '\0';|malloc(n + 1) is never a zero-size allocation (the analyzer assumes n == SIZE_MAX, impossible for a length of bytes in memory)
