@@ -273,10 +273,6 @@ static int ridge_row_diff(const tdata *t, size_t k, size_t nz, unsigned lags, un
     return 1;
 }
 
-/* One ridge read-out per joint from the lagged log-features, lambda by blocked 4-fold CV.
- * vel = 0: theta_j from the lags (p = L nz columns); vel = 1: thd_j from the lag differences
- * (p = (L - 1) nz), mapped back to lag weights. Writes w[j][1 + L nz] (emgss_real, the cfg's
- * layout), var[j] (the CV mean squared error), *lambda. */
 typedef emgss_real ridge_wrow[1 + EMGSS_EST_RIDGE_MAX];
 
 /* Lag weights of the solved ridge columns: as they are (angle) or from the lag differences
@@ -294,6 +290,16 @@ static void ridge_store(const double *wj, int vel, unsigned lags, size_t nz, emg
         }
 }
 
+/* The regression row of frame k for the angle (vel = 0) or the velocity read-out. */
+static int ridge_row_for(int vel, const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step, double *row)
+{
+    return vel ? ridge_row_diff(t, k, nz, lags, step, row) : ridge_row(t, k, nz, lags, step, row);
+}
+
+/* One ridge read-out per joint from the lagged log-features, lambda by blocked 4-fold CV.
+ * vel = 0: theta_j from the lags (p = L nz columns); vel = 1: thd_j from the lag differences
+ * (p = (L - 1) nz), mapped back to lag weights. Writes w[j][1 + L nz] (emgss_real, the cfg's
+ * layout), var[j] (the CV mean squared error), *lambda. */
 static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
                      unsigned step, int vel, emgss_real (*w_out)[1 + EMGSS_EST_RIDGE_MAX], double *var_out,
                      double *lambda_out, ridge_wrow (*fold_w)[NJ_MAX])
@@ -331,9 +337,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
         const size_t nf = td[t].nf;
         tgt = vel ? td[t].thd : td[t].th;
         for (size_t k = 0; k < nf; k++) {
-            if (!td[t].use[k]) continue;
-            if (!(vel ? ridge_row_diff(&td[t], k, nz, lags, step, row + 1) : ridge_row(&td[t], k, nz, lags, step, row + 1)))
-                continue;
+            if (!td[t].use[k] || !ridge_row_for(vel, &td[t], k, nz, lags, step, row + 1)) continue;
             row[0] = 1.0;
             const double *y = tgt + k * nj;
             unsigned fk = (unsigned)(k * N_FOLD / nf);
@@ -359,10 +363,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
                 const size_t nf = td[t].nf;
                 tgt = vel ? td[t].thd : td[t].th;
                 for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
-                    if (!td[t].use[k]) continue;
-                    if (!(vel ? ridge_row_diff(&td[t], k, nz, lags, step, row + 1)
-                              : ridge_row(&td[t], k, nz, lags, step, row + 1)))
-                        continue;
+                    if (!td[t].use[k] || !ridge_row_for(vel, &td[t], k, nz, lags, step, row + 1)) continue;
                     for (unsigned j = 0; j < nj; j++) {
                         const double *wj = w + j * p1;
                         double yh = wj[0];
@@ -441,9 +442,8 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+                c->load_kg = trials[t].load_kg;   /* before init: the cfg is borrowed */
                 if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
-                c->load_kg = trials[t].load_kg;
-                (void)emgss_est_set_load(est, trials[t].load_kg);
                 size_t got = emgss_est_process(est, trials[t].emg, lo * fl, o, nmax);
                 (void)emgss_est_set_state(est, NULL, NULL);
                 got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
@@ -456,6 +456,8 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
                 }
             }
         }
+    /* Q is diagonal here (step 5 writes only its diagonal), so scaling a joint's three
+     * diagonal entries is what the runs above evaluated */
     for (unsigned j = 0; j < nj; j++) {
         unsigned best = 1; /* 1.0 on ties */
         for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[qi][j] < err[best][j]) best = qi;
