@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-/* internal/linalg.c: Cholesky with failure detection, triangular solves, symmetrisation. */
+/* internal/linalg.c: Cholesky with failure detection and triangular solves. */
 #include "internal/linalg.h"
 #include "internal/math.h"
 
@@ -49,20 +49,4 @@ void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_
         b[ii] = yi;
         for (size_t k = 0; k < ii; k++) b[k] -= li[k] * yi;
     }
-}
-
-void emgss__mirror_lower(emgss_real *A, size_t n, size_t ld)
-{
-    for (size_t i = 1; i < n; i++)
-        for (size_t j = 0; j < i; j++) A[j * ld + i] = A[i * ld + j];
-}
-
-void emgss__symmetrize(emgss_real *A, size_t n, size_t ld)
-{
-    for (size_t i = 1; i < n; i++)
-        for (size_t j = 0; j < i; j++) {
-            const emgss_real s = EMGSS_R(0.5) * (A[i * ld + j] + A[j * ld + i]);
-            A[i * ld + j] = s;
-            A[j * ld + i] = s;
-        }
 }

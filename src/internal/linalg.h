@@ -35,10 +35,4 @@ void emgss__solve_lower(const emgss_real *L, size_t n, size_t ld, const emgss_re
 void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
                           emgss_real *b);
 
-/** Copy the strict lower triangle onto the strict upper one (A becomes exactly symmetric). */
-void emgss__mirror_lower(emgss_real *A, size_t n, size_t ld);
-
-/** A <- (A + A^T)/2 (exactly symmetric afterwards). */
-void emgss__symmetrize(emgss_real *A, size_t n, size_t ld);
-
 #endif

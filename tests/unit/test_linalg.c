@@ -113,21 +113,5 @@ int main(void)
         XT_EQ_INT(emgss__chol_lower(I1, 0, 1, NULL), EMGSS_OK);  /* n = 0: nothing to do */
     }
 
-    /* mirror and symmetrize give exactly symmetric matrices */
-    {
-        emgss_real A[4 * 5];
-        for (size_t i = 0; i < 20; i++) A[i] = (emgss_real)xt_rng_range(&g, -1, 1);
-        emgss_real B[20];
-        const emgss_real pad0 = A[4], pad1 = A[9];
-        memcpy(B, A, sizeof B);
-        emgss__mirror_lower(A, 4, 5);
-        emgss__symmetrize(B, 4, 5);
-        for (size_t i = 0; i < 4; i++)
-            for (size_t j = 0; j < 4; j++) {
-                XT_CHECK(A[i * 5 + j] == A[j * 5 + i]);
-                XT_CHECK(B[i * 5 + j] == B[j * 5 + i]);
-            }
-        XT_CHECK(A[4] == pad0 && A[9] == pad1 && B[4] == pad0 && B[9] == pad1);  /* padding */
-    }
     return XT_DONE();
 }
