@@ -188,6 +188,9 @@ static emgss_status check_cfg(const emgss_est_cfg *c)
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N || emgss_est_meas_len(c) > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
     if (c->ridge_n_lags && (size_t)c->ridge_n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
     if (c->ridge_vel > 1) return EMGSS_EINVAL;
+    if (!(c->ridge_gate >= 0)) return EMGSS_EINVAL;
+    if (c->ridge_n_quad > c->ridge_n_lags || (size_t)c->ridge_n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX)
+        return EMGSS_EINVAL;
     for (unsigned j = 0; j < c->n_joints; j++) {
         if (!(c->theta_min_rad[j] < c->theta_max_rad[j])) return EMGSS_EINVAL;
     }
@@ -402,6 +405,19 @@ static emgss_real ridge_dot(const emgss_est *est, const emgss_real *w, size_t ne
     return acc;
 }
 
+/* The quadratic part of an angle read-out: sum of wq[l nf + i] hist(l)[i]^2 over the
+ * ridge_n_quad most recent lags. */
+static emgss_real ridge_quad(const emgss_est *est, const emgss_real *wq, size_t newest, size_t nf, size_t step)
+{
+    emgss_real acc = EMGSS_R(0.0);
+    for (size_t l = 0; l < est->cfg->ridge_n_quad; l++) {
+        size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
+        const emgss_real *r = est->ridge_hist + slot * nf, *wl = wq + l * nf;
+        for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i] * r[i];
+    }
+    return acc;
+}
+
 /* The ridge sensor: push this frame's log-features and evaluate theta_j (and thd_j when
  * ridge_vel is on, into vel[]). Returns 1 when the history is full and the read-outs were
  * computed. */
@@ -417,9 +433,30 @@ static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th, em
     if (est->ridge_filled < est->ridge_span) return 0;
     for (unsigned j = 0; j < c->n_joints; j++) {
         th[j] = ridge_dot(est, c->ridge_w[j], newest, nf, step);
+        if (c->ridge_n_quad) th[j] += ridge_quad(est, c->ridge_wq[j], newest, nf, step);
         vel[j] = c->ridge_vel ? ridge_dot(est, c->ridge_wv[j], newest, nf, step) : EMGSS_R(0.0);
     }
     return 1;
+}
+
+/* The read-outs' innovation gate: after the predict, joint j's angle read-out z[M + j] is
+ * compared with the prior angle; beyond ridge_gate standard deviations of the innovation
+ * (prior variance plus the read-out's R entry) both of the joint's read-outs leave this
+ * frame's update. */
+static void gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *present)
+{
+    const emgss_est_cfg *c = est->cfg;
+    const size_t base = (size_t)c->n_ch * c->n_feat, nr = ridge_joints(c), m = est->n_meas, n = est->n_state;
+    const emgss_real g2 = c->ridge_gate * c->ridge_gate;
+    for (size_t j = 0; j < nr; j++) {
+        if (!present[base + j]) continue;
+        const emgss_real nu = z[base + j] - est->ukf.x[3 * j + 2];
+        const emgss_real s = est->ukf.P[(3 * j + 2) * n + 3 * j + 2] + c->R[(base + j) * m + base + j];
+        if (nu * nu > g2 * s) {
+            present[base + j] = 0;
+            if (ridge_vel_joints(c)) present[base + nr + j] = 0;
+        }
+    }
 }
 
 /* Everything that happens once per frame, given the frame's raw features. */
@@ -490,6 +527,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     emgss_status st = emgss_ukf_predict(&est->ukf, est->a_prev, c->Q, est->dt_s);
     int failed = 0;
     if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_PREDICT_FAILED; failed = 1; }
+    if (c->ridge_gate > 0 && est->ridge_span) gate_ridge(est, z, present);
     if (!c->open_loop) {
         st = emgss_ukf_update_masked(&est->ukf, z, c->R, EMGSS_UKF_R_FULL, present);
         if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_UPDATE_FAILED; failed = 1; }

@@ -67,6 +67,9 @@ typedef struct emgss_calib_opts {
     int q_select;              /**< EMGSS model: scale each joint's Q by the factor of
                                     {0.5, 1, 2, 4, 8} with the least blocked-CV angle error of
                                     the whole estimator (default 1) */
+    unsigned ridge_quad;       /**< EMGSS model: the angle read-out also gets the squares of the
+                                    log-features of this many most recent lags (ridge_n_quad;
+                                    fewer when over EMGSS_EST_RIDGE_QMAX weights; 0 = off) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {

@@ -60,6 +60,9 @@ extern "C" {
 #define EMGSS_EST_MAX_JOINTS 4u
 /** Ridge read-out: at most this many weights per joint (lags x channels x features). */
 #define EMGSS_EST_RIDGE_MAX 256u
+/** Ridge read-out: at most this many quadratic weights per joint (ridge_n_quad x channels x
+ *  features). */
+#define EMGSS_EST_RIDGE_QMAX 128u
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */
@@ -127,6 +130,16 @@ typedef struct emgss_est_cfg {
     emgss_real ridge_wv[EMGSS_EST_MAX_JOINTS][1 + EMGSS_EST_RIDGE_MAX];
     emgss_real ridge_vel_var[EMGSS_EST_MAX_JOINTS]; /**< informational: (rad/s)^2, the CV
                                     variance calibration put on R's diagonal */
+    /* quadratic terms of the angle read-out: theta_j += sum_i wq[j][i] lf_i^2 over the squared
+     * log-features lf of the ridge_n_quad most recent lags (i lag-major, as ridge_w); 0 = off
+     * (the default); ridge_n_quad <= ridge_n_lags, ridge_n_quad n_ch n_feat <=
+     * EMGSS_EST_RIDGE_QMAX */
+    uint8_t ridge_n_quad;
+    emgss_real ridge_wq[EMGSS_EST_MAX_JOINTS][EMGSS_EST_RIDGE_QMAX];
+    /* innovation gate of the read-outs: joint j's read-outs (angle and velocity) are left out of
+     * this frame's update when (theta_j - prior angle)^2 > ridge_gate^2 (P-_angle + R_jj);
+     * 0 = off (the default); >= 0 */
+    emgss_real ridge_gate;
     /* joint limits */
     emgss_real theta_min_rad[EMGSS_EST_MAX_JOINTS];
     emgss_real theta_max_rad[EMGSS_EST_MAX_JOINTS];

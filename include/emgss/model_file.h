@@ -52,7 +52,7 @@ extern "C" {
 #endif
 
 /** The model-file format version this emgss writes (and the newest it reads). */
-#define EMGSS_MODEL_FILE_VERSION 2u /* 2: ridge_vel, ridge_vel_var, ridge_wv */
+#define EMGSS_MODEL_FILE_VERSION 3u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq */
 
 /** Largest model file the reader accepts, in bytes (a full cfg is about 100 kB). */
 #define EMGSS_MODEL_FILE_MAX_BYTES (16u << 20)

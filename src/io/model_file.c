@@ -164,6 +164,19 @@ const emgss__mf_key emgss__mf_keys[] = {
      NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(RIDGE), 2, 2, NULL,
      "ridge_wv.J = w0 w1 .. (only when ridge_vel = 1): thd_j (rad/s) = w0 + sum_i w_i "
      "log(max(feature_i, 1e-6)), the same features as ridge_w"},
+    /* quadratic terms of the angle read-out (model-file version 3) */
+    {"ridge_n_quad", "ridge_n_quad", NOIDX, OFF(ridge_n_quad), {0, 0}, NULL, 0,
+     {"ridge_n_quad", "", T(U8), 0, 0, 255, 0u, NULL}, D(NONE), 0, 3, NULL,
+     "most recent lags whose squared log-features enter theta_j, 0 = off; <= ridge_n_lags, "
+     "ridge_n_quad n_ch n_feat <= 128"},
+    {"ridge_wq", "ridge_wq[%u]", {D(QJOINT), D(NONE)}, OFF(ridge_wq), {sizeof(emgss_real) * EMGSS_EST_RIDGE_QMAX, 0},
+     NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(QUAD), 2, 3, NULL,
+     "ridge_wq.J = q0 q1 .. (only when ridge_n_quad > 0): theta_j (rad) += sum_i q_i "
+     "log(max(feature_i, 1e-6))^2, ridge_n_quad n_ch n_feat values, i lag-major over the most recent lags"},
+    {"ridge_gate", "ridge_gate", NOIDX, OFF(ridge_gate), {0, 0}, NULL, 0,
+     {"ridge_gate", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(NONE), 2, 3, NULL,
+     "innovation gate of the read-outs in standard deviations, 0 = off: joint j's read-outs leave a "
+     "frame's update when (theta_j - prior angle)^2 > ridge_gate^2 (prior variance + R)"},
     /* ---- joint limits ---- */
     VECTOR(theta_min_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, "joint limits", "rad, n_joints values"),
     VECTOR(theta_max_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, NULL, "rad, n_joints values (> theta_min_rad)"),
@@ -190,6 +203,13 @@ static size_t meas_len(const emgss_est_cfg *c)
 
 static size_t ridge_n(const emgss_est_cfg *c) { return (size_t)c->ridge_n_lags * c->n_ch * c->n_feat; }
 
+static size_t quad_n(const emgss_est_cfg *c) { return (size_t)c->ridge_n_quad * c->n_ch * c->n_feat; }
+
+static size_t quad_joints(const emgss_est_cfg *c)
+{
+    return c->ridge_n_lags && c->ridge_n_quad ? (size_t)c->n_joints : 0u;
+}
+
 size_t emgss__mf_dim_count(emgss__mf_dim d, const emgss_est_cfg *c, size_t i0)
 {
     switch (d) {
@@ -206,6 +226,8 @@ size_t emgss__mf_dim_count(emgss__mf_dim d, const emgss_est_cfg *c, size_t i0)
         return i0 < EMGSS_EST_MAX_CH ? (size_t)EMGSS_DYN_MEAS_REG_LEN(c->channels[i0].n_joints) : 0u;
     case EMGSS__MF_D_RIDGE: return 1u + ridge_n(c);
     case EMGSS__MF_D_VJOINT: return vel_joints(c);
+    case EMGSS__MF_D_QUAD: return quad_n(c);
+    case EMGSS__MF_D_QJOINT: return quad_joints(c);
     }
     return 0;
 }
@@ -226,6 +248,8 @@ static size_t dim_cap(emgss__mf_dim d)
     case EMGSS__MF_D_CHCOEF: return EMGSS_DYN_CH_NCOEF;
     case EMGSS__MF_D_RIDGE: return 1u + EMGSS_EST_RIDGE_MAX;
     case EMGSS__MF_D_VJOINT: return EMGSS_EST_MAX_JOINTS;
+    case EMGSS__MF_D_QUAD: return EMGSS_EST_RIDGE_QMAX;
+    case EMGSS__MF_D_QJOINT: return EMGSS_EST_MAX_JOINTS;
     }
     return 0;
 }
@@ -245,6 +269,8 @@ static const char *dim_what(emgss__mf_dim d)
     case EMGSS__MF_D_CHCOEF: return "6 for a one-joint channel, 12 for two joints";
     case EMGSS__MF_D_RIDGE: return "1 + ridge_n_lags n_ch n_feat";
     case EMGSS__MF_D_VJOINT: return "n_joints with ridge_vel = 1 and ridge_n_lags > 0, else 0";
+    case EMGSS__MF_D_QUAD: return "ridge_n_quad n_ch n_feat";
+    case EMGSS__MF_D_QJOINT: return "n_joints with ridge_n_quad > 0 and ridge_n_lags > 0, else 0";
     case EMGSS__MF_D_NONE: break;
     }
     return "";
@@ -498,6 +524,13 @@ static const char *check_dims(const emgss_est_cfg *c, char *msg, size_t cap, con
         *key_name = "ridge_n_lags";
         snprintf(msg, cap, "ridge_n_lags n_ch n_feat = %zu exceeds EMGSS_EST_RIDGE_MAX = %u", ridge_n(c),
                  (unsigned)EMGSS_EST_RIDGE_MAX);
+        return msg;
+    }
+    if (c->ridge_n_quad > c->ridge_n_lags || quad_n(c) > EMGSS_EST_RIDGE_QMAX) {
+        *key_name = "ridge_n_quad";
+        snprintf(msg, cap, "ridge_n_quad = %u must be <= ridge_n_lags = %u and ridge_n_quad n_ch n_feat = %zu <= "
+                 "EMGSS_EST_RIDGE_QMAX = %u", (unsigned)c->ridge_n_quad, (unsigned)c->ridge_n_lags, quad_n(c),
+                 (unsigned)EMGSS_EST_RIDGE_QMAX);
         return msg;
     }
     if (c->input == EMGSS_EST_RAW && !(c->fs_hz >= 500.0 && c->fs_hz <= 4000.0)) {

@@ -33,8 +33,11 @@ typedef enum emgss__mf_dim {
     EMGSS__MF_D_CHFEAT,  /**< channels[i0].n_feat */
     EMGSS__MF_D_CHCOEF,  /**< 6 or 12 (channels[i0].n_joints) */
     EMGSS__MF_D_RIDGE,   /**< 1 + ridge_n_lags n_ch n_feat */
-    EMGSS__MF_D_VJOINT   /**< n_joints when the velocity read-out is on (ridge_n_lags and
+    EMGSS__MF_D_VJOINT,  /**< n_joints when the velocity read-out is on (ridge_n_lags and
                               ridge_vel), else 0 */
+    EMGSS__MF_D_QUAD,    /**< ridge_n_quad n_ch n_feat (quadratic read-out weights) */
+    EMGSS__MF_D_QJOINT   /**< n_joints when the quadratic terms are on (ridge_n_lags and
+                              ridge_n_quad), else 0 */
 } emgss__mf_dim;
 
 /** Range flags. */

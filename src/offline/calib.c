@@ -38,6 +38,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->ridge_lags = 16;
     o->ridge_lag_step = 6;
     o->ridge_vel = 1;
+    o->ridge_quad = 16;
     o->q_select = 1;
     o->limit_margin = 0.05;
 }
@@ -273,14 +274,26 @@ static int ridge_row_diff(const tdata *t, size_t k, size_t nz, unsigned lags, un
     return 1;
 }
 
-typedef emgss_real ridge_wrow[1 + EMGSS_EST_RIDGE_MAX];
+/* One read-out's weights: ridge_w's layout (1 + EMGSS_EST_RIDGE_MAX), then the quadratic
+ * weights (ridge_wq's layout, EMGSS_EST_RIDGE_QMAX). */
+#define RIDGE_QOFF (1u + EMGSS_EST_RIDGE_MAX)
+typedef emgss_real ridge_wrow[RIDGE_QOFF + EMGSS_EST_RIDGE_QMAX];
+
+/* Copy one read-out into the cfg's arrays (wq may be NULL: the velocity read-out). */
+static void ridge_put(const emgss_real *src, emgss_real *w, emgss_real *wq)
+{
+    memcpy(w, src, RIDGE_QOFF * sizeof *w);
+    if (wq) memcpy(wq, src + RIDGE_QOFF, EMGSS_EST_RIDGE_QMAX * sizeof *wq);
+}
 
 /* Lag weights of the solved ridge columns: as they are (angle) or from the lag differences
- * (velocity: sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0). */
-static void ridge_store(const double *wj, int vel, unsigned lags, size_t nz, emgss_real *dst)
+ * (velocity: sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0);
+ * the angle's nq nz quadratic columns follow its L nz linear ones. */
+static void ridge_store(const double *wj, int vel, unsigned lags, unsigned nq, size_t nz, emgss_real *dst)
 {
     memset(dst, 0, sizeof(ridge_wrow));
     dst[0] = (emgss_real)wj[0];
+    for (size_t i = 0; !vel && i < (size_t)nq * nz; i++) dst[RIDGE_QOFF + i] = (emgss_real)wj[1 + (size_t)lags * nz + i];
     for (unsigned l = 0; l < lags; l++)
         for (size_t i = 0; i < nz; i++) {
             double v;
@@ -290,28 +303,47 @@ static void ridge_store(const double *wj, int vel, unsigned lags, size_t nz, emg
         }
 }
 
-/* The regression row of frame k for the angle (vel = 0) or the velocity read-out. */
-static int ridge_row_for(int vel, const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step, double *row)
+/* The regression row of frame k for the angle (vel = 0: the lags, then the squares of the nq
+ * most recent lags) or the velocity read-out. */
+static int ridge_row_for(int vel, unsigned nq, const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step,
+                         double *row)
 {
-    return vel ? ridge_row_diff(t, k, nz, lags, step, row) : ridge_row(t, k, nz, lags, step, row);
+    if (vel) return ridge_row_diff(t, k, nz, lags, step, row);
+    if (!ridge_row(t, k, nz, lags, step, row)) return 0;
+    for (size_t i = 0; i < (size_t)nq * nz; i++) row[(size_t)lags * nz + i] = row[i] * row[i];
+    return 1;
 }
 
 /* One ridge read-out per joint from the lagged log-features, lambda by blocked 4-fold CV.
- * vel = 0: theta_j from the lags (p = L nz columns); vel = 1: thd_j from the lag differences
- * (p = (L - 1) nz), mapped back to lag weights. Writes w[j][1 + L nz] (emgss_real, the cfg's
- * layout), var[j] (the CV mean squared error), *lambda. */
+ * vel = 0: theta_j from the lags (L nz columns) and the squares of the nq' most recent lags
+ * (nq' nz columns), nq' chosen with lambda by the same CV from {0, 2, 4, 8, 16} up to nq (and
+ * nq itself); vel = 1: thd_j from the lag differences ((L - 1) nz columns), mapped back to lag
+ * weights. Writes w[j] (emgss_real, ridge_wrow layout), var[j] (the CV mean squared error),
+ * *lambda, *nq_out (the chosen nq'; 0 for vel). */
+#define NQ_GRID 6
 static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
-                     unsigned step, int vel, emgss_real (*w_out)[1 + EMGSS_EST_RIDGE_MAX], double *var_out,
-                     double *lambda_out, ridge_wrow (*fold_w)[NJ_MAX])
+                     unsigned step, int vel, unsigned nq, ridge_wrow *w_out, double *var_out,
+                     double *lambda_out, unsigned *nq_out, ridge_wrow (*fold_w)[NJ_MAX])
 {
     const size_t nz = (size_t)b->n_ch * b->n_feat, pl = ridge_cols(b, lags);
-    const size_t p = vel ? pl - nz : pl, p1 = p + 1;
-    if (pl + 1 > EMGSS_LSQ_MAX_P || pl > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS || (vel && lags < 2)) return -1;
+    if (vel) nq = 0;
+    const size_t p = (vel ? pl - nz : pl) + (size_t)nq * nz, p1 = p + 1;
+    if (p1 > EMGSS_LSQ_MAX_P || pl > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS || (vel && lags < 2) ||
+        nq > lags || (size_t)nq * nz > EMGSS_EST_RIDGE_QMAX)
+        return -1;
     static const double lambdas[] = {1e-4, 1e-3, 1e-2, 1e-1, 1.0};
+    static const unsigned nq_grid[NQ_GRID - 1] = {0, 2, 4, 8, 16};
     enum { N_FOLD = 4, N_LAMBDA = 5 };
-    double *row = malloc(p1 * sizeof *row), *w = malloc(nj * p1 * sizeof *w);
+    /* the candidate models: the leading 1 + p - (nq - nq') nz columns */
+    unsigned nqc[NQ_GRID];
+    size_t psub[NQ_GRID], n_sub = 0;
+    for (unsigned g = 0; g < NQ_GRID - 1; g++)
+        if (nq_grid[g] < nq) { nqc[n_sub] = nq_grid[g]; psub[n_sub++] = p1 - (size_t)(nq - nq_grid[g]) * nz; }
+    nqc[n_sub] = nq;
+    psub[n_sub++] = p1;
+    double *row = malloc(p1 * sizeof *row), *w = malloc(n_sub * nj * p1 * sizeof *w);
     emgss_lsq acc[N_FOLD + 1], mrg[N_FOLD];
-    double cv_err[N_LAMBDA][NJ_MAX];
+    double cv_err[N_LAMBDA][NQ_GRID][NJ_MAX];
     int rc = -1;
     memset(cv_err, 0, sizeof cv_err);
     memset(acc, 0, sizeof acc);
@@ -337,7 +369,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
         const size_t nf = td[t].nf;
         tgt = vel ? td[t].thd : td[t].th;
         for (size_t k = 0; k < nf; k++) {
-            if (!td[t].use[k] || !ridge_row_for(vel, &td[t], k, nz, lags, step, row + 1)) continue;
+            if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
             row[0] = 1.0;
             const double *y = tgt + k * nj;
             unsigned fk = (unsigned)(k * N_FOLD / nf);
@@ -355,45 +387,50 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     if (n_used == 0) goto out;
     for (unsigned li = 0; li < N_LAMBDA; li++)
         for (unsigned f = 0; f < N_FOLD; f++) {
-            if (emgss__lsq_solve(&acc[f], lambdas[li], w, NULL) != 0) {
-                for (unsigned j = 0; j < nj; j++) cv_err[li][j] = DINF;
+            if (emgss__lsq_solve_nested(&acc[f], lambdas[li], n_sub, psub, w) != 0) {
+                for (size_t u = 0; u < n_sub; u++)
+                    for (unsigned j = 0; j < nj; j++) cv_err[li][u][j] = DINF;
                 continue;
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf;
                 tgt = vel ? td[t].thd : td[t].th;
                 for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
-                    if (!td[t].use[k] || !ridge_row_for(vel, &td[t], k, nz, lags, step, row + 1)) continue;
-                    for (unsigned j = 0; j < nj; j++) {
-                        const double *wj = w + j * p1;
-                        double yh = wj[0];
-                        for (size_t i = 0; i < p; i++) yh += wj[1 + i] * row[1 + i];
-                        double e = yh - tgt[k * nj + j];
-                        cv_err[li][j] += e * e;
-                    }
+                    if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
+                    for (size_t u = 0; u < n_sub; u++)
+                        for (unsigned j = 0; j < nj; j++) {
+                            const double *wj = w + (u * nj + j) * p1;
+                            double yh = wj[0];
+                            for (size_t i = 1; i < psub[u]; i++) yh += wj[i] * row[i];
+                            double e = yh - tgt[k * nj + j];
+                            cv_err[li][u][j] += e * e;
+                        }
                 }
             }
         }
-    /* one lambda for all joints: the least total CV error */
-    unsigned best = 0;
+    /* one lambda and one nq' for all joints: the least total CV error (ties: the smaller
+     * lambda, then the fewer quadratic terms) */
+    unsigned best = 0, bu = 0;
     double best_err = DINF;
-    for (unsigned li = 0; li < N_LAMBDA; li++) {
-        double s = 0.0;
-        for (unsigned j = 0; j < nj; j++) s += cv_err[li][j];
-        if (s < best_err) { best_err = s; best = li; }
-    }
+    for (unsigned li = 0; li < N_LAMBDA; li++)
+        for (unsigned u = 0; u < n_sub; u++) {
+            double s = 0.0;
+            for (unsigned j = 0; j < nj; j++) s += cv_err[li][u][j];
+            if (s < best_err) { best_err = s; best = li; bu = u; }
+        }
     if (!isfinite(best_err)) goto out;
-    if (emgss__lsq_solve(&acc[N_FOLD], lambdas[best], w, NULL) != 0) goto out;
+    if (emgss__lsq_solve_nested(&acc[N_FOLD], lambdas[best], 1, &psub[bu], w) != 0) goto out;
     for (unsigned j = 0; j < nj; j++) {
-        ridge_store(w + j * p1, vel, lags, nz, w_out[j]);
-        var_out[j] = cv_err[best][j] / (double)n_used;
+        ridge_store(w + j * p1, vel, lags, nqc[bu], nz, w_out[j]);
+        var_out[j] = cv_err[best][bu][j] / (double)n_used;
     }
     *lambda_out = lambdas[best];
-    /* the read-outs of the CV folds at the chosen lambda (for the Q selection) */
+    *nq_out = nqc[bu];
+    /* the read-outs of the CV folds at the chosen lambda and nq' (for the Q selection) */
     if (fold_w)
         for (unsigned f = 0; f < N_FOLD; f++) {
-            if (emgss__lsq_solve(&acc[f], lambdas[best], w, NULL) != 0) goto out;
-            for (unsigned j = 0; j < nj; j++) ridge_store(w + j * p1, vel, lags, nz, fold_w[f][j]);
+            if (emgss__lsq_solve_nested(&acc[f], lambdas[best], 1, &psub[bu], w) != 0) goto out;
+            for (unsigned j = 0; j < nj; j++) ridge_store(w + j * p1, vel, lags, nqc[bu], nz, fold_w[f][j]);
         }
     rc = 0;
 out:
@@ -437,8 +474,8 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
             *c = *out;
             for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid[qi]);
             for (unsigned j = 0; j < nj; j++) {
-                memcpy(c->ridge_w[j], fw_a[f][j], sizeof(ridge_wrow));
-                if (c->ridge_vel) memcpy(c->ridge_wv[j], fw_v[f][j], sizeof(ridge_wrow));
+                ridge_put(fw_a[f][j], c->ridge_w[j], c->ridge_wq[j]);
+                if (c->ridge_vel) ridge_put(fw_v[f][j], c->ridge_wv[j], NULL);
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
@@ -809,18 +846,26 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* 6. ridge sensor */
     out->ridge_n_lags = 0;
     out->ridge_vel = 0;
+    out->ridge_n_quad = 0;
     if (opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) {
         /* fewer lags when channels x features x lags would exceed the estimator's capacity */
         if ((size_t)opt.ridge_lags * nz > EMGSS_EST_RIDGE_MAX) opt.ridge_lags = (unsigned)(EMGSS_EST_RIDGE_MAX / nz);
         const unsigned step = opt.ridge_lag_step ? opt.ridge_lag_step : 1u;
         double var[NJ_MAX];
+        ridge_wrow wr[NJ_MAX];
         fold_a = malloc(4 * sizeof *fold_a);
         fold_v = malloc(4 * sizeof *fold_v);
         if (!fold_a || !fold_v) { st = EMGSS_EIO; goto out; }
-        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, out->ridge_w, var, &rep->ridge_lambda, fold_a) != 0) {
+        /* quadratic terms on at most the lags that fit the estimator's capacity */
+        unsigned nq = opt.ridge_quad < opt.ridge_lags ? opt.ridge_quad : opt.ridge_lags;
+        if ((size_t)nq * nz > EMGSS_EST_RIDGE_QMAX) nq = (unsigned)(EMGSS_EST_RIDGE_QMAX / nz);
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, nq, wr, var, &rep->ridge_lambda, &nq,
+                      fold_a) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;
         }
+        out->ridge_n_quad = (uint8_t)nq;
+        for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_w[j], out->ridge_wq[j]);
         for (unsigned j = 0; j < nj; j++) {
             out->ridge_var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
             rep->ridge_cv_rmse_rad[j] = sqrt(var[j]);
@@ -828,11 +873,13 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         out->ridge_n_lags = (uint8_t)opt.ridge_lags;
         out->ridge_lag_step = (uint8_t)step;
         if (opt.ridge_vel && opt.ridge_lags >= 2) {
-            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, out->ridge_wv, var, &rep->ridge_vel_lambda,
+            unsigned nq_v = 0;
+            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, wr, var, &rep->ridge_vel_lambda, &nq_v,
                           fold_v) != 0) {
                 st = EMGSS_ENUMERIC;
                 goto out;
             }
+            for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_wv[j], NULL);
             for (unsigned j = 0; j < nj; j++) {
                 out->ridge_vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
                 rep->ridge_vel_cv_rmse_rad_s[j] = sqrt(var[j]);
@@ -885,6 +932,9 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     }
     out->open_loop = 0;
     out->load_kg = trials[0].load_kg;
+    /* the read-outs' innovation gate (EMGSS model): a fixed 5 standard deviations, a guard
+     * against read-outs thrown far off by interference (docs/calibration.md 2.10) */
+    out->ridge_gate = out->ridge_n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
     for (unsigned j = 0; j < nj; j++) rep->q_scale[j] = 1.0;
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {

@@ -63,12 +63,17 @@ void emgss__lsq_train_of(const emgss_lsq *all, emgss_lsq *part, const emgss_lsq 
     part->n = all->n - part->n - other->n;
 }
 
-int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
+/* Equilibrate, add the ridge, factor, and solve every leading subsystem of p_sub[s] columns
+ * (p_sub ascending or not; each <= p). The factor of a leading principal block is the leading
+ * block of the factor (and the forward substitution's prefix is the subsystem's), so one
+ * Cholesky serves all: only the back substitution is per subsystem. */
+static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
 {
     const size_t p = a->p, nr = a->n_rhs;
     double *A = malloc(p * p * sizeof *A), *b = malloc(nr * p * sizeof *b), *sc = malloc(p * sizeof *sc);
+    double *x = malloc(p * sizeof *x);
     int rc = 0;
-    if (!A || !b || !sc) { rc = -1; goto out; }
+    if (!A || !b || !sc || !x) { rc = -1; goto out; }
     /* equilibrate: scale column i by 1/sqrt(XtX_ii) so the ridge acts evenly */
     for (size_t i = 0; i < p; i++) {
         double d = a->xtx[i * p + i];
@@ -100,13 +105,38 @@ int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
             for (size_t q = 0; q < i; q++) s -= A[i * p + q] * bk[q];
             bk[i] = s / A[i * p + i];
         }
-        for (size_t ii = p; ii-- > 0;) {
-            double s = bk[ii];
-            for (size_t q = ii + 1; q < p; q++) s -= A[q * p + ii] * bk[q];
-            bk[ii] = s / A[ii * p + ii];
+        for (size_t u = 0; u < n_sub; u++) {
+            const size_t ps = p_sub[u];
+            memcpy(x, bk, ps * sizeof *x);
+            for (size_t ii = ps; ii-- > 0;) {
+                double s = x[ii];
+                for (size_t q = ii + 1; q < ps; q++) s -= A[q * p + ii] * x[q];
+                x[ii] = s / A[ii * p + ii];
+            }
+            double *wk = w + (u * nr + k) * p;
+            for (size_t i = 0; i < p; i++) wk[i] = i < ps ? x[i] * sc[i] : 0.0;
         }
-        for (size_t i = 0; i < p; i++) w[k * p + i] = bk[i] * sc[i];
-        if (rss) {
+    }
+out:
+    free(A);
+    free(b);
+    free(sc);
+    free(x);
+    return rc;
+}
+
+int emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
+{
+    for (size_t u = 0; u < n_sub; u++) if (p_sub[u] == 0 || p_sub[u] > a->p) return -1;
+    return solve_core(a, lambda, n_sub, p_sub, w);
+}
+
+int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
+{
+    const size_t p = a->p, nr = a->n_rhs;
+    if (solve_core(a, lambda, 1, &a->p, w) != 0) return -1;
+    if (rss)
+        for (size_t k = 0; k < nr; k++) {
             /* rss = yty - 2 w.xty + w' XtX w */
             double r = a->yty[k];
             const double *wk = w + k * p, *xy = a->xty + k * p;
@@ -118,10 +148,5 @@ int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
             }
             rss[k] = r > 0.0 ? r : 0.0;
         }
-    }
-out:
-    free(A);
-    free(b);
-    free(sc);
-    return rc;
+    return 0;
 }

@@ -118,7 +118,7 @@ typedef struct fill_ctx { emgss_est_cfg *c; xt_rng *r; } fill_ctx;
 
 static int is_dim_key(const char *k)
 {
-    static const char *const dims[] = {"n_ch", "n_joints", "n_pairs", "n_feat", "ridge_n_lags", "ridge_vel", "input", "fs_hz",
+    static const char *const dims[] = {"n_ch", "n_joints", "n_pairs", "n_feat", "ridge_n_lags", "ridge_vel", "ridge_n_quad", "input", "fs_hz",
                                        "version", "channel"};
     for (size_t i = 0; i < EMGSS_ARRAY_LEN(dims); i++)
         if (strcmp(k, dims[i]) == 0) return 1;
@@ -168,6 +168,8 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
         if (c->ridge_n_lags) c->ridge_n_lags--;
         else c->n_ch--;
     }
+    c->ridge_n_quad = (uint8_t)xt_rng_int(r, 0, c->ridge_n_lags);
+    while ((size_t)c->ridge_n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX) c->ridge_n_quad--;
     for (unsigned ch = 0; ch < c->n_ch; ch++) {
         emgss_dyn_channel *d = &c->channels[ch];
         d->n_joints = (uint8_t)(c->n_joints >= 2 ? xt_rng_int(r, 1, 2) : 1);
@@ -223,7 +225,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 2\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 3\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -323,7 +325,7 @@ typedef struct bad_case { const char *file; size_t line, col; const char *msg; }
 
 static const bad_case bad_cases[] = {
     {"bad_magic.model", 1, 1, "not an emgss model file"},
-    {"bad_version.model", 1, 13, "unsupported model-file version 3"},
+    {"bad_version.model", 1, 13, "unsupported model-file version 4"},
     {"empty.model", 0, 0, "empty file"},
     {"unknown_key.model", 13, 1, "unknown key 'frame_ms'"},
     {"duplicate_key.model", 20, 1, "duplicate key 'notch_q' (first given on line 19)"},
