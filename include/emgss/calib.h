@@ -70,6 +70,9 @@ typedef struct emgss_calib_opts {
     unsigned ridge_quad;       /**< EMGSS model: the angle read-out also gets the squares of the
                                     log-features of this many most recent lags (ridge_n_quad;
                                     fewer when over EMGSS_EST_RIDGE_QMAX weights; 0 = off) */
+    int hill_select;           /**< EMGSS model with q_select: per joint, also score the model
+                                    without its Hill terms (muscle gains and gravity zeroed, damping
+                                    kept) with every Q scale, and keep the better (default 1) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {
@@ -84,6 +87,7 @@ typedef struct emgss_calib_report {
     double ridge_vel_lambda;   /**< velocity read-out (ridge_vel) */
     double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
     double q_scale[EMGSS_EST_MAX_JOINTS]; /**< the Q scale chosen per joint (1 = none) */
+    int hill[EMGSS_EST_MAX_JOINTS];       /**< 1: the joint keeps its Hill terms (hill_select) */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

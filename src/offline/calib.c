@@ -39,6 +39,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->ridge_lag_step = 6;
     o->ridge_vel = 1;
     o->ridge_quad = 16;
+    o->hill_select = 1;
     o->q_select = 1;
     o->limit_margin = 0.05;
 }
@@ -453,8 +454,18 @@ out:
 #define QSEL_N 5
 static const double qsel_grid[QSEL_N] = {0.5, 1.0, 2.0, 4.0, 8.0};
 
+/* The Hill model's terms of every joint zeroed (muscle gains s0..s3 of every pair, gravity s5;
+ * damping kept): the prediction is then a damped random walk driven by Q alone. */
+static void zero_hill(emgss_est_cfg *c, unsigned j)
+{
+    for (unsigned i = 0; i < c->n_pairs; i++)
+        if (c->pairs[i].joint == j) c->pairs[i].s0 = c->pairs[i].s1 = c->pairs[i].s2 = c->pairs[i].s3 = 0;
+    c->joints[j].s5 = 0;
+}
+
 static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
-                    ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], double *scale_out)
+                    ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], int hill_select, double *scale_out,
+                    int *hill_out)
 {
     const unsigned nj = out->n_joints;
     const size_t n = 3u * nj;
@@ -465,13 +476,17 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
     for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
     emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
     emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
-    double err[QSEL_N][NJ_MAX];
+    double err[2][QSEL_N][NJ_MAX];
+    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
+    const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
     int rc = -1;
     memset(err, 0, sizeof err);
     if (!c || !est || !buf || !o || bl == 0) goto done;
+    for (unsigned h = 0; h < (hill_select ? 2u : 1u); h++)
     for (unsigned qi = 0; qi < QSEL_N; qi++)
         for (unsigned f = 0; f < 4; f++) {
             *c = *out;
+            if (h) for (unsigned j = 0; j < nj; j++) zero_hill(c, j);
             for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid[qi]);
             for (unsigned j = 0; j < nj; j++) {
                 ridge_put(fw_a[f][j], c->ridge_w[j], c->ridge_wq[j]);
@@ -479,16 +494,20 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+                /* the run starts a warm-up before the quarter (the ridge history and the
+                 * transients), not at the trial's start */
+                const size_t k0 = lo > warm ? lo - warm : 0;
                 c->load_kg = trials[t].load_kg;   /* before init: the cfg is borrowed */
                 if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
-                size_t got = emgss_est_process(est, trials[t].emg, lo * fl, o, nmax);
+                size_t got = emgss_est_process(est, trials[t].emg + k0 * fl * out->n_ch, (lo - k0) * fl, o, nmax);
                 (void)emgss_est_set_state(est, NULL, NULL);
                 got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
-                for (size_t k = lo; k < hi && k < got; k++) {
-                    if (!td[t].use[k] || !(o[k].flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                for (size_t k = lo; k < hi && k - k0 < got; k++) {
+                    const emgss_est_out *ok = &o[k - k0];
+                    if (!td[t].use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
                     for (unsigned j = 0; j < nj; j++) {
-                        double e = (double)o[k].angle_rad[j] - td[t].th[k * nj + j];
-                        err[qi][j] += e * e;
+                        double e = (double)ok->angle_rad[j] - td[t].th[k * nj + j];
+                        err[h][qi][j] += e * e;
                     }
                 }
             }
@@ -496,9 +515,12 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
     /* Q is diagonal here (step 5 writes only its diagonal), so scaling a joint's three
      * diagonal entries is what the runs above evaluated */
     for (unsigned j = 0; j < nj; j++) {
-        unsigned best = 1; /* 1.0 on ties */
-        for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[qi][j] < err[best][j]) best = qi;
+        unsigned best = 1, bh = 0; /* 1.0 with the Hill model on ties */
+        for (unsigned h = 0; h < (hill_select ? 2u : 1u); h++)
+            for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[h][qi][j] < err[bh][best][j]) { best = qi; bh = h; }
         scale_out[j] = qsel_grid[best];
+        hill_out[j] = !bh;
+        if (bh) zero_hill(out, j);
         for (unsigned a = 0; a < 3; a++)
             out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid[best]);
     }
@@ -936,9 +958,12 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
      * against read-outs thrown far off by interference (docs/calibration.md 2.10) */
     out->ridge_gate = out->ridge_n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
-    for (unsigned j = 0; j < nj; j++) rep->q_scale[j] = 1.0;
+    for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; }
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
-        if (select_q(trials, td, n_trials, out, fold_a, fold_v, rep->q_scale) != 0) { st = EMGSS_EIO; goto out; }
+        if (select_q(trials, td, n_trials, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0) {
+            st = EMGSS_EIO;
+            goto out;
+        }
     }
 out:
     free(fold_a);
