@@ -62,7 +62,7 @@ extern "C" {
 #define EMGSS_EST_RIDGE_MAX 256u
 /** Ridge read-out: at most this many quadratic weights per joint (ridge_n_quad x channels x
  *  features). */
-#define EMGSS_EST_RIDGE_QMAX 128u
+#define EMGSS_EST_RIDGE_QMAX 256u
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */

@@ -342,14 +342,18 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
         if (nq_grid[g] < nq) { nqc[n_sub] = nq_grid[g]; psub[n_sub++] = p1 - (size_t)(nq - nq_grid[g]) * nz; }
     nqc[n_sub] = nq;
     psub[n_sub++] = p1;
-    double *row = malloc(p1 * sizeof *row), *w = malloc(n_sub * nj * p1 * sizeof *w);
+    /* w: the solutions of every (lambda, fold) (the folds' read-outs at the chosen point are
+     * among them), then the final one */
+    const size_t wsz = n_sub * nj * p1;
+    double *row = malloc(p1 * sizeof *row), *wall = malloc((N_LAMBDA * N_FOLD + 1) * wsz * sizeof *wall);
+    double *w = wall;
     emgss_lsq acc[N_FOLD + 1], mrg[N_FOLD];
     double cv_err[N_LAMBDA][NQ_GRID][NJ_MAX];
     int rc = -1;
     memset(cv_err, 0, sizeof cv_err);
     memset(acc, 0, sizeof acc);
     memset(mrg, 0, sizeof mrg);
-    if (!row || !w) goto out;
+    if (!row || !wall) goto out;
     for (unsigned f = 0; f <= N_FOLD; f++) {
         if (emgss__lsq_init(&acc[f], p1, nj) != 0) goto out;
         emgss__lsq_clear(&acc[f], p1);
@@ -388,6 +392,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     if (n_used == 0) goto out;
     for (unsigned li = 0; li < N_LAMBDA; li++)
         for (unsigned f = 0; f < N_FOLD; f++) {
+            w = wall + (li * N_FOLD + f) * wsz;
             if (emgss__lsq_solve_nested(&acc[f], lambdas[li], n_sub, psub, w) != 0) {
                 for (size_t u = 0; u < n_sub; u++)
                     for (unsigned j = 0; j < nj; j++) cv_err[li][u][j] = DINF;
@@ -420,6 +425,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
             if (s < best_err) { best_err = s; best = li; bu = u; }
         }
     if (!isfinite(best_err)) goto out;
+    w = wall + N_LAMBDA * N_FOLD * wsz;
     if (emgss__lsq_solve_nested(&acc[N_FOLD], lambdas[best], 1, &psub[bu], w) != 0) goto out;
     for (unsigned j = 0; j < nj; j++) {
         ridge_store(w + j * p1, vel, lags, nqc[bu], nz, w_out[j]);
@@ -430,7 +436,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     /* the read-outs of the CV folds at the chosen lambda and nq' (for the Q selection) */
     if (fold_w)
         for (unsigned f = 0; f < N_FOLD; f++) {
-            if (emgss__lsq_solve_nested(&acc[f], lambdas[best], 1, &psub[bu], w) != 0) goto out;
+            w = wall + (best * N_FOLD + f) * wsz + (size_t)bu * nj * p1;
             for (unsigned j = 0; j < nj; j++) ridge_store(w + j * p1, vel, lags, nqc[bu], nz, fold_w[f][j]);
         }
     rc = 0;
@@ -440,7 +446,7 @@ out:
         if (f < N_FOLD && mrg[f].xtx) emgss__lsq_free(&mrg[f]);
     }
     free(row);
-    free(w);
+    free(wall);
     return rc;
 }
 

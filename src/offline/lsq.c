@@ -67,7 +67,23 @@ void emgss__lsq_train_of(const emgss_lsq *all, emgss_lsq *part, const emgss_lsq 
  * (p_sub ascending or not; each <= p). The factor of a leading principal block is the leading
  * block of the factor (and the forward substitution's prefix is the subsystem's), so one
  * Cholesky serves all: only the back substitution is per subsystem. */
-static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
+/* sum_k x[k] y[k], k < n, in four interleaved partial sums (they pipeline and vectorise; the
+ * result differs from the sequential sum in the last bits) */
+static double dot4(const double *x, const double *y, size_t n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    size_t k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += x[k] * y[k];
+        s1 += x[k + 1] * y[k + 1];
+        s2 += x[k + 2] * y[k + 2];
+        s3 += x[k + 3] * y[k + 3];
+    }
+    for (; k < n; k++) s0 += x[k] * y[k];
+    return (s0 + s2) + (s1 + s3);
+}
+
+static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w, int fast)
 {
     const size_t p = a->p, nr = a->n_rhs;
     double *A = malloc(p * p * sizeof *A), *b = malloc(nr * p * sizeof *b), *sc = malloc(p * sizeof *sc);
@@ -85,16 +101,19 @@ static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const siz
         for (size_t i = 0; i < p; i++) b[k * p + i] = a->xty[k * p + i] * sc[i];
     /* every live equilibrated diagonal is 1: the ridge adds lambda; dead columns get 1 */
     for (size_t i = 0; i < p; i++) A[i * p + i] = sc[i] > 0.0 ? A[i * p + i] + lambda + 1e-12 : 1.0;
-    /* Cholesky A = L L^T in place (lower triangle) */
+    /* Cholesky A = L L^T in place (lower triangle); `fast`: the dot products in dot4 (the
+     * ridge read-outs), else sequential (bit-for-bit the fits of the paper's model) */
     for (size_t j = 0; j < p; j++) {
         double d = A[j * p + j];
-        for (size_t k = 0; k < j; k++) d -= A[j * p + k] * A[j * p + k];
+        if (fast) d -= dot4(A + j * p, A + j * p, j);
+        else for (size_t k = 0; k < j; k++) d -= A[j * p + k] * A[j * p + k];
         if (!(d > 0.0)) { rc = -1; goto out; }
         d = sqrt(d);
         A[j * p + j] = d;
         for (size_t i = j + 1; i < p; i++) {
             double s = A[i * p + j];
-            for (size_t k = 0; k < j; k++) s -= A[i * p + k] * A[j * p + k];
+            if (fast) s -= dot4(A + i * p, A + j * p, j);
+            else for (size_t k = 0; k < j; k++) s -= A[i * p + k] * A[j * p + k];
             A[i * p + j] = s / d;
         }
     }
@@ -102,7 +121,8 @@ static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const siz
         double *bk = b + k * p;
         for (size_t i = 0; i < p; i++) {
             double s = bk[i];
-            for (size_t q = 0; q < i; q++) s -= A[i * p + q] * bk[q];
+            if (fast) s -= dot4(A + i * p, bk, i);
+            else for (size_t q = 0; q < i; q++) s -= A[i * p + q] * bk[q];
             bk[i] = s / A[i * p + i];
         }
         for (size_t u = 0; u < n_sub; u++) {
@@ -128,13 +148,13 @@ out:
 int emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
 {
     for (size_t u = 0; u < n_sub; u++) if (p_sub[u] == 0 || p_sub[u] > a->p) return -1;
-    return solve_core(a, lambda, n_sub, p_sub, w);
+    return solve_core(a, lambda, n_sub, p_sub, w, 1);
 }
 
 int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
 {
     const size_t p = a->p, nr = a->n_rhs;
-    if (solve_core(a, lambda, 1, &a->p, w) != 0) return -1;
+    if (solve_core(a, lambda, 1, &a->p, w, 0) != 0) return -1;
     if (rss)
         for (size_t k = 0; k < nr; k++) {
             /* rss = yty - 2 w.xty + w' XtX w */

@@ -5,7 +5,7 @@
 
 #include <stddef.h>
 
-#define EMGSS_LSQ_MAX_P 388 /* ridge sensor: 1 + EMGSS_EST_RIDGE_MAX (256) + EMGSS_EST_RIDGE_QMAX (128) columns */
+#define EMGSS_LSQ_MAX_P 516 /* ridge sensor: 1 + EMGSS_EST_RIDGE_MAX (256) + EMGSS_EST_RIDGE_QMAX (128) columns */
 #define EMGSS_LSQ_MAX_RHS 4
 
 /** Normal-equation accumulator for Y ~ X W with p columns and n_rhs right-hand sides that
@@ -32,7 +32,8 @@ void emgss__lsq_train_of(const emgss_lsq *all, emgss_lsq *part, const emgss_lsq 
  *  the residual sums of squares on the accumulated data. Returns 0, or -1 if singular. */
 int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss);
 /** The same solve for the n_sub leading subsystems of p_sub[u] columns (1 <= p_sub[u] <= p):
- *  the models that use only the first p_sub[u] columns, at the cost of one factorisation.
+ *  the models that use only the first p_sub[u] columns, at the cost of one factorisation
+ *  (computed with interleaved partial sums: faster, not bit-identical to emgss__lsq_solve).
  *  w is [n_sub][n_rhs][p], zero beyond p_sub[u]. Returns 0, or -1 (singular, bad p_sub). */
 int emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w);
 
