@@ -168,7 +168,7 @@ const emgss__mf_key emgss__mf_keys[] = {
     {"ridge_n_quad", "ridge_n_quad", NOIDX, OFF(ridge_n_quad), {0, 0}, NULL, 0,
      {"ridge_n_quad", "", T(U8), 0, 0, 255, 0u, NULL}, D(NONE), 0, 3, NULL,
      "most recent lags whose squared log-features enter theta_j, 0 = off; <= ridge_n_lags, "
-     "ridge_n_quad n_ch n_feat <= 128"},
+     "ridge_n_quad n_ch n_feat <= 256"},
     {"ridge_wq", "ridge_wq[%u]", {D(QJOINT), D(NONE)}, OFF(ridge_wq), {sizeof(emgss_real) * EMGSS_EST_RIDGE_QMAX, 0},
      NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(QUAD), 2, 3, NULL,
      "ridge_wq.J = q0 q1 .. (only when ridge_n_quad > 0): theta_j (rad) += sum_i q_i "
