@@ -73,6 +73,34 @@ static void test_accuracy_and_blocks(void)
      * velocity), and a read-out that follows the true velocity; the paper's model has none */
     XT_EQ_INT(ours.ridge_vel, 1);
     XT_EQ_INT(paper.ridge_vel, 0);
+    /* the quadratic terms and the gate: the paper's model has neither; the EMGSS model's gate
+     * is the fixed 5 sd, its quadratic lags chosen from the CV grid */
+    XT_EQ_INT(paper.ridge_n_quad, 0);
+    XT_CHECK(paper.ridge_gate == 0);
+    XT_CHECK(ours.ridge_gate == EMGSS_R(5.0));
+    XT_CHECK(ours.ridge_n_quad == 0 || ours.ridge_n_quad == 2 || ours.ridge_n_quad == 4 || ours.ridge_n_quad == 8 ||
+             ours.ridge_n_quad == 16);
+    printf("emgss: %u quadratic lags, RMSE %.2f deg\n", (unsigned)ours.ridge_n_quad, e_ours);
+    {
+        /* zero quadratic weights with ridge_n_quad > 0 give the rows of ridge_n_quad = 0 bit
+         * for bit (the terms add exactly 0) */
+        static emgss_est_cfg a, b;
+        a = ours;
+        memset(a.ridge_wq, 0, sizeof a.ridge_wq);
+        a.ridge_n_quad = a.ridge_n_lags;
+        while ((size_t)a.ridge_n_quad * a.n_ch * a.n_feat > EMGSS_EST_RIDGE_QMAX) a.ridge_n_quad--;
+        b = a;
+        b.ridge_n_quad = 0;
+        emgss_est_out *qa = malloc(nf * sizeof *qa), *qb = malloc(nf * sizeof *qb);
+        XT_REQUIRE(qa && qb);
+        size_t ga = run(&a, &s[1], qa, 0), gb = run(&b, &s[1], qb, 0);
+        XT_EQ_INT(ga, gb);
+        int same = 1;
+        for (size_t k = 0; k < ga && same; k++) same = memcmp(qa[k].angle_rad, qb[k].angle_rad, sizeof qa[k].angle_rad) == 0;
+        XT_CHECK(same);
+        free(qa);
+        free(qb);
+    }
     XT_EQ_INT(emgss_est_meas_len(&ours), 4u * ours.n_feat + 2u);
     XT_CHECK(ours.ridge_vel_var[0] > 0);
     {
@@ -179,6 +207,24 @@ static void test_rejection(void)
     c.ridge_n_lags = 1; /* + 4 ridge measurements: 36 > EMGSS_UKF_MAX_M */
     for (unsigned j = 0; j < 4; j++) c.ridge_var_rad2[j] = EMGSS_R(0.01);
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    /* quadratic read-out terms: at most ridge_n_lags lags and EMGSS_EST_RIDGE_QMAX weights;
+     * the gate >= 0 */
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.ridge_n_lags = 4;
+    c.ridge_lag_step = 2;
+    c.ridge_n_quad = 4;
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
+    c.ridge_n_quad = 5;
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    c.ridge_n_quad = 0;
+    c.ridge_gate = EMGSS_R(-1.0);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    c.ridge_gate = EMGSS_R(NAN);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    emgss_est_cfg_default(&c, 8, 1, 2000.0);
+    c.ridge_n_lags = 16; /* 16 x 8 x 2 = 256 linear weights */
+    c.ridge_n_quad = 16; /* and 256 quadratic ones: both capacities */
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
 }
 
 /* Faults: a channel NaN, flat, saturated; the estimate stays finite and in range, the status
