@@ -458,7 +458,7 @@ out:
  * joint. Each joint keeps the scale with its least error (joints scored separately, all
  * scaled together: a fixed grid of runs). */
 #define QSEL_N 5
-static const double qsel_grid[QSEL_N] = {0.5, 1.0, 2.0, 4.0, 8.0};
+static const double qsel_grid2[2][QSEL_N] = {{0.5, 1.0, 2.0, 4.0, 8.0}, {2.0, 4.0, 8.0, 16.0, 32.0}};
 
 /* The Hill model's terms of every joint zeroed (muscle gains s0..s3 of every pair, gravity s5;
  * damping kept): the prediction is then a damped random walk driven by Q alone. */
@@ -493,7 +493,7 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
         for (unsigned f = 0; f < 4; f++) {
             *c = *out;
             if (h) for (unsigned j = 0; j < nj; j++) zero_hill(c, j);
-            for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid[qi]);
+            for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid2[h][qi]);
             for (unsigned j = 0; j < nj; j++) {
                 ridge_put(fw_a[f][j], c->ridge_w[j], c->ridge_wq[j]);
                 if (c->ridge_vel) ridge_put(fw_v[f][j], c->ridge_wv[j], NULL);
@@ -524,11 +524,11 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
         unsigned best = 1, bh = 0; /* 1.0 with the Hill model on ties */
         for (unsigned h = 0; h < (hill_select ? 2u : 1u); h++)
             for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[h][qi][j] < err[bh][best][j]) { best = qi; bh = h; }
-        scale_out[j] = qsel_grid[best];
+        scale_out[j] = qsel_grid2[bh][best];
         hill_out[j] = !bh;
         if (bh) zero_hill(out, j);
         for (unsigned a = 0; a < 3; a++)
-            out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid[best]);
+            out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid2[bh][best]);
     }
     rc = 0;
 done:
