@@ -442,9 +442,10 @@ static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th, em
 /* The read-outs' innovation gate: after the predict, joint j's angle read-out z[M + j] is
  * compared with the prior angle; beyond ridge_gate standard deviations of the innovation
  * (prior variance plus the read-out's R entry) both of the joint's read-outs leave this
- * frame's update. */
-static void gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *present)
+ * frame's update. Returns the number of joints whose read-outs are still present. */
+static unsigned gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *present)
 {
+    unsigned kept = 0;
     const emgss_est_cfg *c = est->cfg;
     const size_t base = (size_t)c->n_ch * c->n_feat, nr = ridge_joints(c), m = est->n_meas, n = est->n_state;
     const emgss_real g2 = c->ridge_gate * c->ridge_gate;
@@ -455,8 +456,11 @@ static void gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *prese
         if (nu * nu > g2 * s) {
             present[base + j] = 0;
             if (ridge_vel_joints(c)) present[base + nr + j] = 0;
+        } else {
+            kept++;
         }
     }
+    return kept;
 }
 
 /* Everything that happens once per frame, given the frame's raw features. */
@@ -527,7 +531,8 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     emgss_status st = emgss_ukf_predict(&est->ukf, est->a_prev, c->Q, est->dt_s);
     int failed = 0;
     if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_PREDICT_FAILED; failed = 1; }
-    if (c->ridge_gate > 0 && est->ridge_span) gate_ridge(est, z, present);
+    /* RIDGE_USED only while some joint's read-outs pass the gate */
+    if (c->ridge_gate > 0 && est->ridge_span && gate_ridge(est, z, present) == 0) flags &= (uint16_t)~EMGSS_EST_FLAG_RIDGE_USED;
     if (!c->open_loop) {
         st = emgss_ukf_update_masked(&est->ukf, z, c->R, EMGSS_UKF_R_FULL, present);
         if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_UPDATE_FAILED; failed = 1; }

@@ -18,7 +18,9 @@
  *   per frame:               UKF predict with the previous frame's activations as input
  *                            (eq. 14, dynamics.h), update with the normalised features as
  *                            measurements (eq. 18), masked for faulty channels; optional fusion
- *                            of a learned linear angle read-out ("ridge sensor"); joint limits.
+ *                            of learned angle and velocity read-outs ("ridge sensor": linear in
+ *                            lagged log-features, optionally with their squares), behind an
+ *                            innovation gate; joint limits.
  *
  * Input modes: EMGSS_EST_RAW (samples at fs_hz), EMGSS_EST_ENVELOPE (one row per frame of
  * normalised envelopes, e.g. OpenSim .sto; they are both the activation-dynamics input and the
@@ -181,7 +183,8 @@ typedef struct emgss_est_out {
 #define EMGSS_EST_FLAG_UPDATE_FAILED  0x02u /**< update refused; prior kept */
 #define EMGSS_EST_FLAG_LIMITED        0x04u /**< a joint limit clamped the state */
 #define EMGSS_EST_FLAG_COV_RESET      0x08u /**< repeated failures: P reset to P0 */
-#define EMGSS_EST_FLAG_RIDGE_USED     0x10u /**< the ridge sensor was fused */
+#define EMGSS_EST_FLAG_RIDGE_USED     0x10u /**< the ridge sensor was fused (for at least one
+                                                 joint, after the ridge_gate) */
 #define EMGSS_EST_FLAG_RIDGE_VALID    0x20u /**< ridge_angle_rad holds a read-out */
 
 /** The estimator (fields private unless marked). */
