@@ -73,6 +73,10 @@ typedef struct emgss_calib_opts {
     int hill_select;           /**< EMGSS model with q_select: per joint, also score the model
                                     without its Hill terms (muscle gains and gravity zeroed, damping
                                     kept) with every Q scale, and keep the better (default 1) */
+    unsigned ridge_lead;       /**< EMGSS model with q_select: per joint, the read-outs may be
+                                    fitted to the angle (and velocity) this many frames ahead, when
+                                    the blocked CV of the whole estimator says so (default 3; 0 =
+                                    off; only with 2 n_joints <= 4) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {
@@ -88,6 +92,8 @@ typedef struct emgss_calib_report {
     double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
     double q_scale[EMGSS_EST_MAX_JOINTS]; /**< the Q scale chosen per joint (1 = none) */
     int hill[EMGSS_EST_MAX_JOINTS];       /**< 1: the joint keeps its Hill terms (hill_select) */
+    unsigned ridge_lead[EMGSS_EST_MAX_JOINTS]; /**< frames ahead the joint's read-outs were fitted
+                                          to (ridge_lead), 0 = the current angle */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

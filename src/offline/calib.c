@@ -40,6 +40,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->ridge_vel = 1;
     o->ridge_quad = 16;
     o->hill_select = 1;
+    o->ridge_lead = 3;
     o->q_select = 1;
     o->limit_margin = 0.05;
 }
@@ -320,12 +321,16 @@ static int ridge_row_for(int vel, unsigned nq, const tdata *t, size_t k, size_t 
  * (nq' nz columns), nq' chosen with lambda by the same CV from {0, 2, 4, 8, 16} up to nq (and
  * nq itself); vel = 1: thd_j from the lag differences ((L - 1) nz columns), mapped back to lag
  * weights. Writes w[j] (emgss_real, ridge_wrow layout), var[j] (the CV mean squared error),
- * *lambda, *nq_out (the chosen nq'; 0 for vel). */
+ * *lambda, *nq_out (the chosen nq'; 0 for vel).
+ * lead > 0: a second read-out per joint of the target lead frames ahead, fitted on the same rows
+ * and at the same lambda and nq' (chosen on the lead-0 read-outs): w, var and fold_w then hold
+ * 2 nt entries, [j] the lead-0 and [nt + j] the lead read-out of joint j (2 nt <= 4). */
 #define NQ_GRID 6
-static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
-                     unsigned step, int vel, unsigned nq, ridge_wrow *w_out, double *var_out,
+static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nt, unsigned lags,
+                     unsigned step, int vel, unsigned nq, unsigned lead, ridge_wrow *w_out, double *var_out,
                      double *lambda_out, unsigned *nq_out, ridge_wrow (*fold_w)[NJ_MAX])
 {
+    const unsigned nj = lead ? 2u * nt : nt; /* right-hand sides */
     const size_t nz = (size_t)b->n_ch * b->n_feat, pl = ridge_cols(b, lags);
     if (vel) nq = 0;
     const size_t p = (vel ? pl - nz : pl) + (size_t)nq * nz, p1 = p + 1;
@@ -375,8 +380,10 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
         tgt = vel ? td[t].thd : td[t].th;
         for (size_t k = 0; k < nf; k++) {
             if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
+            if (lead && (k + lead >= nf || !td[t].use[k + lead])) continue;
             row[0] = 1.0;
-            const double *y = tgt + k * nj;
+            double y[NJ_MAX];
+            for (unsigned j = 0; j < nj; j++) y[j] = tgt[(k + (j / nt) * lead) * nt + j % nt];
             unsigned fk = (unsigned)(k * N_FOLD / nf);
             emgss__lsq_add(&acc[fk], row, y, 1.0);
             for (unsigned f = 0; f < N_FOLD; f++) {
@@ -403,12 +410,13 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
                 tgt = vel ? td[t].thd : td[t].th;
                 for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
                     if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
+                    if (lead && (k + lead >= nf || !td[t].use[k + lead])) continue;
                     for (size_t u = 0; u < n_sub; u++)
                         for (unsigned j = 0; j < nj; j++) {
                             const double *wj = w + (u * nj + j) * p1;
                             double yh = wj[0];
                             for (size_t i = 1; i < psub[u]; i++) yh += wj[i] * row[i];
-                            double e = yh - tgt[k * nj + j];
+                            double e = yh - tgt[(k + (j / nt) * lead) * nt + j % nt];
                             cv_err[li][u][j] += e * e;
                         }
                 }
@@ -421,7 +429,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     for (unsigned li = 0; li < N_LAMBDA; li++)
         for (unsigned u = 0; u < n_sub; u++) {
             double s = 0.0;
-            for (unsigned j = 0; j < nj; j++) s += cv_err[li][u][j];
+            for (unsigned j = 0; j < nt; j++) s += cv_err[li][u][j];
             if (s < best_err) { best_err = s; best = li; bu = u; }
         }
     if (!isfinite(best_err)) goto out;
@@ -539,6 +547,82 @@ done:
     return rc;
 }
 
+/* Whether each joint's read-outs should be the ones fitted `lead` frames ahead (the estimate
+ * lags the read-out by the filter's smoothing; a read-out of the angle a little ahead makes up
+ * for it): with everything else calibrated (the Q scale and Hill choice in out), the same
+ * blocked-CV runs as select_q with the fold read-outs of lead 0 and of lead `lead` for every
+ * joint; each joint keeps the one with less error (lead 0 on ties), with its variances. */
+static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
+                       ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], ridge_wrow *lead_a,
+                       ridge_wrow *lead_v, const double *var_a, const double *var_v, unsigned lead,
+                       unsigned *lead_out)
+{
+    const unsigned nj = out->n_joints;
+    emgss_est_cfg *c = malloc(sizeof *c);
+    emgss_est *est = malloc(sizeof *est);
+    size_t bl = emgss_est_buf_len(out), fl = (size_t)(out->fs_hz * out->frame_s + 0.5), nmax = 0;
+    if (out->input != EMGSS_EST_RAW) fl = 1;
+    for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
+    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
+    double err[2][NJ_MAX];
+    const size_t m = emgss_est_meas_len(out), nzm = (size_t)out->n_ch * out->n_feat;
+    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
+    const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
+    int rc = -1;
+    memset(err, 0, sizeof err);
+    if (!c || !est || !buf || !o || bl == 0) goto done;
+    for (unsigned h = 0; h < 2; h++)
+        for (unsigned f = 0; f < 4; f++) {
+            *c = *out;
+            for (unsigned j = 0; j < nj; j++) {
+                ridge_put(fw_a[f][h * nj + j], c->ridge_w[j], c->ridge_wq[j]);
+                if (c->ridge_vel) ridge_put(fw_v[f][h * nj + j], c->ridge_wv[j], NULL);
+                if (h) {
+                    c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[j];
+                    if (c->ridge_vel) c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[j];
+                }
+            }
+            for (size_t t = 0; t < n_trials; t++) {
+                const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+                const size_t k0 = lo > warm ? lo - warm : 0;
+                c->load_kg = trials[t].load_kg;
+                if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
+                size_t got = emgss_est_process(est, trials[t].emg + k0 * fl * out->n_ch, (lo - k0) * fl, o, nmax);
+                (void)emgss_est_set_state(est, NULL, NULL);
+                got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
+                for (size_t k = lo; k < hi && k - k0 < got; k++) {
+                    const emgss_est_out *ok = &o[k - k0];
+                    if (!td[t].use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                    for (unsigned j = 0; j < nj; j++) {
+                        double e = (double)ok->angle_rad[j] - td[t].th[k * nj + j];
+                        err[h][j] += e * e;
+                    }
+                }
+            }
+        }
+    for (unsigned j = 0; j < nj; j++) {
+        lead_out[j] = 0;
+        if (!(err[1][j] < err[0][j])) continue;
+        lead_out[j] = lead;
+        ridge_put(lead_a[j], out->ridge_w[j], out->ridge_wq[j]);
+        out->ridge_var_rad2[j] = (emgss_real)var_a[j];
+        out->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[j];
+        if (out->ridge_vel) {
+            ridge_put(lead_v[j], out->ridge_wv[j], NULL);
+            out->ridge_vel_var[j] = (emgss_real)var_v[j];
+            out->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[j];
+        }
+    }
+    rc = 0;
+done:
+    free(o);
+    free(buf);
+    free(est);
+    free(c);
+    return rc;
+}
+
 emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *opt_in,
                              const emgss_calib_trial *trials, size_t n_trials, emgss_est_cfg *out,
                              emgss_calib_report *rep)
@@ -556,6 +640,10 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     emgss_est_cfg *fe_cfg = malloc(sizeof *fe_cfg);
     emgss_est *fe = malloc(sizeof *fe);
     ridge_wrow (*fold_a)[NJ_MAX] = NULL, (*fold_v)[NJ_MAX] = NULL; /* ridge read-outs of the 4 CV folds */
+    /* the read-outs of a target `lead` frames ahead (full fit) and their CV variances */
+    ridge_wrow lead_a[NJ_MAX], lead_v[NJ_MAX];
+    double lead_var_a[NJ_MAX] = {0}, lead_var_v[NJ_MAX] = {0};
+    unsigned lead = 0;
     tdata *td = calloc(n_trials, sizeof *td);
     emgss_lsq acc[NJ_MAX];
     double *tmp = NULL;
@@ -884,16 +972,22 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         fold_a = malloc(4 * sizeof *fold_a);
         fold_v = malloc(4 * sizeof *fold_v);
         if (!fold_a || !fold_v) { st = EMGSS_EIO; goto out; }
+        /* the lead candidate read-outs: 2 nj right-hand sides must fit */
+        lead = opt.ridge_lead && 2u * nj <= EMGSS_LSQ_MAX_RHS ? opt.ridge_lead : 0u;
         /* quadratic terms on at most the lags that fit the estimator's capacity */
         unsigned nq = opt.ridge_quad < opt.ridge_lags ? opt.ridge_quad : opt.ridge_lags;
         if ((size_t)nq * nz > EMGSS_EST_RIDGE_QMAX) nq = (unsigned)(EMGSS_EST_RIDGE_QMAX / nz);
-        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, nq, wr, var, &rep->ridge_lambda, &nq,
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, nq, lead, wr, var, &rep->ridge_lambda, &nq,
                       fold_a) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;
         }
         out->ridge_n_quad = (uint8_t)nq;
         for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_w[j], out->ridge_wq[j]);
+        if (lead) {
+            memcpy(lead_a, wr + nj, nj * sizeof *wr);
+            for (unsigned j = 0; j < nj; j++) lead_var_a[j] = var[nj + j] > 1e-8 ? var[nj + j] : 1e-8;
+        }
         for (unsigned j = 0; j < nj; j++) {
             out->ridge_var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
             rep->ridge_cv_rmse_rad[j] = sqrt(var[j]);
@@ -902,12 +996,16 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         out->ridge_lag_step = (uint8_t)step;
         if (opt.ridge_vel && opt.ridge_lags >= 2) {
             unsigned nq_v = 0;
-            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, wr, var, &rep->ridge_vel_lambda, &nq_v,
-                          fold_v) != 0) {
+            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, lead, wr, var, &rep->ridge_vel_lambda,
+                          &nq_v, fold_v) != 0) {
                 st = EMGSS_ENUMERIC;
                 goto out;
             }
             for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_wv[j], NULL);
+            if (lead) {
+                memcpy(lead_v, wr + nj, nj * sizeof *wr);
+                for (unsigned j = 0; j < nj; j++) lead_var_v[j] = var[nj + j] > 1e-6 ? var[nj + j] : 1e-6;
+            }
             for (unsigned j = 0; j < nj; j++) {
                 out->ridge_vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
                 rep->ridge_vel_cv_rmse_rad_s[j] = sqrt(var[j]);
@@ -964,9 +1062,11 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
      * against read-outs thrown far off by interference (docs/calibration.md 2.10) */
     out->ridge_gate = out->ridge_n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
-    for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; }
+    for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; rep->ridge_lead[j] = 0; }
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
-        if (select_q(trials, td, n_trials, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0) {
+        if (select_q(trials, td, n_trials, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0 ||
+            (lead && select_lead(trials, td, n_trials, out, fold_a, fold_v, lead_a, lead_v, lead_var_a, lead_var_v,
+                                 lead, rep->ridge_lead) != 0)) {
             st = EMGSS_EIO;
             goto out;
         }

@@ -38,8 +38,9 @@ static const char *const method_name[M_N] = {"mean", "hmm", "ukf", "ukf_irl", "r
 #define RIDGE_LAGS 10u
 #define RIDGE_STEP 2u
 
-/* cli_calibrate_ridge with the read-out linear (no quadratic terms): the ridge baseline stays
- * the plain ridge regression of log-features it has always been. */
+/* cli_calibrate_ridge with the read-out linear (no quadratic terms) and of the current angle
+ * (no lead): the ridge baseline stays the plain ridge regression of log-features it has
+ * always been. */
 static int calibrate_linear(const cli_trial *t, size_t n, const emgss_est_cfg *base, int irl, unsigned ridge_lags,
                             unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out)
 {
@@ -63,6 +64,7 @@ static int calibrate_linear(const cli_trial *t, size_t n, const emgss_est_cfg *b
     opt.ridge_lags = ridge_lags;
     opt.ridge_lag_step = ridge_step;
     opt.ridge_quad = 0;
+    opt.ridge_lead = 0;
     emgss_status st = emgss_calib_run(base, &opt, ct, n, out, NULL);
     if (st != EMGSS_OK) { cli_error("calibration failed: %s", emgss_status_str(st)); goto done; }
     rc = 0;
