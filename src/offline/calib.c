@@ -322,15 +322,17 @@ static int ridge_row_for(int vel, unsigned nq, const tdata *t, size_t k, size_t 
  * nq itself); vel = 1: thd_j from the lag differences ((L - 1) nz columns), mapped back to lag
  * weights. Writes w[j] (emgss_real, ridge_wrow layout), var[j] (the CV mean squared error),
  * *lambda, *nq_out (the chosen nq'; 0 for vel).
- * lead > 0: a second read-out per joint of the target lead frames ahead, fitted on the same rows
- * and at the same lambda and nq' (chosen on the lead-0 read-outs): w, var and fold_w then hold
- * 2 nt entries, [j] the lead-0 and [nt + j] the lead read-out of joint j (2 nt <= 4). */
+ * nc > 1: nc read-outs per joint of the target c lead frames ahead (c = 0..nc-1), fitted on the
+ * same rows and at the same lambda and nq' (chosen on the lead-0 read-outs): w, var and fold_w
+ * then hold nc nt entries, [c nt + j] the read-out of joint j at lead c lead (nc nt <= 4). */
 #define NQ_GRID 6
 static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nt, unsigned lags,
-                     unsigned step, int vel, unsigned nq, unsigned lead, ridge_wrow *w_out, double *var_out,
-                     double *lambda_out, unsigned *nq_out, ridge_wrow (*fold_w)[NJ_MAX])
+                     unsigned step, int vel, unsigned nq, unsigned lead, unsigned nc, ridge_wrow *w_out,
+                     double *var_out, double *lambda_out, unsigned *nq_out, ridge_wrow (*fold_w)[NJ_MAX])
 {
-    const unsigned nj = lead ? 2u * nt : nt; /* right-hand sides */
+    if (nc < 1 || lead == 0) nc = 1;
+    const unsigned nj = nc * nt;                 /* right-hand sides */
+    const size_t ahead = (size_t)(nc - 1u) * lead; /* the farthest target */
     const size_t nz = (size_t)b->n_ch * b->n_feat, pl = ridge_cols(b, lags);
     if (vel) nq = 0;
     const size_t p = (vel ? pl - nz : pl) + (size_t)nq * nz, p1 = p + 1;
@@ -380,7 +382,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
         tgt = vel ? td[t].thd : td[t].th;
         for (size_t k = 0; k < nf; k++) {
             if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
-            if (lead && (k + lead >= nf || !td[t].use[k + lead])) continue;
+            if (ahead && (k + ahead >= nf || !td[t].use[k + ahead])) continue;
             row[0] = 1.0;
             double y[NJ_MAX];
             for (unsigned j = 0; j < nj; j++) y[j] = tgt[(k + (j / nt) * lead) * nt + j % nt];
@@ -410,7 +412,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
                 tgt = vel ? td[t].thd : td[t].th;
                 for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
                     if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
-                    if (lead && (k + lead >= nf || !td[t].use[k + lead])) continue;
+                    if (ahead && (k + ahead >= nf || !td[t].use[k + ahead])) continue;
                     for (size_t u = 0; u < n_sub; u++)
                         for (unsigned j = 0; j < nj; j++) {
                             const double *wj = w + (u * nj + j) * p1;
@@ -554,7 +556,7 @@ done:
  * joint; each joint keeps the one with less error (lead 0 on ties), with its variances. */
 static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
                        ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], ridge_wrow *lead_a,
-                       ridge_wrow *lead_v, const double *var_a, const double *var_v, unsigned lead,
+                       ridge_wrow *lead_v, const double *var_a, const double *var_v, unsigned lead, unsigned nc,
                        unsigned *lead_out)
 {
     const unsigned nj = out->n_joints;
@@ -565,22 +567,23 @@ static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t 
     for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
     emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
     emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
-    double err[2][NJ_MAX];
+    double err[3][NJ_MAX];
     const size_t m = emgss_est_meas_len(out), nzm = (size_t)out->n_ch * out->n_feat;
     const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
     const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
     int rc = -1;
     memset(err, 0, sizeof err);
     if (!c || !est || !buf || !o || bl == 0) goto done;
-    for (unsigned h = 0; h < 2; h++)
+    if (nc > 3) nc = 3;
+    for (unsigned h = 0; h < nc; h++)
         for (unsigned f = 0; f < 4; f++) {
             *c = *out;
             for (unsigned j = 0; j < nj; j++) {
                 ridge_put(fw_a[f][h * nj + j], c->ridge_w[j], c->ridge_wq[j]);
                 if (c->ridge_vel) ridge_put(fw_v[f][h * nj + j], c->ridge_wv[j], NULL);
                 if (h) {
-                    c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[j];
-                    if (c->ridge_vel) c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[j];
+                    c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[(h - 1) * nj + j];
+                    if (c->ridge_vel) c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[(h - 1) * nj + j];
                 }
             }
             for (size_t t = 0; t < n_trials; t++) {
@@ -602,16 +605,18 @@ static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t 
             }
         }
     for (unsigned j = 0; j < nj; j++) {
-        lead_out[j] = 0;
-        if (!(err[1][j] < err[0][j])) continue;
-        lead_out[j] = lead;
-        ridge_put(lead_a[j], out->ridge_w[j], out->ridge_wq[j]);
-        out->ridge_var_rad2[j] = (emgss_real)var_a[j];
-        out->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[j];
+        unsigned bh = 0; /* lead 0 on ties */
+        for (unsigned h = 1; h < nc; h++) if (err[h][j] < err[bh][j]) bh = h;
+        lead_out[j] = bh * lead;
+        if (!bh) continue;
+        const size_t i = (size_t)(bh - 1u) * nj + j;
+        ridge_put(lead_a[i], out->ridge_w[j], out->ridge_wq[j]);
+        out->ridge_var_rad2[j] = (emgss_real)var_a[i];
+        out->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[i];
         if (out->ridge_vel) {
-            ridge_put(lead_v[j], out->ridge_wv[j], NULL);
-            out->ridge_vel_var[j] = (emgss_real)var_v[j];
-            out->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[j];
+            ridge_put(lead_v[i], out->ridge_wv[j], NULL);
+            out->ridge_vel_var[j] = (emgss_real)var_v[i];
+            out->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[i];
         }
     }
     rc = 0;
@@ -643,7 +648,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* the read-outs of a target `lead` frames ahead (full fit) and their CV variances */
     ridge_wrow lead_a[NJ_MAX], lead_v[NJ_MAX];
     double lead_var_a[NJ_MAX] = {0}, lead_var_v[NJ_MAX] = {0};
-    unsigned lead = 0;
+    unsigned lead = 0, n_lc = 1;
     tdata *td = calloc(n_trials, sizeof *td);
     emgss_lsq acc[NJ_MAX];
     double *tmp = NULL;
@@ -974,10 +979,11 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         if (!fold_a || !fold_v) { st = EMGSS_EIO; goto out; }
         /* the lead candidate read-outs: 2 nj right-hand sides must fit */
         lead = opt.ridge_lead && 2u * nj <= EMGSS_LSQ_MAX_RHS ? opt.ridge_lead : 0u;
+        n_lc = lead ? (3u * nj <= EMGSS_LSQ_MAX_RHS ? 3u : 2u) : 1u; /* leads 0, lead (, 2 lead) */
         /* quadratic terms on at most the lags that fit the estimator's capacity */
         unsigned nq = opt.ridge_quad < opt.ridge_lags ? opt.ridge_quad : opt.ridge_lags;
         if ((size_t)nq * nz > EMGSS_EST_RIDGE_QMAX) nq = (unsigned)(EMGSS_EST_RIDGE_QMAX / nz);
-        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, nq, lead, wr, var, &rep->ridge_lambda, &nq,
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, nq, lead, n_lc, wr, var, &rep->ridge_lambda, &nq,
                       fold_a) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;
@@ -985,8 +991,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         out->ridge_n_quad = (uint8_t)nq;
         for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_w[j], out->ridge_wq[j]);
         if (lead) {
-            memcpy(lead_a, wr + nj, nj * sizeof *wr);
-            for (unsigned j = 0; j < nj; j++) lead_var_a[j] = var[nj + j] > 1e-8 ? var[nj + j] : 1e-8;
+            memcpy(lead_a, wr + nj, (n_lc - 1u) * nj * sizeof *wr);
+            for (unsigned j = 0; j < (n_lc - 1u) * nj; j++) lead_var_a[j] = var[nj + j] > 1e-8 ? var[nj + j] : 1e-8;
         }
         for (unsigned j = 0; j < nj; j++) {
             out->ridge_var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
@@ -996,15 +1002,15 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         out->ridge_lag_step = (uint8_t)step;
         if (opt.ridge_vel && opt.ridge_lags >= 2) {
             unsigned nq_v = 0;
-            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, lead, wr, var, &rep->ridge_vel_lambda,
-                          &nq_v, fold_v) != 0) {
+            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, lead, n_lc, wr, var,
+                          &rep->ridge_vel_lambda, &nq_v, fold_v) != 0) {
                 st = EMGSS_ENUMERIC;
                 goto out;
             }
             for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_wv[j], NULL);
             if (lead) {
-                memcpy(lead_v, wr + nj, nj * sizeof *wr);
-                for (unsigned j = 0; j < nj; j++) lead_var_v[j] = var[nj + j] > 1e-6 ? var[nj + j] : 1e-6;
+                memcpy(lead_v, wr + nj, (n_lc - 1u) * nj * sizeof *wr);
+                for (unsigned j = 0; j < (n_lc - 1u) * nj; j++) lead_var_v[j] = var[nj + j] > 1e-6 ? var[nj + j] : 1e-6;
             }
             for (unsigned j = 0; j < nj; j++) {
                 out->ridge_vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
@@ -1066,7 +1072,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
         if (select_q(trials, td, n_trials, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0 ||
             (lead && select_lead(trials, td, n_trials, out, fold_a, fold_v, lead_a, lead_v, lead_var_a, lead_var_v,
-                                 lead, rep->ridge_lead) != 0)) {
+                                 lead, n_lc, rep->ridge_lead) != 0)) {
             st = EMGSS_EIO;
             goto out;
         }
