@@ -23,10 +23,14 @@
  *  5. measurement: eq. 18 per channel and feature by least squares; R = the full covariance of
  *     the residuals (one channel's RMS and WC are strongly correlated); Q from the dynamics
  *     and integration residuals;
- *  6. model EMGSS only: the ridge sensor (a linear read-out of lagged log-features,
- *     regularisation chosen by blocked cross-validation inside the training frames), fused
- *     by the UKF as a measurement of theta with its cross-validated error variance;
- *  7. initial state, P0 and joint limits from the training angles.
+ *  6. model EMGSS only: the ridge sensor (a read-out of lagged log-features, linear plus the
+ *     squares of the most recent lags, and one of the velocity; regularisation and the number
+ *     of squared lags chosen by blocked cross-validation inside the training frames), fused
+ *     by the UKF as measurements of theta and thd with their cross-validated error variances,
+ *     behind a fixed 5-sd innovation gate;
+ *  7. initial state, P0 and joint limits from the training angles;
+ *  8. model EMGSS only: per joint, by the blocked CV of the whole estimator, the Q scale, whether
+ *     the Hill terms are kept, and whether the read-outs are those fitted a few frames ahead.
  *
  * Deterministic; bounded time (the grid is fixed; each point is one pass over the frames);
  * computed in double (the front end runs in emgss_real as on the device). Allocates with
