@@ -23,10 +23,14 @@
  *  5. measurement: eq. 18 per channel and feature by least squares; R = the full covariance of
  *     the residuals (one channel's RMS and WC are strongly correlated); Q from the dynamics
  *     and integration residuals;
- *  6. model EMGSS only: the ridge sensor (a linear read-out of lagged log-features,
- *     regularisation chosen by blocked cross-validation inside the training frames), fused
- *     by the UKF as a measurement of theta with its cross-validated error variance;
- *  7. initial state, P0 and joint limits from the training angles.
+ *  6. model EMGSS only: the ridge sensor (a read-out of lagged log-features, linear plus the
+ *     squares of the most recent lags, and one of the velocity; regularisation and the number
+ *     of squared lags chosen by blocked cross-validation inside the training frames), fused
+ *     by the UKF as measurements of theta and thd with their cross-validated error variances,
+ *     behind a fixed 5-sd innovation gate;
+ *  7. initial state, P0 and joint limits from the training angles;
+ *  8. model EMGSS only: per joint, by the blocked CV of the whole estimator, the Q scale, whether
+ *     the Hill terms are kept, and whether the read-outs are those fitted a few frames ahead.
  *
  * Deterministic; bounded time (the grid is fixed; each point is one pass over the frames);
  * computed in double (the front end runs in emgss_real as on the device). Allocates with
@@ -67,6 +71,16 @@ typedef struct emgss_calib_opts {
     int q_select;              /**< EMGSS model: scale each joint's Q by the factor of
                                     {0.5, 1, 2, 4, 8} with the least blocked-CV angle error of
                                     the whole estimator (default 1) */
+    unsigned ridge_quad;       /**< EMGSS model: the angle read-out also gets the squares of the
+                                    log-features of this many most recent lags (ridge_n_quad;
+                                    fewer when over EMGSS_EST_RIDGE_QMAX weights; 0 = off) */
+    int hill_select;           /**< EMGSS model with q_select: per joint, also score the model
+                                    without its Hill terms (muscle gains and gravity zeroed, damping
+                                    kept) with every Q scale, and keep the better (default 1) */
+    unsigned ridge_lead;       /**< EMGSS model with q_select: per joint, the read-outs may be
+                                    fitted to the angle (and velocity) this many frames ahead, when
+                                    the blocked CV of the whole estimator says so (default 3; 0 =
+                                    off; only with 2 n_joints <= 4) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {
@@ -81,6 +95,9 @@ typedef struct emgss_calib_report {
     double ridge_vel_lambda;   /**< velocity read-out (ridge_vel) */
     double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
     double q_scale[EMGSS_EST_MAX_JOINTS]; /**< the Q scale chosen per joint (1 = none) */
+    int hill[EMGSS_EST_MAX_JOINTS];       /**< 1: the joint keeps its Hill terms (hill_select) */
+    unsigned ridge_lead[EMGSS_EST_MAX_JOINTS]; /**< frames ahead the joint's read-outs were fitted
+                                          to (ridge_lead), 0 = the current angle */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

@@ -38,6 +38,9 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->ridge_lags = 16;
     o->ridge_lag_step = 6;
     o->ridge_vel = 1;
+    o->ridge_quad = 16;
+    o->hill_select = 1;
+    o->ridge_lead = 3;
     o->q_select = 1;
     o->limit_margin = 0.05;
 }
@@ -273,14 +276,26 @@ static int ridge_row_diff(const tdata *t, size_t k, size_t nz, unsigned lags, un
     return 1;
 }
 
-typedef emgss_real ridge_wrow[1 + EMGSS_EST_RIDGE_MAX];
+/* One read-out's weights: ridge_w's layout (1 + EMGSS_EST_RIDGE_MAX), then the quadratic
+ * weights (ridge_wq's layout, EMGSS_EST_RIDGE_QMAX). */
+#define RIDGE_QOFF (1u + EMGSS_EST_RIDGE_MAX)
+typedef emgss_real ridge_wrow[RIDGE_QOFF + EMGSS_EST_RIDGE_QMAX];
+
+/* Copy one read-out into the cfg's arrays (wq may be NULL: the velocity read-out). */
+static void ridge_put(const emgss_real *src, emgss_real *w, emgss_real *wq)
+{
+    memcpy(w, src, RIDGE_QOFF * sizeof *w);
+    if (wq) memcpy(wq, src + RIDGE_QOFF, EMGSS_EST_RIDGE_QMAX * sizeof *wq);
+}
 
 /* Lag weights of the solved ridge columns: as they are (angle) or from the lag differences
- * (velocity: sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0). */
-static void ridge_store(const double *wj, int vel, unsigned lags, size_t nz, emgss_real *dst)
+ * (velocity: sum_l c_l (x_l - x_{l+1}) = sum_l (c_l - c_{l-1}) x_l, c_{-1} = c_{L-1} = 0);
+ * the angle's nq nz quadratic columns follow its L nz linear ones. */
+static void ridge_store(const double *wj, int vel, unsigned lags, unsigned nq, size_t nz, emgss_real *dst)
 {
     memset(dst, 0, sizeof(ridge_wrow));
     dst[0] = (emgss_real)wj[0];
+    for (size_t i = 0; !vel && i < (size_t)nq * nz; i++) dst[RIDGE_QOFF + i] = (emgss_real)wj[1 + (size_t)lags * nz + i];
     for (unsigned l = 0; l < lags; l++)
         for (size_t i = 0; i < nz; i++) {
             double v;
@@ -290,33 +305,62 @@ static void ridge_store(const double *wj, int vel, unsigned lags, size_t nz, emg
         }
 }
 
-/* The regression row of frame k for the angle (vel = 0) or the velocity read-out. */
-static int ridge_row_for(int vel, const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step, double *row)
+/* The regression row of frame k for the angle (vel = 0: the lags, then the squares of the nq
+ * most recent lags) or the velocity read-out. */
+static int ridge_row_for(int vel, unsigned nq, const tdata *t, size_t k, size_t nz, unsigned lags, unsigned step,
+                         double *row)
 {
-    return vel ? ridge_row_diff(t, k, nz, lags, step, row) : ridge_row(t, k, nz, lags, step, row);
+    if (vel) return ridge_row_diff(t, k, nz, lags, step, row);
+    if (!ridge_row(t, k, nz, lags, step, row)) return 0;
+    for (size_t i = 0; i < (size_t)nq * nz; i++) row[(size_t)lags * nz + i] = row[i] * row[i];
+    return 1;
 }
 
 /* One ridge read-out per joint from the lagged log-features, lambda by blocked 4-fold CV.
- * vel = 0: theta_j from the lags (p = L nz columns); vel = 1: thd_j from the lag differences
- * (p = (L - 1) nz), mapped back to lag weights. Writes w[j][1 + L nz] (emgss_real, the cfg's
- * layout), var[j] (the CV mean squared error), *lambda. */
-static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nj, unsigned lags,
-                     unsigned step, int vel, emgss_real (*w_out)[1 + EMGSS_EST_RIDGE_MAX], double *var_out,
-                     double *lambda_out, ridge_wrow (*fold_w)[NJ_MAX])
+ * vel = 0: theta_j from the lags (L nz columns) and the squares of the nq' most recent lags
+ * (nq' nz columns), nq' chosen with lambda by the same CV from {0, 2, 4, 8, 16} up to nq (and
+ * nq itself); vel = 1: thd_j from the lag differences ((L - 1) nz columns), mapped back to lag
+ * weights. Writes w[j] (emgss_real, ridge_wrow layout), var[j] (the CV mean squared error),
+ * *lambda, *nq_out (the chosen nq'; 0 for vel).
+ * nc > 1: nc read-outs per joint of the target c lead frames ahead (c = 0..nc-1), fitted on the
+ * same rows and at the same lambda and nq' (chosen on the lead-0 read-outs): w, var and fold_w
+ * then hold nc nt entries, [c nt + j] the read-out of joint j at lead c lead (nc nt <= 4). */
+#define NQ_GRID 6
+static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, unsigned nt, unsigned lags,
+                     unsigned step, int vel, unsigned nq, unsigned lead, unsigned nc, ridge_wrow *w_out,
+                     double *var_out, double *lambda_out, unsigned *nq_out, ridge_wrow (*fold_w)[NJ_MAX])
 {
+    if (nc < 1 || lead == 0) nc = 1;
+    const unsigned nj = nc * nt;                 /* right-hand sides */
+    const size_t ahead = (size_t)(nc - 1u) * lead; /* the farthest target */
     const size_t nz = (size_t)b->n_ch * b->n_feat, pl = ridge_cols(b, lags);
-    const size_t p = vel ? pl - nz : pl, p1 = p + 1;
-    if (pl + 1 > EMGSS_LSQ_MAX_P || pl > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS || (vel && lags < 2)) return -1;
+    if (vel) nq = 0;
+    const size_t p = (vel ? pl - nz : pl) + (size_t)nq * nz, p1 = p + 1;
+    if (p1 > EMGSS_LSQ_MAX_P || pl > EMGSS_EST_RIDGE_MAX || nj > EMGSS_LSQ_MAX_RHS || (vel && lags < 2) ||
+        nq > lags || (size_t)nq * nz > EMGSS_EST_RIDGE_QMAX)
+        return -1;
     static const double lambdas[] = {1e-4, 1e-3, 1e-2, 1e-1, 1.0};
+    static const unsigned nq_grid[NQ_GRID - 1] = {0, 2, 4, 8, 16};
     enum { N_FOLD = 4, N_LAMBDA = 5 };
-    double *row = malloc(p1 * sizeof *row), *w = malloc(nj * p1 * sizeof *w);
+    /* the candidate models: the leading 1 + p - (nq - nq') nz columns */
+    unsigned nqc[NQ_GRID];
+    size_t psub[NQ_GRID], n_sub = 0;
+    for (unsigned g = 0; g < NQ_GRID - 1; g++)
+        if (nq_grid[g] < nq) { nqc[n_sub] = nq_grid[g]; psub[n_sub++] = p1 - (size_t)(nq - nq_grid[g]) * nz; }
+    nqc[n_sub] = nq;
+    psub[n_sub++] = p1;
+    /* w: the solutions of every (lambda, fold) (the folds' read-outs at the chosen point are
+     * among them), then the final one */
+    const size_t wsz = n_sub * nj * p1;
+    double *row = malloc(p1 * sizeof *row), *wall = malloc((N_LAMBDA * N_FOLD + 1) * wsz * sizeof *wall);
+    double *w = wall;
     emgss_lsq acc[N_FOLD + 1], mrg[N_FOLD];
-    double cv_err[N_LAMBDA][NJ_MAX];
+    double cv_err[N_LAMBDA][NQ_GRID][NJ_MAX];
     int rc = -1;
     memset(cv_err, 0, sizeof cv_err);
     memset(acc, 0, sizeof acc);
     memset(mrg, 0, sizeof mrg);
-    if (!row || !w) goto out;
+    if (!row || !wall) goto out;
     for (unsigned f = 0; f <= N_FOLD; f++) {
         if (emgss__lsq_init(&acc[f], p1, nj) != 0) goto out;
         emgss__lsq_clear(&acc[f], p1);
@@ -337,9 +381,11 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
         const size_t nf = td[t].nf;
         tgt = vel ? td[t].thd : td[t].th;
         for (size_t k = 0; k < nf; k++) {
-            if (!td[t].use[k] || !ridge_row_for(vel, &td[t], k, nz, lags, step, row + 1)) continue;
+            if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
+            if (ahead && (k + ahead >= nf || !td[t].use[k + ahead])) continue;
             row[0] = 1.0;
-            const double *y = tgt + k * nj;
+            double y[NJ_MAX];
+            for (unsigned j = 0; j < nj; j++) y[j] = tgt[(k + (j / nt) * lead) * nt + j % nt];
             unsigned fk = (unsigned)(k * N_FOLD / nf);
             emgss__lsq_add(&acc[fk], row, y, 1.0);
             for (unsigned f = 0; f < N_FOLD; f++) {
@@ -355,45 +401,53 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
     if (n_used == 0) goto out;
     for (unsigned li = 0; li < N_LAMBDA; li++)
         for (unsigned f = 0; f < N_FOLD; f++) {
-            if (emgss__lsq_solve(&acc[f], lambdas[li], w, NULL) != 0) {
-                for (unsigned j = 0; j < nj; j++) cv_err[li][j] = DINF;
+            w = wall + (li * N_FOLD + f) * wsz;
+            if (emgss__lsq_solve_nested(&acc[f], lambdas[li], n_sub, psub, w) != 0) {
+                for (size_t u = 0; u < n_sub; u++)
+                    for (unsigned j = 0; j < nj; j++) cv_err[li][u][j] = DINF;
                 continue;
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf;
                 tgt = vel ? td[t].thd : td[t].th;
                 for (size_t k = f * nf / N_FOLD; k < (f + 1) * nf / N_FOLD; k++) {
-                    if (!td[t].use[k] || !ridge_row_for(vel, &td[t], k, nz, lags, step, row + 1)) continue;
-                    for (unsigned j = 0; j < nj; j++) {
-                        const double *wj = w + j * p1;
-                        double yh = wj[0];
-                        for (size_t i = 0; i < p; i++) yh += wj[1 + i] * row[1 + i];
-                        double e = yh - tgt[k * nj + j];
-                        cv_err[li][j] += e * e;
-                    }
+                    if (!td[t].use[k] || !ridge_row_for(vel, nq, &td[t], k, nz, lags, step, row + 1)) continue;
+                    if (ahead && (k + ahead >= nf || !td[t].use[k + ahead])) continue;
+                    for (size_t u = 0; u < n_sub; u++)
+                        for (unsigned j = 0; j < nj; j++) {
+                            const double *wj = w + (u * nj + j) * p1;
+                            double yh = wj[0];
+                            for (size_t i = 1; i < psub[u]; i++) yh += wj[i] * row[i];
+                            double e = yh - tgt[(k + (j / nt) * lead) * nt + j % nt];
+                            cv_err[li][u][j] += e * e;
+                        }
                 }
             }
         }
-    /* one lambda for all joints: the least total CV error */
-    unsigned best = 0;
+    /* one lambda and one nq' for all joints: the least total CV error (ties: the smaller
+     * lambda, then the fewer quadratic terms) */
+    unsigned best = 0, bu = 0;
     double best_err = DINF;
-    for (unsigned li = 0; li < N_LAMBDA; li++) {
-        double s = 0.0;
-        for (unsigned j = 0; j < nj; j++) s += cv_err[li][j];
-        if (s < best_err) { best_err = s; best = li; }
-    }
+    for (unsigned li = 0; li < N_LAMBDA; li++)
+        for (unsigned u = 0; u < n_sub; u++) {
+            double s = 0.0;
+            for (unsigned j = 0; j < nt; j++) s += cv_err[li][u][j];
+            if (s < best_err) { best_err = s; best = li; bu = u; }
+        }
     if (!isfinite(best_err)) goto out;
-    if (emgss__lsq_solve(&acc[N_FOLD], lambdas[best], w, NULL) != 0) goto out;
+    w = wall + N_LAMBDA * N_FOLD * wsz;
+    if (emgss__lsq_solve_nested(&acc[N_FOLD], lambdas[best], 1, &psub[bu], w) != 0) goto out;
     for (unsigned j = 0; j < nj; j++) {
-        ridge_store(w + j * p1, vel, lags, nz, w_out[j]);
-        var_out[j] = cv_err[best][j] / (double)n_used;
+        ridge_store(w + j * p1, vel, lags, nqc[bu], nz, w_out[j]);
+        var_out[j] = cv_err[best][bu][j] / (double)n_used;
     }
     *lambda_out = lambdas[best];
-    /* the read-outs of the CV folds at the chosen lambda (for the Q selection) */
+    *nq_out = nqc[bu];
+    /* the read-outs of the CV folds at the chosen lambda and nq' (for the Q selection) */
     if (fold_w)
         for (unsigned f = 0; f < N_FOLD; f++) {
-            if (emgss__lsq_solve(&acc[f], lambdas[best], w, NULL) != 0) goto out;
-            for (unsigned j = 0; j < nj; j++) ridge_store(w + j * p1, vel, lags, nz, fold_w[f][j]);
+            w = wall + (best * N_FOLD + f) * wsz + (size_t)bu * nj * p1;
+            for (unsigned j = 0; j < nj; j++) ridge_store(w + j * p1, vel, lags, nqc[bu], nz, fold_w[f][j]);
         }
     rc = 0;
 out:
@@ -402,7 +456,7 @@ out:
         if (f < N_FOLD && mrg[f].xtx) emgss__lsq_free(&mrg[f]);
     }
     free(row);
-    free(w);
+    free(wall);
     return rc;
 }
 
@@ -414,10 +468,20 @@ out:
  * joint. Each joint keeps the scale with its least error (joints scored separately, all
  * scaled together: a fixed grid of runs). */
 #define QSEL_N 5
-static const double qsel_grid[QSEL_N] = {0.5, 1.0, 2.0, 4.0, 8.0};
+static const double qsel_grid2[2][QSEL_N] = {{0.5, 1.0, 2.0, 4.0, 8.0}, {2.0, 4.0, 8.0, 16.0, 32.0}};
+
+/* The Hill model's terms of every joint zeroed (muscle gains s0..s3 of every pair, gravity s5;
+ * damping kept): the prediction is then a damped random walk driven by Q alone. */
+static void zero_hill(emgss_est_cfg *c, unsigned j)
+{
+    for (unsigned i = 0; i < c->n_pairs; i++)
+        if (c->pairs[i].joint == j) c->pairs[i].s0 = c->pairs[i].s1 = c->pairs[i].s2 = c->pairs[i].s3 = 0;
+    c->joints[j].s5 = 0;
+}
 
 static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
-                    ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], double *scale_out)
+                    ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], int hill_select, double *scale_out,
+                    int *hill_out)
 {
     const unsigned nj = out->n_joints;
     const size_t n = 3u * nj;
@@ -428,30 +492,38 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
     for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
     emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
     emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
-    double err[QSEL_N][NJ_MAX];
+    double err[2][QSEL_N][NJ_MAX];
+    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
+    const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
     int rc = -1;
     memset(err, 0, sizeof err);
     if (!c || !est || !buf || !o || bl == 0) goto done;
+    for (unsigned h = 0; h < (hill_select ? 2u : 1u); h++)
     for (unsigned qi = 0; qi < QSEL_N; qi++)
         for (unsigned f = 0; f < 4; f++) {
             *c = *out;
-            for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid[qi]);
+            if (h) for (unsigned j = 0; j < nj; j++) zero_hill(c, j);
+            for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid2[h][qi]);
             for (unsigned j = 0; j < nj; j++) {
-                memcpy(c->ridge_w[j], fw_a[f][j], sizeof(ridge_wrow));
-                if (c->ridge_vel) memcpy(c->ridge_wv[j], fw_v[f][j], sizeof(ridge_wrow));
+                ridge_put(fw_a[f][j], c->ridge_w[j], c->ridge_wq[j]);
+                if (c->ridge_vel) ridge_put(fw_v[f][j], c->ridge_wv[j], NULL);
             }
             for (size_t t = 0; t < n_trials; t++) {
                 const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+                /* the run starts a warm-up before the quarter (the ridge history and the
+                 * transients), not at the trial's start */
+                const size_t k0 = lo > warm ? lo - warm : 0;
                 c->load_kg = trials[t].load_kg;   /* before init: the cfg is borrowed */
                 if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
-                size_t got = emgss_est_process(est, trials[t].emg, lo * fl, o, nmax);
+                size_t got = emgss_est_process(est, trials[t].emg + k0 * fl * out->n_ch, (lo - k0) * fl, o, nmax);
                 (void)emgss_est_set_state(est, NULL, NULL);
                 got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
-                for (size_t k = lo; k < hi && k < got; k++) {
-                    if (!td[t].use[k] || !(o[k].flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                for (size_t k = lo; k < hi && k - k0 < got; k++) {
+                    const emgss_est_out *ok = &o[k - k0];
+                    if (!td[t].use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
                     for (unsigned j = 0; j < nj; j++) {
-                        double e = (double)o[k].angle_rad[j] - td[t].th[k * nj + j];
-                        err[qi][j] += e * e;
+                        double e = (double)ok->angle_rad[j] - td[t].th[k * nj + j];
+                        err[h][qi][j] += e * e;
                     }
                 }
             }
@@ -459,11 +531,93 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
     /* Q is diagonal here (step 5 writes only its diagonal), so scaling a joint's three
      * diagonal entries is what the runs above evaluated */
     for (unsigned j = 0; j < nj; j++) {
-        unsigned best = 1; /* 1.0 on ties */
-        for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[qi][j] < err[best][j]) best = qi;
-        scale_out[j] = qsel_grid[best];
+        unsigned best = 1, bh = 0; /* 1.0 with the Hill model on ties */
+        for (unsigned h = 0; h < (hill_select ? 2u : 1u); h++)
+            for (unsigned qi = 0; qi < QSEL_N; qi++) if (err[h][qi][j] < err[bh][best][j]) { best = qi; bh = h; }
+        scale_out[j] = qsel_grid2[bh][best];
+        hill_out[j] = !bh;
+        if (bh) zero_hill(out, j);
         for (unsigned a = 0; a < 3; a++)
-            out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid[best]);
+            out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid2[bh][best]);
+    }
+    rc = 0;
+done:
+    free(o);
+    free(buf);
+    free(est);
+    free(c);
+    return rc;
+}
+
+/* Whether each joint's read-outs should be the ones fitted `lead` frames ahead (the estimate
+ * lags the read-out by the filter's smoothing; a read-out of the angle a little ahead makes up
+ * for it): with everything else calibrated (the Q scale and Hill choice in out), the same
+ * blocked-CV runs as select_q with the fold read-outs of lead 0 and of lead `lead` for every
+ * joint; each joint keeps the one with less error (lead 0 on ties), with its variances. */
+static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
+                       ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], ridge_wrow *lead_a,
+                       ridge_wrow *lead_v, const double *var_a, const double *var_v, unsigned lead, unsigned nc,
+                       unsigned *lead_out)
+{
+    const unsigned nj = out->n_joints;
+    emgss_est_cfg *c = malloc(sizeof *c);
+    emgss_est *est = malloc(sizeof *est);
+    size_t bl = emgss_est_buf_len(out), fl = (size_t)(out->fs_hz * out->frame_s + 0.5), nmax = 0;
+    if (out->input != EMGSS_EST_RAW) fl = 1;
+    for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
+    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
+    double err[3][NJ_MAX];
+    const size_t m = emgss_est_meas_len(out), nzm = (size_t)out->n_ch * out->n_feat;
+    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
+    const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
+    int rc = -1;
+    memset(err, 0, sizeof err);
+    if (!c || !est || !buf || !o || bl == 0) goto done;
+    if (nc > 3) nc = 3;
+    for (unsigned h = 0; h < nc; h++)
+        for (unsigned f = 0; f < 4; f++) {
+            *c = *out;
+            for (unsigned j = 0; j < nj; j++) {
+                ridge_put(fw_a[f][h * nj + j], c->ridge_w[j], c->ridge_wq[j]);
+                if (c->ridge_vel) ridge_put(fw_v[f][h * nj + j], c->ridge_wv[j], NULL);
+                if (h) {
+                    c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[(h - 1) * nj + j];
+                    if (c->ridge_vel) c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[(h - 1) * nj + j];
+                }
+            }
+            for (size_t t = 0; t < n_trials; t++) {
+                const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+                const size_t k0 = lo > warm ? lo - warm : 0;
+                c->load_kg = trials[t].load_kg;
+                if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
+                size_t got = emgss_est_process(est, trials[t].emg + k0 * fl * out->n_ch, (lo - k0) * fl, o, nmax);
+                (void)emgss_est_set_state(est, NULL, NULL);
+                got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
+                for (size_t k = lo; k < hi && k - k0 < got; k++) {
+                    const emgss_est_out *ok = &o[k - k0];
+                    if (!td[t].use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                    for (unsigned j = 0; j < nj; j++) {
+                        double e = (double)ok->angle_rad[j] - td[t].th[k * nj + j];
+                        err[h][j] += e * e;
+                    }
+                }
+            }
+        }
+    for (unsigned j = 0; j < nj; j++) {
+        unsigned bh = 0; /* lead 0 on ties */
+        for (unsigned h = 1; h < nc; h++) if (err[h][j] < err[bh][j]) bh = h;
+        lead_out[j] = bh * lead;
+        if (!bh) continue;
+        const size_t i = (size_t)(bh - 1u) * nj + j;
+        ridge_put(lead_a[i], out->ridge_w[j], out->ridge_wq[j]);
+        out->ridge_var_rad2[j] = (emgss_real)var_a[i];
+        out->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[i];
+        if (out->ridge_vel) {
+            ridge_put(lead_v[i], out->ridge_wv[j], NULL);
+            out->ridge_vel_var[j] = (emgss_real)var_v[i];
+            out->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[i];
+        }
     }
     rc = 0;
 done:
@@ -491,6 +645,10 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     emgss_est_cfg *fe_cfg = malloc(sizeof *fe_cfg);
     emgss_est *fe = malloc(sizeof *fe);
     ridge_wrow (*fold_a)[NJ_MAX] = NULL, (*fold_v)[NJ_MAX] = NULL; /* ridge read-outs of the 4 CV folds */
+    /* the read-outs of a target `lead` frames ahead (full fit) and their CV variances */
+    ridge_wrow lead_a[NJ_MAX], lead_v[NJ_MAX];
+    double lead_var_a[NJ_MAX] = {0}, lead_var_v[NJ_MAX] = {0};
+    unsigned lead = 0, n_lc = 1;
     tdata *td = calloc(n_trials, sizeof *td);
     emgss_lsq acc[NJ_MAX];
     double *tmp = NULL;
@@ -809,17 +967,32 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* 6. ridge sensor */
     out->ridge_n_lags = 0;
     out->ridge_vel = 0;
+    out->ridge_n_quad = 0;
     if (opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) {
         /* fewer lags when channels x features x lags would exceed the estimator's capacity */
         if ((size_t)opt.ridge_lags * nz > EMGSS_EST_RIDGE_MAX) opt.ridge_lags = (unsigned)(EMGSS_EST_RIDGE_MAX / nz);
         const unsigned step = opt.ridge_lag_step ? opt.ridge_lag_step : 1u;
         double var[NJ_MAX];
+        ridge_wrow wr[NJ_MAX];
         fold_a = malloc(4 * sizeof *fold_a);
         fold_v = malloc(4 * sizeof *fold_v);
         if (!fold_a || !fold_v) { st = EMGSS_EIO; goto out; }
-        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, out->ridge_w, var, &rep->ridge_lambda, fold_a) != 0) {
+        /* the lead candidate read-outs: 2 nj right-hand sides must fit */
+        lead = opt.ridge_lead && 2u * nj <= EMGSS_LSQ_MAX_RHS ? opt.ridge_lead : 0u;
+        n_lc = lead ? (3u * nj <= EMGSS_LSQ_MAX_RHS ? 3u : 2u) : 1u; /* leads 0, lead (, 2 lead) */
+        /* quadratic terms on at most the lags that fit the estimator's capacity */
+        unsigned nq = opt.ridge_quad < opt.ridge_lags ? opt.ridge_quad : opt.ridge_lags;
+        if ((size_t)nq * nz > EMGSS_EST_RIDGE_QMAX) nq = (unsigned)(EMGSS_EST_RIDGE_QMAX / nz);
+        if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 0, nq, lead, n_lc, wr, var, &rep->ridge_lambda, &nq,
+                      fold_a) != 0) {
             st = EMGSS_ENUMERIC;
             goto out;
+        }
+        out->ridge_n_quad = (uint8_t)nq;
+        for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_w[j], out->ridge_wq[j]);
+        if (lead) {
+            memcpy(lead_a, wr + nj, (n_lc - 1u) * nj * sizeof *wr);
+            for (unsigned j = 0; j < (n_lc - 1u) * nj; j++) lead_var_a[j] = var[nj + j] > 1e-8 ? var[nj + j] : 1e-8;
         }
         for (unsigned j = 0; j < nj; j++) {
             out->ridge_var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
@@ -828,10 +1001,16 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         out->ridge_n_lags = (uint8_t)opt.ridge_lags;
         out->ridge_lag_step = (uint8_t)step;
         if (opt.ridge_vel && opt.ridge_lags >= 2) {
-            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, out->ridge_wv, var, &rep->ridge_vel_lambda,
-                          fold_v) != 0) {
+            unsigned nq_v = 0;
+            if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, lead, n_lc, wr, var,
+                          &rep->ridge_vel_lambda, &nq_v, fold_v) != 0) {
                 st = EMGSS_ENUMERIC;
                 goto out;
+            }
+            for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_wv[j], NULL);
+            if (lead) {
+                memcpy(lead_v, wr + nj, (n_lc - 1u) * nj * sizeof *wr);
+                for (unsigned j = 0; j < (n_lc - 1u) * nj; j++) lead_var_v[j] = var[nj + j] > 1e-6 ? var[nj + j] : 1e-6;
             }
             for (unsigned j = 0; j < nj; j++) {
                 out->ridge_vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
@@ -885,10 +1064,18 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     }
     out->open_loop = 0;
     out->load_kg = trials[0].load_kg;
+    /* the read-outs' innovation gate (EMGSS model): a fixed 5 standard deviations, a guard
+     * against read-outs thrown far off by interference (docs/calibration.md 2.10) */
+    out->ridge_gate = out->ridge_n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
-    for (unsigned j = 0; j < nj; j++) rep->q_scale[j] = 1.0;
+    for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; rep->ridge_lead[j] = 0; }
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
-        if (select_q(trials, td, n_trials, out, fold_a, fold_v, rep->q_scale) != 0) { st = EMGSS_EIO; goto out; }
+        if (select_q(trials, td, n_trials, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0 ||
+            (lead && select_lead(trials, td, n_trials, out, fold_a, fold_v, lead_a, lead_v, lead_var_a, lead_var_v,
+                                 lead, n_lc, rep->ridge_lead) != 0)) {
+            st = EMGSS_EIO;
+            goto out;
+        }
     }
 out:
     free(fold_a);
