@@ -353,7 +353,7 @@ static int fit_ridge(const emgss_est_cfg *b, const tdata *td, size_t n_trials, u
      * among them), then the final one */
     const size_t wsz = n_sub * nj * p1;
     double *row = malloc(p1 * sizeof *row), *wall = malloc((N_LAMBDA * N_FOLD + 1) * wsz * sizeof *wall);
-    double *w = wall;
+    double *w = NULL;   /* points into wall: one (lambda, fold) solution at a time */
     emgss_lsq acc[N_FOLD + 1], mrg[N_FOLD];
     double cv_err[N_LAMBDA][NQ_GRID][NJ_MAX];
     int rc = -1;
