@@ -222,6 +222,26 @@ static emgss_status est_f(void *user, const emgss_real *x, const emgss_real *u, 
     return emgss_dyn_f((void *)&est->dyn, x, u, dt_s, x_next);
 }
 
+/* The joint model at load_kg: activation gains per channel and the joints' s5 and damping. */
+static emgss_status load_model(const emgss_est_cfg *c, double load_kg, emgss_real gain[EMGSS_EST_MAX_CH],
+                               emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS])
+{
+    if (!isfinite(load_kg) || load_kg < 0.0) return EMGSS_EINVAL;
+    for (unsigned ch = 0; ch < c->n_ch; ch++) {
+        double g = 1.0 + (double)c->act_gain_per_kg[ch] * load_kg;
+        if (!finite_pos(g)) return EMGSS_EINVAL;
+        gain[ch] = (emgss_real)g;
+    }
+    for (unsigned j = 0; j < c->n_joints; j++) {
+        double s5 = (double)c->joints[j].s5 + (double)c->s5_per_kg[j] * load_kg;
+        double d = (double)c->joints[j].damping_per_s + (double)c->damping_per_kg[j] * load_kg;
+        if (!isfinite(s5) || !isfinite(d)) return EMGSS_EINVAL;
+        joints[j].s5 = (emgss_real)s5;
+        joints[j].damping_per_s = (emgss_real)(d > 0.0 ? d : 0.0);
+    }
+    return EMGSS_OK;
+}
+
 emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
 {
     if (!est || !c) return EMGSS_EINVAL;
@@ -239,6 +259,8 @@ emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *
     est->has_notch = (uint8_t)(c->input == EMGSS_EST_RAW && c->notch_hz > 0.0);
     st = compute_scales(c, c->load_kg, est->inv_scale);
     if (st != EMGSS_OK) return st;
+    st = load_model(c, c->load_kg, est->act_gain, est->joints_at_load);
+    if (st != EMGSS_OK) return st;
 
     emgss_dyn_cfg dc;
     memset(&dc, 0, sizeof dc);
@@ -246,7 +268,7 @@ emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *
     dc.n_muscles = (uint8_t)c->n_ch;
     dc.n_pairs = c->n_pairs;
     dc.n_channels = (uint8_t)c->n_ch;
-    dc.joints = c->joints;
+    dc.joints = est->joints_at_load;  /* the model borrows them: set_load rewrites them in place */
     dc.pairs = c->pairs;
     dc.channels = c->channels;
     dc.integrator = c->integrator;
@@ -336,7 +358,7 @@ void emgss_est_reset(emgss_est *est)
     est->ridge_clean = 0;
     for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++) {
         est->mav_acc[ch] = 0;
-        est->a_prev[ch] = ch < c->n_ch ? c->act_rest[ch] : 0;
+        est->a_prev[ch] = ch < c->n_ch ? c->act_rest[ch] * est->act_gain[ch] : 0;
         est->sat_count[ch] = 0;
         est->hold[ch] = 0;
     }
@@ -353,10 +375,14 @@ emgss_status emgss_est_set_state(emgss_est *est, const emgss_real *x, const emgs
 
 emgss_status emgss_est_set_load(emgss_est *est, double load_kg)
 {
-    emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF];
+    emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF], gain[EMGSS_EST_MAX_CH];
+    emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
     emgss_status st = compute_scales(est->cfg, load_kg, inv);
+    if (st == EMGSS_OK) st = load_model(est->cfg, load_kg, gain, joints);
     if (st != EMGSS_OK) return st;
     memcpy(est->inv_scale, inv, sizeof inv);
+    memcpy(est->act_gain, gain, sizeof gain);
+    memcpy(est->joints_at_load, joints, est->cfg->n_joints * sizeof *joints);
     return EMGSS_OK;
 }
 
@@ -546,7 +572,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         est->fail_run = 0;
     }
     if (apply_limits(est)) flags |= EMGSS_EST_FLAG_LIMITED;
-    memcpy(est->a_prev, a, n_ch * sizeof *a);
+    for (unsigned ch = 0; ch < n_ch; ch++) est->a_prev[ch] = a[ch] * est->act_gain[ch]; /* the model's input */
 
     memset(o, 0, sizeof *o);
     o->frame = est->frame++;

@@ -81,6 +81,9 @@ typedef struct emgss_calib_opts {
                                     fitted to the angle (and velocity) this many frames ahead, when
                                     the blocked CV of the whole estimator says so (default 3; 0 =
                                     off; only with 2 n_joints <= 4) */
+    int load_dyn;              /**< EMGSS model, trials at >= 2 distinct loads: fit the joint
+                                    model's load terms (act_gain_per_kg, s5_per_kg, damping_per_kg
+                                    of emgss_est_cfg) with the dynamics (default 1) */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {
@@ -98,6 +101,8 @@ typedef struct emgss_calib_report {
     int hill[EMGSS_EST_MAX_JOINTS];       /**< 1: the joint keeps its Hill terms (hill_select) */
     unsigned ridge_lead[EMGSS_EST_MAX_JOINTS]; /**< frames ahead the joint's read-outs were fitted
                                           to (ridge_lead), 0 = the current angle */
+    double act_gain_per_kg[EMGSS_EST_MAX_JOINTS]; /**< load_dyn: the activation gain per kg of
+                                          the channels on each joint (0 = none) */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

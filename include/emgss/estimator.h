@@ -108,6 +108,14 @@ typedef struct emgss_est_cfg {
     emgss_dyn_pair pairs[EMGSS_DYN_MAX_PAIRS];
     emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
     emgss_dyn_channel channels[EMGSS_EST_MAX_CH]; /**< n_ch of them, n_feat features each */
+    /* load dependence of the joint model (calibration's EMGSS model, trials at >= 2 loads;
+     * all 0 = none, as in the paper). At init and emgss_est_set_load, for the load L = load_kg: */
+    emgss_real act_gain_per_kg[EMGSS_EST_MAX_CH]; /**< 1/kg: channel c's activation drives the
+                                    joint model times 1 + act_gain_per_kg[c] L (must be > 0) */
+    emgss_real s5_per_kg[EMGSS_EST_MAX_JOINTS];   /**< rad/s^2 per kg: joint j's gravity
+                                    coefficient is joints[j].s5 + s5_per_kg[j] L */
+    emgss_real damping_per_kg[EMGSS_EST_MAX_JOINTS]; /**< 1/s per kg: joint j's damping is
+                                    joints[j].damping_per_s + damping_per_kg[j] L, floored at 0 */
     emgss_dyn_integrator integrator;
     /* UKF */
     double ukf_alpha, ukf_beta, ukf_kappa;  /**< default 1, 2, 0 */
@@ -201,6 +209,8 @@ typedef struct emgss_est {
     emgss_real inv_scale[EMGSS_EST_MAX_CH][EMGSS_EST_NF];
     emgss_real mav_acc[EMGSS_EST_MAX_CH];
     emgss_real a_prev[EMGSS_EST_MAX_CH];
+    emgss_real act_gain[EMGSS_EST_MAX_CH];      /* 1 + act_gain_per_kg load_kg */
+    emgss_dyn_joint joints_at_load[EMGSS_EST_MAX_JOINTS]; /* joints[] at load_kg: the model's */
     emgss_real *ridge_hist;  /* in buf: ring of ridge_span frames x n_ch n_feat log-features */
     size_t ridge_span, ridge_pos, ridge_filled;
     size_t ridge_clean;      /* frames since a channel was last out of use (capped at the span) */
@@ -244,9 +254,10 @@ void emgss_est_reset(emgss_est *est);
  *  @return EMGSS_OK; EMGSS_ENUMERIC (x not finite or P not positive definite: unchanged). */
 emgss_status emgss_est_set_state(emgss_est *est, const emgss_real *x, const emgss_real *P);
 
-/** Change the session's external load (IRL normalisation); takes effect from the next frame.
- *  @return EMGSS_OK; EMGSS_EINVAL (load < 0 or psi(load) <= 0 for a used feature; nothing
- *  changed). */
+/** Change the session's external load (IRL normalisation, and the joint model's load terms
+ *  act_gain_per_kg, s5_per_kg, damping_per_kg); takes effect from the next frame.
+ *  @return EMGSS_OK; EMGSS_EINVAL (load < 0, psi(load) <= 0 for a used feature, or an
+ *  activation gain 1 + act_gain_per_kg load <= 0; nothing changed). */
 emgss_status emgss_est_set_load(emgss_est *est, double load_kg);
 
 /** The number of output rows the next process call over n_rows input rows gives. */

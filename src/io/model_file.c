@@ -118,6 +118,16 @@ const emgss__mf_key emgss__mf_keys[] = {
     {"joint", "joints[%u]", {D(JOINT), D(NONE)}, OFF(joints), {sizeof(emgss_dyn_joint), 0}, joint_cols,
      (unsigned)EMGSS_ARRAY_LEN(joint_cols), NOCOL, D(NONE), 2, 1, NULL,
      "joint.J = s5 damping_per_s, J = 0..n_joints-1: A_j += -s5 sin(th_j) - d_j thd_j"},
+    /* load terms of the joint model (model-file version 4) */
+    {"act_gain_per_kg", "act_gain_per_kg", NOIDX, OFF(act_gain_per_kg), {0, 0}, NULL, 0,
+     {"act_gain_per_kg", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(CH), 2, 4, NULL,
+     "1/kg, n_ch values: channel c's activation drives the joint model times 1 + act_gain_per_kg load_kg (> 0)"},
+    {"s5_per_kg", "s5_per_kg", NOIDX, OFF(s5_per_kg), {0, 0}, NULL, 0,
+     {"s5_per_kg", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(JOINT), 2, 4, NULL,
+     "rad/s^2 per kg, n_joints values: s5 at the session's load is s5 + s5_per_kg load_kg"},
+    {"damping_per_kg", "damping_per_kg", NOIDX, OFF(damping_per_kg), {0, 0}, NULL, 0,
+     {"damping_per_kg", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(JOINT), 2, 4, NULL,
+     "1/s per kg, n_joints values: damping at the session's load is damping_per_s + damping_per_kg load_kg, floored at 0"},
     /* ---- measurement model ---- */
     {"channel", "channels[%u]", {D(CH), D(NONE)}, OFF(channels), {sizeof(emgss_dyn_channel), 0},
      channel_cols, (unsigned)EMGSS_ARRAY_LEN(channel_cols), NOCOL, D(NONE), 1, 1,

@@ -43,6 +43,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->ridge_lead = 3;
     o->q_select = 1;
     o->limit_margin = 0.05;
+    o->load_dyn = 1;
 }
 
 void emgss_calib_frame_angle(const double *angle_rad, size_t n_samples, unsigned nj, size_t fl,
@@ -188,15 +189,18 @@ static void make_pairs(const emgss_est_cfg *b, pair_map *pm)
 }
 
 /* Acceleration regressor of joint j at frame k (predicting frame k+1):
- * per pair on j: a, a th, a th^2, exp(s4 th); then -sin(th); then -thd (emgss: damping). */
+ * per pair on j: a, a th, a th^2, exp(s4 th); then -sin(th); then -thd (emgss: damping);
+ * with load terms (load_cols): then -L sin(th) and -L thd, L the trial's load. The
+ * activation a of channel c is taken times 1 + gam[c] L (gam NULL: times 1). */
 static size_t dyn_row(const pair_map *pm, unsigned j, const tdata *t, size_t k, unsigned n_ch,
-                      unsigned nj, double s4, int damping, double *row)
+                      unsigned nj, double s4, int damping, const double *gam, int load_cols, double *row)
 {
     size_t p = 0;
     double th = t->th[k * nj + j];
     for (unsigned i = 0; i < pm->n; i++) {
         if (pm->joint[i] != j) continue;
         double a = t->a[k * n_ch + pm->ch[i]];
+        if (gam) a *= 1.0 + gam[pm->ch[i]] * t->load;
         row[p++] = a;
         row[p++] = a * th;
         row[p++] = a * th * th;
@@ -204,6 +208,10 @@ static size_t dyn_row(const pair_map *pm, unsigned j, const tdata *t, size_t k, 
     }
     row[p++] = -sin(th);
     if (damping) row[p++] = -t->thd[k * nj + j];
+    if (load_cols) {
+        row[p++] = -t->load * sin(th);
+        if (damping) row[p++] = -t->load * t->thd[k * nj + j];
+    }
     return p;
 }
 
@@ -216,7 +224,7 @@ typedef struct dyn_fit {
 } dyn_fit;
 
 static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, unsigned n_ch, unsigned nj,
-                        double s4, int damping, emgss_lsq *acc, dyn_fit *out)
+                        double s4, int damping, const double *gam, int load_cols, emgss_lsq *acc, dyn_fit *out)
 {
     double row[EMGSS_LSQ_MAX_P];
     out->score = 0.0;
@@ -224,7 +232,7 @@ static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, un
     for (unsigned j = 0; j < nj; j++) {
         size_t p = 0;
         for (unsigned i = 0; i < pm->n; i++) if (pm->joint[i] == j) p += 4;
-        p += 1u + (damping ? 1u : 0u);
+        p += (1u + (damping ? 1u : 0u)) * (load_cols ? 2u : 1u);
         if (p > EMGSS_LSQ_MAX_P) return -1;
         emgss__lsq_clear(&acc[j], p);
         double sy = 0.0, syy = 0.0;
@@ -232,7 +240,7 @@ static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, un
         for (size_t t = 0; t < n_trials; t++)
             for (size_t k = 0; k + 1 < td[t].nf; k++) {
                 if (!td[t].use[k] || !td[t].use[k + 1]) continue;
-                dyn_row(pm, j, &td[t], k, n_ch, nj, s4, damping, row);
+                dyn_row(pm, j, &td[t], k, n_ch, nj, s4, damping, gam, load_cols, row);
                 double y = td[t].thdd[(k + 1) * nj + j];
                 emgss__lsq_add(&acc[j], row, &y, 1.0);
                 sy += y;
@@ -477,6 +485,7 @@ static void zero_hill(emgss_est_cfg *c, unsigned j)
     for (unsigned i = 0; i < c->n_pairs; i++)
         if (c->pairs[i].joint == j) c->pairs[i].s0 = c->pairs[i].s1 = c->pairs[i].s2 = c->pairs[i].s3 = 0;
     c->joints[j].s5 = 0;
+    c->s5_per_kg[j] = 0;
 }
 
 static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
@@ -727,6 +736,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
 
     /* 3. normalisation: per trial peaks (99th percentile), IRL or fixed reference */
     *out = *base;
+    size_t n_loads = 0;  /* distinct loads among the trials */
+    double max_load = 0.0;
     {
         size_t maxnf = 0; /* sum of the trials' frames: tmp serves pooled quantiles too */
         for (size_t t = 0; t < n_trials; t++) maxnf += td[t].nf;
@@ -748,6 +759,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                     peaks[(t * n_ch + ch) * EMGSS_EST_NF + f] = q;
                 }
         }
+        n_loads = n_distinct;
+        for (size_t t = 0; t < n_trials; t++) if (loads[t] > max_load) max_load = loads[t];
         int irl = opt.irl < 0 ? n_distinct >= 2 : opt.irl;
         out->irl_enabled = (uint8_t)(irl != 0);
         rep->irl_used = irl != 0;
@@ -811,11 +824,15 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
         static const unsigned d_grid[] = {0, 2, 4};
         static const double s4_grid[] = {-3.0, 0.0, 3.0};
         const int damping = opt.model == EMGSS_CALIB_EMGSS;
+        /* load terms (EMGSS model, >= 2 loads): -L sin(th), -L thd with the grid; then per joint
+         * the activation gain per kg by a 1-D search at the chosen grid point */
+        const int load_terms = damping && opt.load_dyn && n_loads >= 2 && max_load > 0.0;
+        double gam[NCH_MAX] = {0};
         dyn_fit *best = malloc(sizeof *best), *cur = malloc(sizeof *cur);
         if (!best || !cur) { free(best); free(cur); st = EMGSS_EIO; goto out; }
-        best->score = DINF;
         double bA = 0, bg = 0, bs4 = 0;
         unsigned bd = 0;
+        best->score = DINF;
         for (size_t ia = 0; ia < sizeof A_grid / sizeof *A_grid; ia++)
             for (size_t ig = 0; ig < sizeof g_grid / sizeof *g_grid; ig++)
                 for (size_t id = 0; id < sizeof d_grid / sizeof *d_grid; id++) {
@@ -824,7 +841,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                         ok = activation_of(base, &td[t], n_ch, A_grid[ia], g_grid[ig], d_grid[id], td[t].a) == 0;
                     if (!ok) { free(best); free(cur); st = EMGSS_EIO; goto out; }
                     for (size_t is = 0; is < sizeof s4_grid / sizeof *s4_grid; is++) {
-                        if (fit_dynamics(&pm, td, n_trials, n_ch, nj, s4_grid[is], damping, acc, cur) != 0) continue;
+                        if (fit_dynamics(&pm, td, n_trials, n_ch, nj, s4_grid[is], damping, NULL, load_terms, acc, cur) != 0)
+                            continue;
                         if (cur->score < best->score) {
                             *best = *cur;
                             bA = A_grid[ia]; bg = g_grid[ig]; bd = d_grid[id]; bs4 = s4_grid[is];
@@ -832,6 +850,28 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                     }
                 }
         if (!isfinite(best->score)) { free(best); free(cur); st = EMGSS_ENUMERIC; goto out; }
+        /* activations at the chosen point, for the gain search and the rest of the fit */
+        for (size_t t = 0; t < n_trials; t++) activation_of(base, &td[t], n_ch, bA, bg, bd, td[t].a);
+        if (load_terms) {
+            /* gain 1 + gam L of the activations of the channels on joint j (their first joint):
+             * gam max_load over -0.6 .. 0.6 in steps of 0.05, the least residual of joint j */
+            for (unsigned j = 0; j < nj; j++) {
+                double bgam = 0.0, bsc = DINF;
+                for (int r = -12; r <= 12; r++) {
+                    double gcand = 0.05 * r / max_load;
+                    for (unsigned ch = 0; ch < n_ch; ch++) if (base->channels[ch].joint[0] == j) gam[ch] = gcand;
+                    if (fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, acc, cur) != 0) continue;
+                    double sc = cur->rss[j] / (cur->tss[j] > 0 ? cur->tss[j] : 1.0);
+                    if (sc < bsc) { bsc = sc; bgam = gcand; }
+                }
+                for (unsigned ch = 0; ch < n_ch; ch++) if (base->channels[ch].joint[0] == j) gam[ch] = bgam;
+                rep->act_gain_per_kg[j] = bgam;
+            }
+        }
+        if (load_terms && fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, acc, best) != 0) {
+            free(best); free(cur); st = EMGSS_ENUMERIC; goto out;
+        }
+        for (unsigned ch = 0; ch < n_ch; ch++) out->act_gain_per_kg[ch] = (emgss_real)gam[ch];
         out->act_shape = bA;
         out->act_g1 = out->act_g2 = bg;
         out->act_delay_frames = (uint16_t)bd;
@@ -855,12 +895,12 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
             out->joints[j].s5 = (emgss_real)best->w[j][c];
             double dmp = damping ? best->w[j][c + 1] : 0.0;
             out->joints[j].damping_per_s = (emgss_real)(dmp > 0.0 ? dmp : 0.0);
+            out->s5_per_kg[j] = (emgss_real)(load_terms ? best->w[j][c + 2] : 0.0);
+            out->damping_per_kg[j] = (emgss_real)(load_terms ? best->w[j][c + 3] : 0.0);
             double n = (double)best->n;
             rep->dyn_rmse_rad_s2[j] = sqrt(best->rss[j] / n);
             rep->dyn_r2[j] = best->tss[j] > 0 ? 1.0 - best->rss[j] / best->tss[j] : 0.0;
         }
-        /* activations at the chosen point, for the rest of the fit */
-        for (size_t t = 0; t < n_trials; t++) activation_of(base, &td[t], n_ch, bA, bg, bd, td[t].a);
         free(best);
         free(cur);
     }

@@ -9,6 +9,7 @@
 #include "rng.h"
 #include "simdata.h"
 #include "xt.h"
+#include "tol.h"
 XT_MAIN_DEFS
 
 #define R2D 57.29577951308232
@@ -341,8 +342,120 @@ static void test_frame_rate_inputs(void)
     xt_session_free(&s[1]);
 }
 
+/* Calibration with trials at 0 and 3 kg for the load-term tests (opts: load_dyn as given). */
+static emgss_status calib_loads(const xt_session *s, const double *loads, size_t n, int load_dyn, emgss_est_cfg *out,
+                                emgss_calib_report *rep)
+{
+    emgss_est_cfg base;
+    xt_base_cfg(&s[0], &base);
+    emgss_calib_trial tr[4];
+    for (size_t i = 0; i < n; i++) {
+        tr[i].emg = s[i].emg;
+        tr[i].n_samples = s[i].lay.n_samples;
+        tr[i].angle_rad = s[i].angle;
+        tr[i].load_kg = loads[i];
+        tr[i].use_frame = NULL;
+    }
+    emgss_calib_opts opt;
+    emgss_calib_opts_default(&opt, EMGSS_CALIB_EMGSS);
+    opt.load_dyn = load_dyn;
+    return emgss_calib_run(&base, &opt, tr, n, out, rep);
+}
+
+/* The joint model's load terms (act_gain_per_kg, s5_per_kg, damping_per_kg): fitted only from
+ * trials at two loads, equal to the same model with the terms folded into the coefficients,
+ * moved by set_load, and better than no load terms on unseen trials at both loads. */
+static void test_load_terms(void)
+{
+    xt_session tr[2], te[2];
+    const double loads[2] = {0.0, 3.0}, same[2] = {0.0, 0.0};
+    XT_REQUIRE(xt_session_make(&tr[0], EMGSS_SIM_KNEE, 0.0, 21, 20.0) == 0);
+    XT_REQUIRE(xt_session_make(&tr[1], EMGSS_SIM_KNEE, 3.0, 22, 20.0) == 0);
+    XT_REQUIRE(xt_session_make(&te[0], EMGSS_SIM_KNEE, 0.0, 23, 20.0) == 0);
+    XT_REQUIRE(xt_session_make(&te[1], EMGSS_SIM_KNEE, 3.0, 24, 20.0) == 0);
+    static emgss_est_cfg with, without, one;
+    emgss_calib_report rep;
+    XT_REQUIRE(calib_loads(tr, loads, 2, 1, &with, &rep) == EMGSS_OK);
+    /* every knee channel shares the joint's gain; the search grid is 0.05 / 3 kg per step */
+    XT_CHECK(with.act_gain_per_kg[0] != 0 && with.s5_per_kg[0] != 0);
+    for (unsigned ch = 1; ch < with.n_ch; ch++) XT_CHECK(with.act_gain_per_kg[ch] == with.act_gain_per_kg[0]);
+    XT_NEAR(rep.act_gain_per_kg[0], (double)with.act_gain_per_kg[0], 0.0, 1e-6);
+    XT_REQUIRE(calib_loads(tr, loads, 2, 0, &without, &rep) == EMGSS_OK);
+    XT_REQUIRE(calib_loads(tr, same, 2, 1, &one, &rep) == EMGSS_OK);
+    for (unsigned ch = 0; ch < with.n_ch; ch++) XT_CHECK(without.act_gain_per_kg[ch] == 0 && one.act_gain_per_kg[ch] == 0);
+    XT_CHECK(without.s5_per_kg[0] == 0 && without.damping_per_kg[0] == 0 && one.s5_per_kg[0] == 0 &&
+             one.damping_per_kg[0] == 0);
+
+    size_t nf = te[1].lay.n_frames;
+    emgss_est_out *oa = malloc(nf * sizeof *oa), *ob = malloc(nf * sizeof *ob);
+    XT_REQUIRE(oa && ob);
+    /* folded: the gains into the pairs' activation terms, the slopes into s5 and damping */
+    static emgss_est_cfg a, b;
+    a = with;
+    a.load_kg = 3.0;
+    b = a;
+    for (unsigned i = 0; i < b.n_pairs; i++) {
+        emgss_dyn_pair *p = &b.pairs[i];
+        emgss_real g = EMGSS_R(1.0) + b.act_gain_per_kg[p->muscle] * EMGSS_R(3.0);
+        p->s0 *= g; p->s1 *= g; p->s2 *= g;
+    }
+    for (unsigned j = 0; j < b.n_joints; j++) {
+        b.joints[j].s5 += b.s5_per_kg[j] * EMGSS_R(3.0);
+        emgss_real d = b.joints[j].damping_per_s + b.damping_per_kg[j] * EMGSS_R(3.0);
+        b.joints[j].damping_per_s = d > 0 ? d : EMGSS_R(0.0);
+        b.s5_per_kg[j] = b.damping_per_kg[j] = 0;
+    }
+    memset(b.act_gain_per_kg, 0, sizeof b.act_gain_per_kg);
+    size_t ga = run(&a, &te[1], oa, 0), gb = run(&b, &te[1], ob, 0);
+    XT_EQ_INT(ga, gb);
+    double worst = 0;
+    for (size_t k = 0; k < ga; k++) worst = fmax(worst, fabs((double)oa[k].angle_rad[0] - (double)ob[k].angle_rad[0]));
+    XT_CHECK_MSG(worst <= XT_TOL(1e-9, 2e-3), "folded load terms differ by %.3g rad", worst);
+
+    /* set_load(3) on an estimator initialised at 0 kg = initialised at 3 kg, bit for bit; a
+     * load that makes a gain non-positive is refused and changes nothing */
+    {
+        emgss_est est;
+        static emgss_est_cfg z;
+        z = with;
+        z.load_kg = 0.0;
+        size_t bl = emgss_est_buf_len(&z);
+        emgss_real *buf = malloc(bl * sizeof *buf);
+        XT_REQUIRE(buf && emgss_est_init(&est, &z, buf, bl) == EMGSS_OK);
+        XT_EQ_INT(emgss_est_set_load(&est, 3.0), EMGSS_OK);
+        if (with.act_gain_per_kg[0] < 0)
+            XT_EQ_INT(emgss_est_set_load(&est, -1.5 / (double)with.act_gain_per_kg[0]), EMGSS_EINVAL);
+        emgss_est_reset(&est);
+        size_t got = emgss_est_process(&est, te[1].emg, te[1].lay.n_samples, ob, nf);
+        XT_EQ_INT(got, ga);
+        int bit = 1;
+        for (size_t k = 0; k < got && bit; k++) bit = memcmp(oa[k].angle_rad, ob[k].angle_rad, sizeof oa[k].angle_rad) == 0;
+        XT_CHECK(bit);
+        free(buf);
+    }
+
+    /* unseen trials at both loads: the load terms lower the error (measured 5.33 -> 3.86 deg, double) */
+    double e_with = 0, e_without = 0;
+    for (int i = 0; i < 2; i++) {
+        a = with;
+        a.load_kg = loads[i];
+        b = without;
+        b.load_kg = loads[i];
+        size_t g1 = run(&a, &te[i], oa, 0), g2 = run(&b, &te[i], ob, 0);
+        e_with += 0.5 * rmse_deg(oa, g1, &te[i], 0, 110);
+        e_without += 0.5 * rmse_deg(ob, g2, &te[i], 0, 110);
+    }
+    printf("load terms: RMSE %.2f deg with, %.2f without (gain %.3f /kg, s5 %.3f /kg)\n", e_with, e_without,
+           (double)with.act_gain_per_kg[0], (double)with.s5_per_kg[0]);
+    XT_CHECK_MSG(e_with < e_without, "with load terms %.2f deg, without %.2f", e_with, e_without);
+    free(oa);
+    free(ob);
+    for (int i = 0; i < 2; i++) { xt_session_free(&tr[i]); xt_session_free(&te[i]); }
+}
+
 int main(void)
 {
+    test_load_terms();
     test_frame_rate_inputs();
     test_rejection();
     test_accuracy_and_blocks();

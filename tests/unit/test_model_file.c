@@ -225,7 +225,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 3\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 4\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -325,7 +325,7 @@ typedef struct bad_case { const char *file; size_t line, col; const char *msg; }
 
 static const bad_case bad_cases[] = {
     {"bad_magic.model", 1, 1, "not an emgss model file"},
-    {"bad_version.model", 1, 13, "unsupported model-file version 4"},
+    {"bad_version.model", 1, 13, "unsupported model-file version 5"},
     {"empty.model", 0, 0, "empty file"},
     {"unknown_key.model", 13, 1, "unknown key 'frame_ms'"},
     {"duplicate_key.model", 20, 1, "duplicate key 'notch_q' (first given on line 19)"},
@@ -405,6 +405,7 @@ static void test_mutations(void)
     a->n_joints = 2;
     a->n_pairs = 4;
     a->ridge_n_lags = 2;
+    a->ridge_n_quad = 1; /* random_cfg drew it for its own ridge_n_lags */
     for (unsigned ch = 0; ch < 3; ch++) {
         a->channels[ch].n_feat = 2;
         a->channels[ch].n_joints = (uint8_t)(1 + ch % 2);

@@ -102,6 +102,11 @@ int cmd_calibrate(int argc, char **argv)
                         "fit: joint %u (%s): dynamics R^2 %.3f, acceleration RMSE %.3g rad/s^2; ridge CV RMSE %.2f deg\n", j,
                         t[0].joint_name[j] ? t[0].joint_name[j] : "?", rep.dyn_r2[j], rep.dyn_rmse_rad_s2[j],
                         rep.ridge_cv_rmse_rad[j] * 57.29577951308232);
+    for (unsigned j = 0; j < cfg->n_joints && len > 0 && (size_t)len < sizeof prov; j++)
+        if (rep.act_gain_per_kg[j] != 0.0 || cfg->s5_per_kg[j] != 0 || cfg->damping_per_kg[j] != 0)
+            len += snprintf(prov + len, sizeof prov - (size_t)len,
+                            "fit: joint %u load terms: activation gain %+.3g /kg, s5 %+.3g rad/s^2 /kg, damping %+.3g 1/s /kg\n",
+                            j, rep.act_gain_per_kg[j], (double)cfg->s5_per_kg[j], (double)cfg->damping_per_kg[j]);
     for (unsigned ch = 0; ch < cfg->n_ch && len > 0 && (size_t)len < sizeof prov; ch++)
         len += snprintf(prov + len, sizeof prov - (size_t)len, "fit: channel %u (%s): eq. 18 R^2 RMS %.3f WC %.3f\n", ch,
                         t[0].ch_name[ch], rep.meas_r2[ch][0], rep.meas_r2[ch][1]);
