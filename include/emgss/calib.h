@@ -65,7 +65,7 @@ typedef struct emgss_calib_opts {
     unsigned ridge_lags;       /**< ridge sensor lags (default 16; fewer when lags x channels x
                                     features would exceed EMGSS_EST_RIDGE_MAX) */
     unsigned ridge_lag_step;   /**< frames between lags (default 6: about 1 s of history) */
-    double limit_margin;       /**< joint-limit margin as a fraction of the range (0.05) */
+    double limit_margin;       /**< joint-limit margin as a fraction of the range (0.02) */
     int ridge_vel;             /**< EMGSS model: also read out each joint's velocity from the
                                     ridge features and fuse it (default 1) */
     int q_select;              /**< EMGSS model: scale each joint's Q by the factor of

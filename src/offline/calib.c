@@ -42,7 +42,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->hill_select = 1;
     o->ridge_lead = 3;
     o->q_select = 1;
-    o->limit_margin = 0.05;
+    o->limit_margin = 0.02;
     o->load_dyn = 1;
 }
 
