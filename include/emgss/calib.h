@@ -60,7 +60,7 @@ typedef struct emgss_calib_trial {
 
 typedef struct emgss_calib_opts {
     emgss_calib_model model;
-    double smooth_hz;          /**< angle low-pass before differentiation (default 4 Hz) */
+    double smooth_hz;          /**< angle low-pass before differentiation (default 8 Hz) */
     int irl;                   /**< -1 auto (>= 2 distinct loads), 0 off, 1 on (default -1) */
     unsigned ridge_lags;       /**< ridge sensor lags (default 16; fewer when lags x channels x
                                     features would exceed EMGSS_EST_RIDGE_MAX) */

@@ -33,7 +33,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
 {
     memset(o, 0, sizeof *o);
     o->model = model;
-    o->smooth_hz = 4.0;
+    o->smooth_hz = 8.0;
     o->irl = -1;
     o->ridge_lags = 16;
     o->ridge_lag_step = 6;
