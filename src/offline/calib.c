@@ -488,54 +488,95 @@ static void zero_hill(emgss_est_cfg *c, unsigned j)
     c->s5_per_kg[j] = 0;
 }
 
-static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
-                    ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], int hill_select, double *scale_out,
-                    int *hill_out)
+/* The causal estimator runs of the blocked CV (select_q, select_lead, select_rscale): for each
+ * quarter f, the cfg with the fold read-outs of column `col` (fw[f][col nj + j]) runs over every
+ * trial from a warm-up before the quarter, restarts from the prior at its first frame, as a
+ * device would, and adds the squared angle error against the smoothed training angle over the
+ * quarter's usable frames with a read-out to err[j]. */
+typedef struct cv_ctx {
+    const emgss_calib_trial *trials;
+    const tdata *td;
+    size_t n_trials, nmax, fl, bl, warm;
+    emgss_est_cfg *c;
+    emgss_est *est;
+    emgss_real *buf;
+    emgss_est_out *o;
+} cv_ctx;
+
+static void cv_free(cv_ctx *x)
+{
+    free(x->o);
+    free(x->buf);
+    free(x->est);
+    free(x->c);
+}
+
+static int cv_open(cv_ctx *x, const emgss_calib_trial *trials, const tdata *td, size_t n_trials,
+                   const emgss_est_cfg *out)
+{
+    memset(x, 0, sizeof *x);
+    x->trials = trials;
+    x->td = td;
+    x->n_trials = n_trials;
+    x->bl = emgss_est_buf_len(out);
+    x->fl = out->input != EMGSS_EST_RAW ? 1u : (size_t)(out->fs_hz * out->frame_s + 0.5);
+    for (size_t t = 0; t < n_trials; t++) if (td[t].nf > x->nmax) x->nmax = td[t].nf;
+    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
+    x->warm = span + WARMUP_FRAMES + out->act_delay_frames;
+    x->c = malloc(sizeof *x->c);
+    x->est = malloc(sizeof *x->est);
+    x->buf = malloc((x->bl ? x->bl : 1) * sizeof *x->buf);
+    x->o = malloc((x->nmax ? x->nmax : 1) * sizeof *x->o);
+    if (!x->c || !x->est || !x->buf || !x->o || x->bl == 0) { cv_free(x); return -1; }
+    return 0;
+}
+
+/* x->c holds the cfg to score (its read-outs are replaced per fold). */
+static int cv_run(cv_ctx *x, ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], unsigned col, double *err)
+{
+    emgss_est_cfg *c = x->c;
+    const unsigned nj = c->n_joints;
+    for (unsigned f = 0; f < 4; f++) {
+        for (unsigned j = 0; j < nj; j++) {
+            ridge_put(fw_a[f][col * nj + j], c->ridge_w[j], c->ridge_wq[j]);
+            if (c->ridge_vel) ridge_put(fw_v[f][col * nj + j], c->ridge_wv[j], NULL);
+        }
+        for (size_t t = 0; t < x->n_trials; t++) {
+            const tdata *d = &x->td[t];
+            const size_t nf = d->nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
+            const size_t k0 = lo > x->warm ? lo - x->warm : 0;
+            const emgss_real *emg = x->trials[t].emg;
+            c->load_kg = x->trials[t].load_kg;   /* before init: the cfg is borrowed */
+            if (emgss_est_init(x->est, c, x->buf, x->bl) != EMGSS_OK) return -1;
+            size_t got = emgss_est_process(x->est, emg + k0 * x->fl * c->n_ch, (lo - k0) * x->fl, x->o, x->nmax);
+            (void)emgss_est_set_state(x->est, NULL, NULL);
+            got += emgss_est_process(x->est, emg + lo * x->fl * c->n_ch, (hi - lo) * x->fl, x->o + got, x->nmax - got);
+            for (size_t k = lo; k < hi && k - k0 < got; k++) {
+                const emgss_est_out *ok = &x->o[k - k0];
+                if (!d->use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                for (unsigned j = 0; j < nj; j++) {
+                    double e = (double)ok->angle_rad[j] - d->th[k * nj + j];
+                    err[j] += e * e;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
+static int select_q(cv_ctx *x, emgss_est_cfg *out, ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX],
+                    int hill_select, double *scale_out, int *hill_out)
 {
     const unsigned nj = out->n_joints;
     const size_t n = 3u * nj;
-    emgss_est_cfg *c = malloc(sizeof *c);
-    emgss_est *est = malloc(sizeof *est);
-    size_t bl = emgss_est_buf_len(out), fl = (size_t)(out->fs_hz * out->frame_s + 0.5), nmax = 0;
-    if (out->input != EMGSS_EST_RAW) fl = 1;
-    for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
-    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
-    emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
     double err[2][QSEL_N][NJ_MAX];
-    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
-    const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
-    int rc = -1;
     memset(err, 0, sizeof err);
-    if (!c || !est || !buf || !o || bl == 0) goto done;
     for (unsigned h = 0; h < (hill_select ? 2u : 1u); h++)
-    for (unsigned qi = 0; qi < QSEL_N; qi++)
-        for (unsigned f = 0; f < 4; f++) {
-            *c = *out;
-            if (h) for (unsigned j = 0; j < nj; j++) zero_hill(c, j);
-            for (size_t i = 0; i < n * n; i++) c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid2[h][qi]);
-            for (unsigned j = 0; j < nj; j++) {
-                ridge_put(fw_a[f][j], c->ridge_w[j], c->ridge_wq[j]);
-                if (c->ridge_vel) ridge_put(fw_v[f][j], c->ridge_wv[j], NULL);
-            }
-            for (size_t t = 0; t < n_trials; t++) {
-                const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
-                /* the run starts a warm-up before the quarter (the ridge history and the
-                 * transients), not at the trial's start */
-                const size_t k0 = lo > warm ? lo - warm : 0;
-                c->load_kg = trials[t].load_kg;   /* before init: the cfg is borrowed */
-                if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
-                size_t got = emgss_est_process(est, trials[t].emg + k0 * fl * out->n_ch, (lo - k0) * fl, o, nmax);
-                (void)emgss_est_set_state(est, NULL, NULL);
-                got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
-                for (size_t k = lo; k < hi && k - k0 < got; k++) {
-                    const emgss_est_out *ok = &o[k - k0];
-                    if (!td[t].use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
-                    for (unsigned j = 0; j < nj; j++) {
-                        double e = (double)ok->angle_rad[j] - td[t].th[k * nj + j];
-                        err[h][qi][j] += e * e;
-                    }
-                }
-            }
+        for (unsigned qi = 0; qi < QSEL_N; qi++) {
+            *x->c = *out;
+            if (h) for (unsigned j = 0; j < nj; j++) zero_hill(x->c, j);
+            for (size_t i = 0; i < n * n; i++) x->c->Q[i] = (emgss_real)((double)out->Q[i] * qsel_grid2[h][qi]);
+            if (cv_run(x, fw_a, fw_v, 0, err[h][qi]) != 0) return -1;
         }
     /* Q is diagonal here (step 5 writes only its diagonal), so scaling a joint's three
      * diagonal entries is what the runs above evaluated */
@@ -549,13 +590,7 @@ static int select_q(const emgss_calib_trial *trials, const tdata *td, size_t n_t
         for (unsigned a = 0; a < 3; a++)
             out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * qsel_grid2[bh][best]);
     }
-    rc = 0;
-done:
-    free(o);
-    free(buf);
-    free(est);
-    free(c);
-    return rc;
+    return 0;
 }
 
 /* Whether each joint's read-outs should be the ones fitted `lead` frames ahead (the estimate
@@ -563,56 +598,23 @@ done:
  * for it): with everything else calibrated (the Q scale and Hill choice in out), the same
  * blocked-CV runs as select_q with the fold read-outs of lead 0 and of lead `lead` for every
  * joint; each joint keeps the one with less error (lead 0 on ties), with its variances. */
-static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t n_trials, emgss_est_cfg *out,
-                       ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX], ridge_wrow *lead_a,
-                       ridge_wrow *lead_v, const double *var_a, const double *var_v, unsigned lead, unsigned nc,
-                       unsigned *lead_out)
+static int select_lead(cv_ctx *x, emgss_est_cfg *out, ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_MAX],
+                       ridge_wrow *lead_a, ridge_wrow *lead_v, const double *var_a, const double *var_v,
+                       unsigned lead, unsigned nc, unsigned *lead_out)
 {
     const unsigned nj = out->n_joints;
-    emgss_est_cfg *c = malloc(sizeof *c);
-    emgss_est *est = malloc(sizeof *est);
-    size_t bl = emgss_est_buf_len(out), fl = (size_t)(out->fs_hz * out->frame_s + 0.5), nmax = 0;
-    if (out->input != EMGSS_EST_RAW) fl = 1;
-    for (size_t t = 0; t < n_trials; t++) if (td[t].nf > nmax) nmax = td[t].nf;
-    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
-    emgss_est_out *o = malloc((nmax ? nmax : 1) * sizeof *o);
     double err[3][NJ_MAX];
     const size_t m = emgss_est_meas_len(out), nzm = (size_t)out->n_ch * out->n_feat;
-    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
-    const size_t warm = span + WARMUP_FRAMES + out->act_delay_frames;
-    int rc = -1;
     memset(err, 0, sizeof err);
-    if (!c || !est || !buf || !o || bl == 0) goto done;
     if (nc > 3) nc = 3;
-    for (unsigned h = 0; h < nc; h++)
-        for (unsigned f = 0; f < 4; f++) {
-            *c = *out;
-            for (unsigned j = 0; j < nj; j++) {
-                ridge_put(fw_a[f][h * nj + j], c->ridge_w[j], c->ridge_wq[j]);
-                if (c->ridge_vel) ridge_put(fw_v[f][h * nj + j], c->ridge_wv[j], NULL);
-                if (h) {
-                    c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[(h - 1) * nj + j];
-                    if (c->ridge_vel) c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[(h - 1) * nj + j];
-                }
-            }
-            for (size_t t = 0; t < n_trials; t++) {
-                const size_t nf = td[t].nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
-                const size_t k0 = lo > warm ? lo - warm : 0;
-                c->load_kg = trials[t].load_kg;
-                if (emgss_est_init(est, c, buf, bl) != EMGSS_OK) goto done;
-                size_t got = emgss_est_process(est, trials[t].emg + k0 * fl * out->n_ch, (lo - k0) * fl, o, nmax);
-                (void)emgss_est_set_state(est, NULL, NULL);
-                got += emgss_est_process(est, trials[t].emg + lo * fl * out->n_ch, (hi - lo) * fl, o + got, nmax - got);
-                for (size_t k = lo; k < hi && k - k0 < got; k++) {
-                    const emgss_est_out *ok = &o[k - k0];
-                    if (!td[t].use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
-                    for (unsigned j = 0; j < nj; j++) {
-                        double e = (double)ok->angle_rad[j] - td[t].th[k * nj + j];
-                        err[h][j] += e * e;
-                    }
-                }
-            }
+    for (unsigned h = 0; h < nc; h++) {
+        *x->c = *out;
+        for (unsigned j = 0; j < nj && h; j++) {
+            x->c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[(h - 1) * nj + j];
+            if (x->c->ridge_vel) x->c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[(h - 1) * nj + j];
         }
+        if (cv_run(x, fw_a, fw_v, h, err[h]) != 0) return -1;
+    }
     for (unsigned j = 0; j < nj; j++) {
         unsigned bh = 0; /* lead 0 on ties */
         for (unsigned h = 1; h < nc; h++) if (err[h][j] < err[bh][j]) bh = h;
@@ -628,13 +630,7 @@ static int select_lead(const emgss_calib_trial *trials, const tdata *td, size_t 
             out->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[i];
         }
     }
-    rc = 0;
-done:
-    free(o);
-    free(buf);
-    free(est);
-    free(c);
-    return rc;
+    return 0;
 }
 
 emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *opt_in,
@@ -1110,12 +1106,13 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
     for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; rep->ridge_lead[j] = 0; }
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
-        if (select_q(trials, td, n_trials, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0 ||
-            (lead && select_lead(trials, td, n_trials, out, fold_a, fold_v, lead_a, lead_v, lead_var_a, lead_var_v,
-                                 lead, n_lc, rep->ridge_lead) != 0)) {
-            st = EMGSS_EIO;
-            goto out;
-        }
+        cv_ctx cx;
+        if (cv_open(&cx, trials, td, n_trials, out) != 0) { st = EMGSS_EIO; goto out; }
+        int bad = select_q(&cx, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0 ||
+                  (lead && select_lead(&cx, out, fold_a, fold_v, lead_a, lead_v, lead_var_a, lead_var_v, lead, n_lc,
+                                       rep->ridge_lead) != 0);
+        cv_free(&cx);
+        if (bad) { st = EMGSS_EIO; goto out; }
     }
 out:
     free(fold_a);
