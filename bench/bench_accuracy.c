@@ -53,7 +53,7 @@ static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rms
         }
         *rmse = sqrt(se / (double)m) * R2D;
         double vp = spp - sp * sp / (double)m, vr = srr - sr * sr / (double)m;
-        *cc = (spr - sp * sr / (double)m) / sqrt(vp * vr);
+        *cc = vp > 0 && vr > 0 ? (spr - sp * sr / (double)m) / sqrt(vp * vr) : (double)NAN; /* undefined for a constant */
         FILE *df = dump_prefix && dump_name[0] ? fopen(dump_name, "w") : NULL;
         if (df) {
             fputs("frame,truth_deg,est_deg,sensor_deg\n", df);
@@ -78,6 +78,7 @@ int main(int argc, char **argv)
     printf("motion,seed,method,joint,rmse_deg,cc\n");
     for (unsigned mi = 0; mi < 3; mi++) {
         double sum_r[NM][2] = {{0}}, sum_c[NM][2] = {{0}}, worst[NM][2] = {{0}};
+        unsigned n_cc[NM][2] = {{0}}; /* seeds with a defined CC (a constant estimate has none) */
         unsigned nj = 0;
         for (unsigned sd = 1; sd <= n_seeds; sd++) {
             sess tr[2], te[2];
@@ -118,15 +119,18 @@ int main(int argc, char **argv)
                     run(&cfg[m], &te[1], j, &r1, &c1);
                     double r = 0.5 * (r0 + r1), c = 0.5 * (c0 + c1);
                     printf("%s,%u,%s,%u,%.3f,%.4f\n", mname[mi], sd, meth[m], j, r, c);
-                    sum_r[m][j] += r; sum_c[m][j] += c;
+                    sum_r[m][j] += r;
+                    if (isfinite(c)) { sum_c[m][j] += c; n_cc[m][j]++; }
                     if (r > worst[m][j]) worst[m][j] = r;
                 }
             for (int i = 0; i < 2; i++) { xt_session_free(&tr[i].x); xt_session_free(&te[i].x); }
         }
         for (int m = 0; m < NM; m++)
             for (unsigned j = 0; j < nj; j++)
-                fprintf(stderr, "summary %s %-8s joint %u: mean RMSE %.2f deg (worst seed %.2f), mean CC %.3f over %u seeds\n",
-                        mname[mi], meth[m], j, sum_r[m][j] / n_seeds, worst[m][j], sum_c[m][j] / n_seeds, n_seeds);
+                fprintf(stderr, "summary %s %-8s joint %u: mean RMSE %.2f deg (worst seed %.2f), mean CC %.3f over %u seeds%s\n",
+                        mname[mi], meth[m], j, sum_r[m][j] / n_seeds, worst[m][j],
+                        n_cc[m][j] ? sum_c[m][j] / n_cc[m][j] : (double)NAN, n_seeds,
+                        n_cc[m][j] < n_seeds ? " (CC undefined on some seeds: a constant estimate)" : "");
     }
     return 0;
 }
