@@ -222,22 +222,24 @@ static emgss_status est_f(void *user, const emgss_real *x, const emgss_real *u, 
     return emgss_dyn_f((void *)&est->dyn, x, u, dt_s, x_next);
 }
 
-/* The joint model at load_kg: activation gains per channel and the joints' s5 and damping. */
+/* The joint model at load_kg: activation gains per channel and the joints' s5 and damping
+ * (in emgss_real: init-time work, kept small for firmware). */
 static emgss_status load_model(const emgss_est_cfg *c, double load_kg, emgss_real gain[EMGSS_EST_MAX_CH],
                                emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS])
 {
     if (!isfinite(load_kg) || load_kg < 0.0) return EMGSS_EINVAL;
+    const emgss_real L = (emgss_real)load_kg;
     for (unsigned ch = 0; ch < c->n_ch; ch++) {
-        double g = 1.0 + (double)c->act_gain_per_kg[ch] * load_kg;
-        if (!finite_pos(g)) return EMGSS_EINVAL;
-        gain[ch] = (emgss_real)g;
+        const emgss_real g = EMGSS_R(1.0) + c->act_gain_per_kg[ch] * L;
+        if (!(emgss_isfinite(g) && g > 0)) return EMGSS_EINVAL;
+        gain[ch] = g;
     }
     for (unsigned j = 0; j < c->n_joints; j++) {
-        double s5 = (double)c->joints[j].s5 + (double)c->s5_per_kg[j] * load_kg;
-        double d = (double)c->joints[j].damping_per_s + (double)c->damping_per_kg[j] * load_kg;
-        if (!isfinite(s5) || !isfinite(d)) return EMGSS_EINVAL;
-        joints[j].s5 = (emgss_real)s5;
-        joints[j].damping_per_s = (emgss_real)(d > 0.0 ? d : 0.0);
+        const emgss_real s5 = c->joints[j].s5 + c->s5_per_kg[j] * L;
+        const emgss_real d = c->joints[j].damping_per_s + c->damping_per_kg[j] * L;
+        if (!emgss_isfinite(s5) || !emgss_isfinite(d)) return EMGSS_EINVAL;
+        joints[j].s5 = s5;
+        joints[j].damping_per_s = d > 0 ? d : EMGSS_R(0.0);
     }
     return EMGSS_OK;
 }
