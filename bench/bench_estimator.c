@@ -73,8 +73,37 @@ static est_ctx *make_ctx(const bench_session *train, const bench_session *test, 
     return c;
 }
 
+/* FNV-1a over the bytes of every frame's estimate (state, variances, NIS, flags): equal digests
+ * mean bit-identical outputs (used to check that a speed-up changes no result). */
+static unsigned long long est_digest(est_ctx *c)
+{
+    const size_t fl = c->est.frame_len, nch = c->s->lay.n_ch;
+    unsigned long long h = 1469598103934665603ull;
+    emgss_est_reset(&c->est);
+    for (size_t k = 0; k < c->frames; k++) {
+        emgss_est_process(&c->est, c->s->emg + k * fl * nch, fl, &c->out, 1);
+        const emgss_real v[] = {c->out.angle_rad[0], c->out.angle_rad[1], c->out.vel_rad_s[0],
+                                c->out.vel_rad_s[1], c->out.acc_rad_s2[0], c->out.acc_rad_s2[1],
+                                c->out.angle_var[0], c->out.angle_var[1], c->out.vel_var[0],
+                                c->out.vel_var[1], c->out.acc_var[0], c->out.acc_var[1], c->out.nis,
+                                (emgss_real)c->out.flags};
+        const unsigned char *b = (const unsigned char *)v;
+        for (size_t i = 0; i < sizeof v; i++) h = (h ^ b[i]) * 1099511628211ull;
+    }
+    return h;
+}
+
 int main(int argc, char **argv)
 {
+    /* --digest: print one digest per case instead of timing (bench/run_bench.sh never uses it) */
+    int digest = 0;
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "--digest")) {
+            digest = 1;
+            for (int j = i; j + 1 < argc; j++) argv[j] = argv[j + 1];
+            argc--;
+            break;
+        }
     bench_opts o = bench_parse(argc, argv);
     /* 2 kHz 8 ch both joints, 1 kHz 4 ch knee; calibrated on seed 1 (10 s), run on seed 2 (30 s) */
     static bench_session tr8, te8, tr4, te4;
@@ -88,7 +117,7 @@ int main(int argc, char **argv)
         {"8ch_2j_2khz_ridge_n6_m18", &tr8, &te8, EMGSS_CALIB_EMGSS},
         {"4ch_1j_1khz_ridge_n3_m9", &tr4, &te4, EMGSS_CALIB_EMGSS},
     };
-    bench_header();
+    if (!digest) bench_header();
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char full[128];
         snprintf(full, sizeof full, "estimator/%s", cases[i].name);
@@ -97,7 +126,8 @@ int main(int argc, char **argv)
         if (c->est.n_meas == 0) exit(1);
         bench_case bc = {"estimator", cases[i].name, c->frames, est_reset, est_run, c,
                          sizeof(emgss_est), c->buf_len * sizeof(emgss_real)};
-        bench_run(&bc, &o);
+        if (digest) printf("%s,%016llx\n", full, est_digest(c));
+        else bench_run(&bc, &o);
         fprintf(stderr, "# %s: n=%zu m=%zu frame_len=%zu buf_len=%zu act_delay=%u\n", cases[i].name,
                 c->est.n_state, c->est.n_meas, c->est.frame_len, c->buf_len, (unsigned)c->cfg.act_delay_frames);
         free(c->buf);
