@@ -76,6 +76,13 @@ emgss_status emgss_dyn_init(emgss_dyn_model *m, const emgss_dyn_cfg *cfg)
     m->joints = cfg->joints;
     m->pairs = cfg->pairs;
     m->channels = cfg->n_channels > 0 ? cfg->channels : NULL;
+    /* last state each joint's outputs depend on: its own th, or a coupled pair's other th */
+    for (unsigned j = 0; j < cfg->n_joints; j++) m->joint_last[j] = (uint8_t)(3u * j + 2u);
+    for (unsigned i = 0; i < cfg->n_pairs; i++) {
+        const emgss_dyn_pair *p = &cfg->pairs[i];
+        if (p->coupled && 3u * p->other_joint + 2u > m->joint_last[p->joint])
+            m->joint_last[p->joint] = (uint8_t)(3u * p->other_joint + 2u);
+    }
     return EMGSS_OK;
 }
 
@@ -86,8 +93,10 @@ size_t emgss_dyn_meas_len(const emgss_dyn_model *m) { return m->n_meas; }
 /* A_j for every joint into out[n_joints]; th and thd are read with stride `stride` (1 for
  * plain arrays, 3 for the state vector, whose angles sit at offset 2 and velocities at 1). */
 static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgss_real *thd,
-                      size_t stride, const emgss_real *a, emgss_real *out)
+                      size_t stride, const emgss_real *a, emgss_real *out, size_t first_state)
 {
+    /* first_state > 0: only the joints whose outputs depend on a state >= first_state
+     * (joint_last); the others' out[] are not computed (garbage) */
     for (unsigned j = 0; j < m->n_joints; j++) out[j] = EMGSS_R(0.0);
     /* exp() memo: consecutive pairs with the same exponent argument (the same joint and s4,
      * as calibration makes them) share one exp call. Reusing the value of the identical
@@ -99,6 +108,7 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
      * this order, so the paper's model is reproduced bit for bit (0 + x == x). */
     for (unsigned i = 0; i < m->n_pairs; i++) {
         const emgss_dyn_pair *p = &m->pairs[i];
+        if (m->joint_last[p->joint] < first_state) continue;
         const emgss_real t = th[p->joint * stride];
         emgss_real poly = p->s0 + p->s1 * t + p->s2 * (t * t);
         emgss_real ex = p->s4 * t;
@@ -120,6 +130,7 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
         out[p->joint] = out[p->joint] + term;
     }
     for (unsigned j = 0; j < m->n_joints; j++) {
+        if (m->joint_last[j] < first_state) continue;
         const emgss_dyn_joint *J = &m->joints[j];
         if (J->s5 != EMGSS_R(0.0)) out[j] = out[j] - J->s5 * emgss_sin(th[j * stride]); /* eq. 11 gravity */
         if (J->damping_per_s != EMGSS_R(0.0)) out[j] = out[j] - J->damping_per_s * thd[j * stride];
@@ -132,7 +143,7 @@ emgss_status emgss_dyn_accel(const emgss_dyn_model *m, const emgss_real *theta_r
 {
     EMGSS_ASSERT(m != NULL && theta_rad != NULL && theta_dot_rad_s != NULL && act != NULL && thdd_rad_s2 != NULL);
     emgss_real out[EMGSS_DYN_MAX_JOINTS];
-    accel_all(m, theta_rad, theta_dot_rad_s, 1, act, out);
+    accel_all(m, theta_rad, theta_dot_rad_s, 1, act, out, 0);
     for (unsigned j = 0; j < m->n_joints; j++)
         if (!fin(out[j])) return EMGSS_EMODEL;
     for (unsigned j = 0; j < m->n_joints; j++) thdd_rad_s2[j] = out[j];
@@ -142,11 +153,19 @@ emgss_status emgss_dyn_accel(const emgss_dyn_model *m, const emgss_real *theta_r
 emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,
                          emgss_real *x_next)
 {
+    return emgss_dyn_f_part(user, x, u, dt_s, 0, x_next);
+}
+
+emgss_status emgss_dyn_f_part(void *user, const emgss_real *x, const emgss_real *u,
+                              emgss_real dt_s, size_t first_state, emgss_real *x_next)
+{
     const emgss_dyn_model *m = (const emgss_dyn_model *)user;
     EMGSS_ASSERT(m != NULL && x != NULL && u != NULL && x_next != NULL);
     emgss_real acc[EMGSS_DYN_MAX_JOINTS], xn[EMGSS_DYN_MAX_STATE];
-    accel_all(m, x + 2, x + 1, 3, u, acc);
+    accel_all(m, x + 2, x + 1, 3, u, acc, first_state);
+    emgss_real chk = EMGSS_R(0.0);   /* 0 if every value is finite, NaN otherwise */
     for (unsigned j = 0; j < m->n_joints; j++) {
+        if (m->joint_last[j] < first_state) continue;
         const emgss_real thdd = x[3 * j], thd = x[3 * j + 1], th = x[3 * j + 2];
         xn[3 * j] = acc[j];
         if (m->integrator == EMGSS_DYN_SEMI_IMPLICIT) {
@@ -156,12 +175,11 @@ emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, e
             xn[3 * j + 1] = thd + thdd * dt_s;
             xn[3 * j + 2] = th + thd * dt_s;
         }
-    }
-    emgss_real chk = EMGSS_R(0.0);   /* 0 if every value is finite, NaN otherwise */
-    for (unsigned j = 0; j < m->n_joints; j++)
         chk += (xn[3 * j] - xn[3 * j]) + (xn[3 * j + 1] - xn[3 * j + 1]) + (xn[3 * j + 2] - xn[3 * j + 2]);
+    }
     if (!fin(chk)) return EMGSS_EMODEL;
     for (unsigned j = 0; j < m->n_joints; j++) {
+        if (m->joint_last[j] < first_state) continue;
         x_next[3 * j] = xn[3 * j];
         x_next[3 * j + 1] = xn[3 * j + 1];
         x_next[3 * j + 2] = xn[3 * j + 2];
@@ -169,20 +187,47 @@ emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, e
     return EMGSS_OK;
 }
 
+void emgss_dyn_f_last_state(const emgss_dyn_model *m, uint8_t *last)
+{
+    EMGSS_ASSERT(m != NULL && last != NULL);
+    for (unsigned j = 0; j < m->n_joints; j++)
+        last[3 * j] = last[3 * j + 1] = last[3 * j + 2] = m->joint_last[j];
+}
+
 /* Eq. 18 per channel and feature, in numpy's left-to-right order:
  *     acc + c0 v + c1 q + c2 v^2 + c3 q^2 + c4 v q     (c4 v q = (c4 v) q)
  * v^2 and q^2 are formed once per channel (the same products, so the same bits). */
 emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
 {
+    return emgss_dyn_h_part(user, x, 0, z);
+}
+
+/* A channel's last state: th (3j + 2) of its highest joint. */
+static unsigned ch_last_state(const emgss_dyn_channel *ch)
+{
+    unsigned j = ch->joint[0];
+    if (ch->n_joints == 2 && ch->joint[1] > j) j = ch->joint[1];
+    return 3u * j + 2u;
+}
+
+emgss_status emgss_dyn_h_part(void *user, const emgss_real *x, size_t first_state, emgss_real *z)
+{
     const emgss_dyn_model *m = (const emgss_dyn_model *)user;
     EMGSS_ASSERT(m != NULL && x != NULL && (z != NULL || m->n_meas == 0));
     emgss_real zz[EMGSS_DYN_MAX_MEAS];
+    /* The full h computes into zz and copies on success (z written only on success); a
+     * partial call (the UKF's scratch row) writes z directly. */
+    emgss_real *out = first_state == 0 ? zz : z;
     /* chk: one finiteness test for all values (y - y is 0 for a finite y, NaN otherwise) */
     emgss_real chk = EMGSS_R(0.0);
     unsigned k = 0;
     for (unsigned c = 0; c < m->n_channels; c++) {
         const emgss_dyn_channel *ch = &m->channels[c];
         const unsigned ja = ch->joint[0], nf = ch->n_feat;   /* nf is 1 or 2 */
+        if (first_state > 0 && ch_last_state(ch) < first_state) {   /* skipped: z left as is */
+            k += nf;
+            continue;
+        }
         const emgss_real va = x[3 * ja + 1], qa = x[3 * ja + 2], vva = va * va, qqa = qa * qa;
         emgss_real y[EMGSS_DYN_MAX_FEAT];
         for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {   /* fixed trip count */
@@ -199,17 +244,26 @@ emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z)
                 y[f] = t + cf[11] * qa * qb;
             }
         }
-        zz[k] = y[0];
+        out[k] = y[0];
         chk += y[0] - y[0];
         if (nf == 2) {
-            zz[k + 1] = y[1];
+            out[k + 1] = y[1];
             chk += y[1] - y[1];
         }
         k += nf;
     }
     if (!fin(chk)) return EMGSS_EMODEL;
-    for (unsigned i = 0; i < k; i++) z[i] = zz[i];
+    if (first_state == 0)
+        for (unsigned i = 0; i < k; i++) z[i] = zz[i];
     return EMGSS_OK;
+}
+
+void emgss_dyn_meas_last_state(const emgss_dyn_model *m, uint8_t *last)
+{
+    EMGSS_ASSERT(m != NULL && (last != NULL || m->n_meas == 0));
+    unsigned k = 0;
+    for (unsigned c = 0; c < m->n_channels; c++)
+        for (unsigned f = 0; f < m->channels[c].n_feat; f++) last[k++] = (uint8_t)ch_last_state(&m->channels[c]);
 }
 
 emgss_status emgss_dyn_process(const emgss_dyn_model *m, emgss_real *x, const emgss_real *u,

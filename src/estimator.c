@@ -215,11 +215,32 @@ static emgss_status est_h(void *user, const emgss_real *x, emgss_real *z)
     return EMGSS_OK;
 }
 
+/* h for the sigma points that equal x in the states 0..first_state-1 (emgss_ukf_hx_part):
+ * only the channels that depend on a later state are computed. */
+static emgss_status est_h_part(void *user, const emgss_real *x, size_t first_state, emgss_real *z)
+{
+    const emgss_est *est = (const emgss_est *)user;
+    emgss_status st = emgss_dyn_h_part((void *)&est->dyn, x, first_state, z);
+    if (st != EMGSS_OK) return st;
+    const size_t base = (size_t)est->cfg->n_ch * est->cfg->n_feat;
+    const size_t nr = ridge_joints(est->cfg);
+    for (size_t j = 0; j < nr; j++) z[base + j] = x[3 * j + 2];
+    for (size_t j = 0; j < ridge_vel_joints(est->cfg); j++) z[base + nr + j] = x[3 * j + 1];
+    return EMGSS_OK;
+}
+
 static emgss_status est_f(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,
                           emgss_real *x_next)
 {
     const emgss_est *est = (const emgss_est *)user;
     return emgss_dyn_f((void *)&est->dyn, x, u, dt_s, x_next);
+}
+
+static emgss_status est_f_part(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,
+                               size_t first_state, emgss_real *x_next)
+{
+    const emgss_est *est = (const emgss_est *)user;
+    return emgss_dyn_f_part((void *)&est->dyn, x, u, dt_s, first_state, x_next);
 }
 
 emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
@@ -314,6 +335,18 @@ emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *
     uc.h = est_h;
     uc.user = est;
     uc.sigma_mode = c->sigma_mode;
+    /* measurement structure: each feature depends on its channel's joints' states only, the
+     * ridge angle / velocity of joint j on th_j / thd_j */
+    uint8_t f_last[EMGSS_UKF_MAX_N], h_last[EMGSS_UKF_MAX_M];
+    emgss_dyn_f_last_state(&est->dyn, f_last);
+    uc.f_last_state = f_last;
+    uc.f_part = est_f_part;
+    emgss_dyn_meas_last_state(&est->dyn, h_last);
+    for (size_t j = 0; j < ridge_joints(c); j++) h_last[(size_t)c->n_ch * c->n_feat + j] = (uint8_t)(3 * j + 2);
+    for (size_t j = 0; j < ridge_vel_joints(c); j++)
+        h_last[(size_t)c->n_ch * c->n_feat + ridge_joints(c) + j] = (uint8_t)(3 * j + 1);
+    uc.h_last_state = h_last;
+    uc.h_part = est_h_part;
     st = emgss_ukf_init(&est->ukf, &uc, c->x0, c->P0);
     if (st != EMGSS_OK) return st;
     emgss_est_reset(est);

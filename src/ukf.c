@@ -10,6 +10,9 @@
 #if EMGSS_UKF_MAX_M > 65535
 #error "EMGSS_UKF_MAX_M must fit the uint16_t channel index"
 #endif
+#if EMGSS_UKF_MAX_N > 255
+#error "EMGSS_UKF_MAX_N must fit the uint8_t f_last_state / h_last_state entries"
+#endif
 
 void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg)
 {
@@ -22,6 +25,23 @@ void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg)
     cfg->h = NULL;
     cfg->user = NULL;
     cfg->sigma_mode = EMGSS_UKF_SIGMA_REDRAW;
+    cfg->f_last_state = NULL;
+    cfg->f_part = NULL;
+    cfg->h_last_state = NULL;
+    cfg->h_part = NULL;
+}
+
+/* Model structure: order <- 0..len-1 sorted by last[] (stable), cnt[c] <- how many have
+ * last < c (c < n): the outputs the sigma points of column c take from the mean point. */
+static void struct_order(const uint8_t *last, size_t len, size_t n, uint16_t *order,
+                         uint16_t *cnt)
+{
+    size_t t = 0;
+    for (size_t c = 0; c < n; c++) {
+        cnt[c] = (uint16_t)t;   /* those with last <= c - 1 */
+        for (size_t j = 0; j < len; j++)
+            if (last[j] == c) order[t++] = (uint16_t)j;
+    }
 }
 
 /* ---- small helpers (n, m are at most the capacities; all loops run over n and m only) ---- */
@@ -89,13 +109,43 @@ static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, si
     for (size_t r = 0; r < len; r++) out[r] = w0 * Y[r] + w1 * out[r];
 }
 
-/* Lower triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T with
- * d_i = Y_i - mean.
+/* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), lower triangle. */
+static void rank4_lower(emgss_real *C, size_t ld, size_t len, const emgss_real *d,
+                        const emgss_real *e, const emgss_real *f, const emgss_real *g, int first)
+{
+    for (size_t r = 0; r < len; r++) {
+        emgss_real *cr = C + r * ld;
+        const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
+        if (first)
+            for (size_t c = 0; c <= r; c++) cr[c] = (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
+        else
+            for (size_t c = 0; c <= r; c++) cr[c] += (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
+    }
+}
+
+/* The same for the rank-2 term d d^T + e e^T. */
+static void rank2_lower(emgss_real *C, size_t ld, size_t len, const emgss_real *d,
+                        const emgss_real *e, int first)
+{
+    for (size_t r = 0; r < len; r++) {
+        emgss_real *cr = C + r * ld;
+        const emgss_real dr = d[r], er = e[r];
+        if (first)
+            for (size_t c = 0; c <= r; c++) cr[c] = dr * d[c] + er * e[c];
+        else
+            for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c] + er * e[c];
+    }
+}
+
+/* Lower triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
+ * with d_i = Y_i - mean and A (lower triangle, stride lda) the noise covariance, or NULL.
  * Points 1..2n four at a time (a last pair when 2n % 4 == 2): one load/store of C per four
  * rank-1 terms; this is the UKF's largest loop (2n m^2/2 multiply-adds for S). The four
- * deviation rows live in k->dev (scratch). */
+ * deviation rows live in k->dev (scratch). A is added in the last pass, as the last term of
+ * each entry (the same sums as adding it afterwards, without another pass over C). */
 static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
-                               const emgss_real *mean, emgss_real *C, size_t ld)
+                               const emgss_real *mean, emgss_real *C, size_t ld,
+                               const emgss_real *A, size_t lda)
 {
     const size_t cap = EMGSS_ARRAY_LEN(k->dev) / 4u;
     emgss_real *d = k->dev, *e = d + cap, *f = e + cap, *g = f + cap;
@@ -111,14 +161,7 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
             f[r] = y2[r] - mean[r];
             g[r] = y3[r] - mean[r];
         }
-        for (size_t r = 0; r < len; r++) {
-            emgss_real *cr = C + r * ld;
-            const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
-            if (first)
-                for (size_t c = 0; c <= r; c++) cr[c] = (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
-            else
-                for (size_t c = 0; c <= r; c++) cr[c] += (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
-        }
+        rank4_lower(C, ld, len, d, e, f, g, first);
     }
     if (i + 1 < ns) {   /* ns - 1 = 2n is even: at most one pair is left */
         const emgss_real *y0 = Y + i * len, *y1 = y0 + len;
@@ -126,21 +169,19 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
             d[r] = y0[r] - mean[r];
             e[r] = y1[r] - mean[r];
         }
-        for (size_t r = 0; r < len; r++) {
-            emgss_real *cr = C + r * ld;
-            const emgss_real dr = d[r], er = e[r];
-            if (first)
-                for (size_t c = 0; c <= r; c++) cr[c] = dr * d[c] + er * e[c];
-            else
-                for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c] + er * e[c];
-        }
+        rank2_lower(C, ld, len, d, e, first);
     }
     const emgss_real w0 = k->Wc[0], w1 = k->Wc[1];
     for (size_t r = 0; r < len; r++) d[r] = Y[r] - mean[r];
     for (size_t r = 0; r < len; r++) {
         emgss_real *cr = C + r * ld;
         const emgss_real dr = w0 * d[r];
-        for (size_t c = 0; c <= r; c++) cr[c] = w1 * cr[c] + dr * d[c];
+        if (A) {
+            const emgss_real *ar = A + r * lda;
+            for (size_t c = 0; c <= r; c++) cr[c] = (w1 * cr[c] + dr * d[c]) + ar[c];
+        } else {
+            for (size_t c = 0; c <= r; c++) cr[c] = w1 * cr[c] + dr * d[c];
+        }
     }
 }
 
@@ -179,6 +220,12 @@ emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_
     if (!cfg->f || !cfg->h) return EMGSS_EINVAL;
     if (cfg->sigma_mode != EMGSS_UKF_SIGMA_REDRAW && cfg->sigma_mode != EMGSS_UKF_SIGMA_REUSE)
         return EMGSS_EINVAL;
+    if ((cfg->f_part && !cfg->f_last_state) || (cfg->h_part && !cfg->h_last_state))
+        return EMGSS_EINVAL;
+    for (size_t i = 0; cfg->f_last_state && i < n; i++)
+        if (cfg->f_last_state[i] >= n) return EMGSS_EINVAL;
+    for (size_t j = 0; cfg->h_last_state && j < m; j++)
+        if (cfg->h_last_state[j] >= n) return EMGSS_EINVAL;
     if (!emgss_isfinite(cfg->alpha) || !(cfg->alpha > EMGSS_R(0.0)) ||
         !emgss_isfinite(cfg->beta) || !emgss_isfinite(cfg->kappa))
         return EMGSS_EINVAL;
@@ -216,6 +263,16 @@ emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_
     k->h = cfg->h;
     k->user = cfg->user;
     k->sigma_mode = cfg->sigma_mode;
+    /* a structure in which every output depends on the last state lets no point skip
+     * anything: then f_part / h_part are not used (no cost for e.g. one joint) */
+    if (cfg->f_part) {
+        struct_order(cfg->f_last_state, n, n, k->f_order, k->f_cnt);
+        if (k->f_cnt[n - 1] > 0) k->f_part = cfg->f_part;
+    }
+    if (cfg->h_part) {
+        struct_order(cfg->h_last_state, m, n, k->h_order, k->h_cnt);
+        if (k->h_cnt[n - 1] > 0) k->h_part = cfg->h_part;
+    }
     k->lambda = (emgss_real)lam;
     k->gamma = (emgss_real)gam;
     for (size_t i = 0; i < 2 * n + 1; i++) {
@@ -276,18 +333,23 @@ emgss_status emgss_ukf_predict(emgss_ukf *k, const emgss_real *u, const emgss_re
     draw_sigmas(k);
     k->sigf_ok = 0;
     for (size_t i = 0; i < ns; i++) {
-        if (k->f(k->user, k->sigmas + i * n, u, dt_s, k->sigmas_f + i * n) != EMGSS_OK)
+        const emgss_real *xi = k->sigmas + i * n;
+        emgss_real *yi = k->sigmas_f + i * n;
+        if (i > 0 && k->f_part) {
+            /* point i moves the states c.. only: the outputs that depend on earlier states
+             * are f(X_0)'s (row 0, computed first), the rest comes from f_part */
+            const size_t c = i <= n ? i - 1 : i - 1 - n;
+            if (k->f_part(k->user, xi, u, dt_s, c, yi) != EMGSS_OK) return EMGSS_EMODEL;
+            for (size_t t = 0; t < k->f_cnt[c]; t++) yi[k->f_order[t]] = k->sigmas_f[k->f_order[t]];
+        } else if (k->f(k->user, xi, u, dt_s, yi) != EMGSS_OK) {
             return EMGSS_EMODEL;
+        }
     }
 
     /* x- = sum Wm_i Y_i; P- = sum Wc_i (Y_i - x-)(Y_i - x-)^T + Q (lower triangle). */
     weighted_mean(k, k->sigmas_f, ns, n, k->xn);
     if (!all_finite(k->xn, n)) return EMGSS_ENUMERIC;
-    weighted_cov_lower(k, k->sigmas_f, ns, n, k->xn, k->Pn, n);
-    if (Q) {
-        for (size_t i = 0; i < n; i++)
-            for (size_t j = 0; j <= i; j++) k->Pn[i * n + j] += Q[i * n + j];
-    }
+    weighted_cov_lower(k, k->sigmas_f, ns, n, k->xn, k->Pn, n, Q, n);
 
     if (k->sigma_mode == EMGSS_UKF_SIGMA_REDRAW) {
         /* The update re-draws from (x-, P-): factorise P- now (this also validates it). */
@@ -344,8 +406,16 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     /* Z_i = h(X_i): h writes all m channels into row i (stride m), then the used channels are
      * packed to stride mu. Packing in place is safe: destinations never pass their sources. */
     emgss_real *Z = k->sigmas_h;
+    const int part = k->h_part && !reuse;   /* the re-drawn points have the structure */
     for (size_t i = 0; i < ns; i++) {
-        if (k->h(k->user, X + i * n, Z + i * m) != EMGSS_OK) return EMGSS_EMODEL;
+        emgss_real *zi = Z + i * m;
+        if (i > 0 && part) {   /* as in predict: the skipped outputs are h(X_0)'s */
+            const size_t c = i <= n ? i - 1 : i - 1 - n;
+            if (k->h_part(k->user, X + i * n, c, zi) != EMGSS_OK) return EMGSS_EMODEL;
+            for (size_t t = 0; t < k->h_cnt[c]; t++) zi[k->h_order[t]] = Z[k->h_order[t]];
+        } else if (k->h(k->user, X + i * n, zi) != EMGSS_OK) {
+            return EMGSS_EMODEL;
+        }
     }
     if (mu < m) {
         for (size_t i = 0; i < ns; i++)
@@ -359,16 +429,12 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
 
     /* S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, lower triangle of k->S (stride mu). */
     emgss_real *S = k->S;
-    weighted_cov_lower(k, Z, ns, mu, k->zp, S, mu);
+    /* + R: the full R of all channels in the covariance's last pass, else afterwards */
+    const int r_in = (rform == EMGSS_UKF_R_FULL) && mu == m;
+    weighted_cov_lower(k, Z, ns, mu, k->zp, S, mu, r_in ? R : NULL, m);
     if (rform == EMGSS_UKF_R_DIAG) {
         for (size_t a = 0; a < mu; a++) S[a * mu + a] += R[k->idx[a]];
-    } else if (mu == m) {
-        for (size_t a = 0; a < m; a++) {
-            const emgss_real *Ra = R + a * m;
-            emgss_real *Sa = S + a * m;
-            for (size_t b = 0; b <= a; b++) Sa[b] += Ra[b];
-        }
-    } else {
+    } else if (!r_in) {
         for (size_t a = 0; a < mu; a++) {
             const emgss_real *Ra = R + (size_t)k->idx[a] * m;
             for (size_t b = 0; b <= a; b++) S[a * mu + b] += Ra[k->idx[b]];
@@ -383,8 +449,8 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     if (!reuse) {
         /* Re-drawn points: X_0 - x- = 0 and X_{c+1} - x- = -(X_{n+c+1} - x-) = gamma L[:,c], so
          * Pxz = Wc_1 gamma sum_c L[:,c] (Z_{c+1} - Z_{n+c+1})^T (zp cancels): n^2 m/2 MACs
-         * instead of (2n+1) n m. */
-        emgss_real dz[EMGSS_UKF_MAX_M];
+         * instead of (2n+1) n m. dz lives in the scratch k->dev (no stack array). */
+        emgss_real *dz = k->dev;
         for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
         for (size_t c = 0; c < n; c++) {
             const emgss_real *zpl = Z + (1 + c) * mu, *zmi = Z + (1 + n + c) * mu;
@@ -395,10 +461,8 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
                 for (size_t jj = 0; jj < mu; jj++) pr[jj] += l * dz[jj];
             }
         }
-        const emgss_real cg = k->cg;
-        for (size_t r = 0; r < n * mu; r++) Pxz[r] *= cg;
     } else {
-        emgss_real dx[EMGSS_UKF_MAX_N];
+        emgss_real *dx = k->dev;
         for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
         for (size_t i = 0; i < ns; i++) {
             const emgss_real w = k->Wc[i];
@@ -411,31 +475,59 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
         }
     }
 
-    /* W = Pxz Ls^-T (row r: Ls w = Pxz_r), v = Ls^-1 y. Then K y = W v, K S K^T = W W^T. */
-    emgss_real *W = k->Wcov;
-    memcpy(W, Pxz, n * mu * sizeof W[0]);
-    for (size_t r = 0; r < n; r++) emgss__solve_lower(S, mu, mu, k->S_inv_diag, W + r * mu);
-    emgss_real v[EMGSS_UKF_MAX_M];
-    memcpy(v, k->y, mu * sizeof v[0]);
-    emgss__solve_lower(S, mu, mu, k->S_inv_diag, v);
-    emgss_real nis = EMGSS_R(0.0);
-    for (size_t jj = 0; jj < mu; jj++) nis += v[jj] * v[jj];
-
-    /* x+ = x- + W v; P+ = P- - W W^T (lower triangle, then mirrored: exactly symmetric). */
-    for (size_t r = 0; r < n; r++) {
-        const emgss_real *wr = W + r * mu;
-        emgss_real s = EMGSS_R(0.0);
-        for (size_t jj = 0; jj < mu; jj++) s += wr[jj] * v[jj];
-        k->xn[r] = k->x[r] + s;
+    /* W = Pxz Ls^-T (row r: Ls w = Pxz_r), v = Ls^-1 y. Then K y = W v, K S K^T = W W^T.
+     * The n + 1 right-hand sides are solved together, four per sweep over Ls: B = [Pxz^T | y | 0]
+     * (mu rows of ld, zero columns up to a multiple of 4) becomes [W^T | v | 0]. Each column
+     * sees the operations of a single solve, in the same order (bit-identical). */
+    const size_t ld = EMGSS_UKF_WT_LD(n);
+    emgss_real *B = k->Wt;
+    /* (re-drawn points: Pxz's factor Wc_1 gamma is applied here, in the same pass) */
+    const emgss_real cg = k->cg;
+    for (size_t jj = 0; jj < mu; jj++) {
+        emgss_real *bj = B + jj * ld;
+        if (!reuse) {
+            for (size_t r = 0; r < n; r++) {
+                const emgss_real v = Pxz[r * mu + jj] * cg;
+                Pxz[r * mu + jj] = v;
+                bj[r] = v;
+            }
+        } else {
+            for (size_t r = 0; r < n; r++) bj[r] = Pxz[r * mu + jj];
+        }
+        bj[n] = k->y[jj];
+        for (size_t r = n + 1; r < ld; r++) bj[r] = EMGSS_R(0.0);
     }
+    for (size_t c0 = 0; c0 < ld; c0 += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + c0, ld);
+    emgss_real nis = EMGSS_R(0.0);
+    for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];
+
+    /* x+ = x- + W v: s_r = sum_jj W_r,jj v_jj summed over jj in order, for all r at once. */
+    emgss_real *s = k->xn;
+    for (size_t r = 0; r < n; r++) s[r] = EMGSS_R(0.0);
+    for (size_t jj = 0; jj < mu; jj++) {
+        const emgss_real *bj = B + jj * ld;
+        const emgss_real vj = bj[n];
+        for (size_t r = 0; r < n; r++) s[r] += bj[r] * vj;
+    }
+    for (size_t r = 0; r < n; r++) s[r] = k->x[r] + s[r];
     if (!all_finite(k->xn, n) || !emgss_isfinite(nis)) return EMGSS_ENUMERIC;
+    /* P+ = P- - W W^T (lower triangle, then mirrored: exactly symmetric). (W W^T)_rc is summed
+     * over jj in order, four columns c at a time (a block may reach past r or into the zero
+     * columns: computed, not stored). */
     for (size_t r = 0; r < n; r++) {
-        const emgss_real *wr = W + r * mu;
-        for (size_t c = 0; c <= r; c++) {
-            const emgss_real *wc = W + c * mu;
-            emgss_real s = EMGSS_R(0.0);
-            for (size_t jj = 0; jj < mu; jj++) s += wr[jj] * wc[jj];
-            k->Pn[r * n + c] = k->P[r * n + c] - s;
+        for (size_t c0 = 0; c0 <= r; c0 += 4) {
+            emgss_real t0 = EMGSS_R(0.0), t1 = EMGSS_R(0.0), t2 = EMGSS_R(0.0), t3 = EMGSS_R(0.0);
+            for (size_t jj = 0; jj < mu; jj++) {
+                const emgss_real *bj = B + jj * ld;
+                const emgss_real wr = bj[r];
+                t0 += wr * bj[c0];
+                t1 += wr * bj[c0 + 1];
+                t2 += wr * bj[c0 + 2];
+                t3 += wr * bj[c0 + 3];
+            }
+            const emgss_real t[4] = {t0, t1, t2, t3};
+            const size_t ce = (r + 1 < c0 + 4) ? r + 1 : c0 + 4;
+            for (size_t c = c0; c < ce; c++) k->Pn[r * n + c] = k->P[r * n + c] - t[c - c0];
         }
     }
     /* Factorise P+ now: validates it and is the factor the next predict needs. */
@@ -465,8 +557,10 @@ void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
 {
     EMGSS_ASSERT(k != NULL && K_out != NULL);
     const size_t n = k->n, mu = k->m_used;
-    /* K = W Ls^-1: row r solves Ls^T k_r = w_r. */
-    memcpy(K_out, k->Wcov, n * mu * sizeof K_out[0]);
-    for (size_t r = 0; r < n; r++)
+    /* K = W Ls^-1: row r solves Ls^T k_r = w_r (w_r is column r of k->Wt). */
+    const size_t ld = EMGSS_UKF_WT_LD(n);
+    for (size_t r = 0; r < n; r++) {
+        for (size_t jj = 0; jj < mu; jj++) K_out[r * mu + jj] = k->Wt[jj * ld + r];
         emgss__solve_lower_t(k->S, mu, mu, k->S_inv_diag, K_out + r * mu);
+    }
 }

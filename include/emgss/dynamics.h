@@ -121,6 +121,7 @@ typedef struct emgss_dyn_model {
     const emgss_dyn_joint *joints;     /* borrowed from the cfg (see emgss_dyn_init) */
     const emgss_dyn_pair *pairs;
     const emgss_dyn_channel *channels;
+    uint8_t joint_last[EMGSS_DYN_MAX_JOINTS];   /* last state each joint's f outputs read */
 } emgss_dyn_model;
 
 /** Validate cfg and make m a view of it. The arrays cfg->joints, cfg->pairs and cfg->channels
@@ -171,6 +172,22 @@ emgss_status emgss_dyn_accel(const emgss_dyn_model *m, const emgss_real *theta_r
 emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,
                          emgss_real *x_next);
 
+/** Partial process model, the UKF's `f_part` callback (emgss_ukf_cfg.f_last_state): the
+ *  values of emgss_dyn_f, bit for bit, for the joints whose outputs depend on a state >=
+ *  first_state (emgss_dyn_f_last_state); the other joints' entries of x_next are not written.
+ *  With first_state = 0 it is emgss_dyn_f.
+ *  @param[in]  first_state 0..state_len-1; other parameters as emgss_dyn_f.
+ *  @return EMGSS_OK; EMGSS_EMODEL (a computed value would be NaN or infinite; x_next untouched).
+ *  Cost: emgss_dyn_f's for the joints computed. */
+emgss_status emgss_dyn_f_part(void *user, const emgss_real *x, const emgss_real *u,
+                              emgss_real dt_s, size_t first_state, emgss_real *x_next);
+
+/** Per state of x_next (the layout of x), the largest state index of x it depends on through
+ *  f: for joint j's three outputs, 3 j + 2 or, when a coupled pair acts on j, 3 o + 2 for its
+ *  other joint o if larger. For emgss_ukf_cfg.f_last_state.
+ *  @param[out] last [state_len] */
+void emgss_dyn_f_last_state(const emgss_dyn_model *m, uint8_t *last);
+
 /** Measurement model h (eq. 18 per channel and feature, file comment); the UKF's `h` callback.
  *  @param[in]  user const emgss_dyn_model *, valid
  *  @param[in]  x    [state_len]
@@ -178,6 +195,25 @@ emgss_status emgss_dyn_f(void *user, const emgss_real *x, const emgss_real *u, e
  *  @return EMGSS_OK; EMGSS_EMODEL (a value would be NaN or infinite; z untouched).
  *  Cost: 11 mul-add per one-joint feature, 23 per two-joint feature, no libm. */
 emgss_status emgss_dyn_h(void *user, const emgss_real *x, emgss_real *z);
+
+/** Partial measurement model, the UKF's `h_part` callback (emgss_ukf_cfg.h_last_state): the
+ *  values of emgss_dyn_h, bit for bit, for the channels whose last state (below) is >=
+ *  first_state; the other channels' entries of z are left untouched (not written). With
+ *  first_state = 0 it is emgss_dyn_h.
+ *  @param[in]  user const emgss_dyn_model *, valid
+ *  @param[in]  x    [state_len]
+ *  @param[in]  first_state 0..state_len-1
+ *  @param[out] z    [meas_len]; must not overlap x. first_state = 0: written only on
+ *                   success; otherwise the computed entries are written as they are
+ *                   computed (on failure some may have been written).
+ *  @return EMGSS_OK; EMGSS_EMODEL (a computed value would be NaN or infinite).
+ *  Cost: emgss_dyn_h's for the channels computed. */
+emgss_status emgss_dyn_h_part(void *user, const emgss_real *x, size_t first_state, emgss_real *z);
+
+/** Per measurement (the layout of z), the largest state index it depends on: 3 j + 2 (th_j)
+ *  with j the channel's highest joint. For emgss_ukf_cfg.h_last_state.
+ *  @param[out] last [meas_len] */
+void emgss_dyn_meas_last_state(const emgss_dyn_model *m, uint8_t *last);
 
 /** Run n_steps of f from x with inputs u (frames of n_muscles, interleaved), for simulation.
  *  @param[in,out] x      [state_len]: start state in, last computed state out

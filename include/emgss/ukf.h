@@ -44,6 +44,9 @@
 extern "C" {
 #endif
 
+/** Row length of the update's internal [W^T | v] array: n + 1 rounded up to a multiple of 4. */
+#define EMGSS_UKF_WT_LD(n) ((((size_t)(n)) + 4u) & ~(size_t)3u)
+
 /** Number of sigma points for capacity EMGSS_UKF_MAX_N. */
 #define EMGSS_UKF_MAX_SIGMA (2 * EMGSS_UKF_MAX_N + 1)
 
@@ -59,6 +62,22 @@ typedef emgss_status (*emgss_ukf_fx)(void *user, const emgss_real *x, const emgs
  * out in emgss_ukf_update_masked) and return EMGSS_OK; anything else gives EMGSS_EMODEL.
  */
 typedef emgss_status (*emgss_ukf_hx)(void *user, const emgss_real *x, emgss_real *z);
+
+/**
+ * Optional partial process model (emgss_ukf_cfg.f_last_state): like f, but it needs to write
+ * only the outputs x_next[i] with f_last_state[i] >= first_state (it may write the others
+ * too, or leave them untouched). The UKF calls it for the sigma points x +/- gamma L[:,c],
+ * which equal x exactly in the states 0..c-1 (L is lower triangular), with first_state = c;
+ * by the declaration the outputs it skips equal those of f(x), and the UKF copies them from
+ * there. Same return convention as emgss_ukf_fx.
+ */
+typedef emgss_status (*emgss_ukf_fx_part)(void *user, const emgss_real *x, const emgss_real *u,
+                                          emgss_real dt_s, size_t first_state,
+                                          emgss_real *x_next);
+/** Optional partial measurement model (emgss_ukf_cfg.h_last_state): as emgss_ukf_fx_part for
+ *  h: writes at least the z[j] with h_last_state[j] >= first_state. */
+typedef emgss_status (*emgss_ukf_hx_part)(void *user, const emgss_real *x, size_t first_state,
+                                          emgss_real *z);
 
 /** Which sigma points feed h in the update. */
 typedef enum emgss_ukf_sigma_mode {
@@ -89,6 +108,19 @@ typedef struct emgss_ukf_cfg {
     emgss_ukf_hx h;                  /**< measurement model, required */
     void *user;                      /**< passed to f and h; never touched by the UKF */
     emgss_ukf_sigma_mode sigma_mode; /**< EMGSS_UKF_SIGMA_REDRAW (default) or _REUSE */
+    /** Optional model structure, for speed (NULL: none, the default). f_last_state [n]:
+     *  output x_next[i] of f depends on no state after f_last_state[i] (it does not change
+     *  when x_k changes for any k > f_last_state[i]); h_last_state [m]: the same for z[j] of
+     *  h. Entries must be < n; both arrays are copied at init. With f_part / h_part the
+     *  filter evaluates, for the sigma points of column c (equal to the mean in the states
+     *  0..c-1), only the outputs that can differ from the mean point's and copies the others
+     *  from it: the results are bit-identical to the unstructured filter's when the
+     *  declaration is true (a false one gives wrong results). Without f_part / h_part the
+     *  arrays are not used. Not used for the propagated points of a REUSE update. */
+    const uint8_t *f_last_state;
+    emgss_ukf_fx_part f_part;        /**< NULL, or the partial f (needs f_last_state) */
+    const uint8_t *h_last_state;
+    emgss_ukf_hx_part h_part;        /**< NULL, or the partial h (needs h_last_state) */
 } emgss_ukf_cfg;
 
 /**
@@ -124,7 +156,9 @@ typedef struct emgss_ukf {
     uint16_t idx[EMGSS_UKF_MAX_M];        /**< channel of each used measurement, m_used */
 
     /* --- private --- */
-    emgss_real Wcov[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M]; /* W = Pxz Ls^-T, n rows of m_used */
+    /* [W^T | v | 0]: m_used rows of EMGSS_UKF_WT_LD(n) (W = Pxz Ls^-T, v = Ls^-1 y; the
+     * columns padded with zeros to a multiple of 4 for the four-column solves) */
+    emgss_real Wt[EMGSS_UKF_MAX_M * EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N)];
     /* scratch: deviations of four sigma points, 4 rows of max(MAX_N, MAX_M) */
     emgss_real dev[4 * (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)];
     emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* lower: chol(S); strict upper unused */
@@ -140,6 +174,14 @@ typedef struct emgss_ukf {
     emgss_ukf_hx h;
     void *user;
     emgss_ukf_sigma_mode sigma_mode;
+    /* model structure (cfg.f_part / h_part): outputs sorted by last state (stable), and the
+     * number of them with last state < c, i.e. the outputs the points of column c copy */
+    emgss_ukf_fx_part f_part;
+    emgss_ukf_hx_part h_part;
+    uint16_t h_order[EMGSS_UKF_MAX_M];
+    uint16_t h_cnt[EMGSS_UKF_MAX_N];
+    uint16_t f_order[EMGSS_UKF_MAX_N];
+    uint16_t f_cnt[EMGSS_UKF_MAX_N];
     uint8_t chol_ok;   /* L is the factor of P */
     uint8_t sigf_ok;   /* sigmas_f belong to the current (x, P) (REUSE mode) */
 } emgss_ukf;
@@ -159,7 +201,9 @@ void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg);
  *         EMGSS_EINVAL: k, cfg, x0 or P0 NULL; n = 0 or n > EMGSS_UKF_MAX_N; m = 0 or
  *           m > EMGSS_UKF_MAX_M; alpha <= 0 or not finite; beta or kappa not finite;
  *           kappa <= -n (n + lambda must be > 0); weights not finite; f or h NULL; unknown
- *           sigma_mode (e.g. cfg.n = 13 with the default capacity 12);
+ *           sigma_mode (e.g. cfg.n = 13 with the default capacity 12); f_part without
+ *           f_last_state or h_part without h_last_state; an f_last_state or h_last_state
+ *           entry >= n (e.g. 3 with n = 3);
  *         EMGSS_ENUMERIC: x0 not finite, or P0 not positive definite (e.g. P0 = diag(1, 0, 1)).
  * Cost: one n x n Cholesky.
  */
@@ -191,7 +235,8 @@ emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_
  *           (e.g. Q with a large negative entry); in REUSE mode only finiteness and a
  *           positive diagonal are checked here, the next update factorises P.
  *         On failure x, P, nis, m_used are unchanged.
- * Cost: (2n+1) calls of f, ~ (2n+1) n^2/2 + n^3/6 multiply-adds, n square roots.
+ * Cost: (2n+1) calls of f, ~ (2n+1) n^2/2 + n^3/6 multiply-adds, n square roots (with
+ * f_part: 1 call of f and 2n of f_part, which compute only what the points can change).
  */
 emgss_status emgss_ukf_predict(emgss_ukf *k, const emgss_real *u, const emgss_real *Q,
                                emgss_real dt_s);
@@ -218,8 +263,8 @@ emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_rea
  *         On failure x, P, nis, m_used are unchanged.
  * After success: x, P posterior; nis = y^T S^-1 y (chi-square with m_used degrees of freedom
  * when the filter is consistent); zp, y, Pxz, sigmas_h, idx hold the step's internals.
- * Cost (m' = used channels): (2n+1) calls of h, ~ (2n+1) m'^2/2 + m'^3/6 + n m'^2/2
- * + n^2 m' + n^3/6 multiply-adds, n + m' square roots.
+ * Cost (m' = used channels): (2n+1) calls of h (with h_part: 1 of h, 2n of h_part),
+ * ~ (2n+1) m'^2/2 + m'^3/6 + n m'^2/2 + n^2 m' + n^3/6 multiply-adds, n + m' square roots.
  */
 emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const emgss_real *R,
                                      emgss_ukf_rform rform, const uint8_t *present);

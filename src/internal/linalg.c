@@ -50,3 +50,28 @@ void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_
         for (size_t k = 0; k < ii; k++) b[k] -= li[k] * yi;
     }
 }
+
+void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
+                         emgss_real *B, size_t ldb)
+{
+    /* Four right-hand sides per pass share each load of L_ik; each column's operations are
+     * those of emgss__solve_lower in the same order (bit-identical results). */
+    for (size_t i = 0; i < n; i++) {
+        const emgss_real *li = L + i * ld;
+        emgss_real *bi = B + i * ldb;
+        emgss_real s0 = bi[0], s1 = bi[1], s2 = bi[2], s3 = bi[3];
+        for (size_t k = 0; k < i; k++) {
+            const emgss_real l = li[k];
+            const emgss_real *bk = B + k * ldb;
+            s0 -= l * bk[0];
+            s1 -= l * bk[1];
+            s2 -= l * bk[2];
+            s3 -= l * bk[3];
+        }
+        const emgss_real d = inv_diag[i];
+        bi[0] = s0 * d;
+        bi[1] = s1 * d;
+        bi[2] = s2 * d;
+        bi[3] = s3 * d;
+    }
+}

@@ -31,6 +31,12 @@ emgss_status emgss__chol_lower(emgss_real *A, size_t n, size_t ld, emgss_real *i
 void emgss__solve_lower(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
                         emgss_real *b);
 
+/** Solve L Y = B in place for four right-hand sides at once: the columns 0..3 of B, row i at
+ *  B + i*ldb (ldb >= 4). Each column gets exactly emgss__solve_lower's operations in the same
+ *  order (bit-identical), but L is read once for the four. Cost 2 n^2 multiply-adds. */
+void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
+                         emgss_real *B, size_t ldb);
+
 /** Solve L^T y = b in place (back substitution). Cost n^2/2 multiply-adds, no division. */
 void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
                           emgss_real *b);
