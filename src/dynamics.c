@@ -93,10 +93,9 @@ size_t emgss_dyn_meas_len(const emgss_dyn_model *m) { return m->n_meas; }
 /* A_j for every joint into out[n_joints]; th and thd are read with stride `stride` (1 for
  * plain arrays, 3 for the state vector, whose angles sit at offset 2 and velocities at 1). */
 static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgss_real *thd,
-                      size_t stride, const emgss_real *a, emgss_real *out, size_t first_state)
+                      size_t stride, const emgss_real *a, emgss_real *out, unsigned skip)
 {
-    /* first_state > 0: only the joints whose outputs depend on a state >= first_state
-     * (joint_last); the others' out[] are not computed (garbage) */
+    /* skip: bit j set = joint j is not computed (emgss_dyn_f_part), its out[j] is garbage */
     for (unsigned j = 0; j < m->n_joints; j++) out[j] = EMGSS_R(0.0);
     /* exp() memo: consecutive pairs with the same exponent argument (the same joint and s4,
      * as calibration makes them) share one exp call. Reusing the value of the identical
@@ -108,7 +107,7 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
      * this order, so the paper's model is reproduced bit for bit (0 + x == x). */
     for (unsigned i = 0; i < m->n_pairs; i++) {
         const emgss_dyn_pair *p = &m->pairs[i];
-        if (m->joint_last[p->joint] < first_state) continue;
+        if ((skip >> p->joint) & 1u) continue;
         const emgss_real t = th[p->joint * stride];
         emgss_real poly = p->s0 + p->s1 * t + p->s2 * (t * t);
         emgss_real ex = p->s4 * t;
@@ -130,7 +129,7 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
         out[p->joint] = out[p->joint] + term;
     }
     for (unsigned j = 0; j < m->n_joints; j++) {
-        if (m->joint_last[j] < first_state) continue;
+        if ((skip >> j) & 1u) continue;
         const emgss_dyn_joint *J = &m->joints[j];
         if (J->s5 != EMGSS_R(0.0)) out[j] = out[j] - J->s5 * emgss_sin(th[j * stride]); /* eq. 11 gravity */
         if (J->damping_per_s != EMGSS_R(0.0)) out[j] = out[j] - J->damping_per_s * thd[j * stride];
@@ -162,10 +161,15 @@ emgss_status emgss_dyn_f_part(void *user, const emgss_real *x, const emgss_real 
     const emgss_dyn_model *m = (const emgss_dyn_model *)user;
     EMGSS_ASSERT(m != NULL && x != NULL && u != NULL && x_next != NULL);
     emgss_real acc[EMGSS_DYN_MAX_JOINTS], xn[EMGSS_DYN_MAX_STATE];
-    accel_all(m, x + 2, x + 1, 3, u, acc, first_state);
+    /* only the joints whose outputs depend on a state >= first_state (joint_last) */
+    unsigned skip = 0;
+    if (first_state > 0)
+        for (unsigned j = 0; j < m->n_joints; j++)
+            if (m->joint_last[j] < first_state) skip |= 1u << j;
+    accel_all(m, x + 2, x + 1, 3, u, acc, skip);
     emgss_real chk = EMGSS_R(0.0);   /* 0 if every value is finite, NaN otherwise */
     for (unsigned j = 0; j < m->n_joints; j++) {
-        if (m->joint_last[j] < first_state) continue;
+        if ((skip >> j) & 1u) continue;
         const emgss_real thdd = x[3 * j], thd = x[3 * j + 1], th = x[3 * j + 2];
         xn[3 * j] = acc[j];
         if (m->integrator == EMGSS_DYN_SEMI_IMPLICIT) {
@@ -179,7 +183,7 @@ emgss_status emgss_dyn_f_part(void *user, const emgss_real *x, const emgss_real 
     }
     if (!fin(chk)) return EMGSS_EMODEL;
     for (unsigned j = 0; j < m->n_joints; j++) {
-        if (m->joint_last[j] < first_state) continue;
+        if ((skip >> j) & 1u) continue;
         x_next[3 * j] = xn[3 * j];
         x_next[3 * j + 1] = xn[3 * j + 1];
         x_next[3 * j + 2] = xn[3 * j + 2];
@@ -218,25 +222,39 @@ emgss_status emgss_dyn_h_part(void *user, const emgss_real *x, size_t first_stat
     /* The full h computes into zz and copies on success (z written only on success); a
      * partial call (the UKF's scratch row) writes z directly. */
     emgss_real *out = first_state == 0 ? zz : z;
+    /* per joint, once: thd, th and their squares (the same products for every channel);
+     * act: bit j set when joint j's states reach first_state (a channel is computed when
+     * one of its joints is active) */
+    emgss_real v[EMGSS_DYN_MAX_JOINTS], q[EMGSS_DYN_MAX_JOINTS], vv[EMGSS_DYN_MAX_JOINTS],
+        qq[EMGSS_DYN_MAX_JOINTS];
+    unsigned act = 0;
+    for (unsigned j = 0; j < m->n_joints; j++) {
+        v[j] = x[3 * j + 1];
+        q[j] = x[3 * j + 2];
+        vv[j] = v[j] * v[j];
+        qq[j] = q[j] * q[j];
+        if (3u * j + 2u >= first_state) act |= 1u << j;
+    }
     /* chk: one finiteness test for all values (y - y is 0 for a finite y, NaN otherwise) */
     emgss_real chk = EMGSS_R(0.0);
     unsigned k = 0;
     for (unsigned c = 0; c < m->n_channels; c++) {
         const emgss_dyn_channel *ch = &m->channels[c];
         const unsigned ja = ch->joint[0], nf = ch->n_feat;   /* nf is 1 or 2 */
-        if (first_state > 0 && ch_last_state(ch) < first_state) {   /* skipped: z left as is */
+        const int two = ch->n_joints == 2;
+        if (!((act >> ja) & 1u) && !(two && ((act >> ch->joint[1]) & 1u))) {   /* skipped */
             k += nf;
             continue;
         }
-        const emgss_real va = x[3 * ja + 1], qa = x[3 * ja + 2], vva = va * va, qqa = qa * qa;
+        const emgss_real va = v[ja], qa = q[ja], vva = vv[ja], qqa = qq[ja];
         emgss_real y[EMGSS_DYN_MAX_FEAT];
         for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {   /* fixed trip count */
             const emgss_real *cf = ch->c[f];   /* rows f >= nf are computed, never stored */
             y[f] = cf[0] + cf[1] * va + cf[2] * qa + cf[3] * vva + cf[4] * qqa + cf[5] * va * qa;
         }
-        if (ch->n_joints == 2) {
+        if (two) {
             const unsigned jb = ch->joint[1];
-            const emgss_real vb = x[3 * jb + 1], qb = x[3 * jb + 2], vvb = vb * vb, qqb = qb * qb;
+            const emgss_real vb = v[jb], qb = q[jb], vvb = vv[jb], qqb = qq[jb];
             for (unsigned f = 0; f < EMGSS_DYN_MAX_FEAT; f++) {
                 const emgss_real *cf = ch->c[f];
                 const emgss_real t = y[f] + cf[6] * vb + cf[7] * qb + cf[8] * vvb + cf[9] * qqb +

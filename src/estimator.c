@@ -203,20 +203,8 @@ static emgss_status check_cfg(const emgss_est_cfg *c)
 
 /* The UKF's measurement function: eq. 18 per channel and feature, then theta_j per joint for
  * the ridge sensor. */
-static emgss_status est_h(void *user, const emgss_real *x, emgss_real *z)
-{
-    const emgss_est *est = (const emgss_est *)user;
-    emgss_status st = emgss_dyn_h((void *)&est->dyn, x, z);
-    if (st != EMGSS_OK) return st;
-    const size_t base = (size_t)est->cfg->n_ch * est->cfg->n_feat;
-    const size_t nr = ridge_joints(est->cfg);
-    for (size_t j = 0; j < nr; j++) z[base + j] = x[3 * j + 2];
-    for (size_t j = 0; j < ridge_vel_joints(est->cfg); j++) z[base + nr + j] = x[3 * j + 1];
-    return EMGSS_OK;
-}
-
-/* h for the sigma points that equal x in the states 0..first_state-1 (emgss_ukf_hx_part):
- * only the channels that depend on a later state are computed. */
+/* With first_state > 0 (the UKF's h_part, for the sigma points equal to x in the states
+ * 0..first_state-1), only the channels that depend on a later state are computed. */
 static emgss_status est_h_part(void *user, const emgss_real *x, size_t first_state, emgss_real *z)
 {
     const emgss_est *est = (const emgss_est *)user;
@@ -229,11 +217,16 @@ static emgss_status est_h_part(void *user, const emgss_real *x, size_t first_sta
     return EMGSS_OK;
 }
 
+static emgss_status est_h(void *user, const emgss_real *x, emgss_real *z)
+{
+    return est_h_part(user, x, 0, z);
+}
+
 static emgss_status est_f(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,
                           emgss_real *x_next)
 {
     const emgss_est *est = (const emgss_est *)user;
-    return emgss_dyn_f((void *)&est->dyn, x, u, dt_s, x_next);
+    return emgss_dyn_f_part((void *)&est->dyn, x, u, dt_s, 0, x_next);
 }
 
 static emgss_status est_f_part(void *user, const emgss_real *x, const emgss_real *u, emgss_real dt_s,

@@ -90,8 +90,7 @@ static void draw_sigmas(emgss_ukf *k)
             xp[r] = k->x[r] + d;
             xm[r] = k->x[r] - d;
         }
-    }
-}
+    }}
 
 /* Weighted mean of ns rows of len: out = Wm_0 Y_0 + Wm_1 sum_{i>=1} Y_i (Wm_i equal, i >= 1). */
 static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
@@ -109,17 +108,16 @@ static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, si
     for (size_t r = 0; r < len; r++) out[r] = w0 * Y[r] + w1 * out[r];
 }
 
-/* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), lower triangle. */
+/* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), lower triangle.
+ * The first pass adds to 0 instead of C (0 + t == t): one loop body for both (less code). */
 static void rank4_lower(emgss_real *C, size_t ld, size_t len, const emgss_real *d,
                         const emgss_real *e, const emgss_real *f, const emgss_real *g, int first)
 {
     for (size_t r = 0; r < len; r++) {
         emgss_real *cr = C + r * ld;
         const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
-        if (first)
-            for (size_t c = 0; c <= r; c++) cr[c] = (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
-        else
-            for (size_t c = 0; c <= r; c++) cr[c] += (dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]);
+        for (size_t c = 0; c <= r; c++)
+            cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + ((dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]));
     }
 }
 
@@ -130,10 +128,7 @@ static void rank2_lower(emgss_real *C, size_t ld, size_t len, const emgss_real *
     for (size_t r = 0; r < len; r++) {
         emgss_real *cr = C + r * ld;
         const emgss_real dr = d[r], er = e[r];
-        if (first)
-            for (size_t c = 0; c <= r; c++) cr[c] = dr * d[c] + er * e[c];
-        else
-            for (size_t c = 0; c <= r; c++) cr[c] += dr * d[c] + er * e[c];
+        for (size_t c = 0; c <= r; c++) cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + (dr * d[c] + er * e[c]);
     }
 }
 
@@ -265,13 +260,15 @@ emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_
     k->sigma_mode = cfg->sigma_mode;
     /* a structure in which every output depends on the last state lets no point skip
      * anything: then f_part / h_part are not used (no cost for e.g. one joint) */
-    if (cfg->f_part) {
-        struct_order(cfg->f_last_state, n, n, k->f_order, k->f_cnt);
-        if (k->f_cnt[n - 1] > 0) k->f_part = cfg->f_part;
-    }
-    if (cfg->h_part) {
-        struct_order(cfg->h_last_state, m, n, k->h_order, k->h_cnt);
-        if (k->h_cnt[n - 1] > 0) k->h_part = cfg->h_part;
+    for (int w = 0; w < 2; w++) {   /* w = 0: f, w = 1: h */
+        const uint8_t *last = w ? (cfg->h_part ? cfg->h_last_state : NULL)
+                                : (cfg->f_part ? cfg->f_last_state : NULL);
+        if (!last) continue;
+        uint16_t *order = w ? k->h_order : k->f_order, *cnt = w ? k->h_cnt : k->f_cnt;
+        struct_order(last, w ? m : n, n, order, cnt);
+        if (cnt[n - 1] == 0) continue;
+        if (w) k->h_part = cfg->h_part;
+        else k->f_part = cfg->f_part;
     }
     k->lambda = (emgss_real)lam;
     k->gamma = (emgss_real)gam;
@@ -461,6 +458,8 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
                 for (size_t jj = 0; jj < mu; jj++) pr[jj] += l * dz[jj];
             }
         }
+        const emgss_real cg = k->cg;
+        for (size_t r = 0; r < n * mu; r++) Pxz[r] *= cg;
     } else {
         emgss_real *dx = k->dev;
         for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
@@ -481,23 +480,13 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
      * sees the operations of a single solve, in the same order (bit-identical). */
     const size_t ld = EMGSS_UKF_WT_LD(n);
     emgss_real *B = k->Wt;
-    /* (re-drawn points: Pxz's factor Wc_1 gamma is applied here, in the same pass) */
-    const emgss_real cg = k->cg;
     for (size_t jj = 0; jj < mu; jj++) {
         emgss_real *bj = B + jj * ld;
-        if (!reuse) {
-            for (size_t r = 0; r < n; r++) {
-                const emgss_real v = Pxz[r * mu + jj] * cg;
-                Pxz[r * mu + jj] = v;
-                bj[r] = v;
-            }
-        } else {
-            for (size_t r = 0; r < n; r++) bj[r] = Pxz[r * mu + jj];
-        }
+        for (size_t r = 0; r < n; r++) bj[r] = Pxz[r * mu + jj];
         bj[n] = k->y[jj];
         for (size_t r = n + 1; r < ld; r++) bj[r] = EMGSS_R(0.0);
     }
-    for (size_t c0 = 0; c0 < ld; c0 += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + c0, ld);
+    for (size_t cb = 0; cb < ld; cb += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
     for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];
 

@@ -75,3 +75,4 @@ void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_r
         bi[3] = s3 * d;
     }
 }
+
