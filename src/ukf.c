@@ -484,7 +484,8 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
         emgss_real *bj = B + jj * ld;
         for (size_t r = 0; r < n; r++) bj[r] = Pxz[r * mu + jj];
         bj[n] = k->y[jj];
-        for (size_t r = n + 1; r < ld; r++) bj[r] = EMGSS_R(0.0);
+        /* columns n+1..ld-1 stay zero: zeroed at init, never written but by the solves,
+         * which keep them +0 (0 - l*0 = +0, 0 * 1/Ls_ii = +0) */
     }
     for (size_t cb = 0; cb < ld; cb += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
