@@ -35,8 +35,10 @@ typedef struct cplx { double re, im; } cplx;
  * firmware's 2 KB stack budget (tools/check_budget.sh). */
 #if defined(__GNUC__)
 #define DESIGN_NOINLINE __attribute__((noinline))
+#define DESIGN_COLD __attribute__((cold))
 #else
 #define DESIGN_NOINLINE
+#define DESIGN_COLD
 #endif
 
 /* Capacity of the pole/zero arrays: 2 * order for band designs; a low/high-pass has order
@@ -44,14 +46,14 @@ typedef struct cplx { double re, im; } cplx;
  * place on these two arrays (the firmware budget counts every stack byte of a design at init). */
 #define ZPK_CAP (2u * EMGSS_BUTTER_MAX_ORDER)
 
-static cplx cx(double re, double im) { cplx c; c.re = re; c.im = im; return c; }
-static cplx c_add(cplx a, cplx b) { return cx(a.re + b.re, a.im + b.im); }
-static cplx c_sub(cplx a, cplx b) { return cx(a.re - b.re, a.im - b.im); }
-DESIGN_NOINLINE static cplx c_mul(cplx a, cplx b) { return cx(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re); }
-static double c_abs(cplx a) { return hypot(a.re, a.im); }
+DESIGN_COLD static cplx cx(double re, double im) { cplx c; c.re = re; c.im = im; return c; }
+DESIGN_COLD static cplx c_add(cplx a, cplx b) { return cx(a.re + b.re, a.im + b.im); }
+DESIGN_COLD static cplx c_sub(cplx a, cplx b) { return cx(a.re - b.re, a.im - b.im); }
+DESIGN_COLD DESIGN_NOINLINE static cplx c_mul(cplx a, cplx b) { return cx(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re); }
+DESIGN_COLD static double c_abs(cplx a) { return hypot(a.re, a.im); }
 
 /* numpy's complex division (Smith's algorithm, numpy/core/src/umath/loops.c.src). */
-static cplx c_div(cplx a, cplx b)
+DESIGN_COLD static cplx c_div(cplx a, cplx b)
 {
     const double br_abs = fabs(b.re), bi_abs = fabs(b.im);
     if (br_abs >= bi_abs) {
@@ -68,7 +70,7 @@ static cplx c_div(cplx a, cplx b)
 
 /* Principal square root, glibc's csqrt algorithm for finite arguments of moderate size (the
  * only ones a design meets), which is what numpy calls. */
-static cplx c_sqrt(cplx x)
+DESIGN_COLD static cplx c_sqrt(cplx x)
 {
     if (x.im == 0.0) {
         if (x.re < 0.0) return cx(0.0, copysign(sqrt(-x.re), x.im));
@@ -90,18 +92,18 @@ static cplx c_sqrt(cplx x)
     return cx(r, copysign(s, x.im));
 }
 
-static int c_isreal(cplx a) { return a.im == 0.0; }
+DESIGN_COLD static int c_isreal(cplx a) { return a.im == 0.0; }
 
 /* ---- small array helpers (numpy semantics) ---- */
 
-static void arr_delete(cplx *a, size_t *n, size_t idx)
+DESIGN_COLD static void arr_delete(cplx *a, size_t *n, size_t idx)
 {
     for (size_t i = idx + 1; i < *n; i++) a[i - 1] = a[i];
     (*n)--;
 }
 
 /* np.argmin(np.abs(1 - np.abs(p))): the pole closest to the unit circle, first on ties. */
-static size_t idx_worst(const cplx *p, size_t n)
+DESIGN_COLD static size_t idx_worst(const cplx *p, size_t n)
 {
     size_t best = 0;
     double bv = 0.0;
@@ -115,13 +117,13 @@ static size_t idx_worst(const cplx *p, size_t n)
 enum which { WHICH_ANY, WHICH_REAL, WHICH_COMPLEX };
 
 /* lexsort key (real, then |imag|), stable. */
-static int lex_gt(cplx a, cplx b)
+DESIGN_COLD static int lex_gt(cplx a, cplx b)
 {
     if (a.re != b.re) return a.re > b.re;
     return fabs(a.im) > fabs(b.im);
 }
 
-static void sort_lex(cplx *a, size_t n)
+DESIGN_COLD static void sort_lex(cplx *a, size_t n)
 {
     for (size_t i = 1; i < n; i++) {
         const cplx v = a[i];
@@ -131,7 +133,7 @@ static void sort_lex(cplx *a, size_t n)
     }
 }
 
-static void sort_absimag(cplx *a, size_t n)
+DESIGN_COLD static void sort_absimag(cplx *a, size_t n)
 {
     for (size_t i = 1; i < n; i++) {
         const cplx v = a[i];
@@ -143,7 +145,7 @@ static void sort_absimag(cplx *a, size_t n)
 
 /* Class of a value after cplxreal's real test (real ones have im == +0): the order of the
  * groups cplxreal works on, im > 0 first, then im < 0, then real. */
-static int cls(cplx a)
+DESIGN_COLD static int cls(cplx a)
 {
     if (a.im == 0.0) return 2;
     return a.im > 0.0 ? 0 : 1;
@@ -155,7 +157,7 @@ static int cls(cplx a)
  * In place: after the lexsort the values are stably grouped as [zp | zn | zr] (scipy's three
  * boolean-indexed arrays, each in lexsort order), the runs are sorted within zp and zn, and
  * the averaged pairs and then the reals are written back to the front. */
-static int cplxreal(cplx *z, size_t *n)
+DESIGN_COLD static int cplxreal(cplx *z, size_t *n)
 {
     const double tol = 100.0 * 2.220446049250313e-16;
     const size_t m = *n;
@@ -209,7 +211,7 @@ static int cplxreal(cplx *z, size_t *n)
 typedef struct zgroup { cplx v; size_t n; } zgroup;
 typedef struct zset { zgroup g[3]; size_t ng; } zset;
 
-static void zs_add(zset *zs, cplx v, size_t n)
+DESIGN_COLD static void zs_add(zset *zs, cplx v, size_t n)
 {
     if (n == 0) return;
     zs->g[zs->ng].v = v;
@@ -218,7 +220,7 @@ static void zs_add(zset *zs, cplx v, size_t n)
 }
 
 /* number of zeros left, of all of them (real_only 0) or of the real ones */
-static size_t zs_count(const zset *zs, int real_only)
+DESIGN_COLD static size_t zs_count(const zset *zs, int real_only)
 {
     size_t n = 0;
     for (size_t i = 0; i < zs->ng; i++)
@@ -230,7 +232,7 @@ static size_t zs_count(const zset *zs, int real_only)
  * of the wanted kind, i.e. the zero of that kind at the smallest distance, the first in array
  * order on ties (the distances of a design are finite). Returns the group, ng when there is
  * none (scipy would raise). */
-static size_t zs_nearest(const zset *zs, cplx to, enum which w)
+DESIGN_COLD static size_t zs_nearest(const zset *zs, cplx to, enum which w)
 {
     size_t best = zs->ng;
     double bd = 0.0;
@@ -246,7 +248,7 @@ static size_t zs_nearest(const zset *zs, cplx to, enum which w)
 
 /* np.poly of two roots r0, r1, real part (the imaginary part is exactly zero for the conjugate
  * or real pairs zpk2sos forms): {1, -(r0 + r1), r0 r1} as numpy forms it. */
-static void poly2(cplx r0, cplx r1, double *out)
+DESIGN_COLD static void poly2(cplx r0, cplx r1, double *out)
 {
     const cplx m0 = cx(-r0.re, -r0.im), m1 = cx(-r1.re, -r1.im);
     out[0] = 1.0;
@@ -255,7 +257,7 @@ static void poly2(cplx r0, cplx r1, double *out)
 }
 
 /* np.poly of one root, right-aligned into out[3] as _single_zpksos does: {0, 1, -r}. */
-static void poly1(cplx r, double *out)
+DESIGN_COLD static void poly1(cplx r, double *out)
 {
     out[0] = 0.0;
     out[1] = 1.0;
@@ -263,7 +265,7 @@ static void poly1(cplx r, double *out)
 }
 
 /* Jury's test for 1 + a1 z^-1 + a2 z^-2 (NaN fails). */
-static int sec_stable_d(double a1, double a2)
+DESIGN_COLD static int sec_stable_d(double a1, double a2)
 {
     return (fabs(a2) < 1.0) && (fabs(a1) < 1.0 + a2);
 }
@@ -279,7 +281,7 @@ typedef struct sos_sink {
 
 /* Section si of the design: -1 unless finite and stable in double; for an emgss_real sink
  * rounded once, and the rounded section's stability recorded. */
-static int put_sec(sos_sink *out, size_t si, const double *sec)
+DESIGN_COLD static int put_sec(sos_sink *out, size_t si, const double *sec)
 {
     for (size_t i = 0; i < 6; i++)
         if (!isfinite(sec[i])) return -1;
@@ -300,7 +302,7 @@ static int put_sec(sos_sink *out, size_t si, const double *sec)
  * zeros, as many as the poles before _cplxreal, already padded and in _cplxreal form, see
  * zset) are consumed. The sections come out last first; section 0, the last, carries the gain
  * k in its b, and each is checked and stored by put_sec as soon as it is complete. */
-DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, double k, sos_sink *out,
+DESIGN_COLD DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, double k, sos_sink *out,
                                    size_t *n_sec)
 {
     const cplx zero = cx(0.0, 0.0);
@@ -387,7 +389,7 @@ DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, double k, sos_
  * averages equal pairs: N copies of the one with im > 0, or, when |im| is within cplxreal's
  * tolerance, 2N real zeros at Re za. -1 if the conjugate were not exact (cplxreal could then
  * average; that never happens in IEEE arithmetic). */
-static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
+DESIGN_COLD static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
 {
     const double tol = 100.0 * 2.220446049250313e-16;
     if (!(zb.re == za.re && zb.im == -za.im)) return -1;
@@ -406,7 +408,7 @@ static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
  *                 Smith division with a real divisor). */
 #define BUTTER_TV_LEN(N) (4u + 2u * (size_t)(N))
 
-static void butter_prep(unsigned N, emgss_band band, const double *wn, double *tv)
+DESIGN_COLD static void butter_prep(unsigned N, emgss_band band, const double *wn, double *tv)
 {
     EMGSS_ASSERT(N <= EMGSS_BUTTER_MAX_ORDER);
     const double pi = 3.141592653589793;
@@ -429,7 +431,7 @@ static void butter_prep(unsigned N, emgss_band band, const double *wn, double *t
 
 /* lp2lp / lp2hp / lp2bp / lp2bs of the prototype in p[0..N-1] (from tv, see butter_prep), in
  * place; returns the number of analog poles (N or 2N) and sets *k to the analog gain. */
-DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band band, const double *tv, cplx *p,
+DESIGN_COLD DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band band, const double *tv, cplx *p,
                                            double *k)
 {
     for (unsigned i = 0; i < N; i++) p[i] = cx(tv[4 + 2 * i], tv[5 + 2 * i]);
@@ -473,7 +475,7 @@ DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band band, const do
 /* The bilinear images of the analog zeros into zs (see zset) and prod(4 - z) into *num. The
  * analog zeros: none (LOW), N at 0 (HIGH, PASS), N at +j wo then N at -j wo (STOP); the
  * zeros at infinity map to -1. -1 where scipy's _cplxreal would fail. */
-DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band, const double *tv, zset *zs,
+DESIGN_COLD DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band, const double *tv, zset *zs,
                                          cplx *num)
 {
     const double fs2 = 4.0;
@@ -505,7 +507,7 @@ DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band, const doub
 }
 
 /* The bilinear images of the n analog poles, in place, and prod(4 - p) into *den. */
-DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *den)
+DESIGN_COLD DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *den)
 {
     const cplx four = cx(4.0, 0.0);
     for (size_t i = 0; i < n; i++) {
@@ -522,7 +524,7 @@ DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *den)
  * overwrites it; the products scipy takes over whole arrays (np.prod, sequential) are
  * accumulated in the same order while the array is transformed:
  * k = k_analog * real(prod(4 - z) / prod(4 - p)). */
-static int butter_zpk(unsigned N, emgss_band band, const double *tv, zset *zs, cplx *p,
+DESIGN_COLD static int butter_zpk(unsigned N, emgss_band band, const double *tv, zset *zs, cplx *p,
                       size_t *np_, double *k)
 {
     double ka = 1.0;
@@ -536,7 +538,7 @@ static int butter_zpk(unsigned N, emgss_band band, const double *tv, zset *zs, c
 }
 
 /* scipy's argument checks of butter(): wn = 2 f / fs, 0 < wn < 1, wn[0] < wn[1] for bands. */
-static emgss_status butter_args(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+DESIGN_COLD static emgss_status butter_args(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                 double fs_hz, double *wn)
 {
     if (order < 1 || order > EMGSS_BUTTER_MAX_ORDER) return EMGSS_EINVAL;
@@ -558,7 +560,7 @@ static emgss_status butter_args(unsigned order, emgss_band band, double f1_hz, d
 /* The checked design from butter_prep's values tv into out (which may share tv's storage):
  * EMGSS_EUNSTABLE unless every pole is inside the unit circle, k and every coefficient are
  * finite and every section passes Jury's test. The pole and zero arrays live only here. */
-static emgss_status butter_sos(unsigned order, emgss_band band, const double *tv, sos_sink *out,
+DESIGN_COLD static emgss_status butter_sos(unsigned order, emgss_band band, const double *tv, sos_sink *out,
                                size_t *n_sec)
 {
     cplx p[ZPK_CAP];
@@ -578,7 +580,7 @@ static emgss_status butter_sos(unsigned order, emgss_band band, const double *tv
     return EMGSS_OK;
 }
 
-emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+DESIGN_COLD emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                      double fs_hz, double *sos, size_t sos_len, uint16_t *n_sec)
 {
     double wn[2];
@@ -598,7 +600,7 @@ emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_
 
 /* Round a double design to emgss_real, after checking the rounded sections are still stable
  * (coef untouched when they are not). */
-static emgss_status to_real(const double *d, size_t ns, emgss_real *coef)
+DESIGN_COLD static emgss_status to_real(const double *d, size_t ns, emgss_real *coef)
 {
     for (size_t s = 0; s < ns; s++)
         if (!sec_stable_d((double)(emgss_real)d[6 * s + 4], (double)(emgss_real)d[6 * s + 5]))
@@ -618,7 +620,7 @@ static emgss_status to_real(const double *d, size_t ns, emgss_real *coef)
 /* The same checks in the same order as emgss_butter_design_f64 (the rounding cannot change a
  * double design's coefficients into non-finite ones), then the size of coef, then the
  * stability of the rounded sections. */
-emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+DESIGN_COLD emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                  double fs_hz, emgss_real *coef, size_t coef_len, uint16_t *n_sec)
 {
     double wn[2];
@@ -637,7 +639,7 @@ emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, 
     return EMGSS_OK;
 }
 
-emgss_status emgss_notch_design_f64(double f0_hz, double q, double fs_hz, double *sos, size_t sos_len)
+DESIGN_COLD emgss_status emgss_notch_design_f64(double f0_hz, double q, double fs_hz, double *sos, size_t sos_len)
 {
     const double pi = 3.141592653589793;
     if (!isfinite(f0_hz) || !isfinite(q) || !isfinite(fs_hz) || !(fs_hz > 0.0) || !(q > 0.0)) return EMGSS_EINVAL;
@@ -666,7 +668,7 @@ emgss_status emgss_notch_design_f64(double f0_hz, double q, double fs_hz, double
     return EMGSS_OK;
 }
 
-emgss_status emgss_notch_design(double f0_hz, double q, double fs_hz, emgss_real *coef, size_t coef_len)
+DESIGN_COLD emgss_status emgss_notch_design(double f0_hz, double q, double fs_hz, emgss_real *coef, size_t coef_len)
 {
     double d[6];
     emgss_status st = emgss_notch_design_f64(f0_hz, q, fs_hz, d, 6);
@@ -678,7 +680,7 @@ emgss_status emgss_notch_design(double f0_hz, double q, double fs_hz, emgss_real
 /* scipy lfilter_zi for one section (a0 == 1): solve (I - A^T) zi = B with
  * I - A^T = [[1 + a1, -1], [a2, 1]], B = [b1 - a1 b0, b2 - a2 b0], by LU with partial
  * pivoting as LAPACK's dgesv does (multiplier formed with the pivot's reciprocal). */
-static int sec_zi(const double *c, double *zi)
+DESIGN_COLD static int sec_zi(const double *c, double *zi)
 {
     const double b0 = c[0], b1 = c[1], b2 = c[2], a1 = c[4], a2 = c[5];
     const double m00 = 1.0 + a1, m01 = -1.0, m10 = a2, m11 = 1.0;
@@ -703,7 +705,7 @@ static int sec_zi(const double *c, double *zi)
     return 0;
 }
 
-static int sos_valid(const double *sos, unsigned n_sec)
+DESIGN_COLD static int sos_valid(const double *sos, unsigned n_sec)
 {
     if (!sos || n_sec < 1 || n_sec > EMGSS_SOS_MAX_SEC) return 0;
     for (unsigned s = 0; s < n_sec; s++) {
@@ -716,7 +718,7 @@ static int sos_valid(const double *sos, unsigned n_sec)
 
 /* One section of sosfilt_zi: lfilter_zi of c scaled by the DC gain of the sections before it
  * (*scale, then multiplied by this section's). */
-static int zi_sec(const double *c, double *scale, double *z)
+DESIGN_COLD static int zi_sec(const double *c, double *scale, double *z)
 {
     if (sec_zi(c, z) != 0) return -1;
     z[0] = *scale * z[0];
@@ -727,7 +729,7 @@ static int zi_sec(const double *c, double *scale, double *z)
 }
 
 /* sosfilt_zi on a validated cascade into out (no checks of out). */
-static int zi_core(const double *sos, unsigned n_sec, double *out)
+DESIGN_COLD static int zi_core(const double *sos, unsigned n_sec, double *out)
 {
     double scale = 1.0;
     for (unsigned s = 0; s < n_sec; s++)
@@ -838,7 +840,7 @@ void emgss_sosfilt_f64(const double *sos, unsigned n_sec, double *state, const d
 }
 
 /* In-place filtering of e[0..m-1] backwards (e[m-1] first), from state st. */
-static void sosfilt_rev(const double *sos, unsigned n_sec, double *st, double *e, size_t m)
+DESIGN_COLD static void sosfilt_rev(const double *sos, unsigned n_sec, double *st, double *e, size_t m)
 {
     for (size_t i = m; i-- > 0;) {
         double v = e[i];
