@@ -223,13 +223,18 @@ typedef struct dyn_fit {
     double score;
 } dyn_fit;
 
+/* Least squares of every joint's acceleration regressor (dyn_row) over the usable frame pairs;
+ * only >= 0: that joint alone (the other joints' entries of out are left as they were, and
+ * score sums that joint only). */
 static int fit_dynamics(const pair_map *pm, const tdata *td, size_t n_trials, unsigned n_ch, unsigned nj,
-                        double s4, int damping, const double *gam, int load_cols, emgss_lsq *acc, dyn_fit *out)
+                        double s4, int damping, const double *gam, int load_cols, int only, emgss_lsq *acc,
+                        dyn_fit *out)
 {
     double row[EMGSS_LSQ_MAX_P];
     out->score = 0.0;
     out->n = 0;
     for (unsigned j = 0; j < nj; j++) {
+        if (only >= 0 && j != (unsigned)only) continue;   /* one joint's fit only */
         size_t p = 0;
         for (unsigned i = 0; i < pm->n; i++) if (pm->joint[i] == j) p += 4;
         p += (1u + (damping ? 1u : 0u)) * (load_cols ? 2u : 1u);
@@ -837,7 +842,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                         ok = activation_of(base, &td[t], n_ch, A_grid[ia], g_grid[ig], d_grid[id], td[t].a) == 0;
                     if (!ok) { free(best); free(cur); st = EMGSS_EIO; goto out; }
                     for (size_t is = 0; is < sizeof s4_grid / sizeof *s4_grid; is++) {
-                        if (fit_dynamics(&pm, td, n_trials, n_ch, nj, s4_grid[is], damping, NULL, load_terms, acc, cur) != 0)
+                        if (fit_dynamics(&pm, td, n_trials, n_ch, nj, s4_grid[is], damping, NULL, load_terms, -1, acc, cur) != 0)
                             continue;
                         if (cur->score < best->score) {
                             *best = *cur;
@@ -856,7 +861,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 for (int r = -12; r <= 12; r++) {
                     double gcand = 0.05 * r / max_load;
                     for (unsigned ch = 0; ch < n_ch; ch++) if (base->channels[ch].joint[0] == j) gam[ch] = gcand;
-                    if (fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, acc, cur) != 0) continue;
+                    if (fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, (int)j, acc, cur) != 0) continue;
                     double sc = cur->rss[j] / (cur->tss[j] > 0 ? cur->tss[j] : 1.0);
                     if (sc < bsc) { bsc = sc; bgam = gcand; }
                 }
@@ -864,7 +869,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 rep->act_gain_per_kg[j] = bgam;
             }
         }
-        if (load_terms && fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, acc, best) != 0) {
+        if (load_terms && fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, -1, acc, best) != 0) {
             free(best); free(cur); st = EMGSS_ENUMERIC; goto out;
         }
         for (unsigned ch = 0; ch < n_ch; ch++) out->act_gain_per_kg[ch] = (emgss_real)gam[ch];
