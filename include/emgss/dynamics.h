@@ -39,8 +39,8 @@
  * and an extensor's s0 < 0 under that convention; gravity is -s5 sin(theta), s5 >= 0 pulls
  * theta back to 0.
  *
- * The model object holds copies of everything (fixed capacity, no borrowed arrays, no heap);
- * after a successful init, f, h and the regressors only read it, so one model may serve many
+ * The model object holds the counts and borrows the cfg's joints, pairs and channels (they
+ * must outlive it; no heap); after a successful init, f, h and the regressors only read it, so one model may serve many
  * filters and threads.
  */
 
