@@ -40,8 +40,8 @@
  * theta back to 0.
  *
  * The model object holds the counts and borrows the cfg's joints, pairs and channels (they
- * must outlive it; no heap); after a successful init, f, h and the regressors only read it, so one model may serve many
- * filters and threads.
+ * must outlive it; no heap); after a successful init, f, h and the regressors only read it,
+ * so one model may serve many filters and threads.
  */
 
 #include "emgss/types.h"
