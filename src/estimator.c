@@ -656,13 +656,27 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
         size_t chunk = est->frame_len - est->pos;
         if (chunk > n_rows) chunk = n_rows;
         emgss_real *x = est->scratch;
-        for (size_t i = 0; i < chunk; i++)
-            for (unsigned ch = 0; ch < n_ch; ch++) {
-                emgss_real v = in[i * n_ch + ch];
-                if (!emgss_isfinite(v)) { est->nonfinite_mask |= 1u << ch; v = 0; }
-                if (c->sat_abs > 0 && emgss_fabs(v) >= c->sat_abs) est->sat_count[ch]++;
-                x[i * n_ch + ch] = v;
-            }
+        const size_t nv = chunk * n_ch;
+        /* copy, and one finiteness test for the whole chunk (v - v is 0 for a finite v, NaN
+         * otherwise); only a chunk with a non-finite sample takes the per-sample pass */
+        emgss_real chk = EMGSS_R(0.0);
+        for (size_t i = 0; i < nv; i++) {
+            const emgss_real v = in[i];
+            chk += v - v;
+            x[i] = v;
+        }
+        if (!emgss_isfinite(chk))
+            for (size_t i = 0; i < chunk; i++)
+                for (unsigned ch = 0; ch < n_ch; ch++)
+                    if (!emgss_isfinite(x[i * n_ch + ch])) {
+                        est->nonfinite_mask |= 1u << ch;
+                        x[i * n_ch + ch] = 0;
+                    }
+        const emgss_real sat_abs = c->sat_abs;
+        if (sat_abs > 0)
+            for (size_t i = 0; i < chunk; i++)
+                for (unsigned ch = 0; ch < n_ch; ch++)
+                    est->sat_count[ch] = (uint16_t)(est->sat_count[ch] + (emgss_fabs(x[i * n_ch + ch]) >= sat_abs));
         if (c->bp_order) emgss_sos_process(&est->bp, x, x, chunk);
         if (est->has_notch) emgss_sos_process(&est->notch, x, x, chunk);
         for (size_t i = 0; i < chunk; i++)

@@ -111,11 +111,28 @@ size_t emgss_rms_process(emgss_rms_win *obj, const emgss_real *in, size_t n_fram
     EMGSS_ASSERT(obj != NULL && (n_frames == 0 || in != NULL));
     EMGSS_ASSERT(out_cap_rows >= emgss_rms_rows_for(obj, n_frames));
     EMGSS_ASSERT(out != NULL || out_cap_rows == 0);
-    const size_t n_ch = obj->n_ch;
-    size_t rows = 0;
-    for (size_t k = 0; k < n_frames; k++) {
+    const size_t n_ch = obj->n_ch, N = obj->frame_len;
+    emgss_real *acc = obj->acc;
+    size_t rows = 0, k = 0;
+    while (k < n_frames) {
+        /* the samples up to the end of the pending frame into the sums: what feed() does, a
+         * run at a time (each channel's squares summed in the same order: bit-identical) */
+        size_t run = N - obj->pos;
+        if (run > n_frames - k) run = n_frames - k;
+        const emgss_real *x = in + k * n_ch;
+        for (size_t i = 0; i < run; i++, x += n_ch)
+            for (size_t c = 0; c < n_ch; c++) acc[c] += x[c] * x[c];
+        k += run;
+        obj->pos += run;
+        if (obj->pos < N) break;
+        /* row r of the output lies over input rows < k, all read (in-place safe) */
         emgss_real *row = rows < out_cap_rows ? out + rows * n_ch : NULL;
-        rows += (size_t)feed(obj, in + k * n_ch, row);
+        for (size_t c = 0; c < n_ch; c++) {
+            if (row) row[c] = emgss_sqrt(acc[c] / obj->den);  /* eq. 15 */
+            acc[c] = EMGSS_R(0);
+        }
+        obj->pos = 0;
+        rows++;
     }
     return rows;
 }

@@ -186,10 +186,9 @@ static void commit(emgss_ukf *k, int have_factor)
     const size_t n = k->n;
     memcpy(k->x, k->xn, n * sizeof k->x[0]);
     copy_sym_lower(k->P, k->Pn, n);
-    if (have_factor) {
-        for (size_t i = 0; i < n; i++)
-            for (size_t j = 0; j <= i; j++) k->L[i * n + j] = k->Ln[i * n + j];
-    }
+    /* one block copy: Ln's strict upper triangle is never written (factor_into and the
+     * Cholesky touch the lower one only), so it stays the zero of init, as L's must */
+    if (have_factor) memcpy(k->L, k->Ln, n * n * sizeof k->L[0]);
     k->chol_ok = (uint8_t)(have_factor ? 1 : 0);
 }
 
