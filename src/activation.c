@@ -5,6 +5,7 @@
 #include <math.h>
 #include "internal/check.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 void emgss_act_rectify(const emgss_real *in, emgss_real *out, size_t n)
 {
@@ -61,7 +62,7 @@ void emgss_act_cfg_default(emgss_act_cfg *cfg)
 
 static int pole_ok(double g) { return isfinite(g) && fabs(g) < 1.0; }
 
-emgss_status emgss_act_init(emgss_act *obj, const emgss_act_cfg *cfg, emgss_real *state,
+EMGSS_COLD emgss_status emgss_act_init(emgss_act *obj, const emgss_act_cfg *cfg, emgss_real *state,
                             size_t state_len)
 {
     if (!obj || !cfg || !state || cfg->n_ch == 0) return EMGSS_EINVAL;

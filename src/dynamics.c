@@ -5,10 +5,11 @@
 #include "emgss/dynamics.h"
 #include "internal/check.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 static int fin(emgss_real v) { return emgss_isfinite(v) ? 1 : 0; }
 
-emgss_status emgss_dyn_init(emgss_dyn_model *m, const emgss_dyn_cfg *cfg)
+EMGSS_COLD emgss_status emgss_dyn_init(emgss_dyn_model *m, const emgss_dyn_cfg *cfg)
 {
     if (m == NULL || cfg == NULL) return EMGSS_EINVAL;
     if (cfg->n_joints < 1 || cfg->n_joints > EMGSS_DYN_MAX_JOINTS) return EMGSS_EINVAL;

@@ -7,6 +7,7 @@
 #include "emgss/irl.h"
 #include "internal/check.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 /* Fraction of a frame's samples at or beyond sat_abs that marks the frame saturated. */
 #define SAT_FRACTION_NUM 1u
@@ -148,7 +149,7 @@ size_t emgss_est_buf_len(const emgss_est_cfg *cfg)
 static int finite_pos(double v) { return isfinite(v) && v > 0.0; }
 
 /* Scale factors 1/ref or 1/psi(load) per channel and feature. */
-static emgss_status compute_scales(const emgss_est_cfg *c, double load_kg,
+EMGSS_COLD static emgss_status compute_scales(const emgss_est_cfg *c, double load_kg,
                                    emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF])
 {
     if (!isfinite(load_kg) || load_kg < 0.0) return EMGSS_EINVAL;
@@ -163,7 +164,7 @@ static emgss_status compute_scales(const emgss_est_cfg *c, double load_kg,
     return EMGSS_OK;
 }
 
-static emgss_status check_cfg(const emgss_est_cfg *c)
+EMGSS_COLD static emgss_status check_cfg(const emgss_est_cfg *c)
 {
     if (c->version != EMGSS_EST_CFG_VERSION) return EMGSS_EINVAL;
     if (c->input != EMGSS_EST_RAW && c->input != EMGSS_EST_ENVELOPE && c->input != EMGSS_EST_ACTIVATION)
@@ -238,8 +239,9 @@ static emgss_status est_f_part(void *user, const emgss_real *x, const emgss_real
 
 /* The joint model at load_kg: activation gains per channel and the joints' s5 and damping
  * (in emgss_real: init-time work, kept small for firmware). */
-static emgss_status load_model(const emgss_est_cfg *c, double load_kg, emgss_real gain[EMGSS_EST_MAX_CH],
-                               emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS])
+EMGSS_COLD static emgss_status load_model(const emgss_est_cfg *c, double load_kg,
+                                          emgss_real gain[EMGSS_EST_MAX_CH],
+                                          emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS])
 {
     if (!isfinite(load_kg) || load_kg < 0.0) return EMGSS_EINVAL;
     const emgss_real L = (emgss_real)load_kg;
@@ -258,7 +260,7 @@ static emgss_status load_model(const emgss_est_cfg *c, double load_kg, emgss_rea
     return EMGSS_OK;
 }
 
-emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
+EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
 {
     if (!est || !c) return EMGSS_EINVAL;
     emgss_status st = check_cfg(c);
@@ -370,7 +372,7 @@ emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *
     return EMGSS_OK;
 }
 
-void emgss_est_reset(emgss_est *est)
+EMGSS_COLD void emgss_est_reset(emgss_est *est)
 {
     const emgss_est_cfg *c = est->cfg;
     if (c->input == EMGSS_EST_RAW) {
@@ -401,7 +403,7 @@ emgss_status emgss_est_set_state(emgss_est *est, const emgss_real *x, const emgs
     return emgss_ukf_set_state(&est->ukf, x ? x : est->cfg->x0, P ? P : est->cfg->P0);
 }
 
-emgss_status emgss_est_set_load(emgss_est *est, double load_kg)
+EMGSS_COLD emgss_status emgss_est_set_load(emgss_est *est, double load_kg)
 {
     emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF], gain[EMGSS_EST_MAX_CH];
     emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
@@ -657,27 +659,28 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
         if (chunk > n_rows) chunk = n_rows;
         emgss_real *x = est->scratch;
         const size_t nv = chunk * n_ch;
-        /* copy, and one finiteness test for the whole chunk (v - v is 0 for a finite v, NaN
-         * otherwise); only a chunk with a non-finite sample takes the per-sample pass */
+        /* one finiteness test for the whole chunk (v - v is 0 for a finite v, NaN otherwise);
+         * only a chunk with a non-finite sample is copied with those samples set to 0, and the
+         * band-pass then reads that copy instead of the input */
+        const emgss_real *src = in;
         emgss_real chk = EMGSS_R(0.0);
-        for (size_t i = 0; i < nv; i++) {
-            const emgss_real v = in[i];
-            chk += v - v;
-            x[i] = v;
-        }
-        if (!emgss_isfinite(chk))
+        for (size_t i = 0; i < nv; i++) chk += in[i] - in[i];
+        if (!emgss_isfinite(chk)) {
             for (size_t i = 0; i < chunk; i++)
-                for (unsigned ch = 0; ch < n_ch; ch++)
-                    if (!emgss_isfinite(x[i * n_ch + ch])) {
-                        est->nonfinite_mask |= 1u << ch;
-                        x[i * n_ch + ch] = 0;
-                    }
+                for (unsigned ch = 0; ch < n_ch; ch++) {
+                    emgss_real v = in[i * n_ch + ch];
+                    if (!emgss_isfinite(v)) { est->nonfinite_mask |= 1u << ch; v = 0; }
+                    x[i * n_ch + ch] = v;
+                }
+            src = x;
+        }
         const emgss_real sat_abs = c->sat_abs;
         if (sat_abs > 0)
             for (size_t i = 0; i < chunk; i++)
                 for (unsigned ch = 0; ch < n_ch; ch++)
-                    est->sat_count[ch] = (uint16_t)(est->sat_count[ch] + (emgss_fabs(x[i * n_ch + ch]) >= sat_abs));
-        if (c->bp_order) emgss_sos_process(&est->bp, x, x, chunk);
+                    est->sat_count[ch] = (uint16_t)(est->sat_count[ch] + (emgss_fabs(src[i * n_ch + ch]) >= sat_abs));
+        if (c->bp_order) emgss_sos_process(&est->bp, src, x, chunk);
+        else if (src != x) memcpy(x, src, nv * sizeof *x);
         if (est->has_notch) emgss_sos_process(&est->notch, x, x, chunk);
         for (size_t i = 0; i < chunk; i++)
             for (unsigned ch = 0; ch < n_ch; ch++) est->mav_acc[ch] += emgss_fabs(x[i * n_ch + ch]);

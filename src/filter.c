@@ -4,6 +4,7 @@
 
 #include "internal/check.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 /* Jury's test for 1 + a1 z^-1 + a2 z^-2: both roots strictly inside the unit circle iff
  * |a2| < 1 and |a1| < 1 + a2. Written with negated comparisons so that NaN fails. */
@@ -12,7 +13,7 @@ static int sec_stable(emgss_real a1, emgss_real a2)
     return (emgss_fabs(a2) < EMGSS_R(1.0)) && (emgss_fabs(a1) < EMGSS_R(1.0) + a2);
 }
 
-emgss_status emgss_sos_init(emgss_sos *f, const emgss_sos_cfg *cfg, emgss_real *state, size_t state_len)
+EMGSS_COLD emgss_status emgss_sos_init(emgss_sos *f, const emgss_sos_cfg *cfg, emgss_real *state, size_t state_len)
 {
     if (!f || !cfg || !cfg->coef) return EMGSS_EINVAL;
     if (cfg->n_sec == 0 || cfg->n_sec > EMGSS_SOS_MAX_SEC || cfg->n_ch == 0) return EMGSS_EINVAL;

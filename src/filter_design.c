@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "internal/check.h"
+#include "internal/attr.h"
 
 /* This file computes in double on purpose (design and offline filtering), in both builds.
  *
@@ -35,10 +36,8 @@ typedef struct cplx { double re, im; } cplx;
  * firmware's 2 KB stack budget (tools/check_budget.sh). */
 #if defined(__GNUC__)
 #define DESIGN_NOINLINE __attribute__((noinline))
-#define DESIGN_COLD __attribute__((cold))
 #else
 #define DESIGN_NOINLINE
-#define DESIGN_COLD
 #endif
 
 /* Capacity of the pole/zero arrays: 2 * order for band designs; a low/high-pass has order
@@ -46,14 +45,17 @@ typedef struct cplx { double re, im; } cplx;
  * place on these two arrays (the firmware budget counts every stack byte of a design at init). */
 #define ZPK_CAP (2u * EMGSS_BUTTER_MAX_ORDER)
 
-DESIGN_COLD static cplx cx(double re, double im) { cplx c; c.re = re; c.im = im; return c; }
-DESIGN_COLD static cplx c_add(cplx a, cplx b) { return cx(a.re + b.re, a.im + b.im); }
-DESIGN_COLD static cplx c_sub(cplx a, cplx b) { return cx(a.re - b.re, a.im - b.im); }
-DESIGN_COLD DESIGN_NOINLINE static cplx c_mul(cplx a, cplx b) { return cx(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re); }
-DESIGN_COLD static double c_abs(cplx a) { return hypot(a.re, a.im); }
+EMGSS_COLD static cplx cx(double re, double im) { cplx c; c.re = re; c.im = im; return c; }
+EMGSS_COLD static cplx c_add(cplx a, cplx b) { return cx(a.re + b.re, a.im + b.im); }
+EMGSS_COLD static cplx c_sub(cplx a, cplx b) { return cx(a.re - b.re, a.im - b.im); }
+EMGSS_COLD DESIGN_NOINLINE static cplx c_mul(cplx a, cplx b)
+{
+    return cx(a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re);
+}
+EMGSS_COLD static double c_abs(cplx a) { return hypot(a.re, a.im); }
 
 /* numpy's complex division (Smith's algorithm, numpy/core/src/umath/loops.c.src). */
-DESIGN_COLD static cplx c_div(cplx a, cplx b)
+EMGSS_COLD static cplx c_div(cplx a, cplx b)
 {
     const double br_abs = fabs(b.re), bi_abs = fabs(b.im);
     if (br_abs >= bi_abs) {
@@ -70,7 +72,7 @@ DESIGN_COLD static cplx c_div(cplx a, cplx b)
 
 /* Principal square root, glibc's csqrt algorithm for finite arguments of moderate size (the
  * only ones a design meets), which is what numpy calls. */
-DESIGN_COLD static cplx c_sqrt(cplx x)
+EMGSS_COLD static cplx c_sqrt(cplx x)
 {
     if (x.im == 0.0) {
         if (x.re < 0.0) return cx(0.0, copysign(sqrt(-x.re), x.im));
@@ -92,18 +94,18 @@ DESIGN_COLD static cplx c_sqrt(cplx x)
     return cx(r, copysign(s, x.im));
 }
 
-DESIGN_COLD static int c_isreal(cplx a) { return a.im == 0.0; }
+EMGSS_COLD static int c_isreal(cplx a) { return a.im == 0.0; }
 
 /* ---- small array helpers (numpy semantics) ---- */
 
-DESIGN_COLD static void arr_delete(cplx *a, size_t *n, size_t idx)
+EMGSS_COLD static void arr_delete(cplx *a, size_t *n, size_t idx)
 {
     for (size_t i = idx + 1; i < *n; i++) a[i - 1] = a[i];
     (*n)--;
 }
 
 /* np.argmin(np.abs(1 - np.abs(p))): the pole closest to the unit circle, first on ties. */
-DESIGN_COLD static size_t idx_worst(const cplx *p, size_t n)
+EMGSS_COLD static size_t idx_worst(const cplx *p, size_t n)
 {
     size_t best = 0;
     double bv = 0.0;
@@ -117,13 +119,13 @@ DESIGN_COLD static size_t idx_worst(const cplx *p, size_t n)
 enum which { WHICH_ANY, WHICH_REAL, WHICH_COMPLEX };
 
 /* lexsort key (real, then |imag|), stable. */
-DESIGN_COLD static int lex_gt(cplx a, cplx b)
+EMGSS_COLD static int lex_gt(cplx a, cplx b)
 {
     if (a.re != b.re) return a.re > b.re;
     return fabs(a.im) > fabs(b.im);
 }
 
-DESIGN_COLD static void sort_lex(cplx *a, size_t n)
+EMGSS_COLD static void sort_lex(cplx *a, size_t n)
 {
     for (size_t i = 1; i < n; i++) {
         const cplx v = a[i];
@@ -133,7 +135,7 @@ DESIGN_COLD static void sort_lex(cplx *a, size_t n)
     }
 }
 
-DESIGN_COLD static void sort_absimag(cplx *a, size_t n)
+EMGSS_COLD static void sort_absimag(cplx *a, size_t n)
 {
     for (size_t i = 1; i < n; i++) {
         const cplx v = a[i];
@@ -145,7 +147,7 @@ DESIGN_COLD static void sort_absimag(cplx *a, size_t n)
 
 /* Class of a value after cplxreal's real test (real ones have im == +0): the order of the
  * groups cplxreal works on, im > 0 first, then im < 0, then real. */
-DESIGN_COLD static int cls(cplx a)
+EMGSS_COLD static int cls(cplx a)
 {
     if (a.im == 0.0) return 2;
     return a.im > 0.0 ? 0 : 1;
@@ -157,7 +159,7 @@ DESIGN_COLD static int cls(cplx a)
  * In place: after the lexsort the values are stably grouped as [zp | zn | zr] (scipy's three
  * boolean-indexed arrays, each in lexsort order), the runs are sorted within zp and zn, and
  * the averaged pairs and then the reals are written back to the front. */
-DESIGN_COLD static int cplxreal(cplx *z, size_t *n)
+EMGSS_COLD static int cplxreal(cplx *z, size_t *n)
 {
     const double tol = 100.0 * 2.220446049250313e-16;
     const size_t m = *n;
@@ -211,7 +213,7 @@ DESIGN_COLD static int cplxreal(cplx *z, size_t *n)
 typedef struct zgroup { cplx v; size_t n; } zgroup;
 typedef struct zset { zgroup g[3]; size_t ng; } zset;
 
-DESIGN_COLD static void zs_add(zset *zs, cplx v, size_t n)
+EMGSS_COLD static void zs_add(zset *zs, cplx v, size_t n)
 {
     if (n == 0) return;
     zs->g[zs->ng].v = v;
@@ -220,7 +222,7 @@ DESIGN_COLD static void zs_add(zset *zs, cplx v, size_t n)
 }
 
 /* number of zeros left, of all of them (real_only 0) or of the real ones */
-DESIGN_COLD static size_t zs_count(const zset *zs, int real_only)
+EMGSS_COLD static size_t zs_count(const zset *zs, int real_only)
 {
     size_t n = 0;
     for (size_t i = 0; i < zs->ng; i++)
@@ -232,7 +234,7 @@ DESIGN_COLD static size_t zs_count(const zset *zs, int real_only)
  * of the wanted kind, i.e. the zero of that kind at the smallest distance, the first in array
  * order on ties (the distances of a design are finite). Returns the group, ng when there is
  * none (scipy would raise). */
-DESIGN_COLD static size_t zs_nearest(const zset *zs, cplx to, enum which w)
+EMGSS_COLD static size_t zs_nearest(const zset *zs, cplx to, enum which w)
 {
     size_t best = zs->ng;
     double bd = 0.0;
@@ -248,7 +250,7 @@ DESIGN_COLD static size_t zs_nearest(const zset *zs, cplx to, enum which w)
 
 /* np.poly of two roots r0, r1, real part (the imaginary part is exactly zero for the conjugate
  * or real pairs zpk2sos forms): {1, -(r0 + r1), r0 r1} as numpy forms it. */
-DESIGN_COLD static void poly2(cplx r0, cplx r1, double *out)
+EMGSS_COLD static void poly2(cplx r0, cplx r1, double *out)
 {
     const cplx m0 = cx(-r0.re, -r0.im), m1 = cx(-r1.re, -r1.im);
     out[0] = 1.0;
@@ -257,7 +259,7 @@ DESIGN_COLD static void poly2(cplx r0, cplx r1, double *out)
 }
 
 /* np.poly of one root, right-aligned into out[3] as _single_zpksos does: {0, 1, -r}. */
-DESIGN_COLD static void poly1(cplx r, double *out)
+EMGSS_COLD static void poly1(cplx r, double *out)
 {
     out[0] = 0.0;
     out[1] = 1.0;
@@ -265,7 +267,7 @@ DESIGN_COLD static void poly1(cplx r, double *out)
 }
 
 /* Jury's test for 1 + a1 z^-1 + a2 z^-2 (NaN fails). */
-DESIGN_COLD static int sec_stable_d(double a1, double a2)
+EMGSS_COLD static int sec_stable_d(double a1, double a2)
 {
     return (fabs(a2) < 1.0) && (fabs(a1) < 1.0 + a2);
 }
@@ -281,7 +283,7 @@ typedef struct sos_sink {
 
 /* Section si of the design: -1 unless finite and stable in double; for an emgss_real sink
  * rounded once, and the rounded section's stability recorded. */
-DESIGN_COLD static int put_sec(sos_sink *out, size_t si, const double *sec)
+EMGSS_COLD static int put_sec(sos_sink *out, size_t si, const double *sec)
 {
     for (size_t i = 0; i < 6; i++)
         if (!isfinite(sec[i])) return -1;
@@ -302,7 +304,7 @@ DESIGN_COLD static int put_sec(sos_sink *out, size_t si, const double *sec)
  * zeros, as many as the poles before _cplxreal, already padded and in _cplxreal form, see
  * zset) are consumed. The sections come out last first; section 0, the last, carries the gain
  * k in its b, and each is checked and stored by put_sec as soon as it is complete. */
-DESIGN_COLD DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, double k, sos_sink *out,
+EMGSS_COLD DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, double k, sos_sink *out,
                                    size_t *n_sec)
 {
     const cplx zero = cx(0.0, 0.0);
@@ -389,7 +391,7 @@ DESIGN_COLD DESIGN_NOINLINE static int zpk2sos(zset *zs, cplx *p, size_t np_, do
  * averages equal pairs: N copies of the one with im > 0, or, when |im| is within cplxreal's
  * tolerance, 2N real zeros at Re za. -1 if the conjugate were not exact (cplxreal could then
  * average; that never happens in IEEE arithmetic). */
-DESIGN_COLD static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
+EMGSS_COLD static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
 {
     const double tol = 100.0 * 2.220446049250313e-16;
     if (!(zb.re == za.re && zb.im == -za.im)) return -1;
@@ -408,7 +410,7 @@ DESIGN_COLD static int stop_zeros(cplx za, cplx zb, size_t N, zset *zs)
  *                 Smith division with a real divisor). */
 #define BUTTER_TV_LEN(N) (4u + 2u * (size_t)(N))
 
-DESIGN_COLD static void butter_prep(unsigned N, emgss_band band, const double *wn, double *tv)
+EMGSS_COLD static void butter_prep(unsigned N, emgss_band band, const double *wn, double *tv)
 {
     EMGSS_ASSERT(N <= EMGSS_BUTTER_MAX_ORDER);
     const double pi = 3.141592653589793;
@@ -431,7 +433,7 @@ DESIGN_COLD static void butter_prep(unsigned N, emgss_band band, const double *w
 
 /* lp2lp / lp2hp / lp2bp / lp2bs of the prototype in p[0..N-1] (from tv, see butter_prep), in
  * place; returns the number of analog poles (N or 2N) and sets *k to the analog gain. */
-DESIGN_COLD DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band band, const double *tv, cplx *p,
+EMGSS_COLD DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band band, const double *tv, cplx *p,
                                            double *k)
 {
     for (unsigned i = 0; i < N; i++) p[i] = cx(tv[4 + 2 * i], tv[5 + 2 * i]);
@@ -475,7 +477,7 @@ DESIGN_COLD DESIGN_NOINLINE static size_t analog_poles(unsigned N, emgss_band ba
 /* The bilinear images of the analog zeros into zs (see zset) and prod(4 - z) into *num. The
  * analog zeros: none (LOW), N at 0 (HIGH, PASS), N at +j wo then N at -j wo (STOP); the
  * zeros at infinity map to -1. -1 where scipy's _cplxreal would fail. */
-DESIGN_COLD DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band, const double *tv, zset *zs,
+EMGSS_COLD DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band, const double *tv, zset *zs,
                                          cplx *num)
 {
     const double fs2 = 4.0;
@@ -507,7 +509,7 @@ DESIGN_COLD DESIGN_NOINLINE static int digital_zeros(unsigned N, emgss_band band
 }
 
 /* The bilinear images of the n analog poles, in place, and prod(4 - p) into *den. */
-DESIGN_COLD DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *den)
+EMGSS_COLD DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *den)
 {
     const cplx four = cx(4.0, 0.0);
     for (size_t i = 0; i < n; i++) {
@@ -524,7 +526,7 @@ DESIGN_COLD DESIGN_NOINLINE static void digital_poles(cplx *p, size_t n, cplx *d
  * overwrites it; the products scipy takes over whole arrays (np.prod, sequential) are
  * accumulated in the same order while the array is transformed:
  * k = k_analog * real(prod(4 - z) / prod(4 - p)). */
-DESIGN_COLD static int butter_zpk(unsigned N, emgss_band band, const double *tv, zset *zs, cplx *p,
+EMGSS_COLD static int butter_zpk(unsigned N, emgss_band band, const double *tv, zset *zs, cplx *p,
                       size_t *np_, double *k)
 {
     double ka = 1.0;
@@ -538,7 +540,7 @@ DESIGN_COLD static int butter_zpk(unsigned N, emgss_band band, const double *tv,
 }
 
 /* scipy's argument checks of butter(): wn = 2 f / fs, 0 < wn < 1, wn[0] < wn[1] for bands. */
-DESIGN_COLD static emgss_status butter_args(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+EMGSS_COLD static emgss_status butter_args(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                 double fs_hz, double *wn)
 {
     if (order < 1 || order > EMGSS_BUTTER_MAX_ORDER) return EMGSS_EINVAL;
@@ -560,7 +562,7 @@ DESIGN_COLD static emgss_status butter_args(unsigned order, emgss_band band, dou
 /* The checked design from butter_prep's values tv into out (which may share tv's storage):
  * EMGSS_EUNSTABLE unless every pole is inside the unit circle, k and every coefficient are
  * finite and every section passes Jury's test. The pole and zero arrays live only here. */
-DESIGN_COLD static emgss_status butter_sos(unsigned order, emgss_band band, const double *tv, sos_sink *out,
+EMGSS_COLD static emgss_status butter_sos(unsigned order, emgss_band band, const double *tv, sos_sink *out,
                                size_t *n_sec)
 {
     cplx p[ZPK_CAP];
@@ -580,7 +582,7 @@ DESIGN_COLD static emgss_status butter_sos(unsigned order, emgss_band band, cons
     return EMGSS_OK;
 }
 
-DESIGN_COLD emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+EMGSS_COLD emgss_status emgss_butter_design_f64(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                      double fs_hz, double *sos, size_t sos_len, uint16_t *n_sec)
 {
     double wn[2];
@@ -600,7 +602,7 @@ DESIGN_COLD emgss_status emgss_butter_design_f64(unsigned order, emgss_band band
 
 /* Round a double design to emgss_real, after checking the rounded sections are still stable
  * (coef untouched when they are not). */
-DESIGN_COLD static emgss_status to_real(const double *d, size_t ns, emgss_real *coef)
+EMGSS_COLD static emgss_status to_real(const double *d, size_t ns, emgss_real *coef)
 {
     for (size_t s = 0; s < ns; s++)
         if (!sec_stable_d((double)(emgss_real)d[6 * s + 4], (double)(emgss_real)d[6 * s + 5]))
@@ -620,7 +622,7 @@ DESIGN_COLD static emgss_status to_real(const double *d, size_t ns, emgss_real *
 /* The same checks in the same order as emgss_butter_design_f64 (the rounding cannot change a
  * double design's coefficients into non-finite ones), then the size of coef, then the
  * stability of the rounded sections. */
-DESIGN_COLD emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, double f2_hz,
+EMGSS_COLD emgss_status emgss_butter_design(unsigned order, emgss_band band, double f1_hz, double f2_hz,
                                  double fs_hz, emgss_real *coef, size_t coef_len, uint16_t *n_sec)
 {
     double wn[2];
@@ -639,7 +641,7 @@ DESIGN_COLD emgss_status emgss_butter_design(unsigned order, emgss_band band, do
     return EMGSS_OK;
 }
 
-DESIGN_COLD emgss_status emgss_notch_design_f64(double f0_hz, double q, double fs_hz, double *sos, size_t sos_len)
+EMGSS_COLD emgss_status emgss_notch_design_f64(double f0_hz, double q, double fs_hz, double *sos, size_t sos_len)
 {
     const double pi = 3.141592653589793;
     if (!isfinite(f0_hz) || !isfinite(q) || !isfinite(fs_hz) || !(fs_hz > 0.0) || !(q > 0.0)) return EMGSS_EINVAL;
@@ -668,7 +670,7 @@ DESIGN_COLD emgss_status emgss_notch_design_f64(double f0_hz, double q, double f
     return EMGSS_OK;
 }
 
-DESIGN_COLD emgss_status emgss_notch_design(double f0_hz, double q, double fs_hz, emgss_real *coef, size_t coef_len)
+EMGSS_COLD emgss_status emgss_notch_design(double f0_hz, double q, double fs_hz, emgss_real *coef, size_t coef_len)
 {
     double d[6];
     emgss_status st = emgss_notch_design_f64(f0_hz, q, fs_hz, d, 6);
@@ -680,7 +682,7 @@ DESIGN_COLD emgss_status emgss_notch_design(double f0_hz, double q, double fs_hz
 /* scipy lfilter_zi for one section (a0 == 1): solve (I - A^T) zi = B with
  * I - A^T = [[1 + a1, -1], [a2, 1]], B = [b1 - a1 b0, b2 - a2 b0], by LU with partial
  * pivoting as LAPACK's dgesv does (multiplier formed with the pivot's reciprocal). */
-DESIGN_COLD static int sec_zi(const double *c, double *zi)
+EMGSS_COLD static int sec_zi(const double *c, double *zi)
 {
     const double b0 = c[0], b1 = c[1], b2 = c[2], a1 = c[4], a2 = c[5];
     const double m00 = 1.0 + a1, m01 = -1.0, m10 = a2, m11 = 1.0;
@@ -705,7 +707,7 @@ DESIGN_COLD static int sec_zi(const double *c, double *zi)
     return 0;
 }
 
-DESIGN_COLD static int sos_valid(const double *sos, unsigned n_sec)
+EMGSS_COLD static int sos_valid(const double *sos, unsigned n_sec)
 {
     if (!sos || n_sec < 1 || n_sec > EMGSS_SOS_MAX_SEC) return 0;
     for (unsigned s = 0; s < n_sec; s++) {
@@ -718,7 +720,7 @@ DESIGN_COLD static int sos_valid(const double *sos, unsigned n_sec)
 
 /* One section of sosfilt_zi: lfilter_zi of c scaled by the DC gain of the sections before it
  * (*scale, then multiplied by this section's). */
-DESIGN_COLD static int zi_sec(const double *c, double *scale, double *z)
+EMGSS_COLD static int zi_sec(const double *c, double *scale, double *z)
 {
     if (sec_zi(c, z) != 0) return -1;
     z[0] = *scale * z[0];
@@ -729,7 +731,7 @@ DESIGN_COLD static int zi_sec(const double *c, double *scale, double *z)
 }
 
 /* sosfilt_zi on a validated cascade into out (no checks of out). */
-DESIGN_COLD static int zi_core(const double *sos, unsigned n_sec, double *out)
+EMGSS_COLD static int zi_core(const double *sos, unsigned n_sec, double *out)
 {
     double scale = 1.0;
     for (unsigned s = 0; s < n_sec; s++)
@@ -840,7 +842,7 @@ void emgss_sosfilt_f64(const double *sos, unsigned n_sec, double *state, const d
 }
 
 /* In-place filtering of e[0..m-1] backwards (e[m-1] first), from state st. */
-DESIGN_COLD static void sosfilt_rev(const double *sos, unsigned n_sec, double *st, double *e, size_t m)
+EMGSS_COLD static void sosfilt_rev(const double *sos, unsigned n_sec, double *st, double *e, size_t m)
 {
     for (size_t i = m; i-- > 0;) {
         double v = e[i];

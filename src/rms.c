@@ -5,6 +5,7 @@
 #include <math.h>
 #include "internal/check.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 emgss_real emgss_rms(const emgss_real *x, size_t n)
 {
@@ -49,7 +50,7 @@ emgss_status emgss_rms_frame_len_of(const emgss_rms_cfg *cfg, size_t *frame_len)
     return EMGSS_OK;
 }
 
-emgss_status emgss_rms_init(emgss_rms_win *obj, const emgss_rms_cfg *cfg, emgss_real *state,
+EMGSS_COLD emgss_status emgss_rms_init(emgss_rms_win *obj, const emgss_rms_cfg *cfg, emgss_real *state,
                             size_t state_len)
 {
     if (!obj || !cfg || !state || cfg->n_ch == 0) return EMGSS_EINVAL;

@@ -6,6 +6,7 @@
 #include "internal/check.h"
 #include "internal/linalg.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 #if EMGSS_UKF_MAX_M > 65535
 #error "EMGSS_UKF_MAX_M must fit the uint16_t channel index"
@@ -205,7 +206,7 @@ static emgss_status ensure_factor(emgss_ukf *k)
 
 /* ---- public API ---- */
 
-emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_real *x0,
+EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_real *x0,
                             const emgss_real *P0)
 {
     if (!k || !cfg || !x0 || !P0) return EMGSS_EINVAL;
@@ -298,7 +299,7 @@ void emgss_ukf_reset(emgss_ukf *k)
     k->chol_ok = (uint8_t)(factor_into(k->L, k->P, n) == EMGSS_OK);
 }
 
-emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_real *P)
+EMGSS_COLD emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_real *P)
 {
     EMGSS_ASSERT(k != NULL);
     const size_t n = k->n;
@@ -486,7 +487,9 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
         /* columns n+1..ld-1 stay zero: zeroed at init, never written but by the solves,
          * which keep them +0 (0 - l*0 = +0, 0 * 1/Ls_ii = +0) */
     }
-    for (size_t cb = 0; cb < ld; cb += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + cb, ld);
+    size_t cb = 0;
+    for (; cb + 8 <= ld; cb += 8) emgss__solve_lower8(S, mu, mu, k->S_inv_diag, B + cb, ld);
+    for (; cb < ld; cb += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
     for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];
 

@@ -6,6 +6,7 @@
 
 #include "internal/check.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 static int mode_ok(emgss_dwt_mode m) { return (unsigned)m < (unsigned)EMGSS_DWT_MODE_COUNT; }
 
@@ -658,7 +659,7 @@ static int wc_build_matrix(emgss_wc *w, emgss_real *buf, size_t buf_len)
     return 1;
 }
 
-emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgss_real *buf, size_t buf_len)
+EMGSS_COLD emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgss_real *buf, size_t buf_len)
 {
     if (!w || !cfg || !buf) return EMGSS_EINVAL;
     const emgss_wavelet *wv;

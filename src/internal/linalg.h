@@ -36,6 +36,9 @@ void emgss__solve_lower(const emgss_real *L, size_t n, size_t ld, const emgss_re
  *  order (bit-identical), but L is read once for the four. Cost 2 n^2 multiply-adds. */
 void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
                          emgss_real *B, size_t ldb);
+/** emgss__solve_lower4 on eight columns of B (B + 8 <= the row length ldb). */
+void emgss__solve_lower8(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
+                         emgss_real *B, size_t ldb);
 
 /** Solve L^T y = b in place (back substitution). Cost n^2/2 multiply-adds, no division. */
 void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,

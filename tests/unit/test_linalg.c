@@ -77,6 +77,29 @@ int main(void)
         }
         XT_CHECK_MSG(rmax <= XT_TOL(1e-12, 1e-4) * bmax, "trial %d: residual %g", trial, rmax);
 
+        /* multi-column solves: each of the 4 (8) columns of B (row stride 11, beyond the
+         * kernel's columns untouched) equals the single-column solve bit for bit */
+        {
+            enum { LDB = 11 };
+            emgss_real B4[NMAX * LDB], B8[NMAX * LDB], col[8][NMAX];
+            for (size_t i = 0; i < NMAX * LDB; i++) B4[i] = B8[i] = CAN;
+            for (size_t i = 0; i < n; i++)
+                for (size_t c = 0; c < 8; c++) B4[i * LDB + c] = B8[i * LDB + c] = col[c][i] = (emgss_real)xt_rng_range(&g, -2, 2);
+            for (size_t c = 0; c < 8; c++) emgss__solve_lower(L, n, LD, inv, col[c]);
+            emgss__solve_lower4(L, n, LD, inv, B4, LDB);
+            emgss__solve_lower4(L, n, LD, inv, B4 + 4, LDB);
+            emgss__solve_lower8(L, n, LD, inv, B8, LDB);
+            int same4 = 1, same8 = 1, pad = 1;
+            for (size_t i = 0; i < n; i++) {
+                for (size_t c = 0; c < 8; c++) {
+                    if (memcmp(&B4[i * LDB + c], &col[c][i], sizeof col[c][i]) != 0) same4 = 0;
+                    if (memcmp(&B8[i * LDB + c], &col[c][i], sizeof col[c][i]) != 0) same8 = 0;
+                }
+                for (size_t c = 8; c < LDB; c++) if (B8[i * LDB + c] != CAN) pad = 0;
+            }
+            XT_CHECK_MSG(same4 && same8 && pad, "trial %d n %zu: 4-col %d 8-col %d pad %d", trial, n, same4, same8, pad);
+        }
+
         /* without inv_diag, same factor bit for bit */
         emgss_real L2[NMAX * LD];
         for (size_t i = 0; i < n; i++)

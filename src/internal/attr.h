@@ -1,0 +1,16 @@
+/* SPDX-License-Identifier: MIT */
+/* attr.h: function attributes shared by the core's modules (internal). */
+#ifndef EMGSS_INTERNAL_ATTR_H
+#define EMGSS_INTERNAL_ATTR_H
+
+/* EMGSS_COLD marks code that runs at init, not per sample or frame (filter design, config
+ * checks, object set-up): GCC and clang optimise it for size and keep it out of the hot text.
+ * It keeps the Cortex-M4F image under its flash budget at -O2 (docs/performance.md); the
+ * results are the same (no value-changing optimisation is involved). */
+#if defined(__GNUC__)
+#define EMGSS_COLD __attribute__((cold))
+#else
+#define EMGSS_COLD
+#endif
+
+#endif
