@@ -72,8 +72,8 @@ static emgss_status factor_into(emgss_real *Ln, const emgss_real *A, size_t n)
     return emgss__chol_lower(Ln, n, n, NULL);
 }
 
-/* sigmas <- X_0 = x, X_{k+1} = x + gamma L[:,k], X_{n+k+1} = x - gamma L[:,k].
- * For r < k, L[r][k] = 0 and the point equals x exactly (as filterpy's x + 0). */
+/* sigmas <- X_0 = x, X_{k+1} = x + gamma L[:,k], X_{n+k+1} = x - gamma L[:,k], every row
+ * computed as filterpy does (L's strict upper triangle is 0: for r < k the point is x + 0). */
 static void draw_sigmas(emgss_ukf *k)
 {
     const size_t n = k->n;
@@ -82,16 +82,13 @@ static void draw_sigmas(emgss_ukf *k)
     for (size_t r = 0; r < n; r++) X[r] = k->x[r];
     for (size_t c = 0; c < n; c++) {
         emgss_real *xp = X + (1 + c) * n, *xm = X + (1 + n + c) * n;
-        for (size_t r = 0; r < c; r++) {
-            xp[r] = k->x[r];
-            xm[r] = k->x[r];
-        }
-        for (size_t r = c; r < n; r++) {
+        for (size_t r = 0; r < n; r++) {
             const emgss_real d = g * k->L[r * n + c];
             xp[r] = k->x[r] + d;
             xm[r] = k->x[r] - d;
         }
-    }}
+    }
+}
 
 /* Weighted mean of ns rows of len: out = Wm_0 Y_0 + Wm_1 sum_{i>=1} Y_i (Wm_i equal, i >= 1). */
 static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
