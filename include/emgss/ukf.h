@@ -115,7 +115,8 @@ typedef struct emgss_ukf_cfg {
      *  filter evaluates, for the sigma points of column c (equal to the mean in the states
      *  0..c-1), only the outputs that can differ from the mean point's and copies the others
      *  from it: the results are bit-identical to the unstructured filter's when the
-     *  declaration is true (a false one gives wrong results). Without f_part / h_part the
+     *  declaration is true (a false one gives wrong results), up to the sign of a zero (the
+     *  points are x + 0 there, as in filterpy, so a -0 state becomes +0). Without f_part / h_part the
      *  arrays are not used. Not used for the propagated points of a REUSE update. */
     const uint8_t *f_last_state;
     emgss_ukf_fx_part f_part;        /**< NULL, or the partial f (needs f_last_state) */
