@@ -101,8 +101,9 @@ typedef struct emgss_calib_report {
     int hill[EMGSS_EST_MAX_JOINTS];       /**< 1: the joint keeps its Hill terms (hill_select) */
     unsigned ridge_lead[EMGSS_EST_MAX_JOINTS]; /**< frames ahead the joint's read-outs were fitted
                                           to (ridge_lead), 0 = the current angle */
-    double act_gain_per_kg[EMGSS_EST_MAX_JOINTS]; /**< load_dyn: the activation gain per kg of
-                                          the channels on each joint (0 = none) */
+    double act_gain_per_kg[EMGSS_EST_MAX_JOINTS]; /**< load_dyn: the activation gain per kg
+                                          of each joint's search (0 = none); each channel's is
+                                          then refined around it (the cfg's act_gain_per_kg) */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
 } emgss_calib_report;

@@ -867,6 +867,22 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 }
                 for (unsigned ch = 0; ch < n_ch; ch++) if (base->channels[ch].joint[0] == j) gam[ch] = bgam;
                 rep->act_gain_per_kg[j] = bgam;
+                /* then each of those channels in turn, around the joint's gain: +-0.2 / max_load
+                 * in steps of 0.05 / max_load (a muscle's IRL scale moves with the load in its
+                 * own way), the least residual of joint j */
+                for (unsigned ch = 0; ch < n_ch; ch++) {
+                    if (base->channels[ch].joint[0] != j) continue;
+                    const double g0 = gam[ch];
+                    double bgc = g0, bsc2 = DINF;
+                    for (int r = -4; r <= 4; r++) {
+                        gam[ch] = g0 + 0.05 * r / max_load;
+                        if (1.0 + gam[ch] * max_load < 0.2) continue;   /* keep the gain well above 0 */
+                        if (fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, (int)j, acc, cur) != 0) continue;
+                        double sc = cur->rss[j] / (cur->tss[j] > 0 ? cur->tss[j] : 1.0);
+                        if (sc < bsc2) { bsc2 = sc; bgc = gam[ch]; }
+                    }
+                    gam[ch] = bgc;
+                }
             }
         }
         if (load_terms && fit_dynamics(&pm, td, n_trials, n_ch, nj, bs4, damping, gam, 1, -1, acc, best) != 0) {

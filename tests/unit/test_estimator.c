@@ -376,10 +376,11 @@ static void test_load_terms(void)
     static emgss_est_cfg with, without, one;
     emgss_calib_report rep;
     XT_REQUIRE(calib_loads(tr, loads, 2, 1, &with, &rep) == EMGSS_OK);
-    /* every knee channel shares the joint's gain; the search grid is 0.05 / 3 kg per step */
-    XT_CHECK(with.act_gain_per_kg[0] != 0 && with.s5_per_kg[0] != 0);
-    for (unsigned ch = 1; ch < with.n_ch; ch++) XT_CHECK(with.act_gain_per_kg[ch] == with.act_gain_per_kg[0]);
-    XT_NEAR(rep.act_gain_per_kg[0], (double)with.act_gain_per_kg[0], 0.0, 1e-6);
+    /* the joint's gain found, and each knee channel's refined within +-0.2 / 3 kg of it */
+    XT_CHECK(rep.act_gain_per_kg[0] != 0 && with.s5_per_kg[0] != 0);
+    for (unsigned ch = 0; ch < with.n_ch; ch++)
+        XT_CHECK_MSG(fabs((double)with.act_gain_per_kg[ch] - rep.act_gain_per_kg[0]) <= 0.2 / 3.0 + 1e-6,
+                     "channel %u gain %g, joint %g", ch, (double)with.act_gain_per_kg[ch], rep.act_gain_per_kg[0]);
     XT_REQUIRE(calib_loads(tr, loads, 2, 0, &without, &rep) == EMGSS_OK);
     XT_REQUIRE(calib_loads(tr, same, 2, 1, &one, &rep) == EMGSS_OK);
     for (unsigned ch = 0; ch < with.n_ch; ch++) XT_CHECK(without.act_gain_per_kg[ch] == 0 && one.act_gain_per_kg[ch] == 0);
@@ -434,7 +435,7 @@ static void test_load_terms(void)
         free(buf);
     }
 
-    /* unseen trials at both loads: the load terms lower the error (measured 5.33 -> 3.86 deg, double) */
+    /* unseen trials at both loads: the load terms lower the error (measured 5.14 -> 3.38 deg, double) */
     double e_with = 0, e_without = 0;
     for (int i = 0; i < 2; i++) {
         a = with;
