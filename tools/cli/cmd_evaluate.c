@@ -44,20 +44,6 @@ static const char *const method_name[M_N] = {"mean", "hmm", "ukf", "ukf_irl", "r
 static int calibrate_linear(const cli_trial *t, size_t n, const emgss_est_cfg *base, int irl, unsigned ridge_lags,
                             unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out)
 {
-    emgss_calib_trial *ct = calloc(n, sizeof *ct);
-    emgss_real **emg = calloc(n, sizeof *emg);
-    int rc = 1;
-    if (!ct || !emg) goto done;
-    for (size_t i = 0; i < n; i++) {
-        if (!t[i].angle_rad) { cli_error("%s: calibration needs an angle column", t[i].path); goto done; }
-        emg[i] = cli_emg_real(&t[i]);
-        if (!emg[i]) goto done;
-        ct[i].emg = emg[i];
-        ct[i].n_samples = t[i].n_samples;
-        ct[i].angle_rad = t[i].angle_rad;
-        ct[i].load_kg = t[i].load_kg;
-        ct[i].use_frame = use ? use[i] : NULL;
-    }
     emgss_calib_opts opt;
     emgss_calib_opts_default(&opt, EMGSS_CALIB_EMGSS);
     opt.irl = irl;
@@ -65,14 +51,7 @@ static int calibrate_linear(const cli_trial *t, size_t n, const emgss_est_cfg *b
     opt.ridge_lag_step = ridge_step;
     opt.ridge_quad = 0;
     opt.ridge_lead = 0;
-    emgss_status st = emgss_calib_run(base, &opt, ct, n, out, NULL);
-    if (st != EMGSS_OK) { cli_error("calibration failed: %s", emgss_status_str(st)); goto done; }
-    rc = 0;
-done:
-    if (emg) for (size_t i = 0; i < n; i++) free(emg[i]);
-    free(emg);
-    free(ct);
-    return rc;
+    return cli_calibrate_opts(t, n, base, &opt, use, out, NULL);
 }
 
 typedef struct metrics { double rmse, cc; size_t n; } metrics;

@@ -67,9 +67,8 @@ int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss
     return cli_calibrate_ridge(t, n, base, model, irl, 0, 0, use, out, rep);
 }
 
-int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
-                        unsigned ridge_lags, unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out,
-                        emgss_calib_report *rep)
+int cli_calibrate_opts(const cli_trial *t, size_t n, const emgss_est_cfg *base, const emgss_calib_opts *opt,
+                       uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep)
 {
     emgss_calib_trial *ct = calloc(n, sizeof *ct);
     emgss_real **emg = calloc(n, sizeof *emg);
@@ -85,12 +84,7 @@ int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base,
         ct[i].load_kg = t[i].load_kg;
         ct[i].use_frame = use ? use[i] : NULL;
     }
-    emgss_calib_opts opt;
-    emgss_calib_opts_default(&opt, model);
-    opt.irl = irl;
-    if (ridge_lags) opt.ridge_lags = ridge_lags;
-    if (ridge_step) opt.ridge_lag_step = ridge_step;
-    emgss_status st = emgss_calib_run(base, &opt, ct, n, out, rep);
+    emgss_status st = emgss_calib_run(base, opt, ct, n, out, rep);
     if (st != EMGSS_OK) { cli_error("calibration failed: %s", emgss_status_str(st)); goto done; }
     rc = 0;
 done:
@@ -98,6 +92,18 @@ done:
     free(emg);
     free(ct);
     return rc;
+}
+
+int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
+                        unsigned ridge_lags, unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out,
+                        emgss_calib_report *rep)
+{
+    emgss_calib_opts opt;
+    emgss_calib_opts_default(&opt, model);
+    opt.irl = irl;
+    if (ridge_lags) opt.ridge_lags = ridge_lags;
+    if (ridge_step) opt.ridge_lag_step = ridge_step;
+    return cli_calibrate_opts(t, n, base, &opt, use, out, rep);
 }
 
 int cli_run(const emgss_est_cfg *cfg, const cli_trial *t, const size_t *starts, size_t n_starts, int init_measured,

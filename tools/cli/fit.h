@@ -20,6 +20,9 @@ int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss
 int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
                         unsigned ridge_lags, unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out,
                         emgss_calib_report *rep);
+/** As cli_calibrate with every calibration option given. */
+int cli_calibrate_opts(const cli_trial *t, size_t n, const emgss_est_cfg *base, const emgss_calib_opts *opt,
+                       uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep);
 /** Run the estimator over a whole trial, causally; at each frame index in starts[] the state
  *  restarts from the prior (or the measured angle when init_measured). *out is malloc'd. */
 int cli_run(const emgss_est_cfg *cfg, const cli_trial *t, const size_t *starts, size_t n_starts, int init_measured,
