@@ -51,61 +51,36 @@ void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_
     }
 }
 
-void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
-                         emgss_real *B, size_t ldb)
+/* Forward substitution on W columns of B at once (W = 4 or 8, a constant after inlining, so the
+ * accumulators live in registers): each column gets emgss__solve_lower's operations in the same
+ * order (bit-identical results), but each L_ik is loaded once for the W columns. */
+static inline void solve_lower_cols(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
+                                    emgss_real *B, size_t ldb, const unsigned w)
 {
-    /* Four right-hand sides per pass share each load of L_ik; each column's operations are
-     * those of emgss__solve_lower in the same order (bit-identical results). */
     for (size_t i = 0; i < n; i++) {
         const emgss_real *li = L + i * ld;
         emgss_real *bi = B + i * ldb;
-        emgss_real s0 = bi[0], s1 = bi[1], s2 = bi[2], s3 = bi[3];
+        emgss_real s[8];
+        for (unsigned c = 0; c < w; c++) s[c] = bi[c];
         for (size_t k = 0; k < i; k++) {
             const emgss_real l = li[k];
             const emgss_real *bk = B + k * ldb;
-            s0 -= l * bk[0];
-            s1 -= l * bk[1];
-            s2 -= l * bk[2];
-            s3 -= l * bk[3];
+            for (unsigned c = 0; c < w; c++) s[c] -= l * bk[c];
         }
         const emgss_real d = inv_diag[i];
-        bi[0] = s0 * d;
-        bi[1] = s1 * d;
-        bi[2] = s2 * d;
-        bi[3] = s3 * d;
+        for (unsigned c = 0; c < w; c++) bi[c] = s[c] * d;
     }
+}
+
+void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
+                         emgss_real *B, size_t ldb)
+{
+    solve_lower_cols(L, n, ld, inv_diag, B, ldb, 4);
 }
 
 void emgss__solve_lower8(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
                          emgss_real *B, size_t ldb)
 {
-    /* emgss__solve_lower4 on eight right-hand sides per pass (bit-identical to it) */
-    for (size_t i = 0; i < n; i++) {
-        const emgss_real *li = L + i * ld;
-        emgss_real *bi = B + i * ldb;
-        emgss_real s0 = bi[0], s1 = bi[1], s2 = bi[2], s3 = bi[3];
-        emgss_real s4 = bi[4], s5 = bi[5], s6 = bi[6], s7 = bi[7];
-        for (size_t k = 0; k < i; k++) {
-            const emgss_real l = li[k];
-            const emgss_real *bk = B + k * ldb;
-            s0 -= l * bk[0];
-            s1 -= l * bk[1];
-            s2 -= l * bk[2];
-            s3 -= l * bk[3];
-            s4 -= l * bk[4];
-            s5 -= l * bk[5];
-            s6 -= l * bk[6];
-            s7 -= l * bk[7];
-        }
-        const emgss_real d = inv_diag[i];
-        bi[0] = s0 * d;
-        bi[1] = s1 * d;
-        bi[2] = s2 * d;
-        bi[3] = s3 * d;
-        bi[4] = s4 * d;
-        bi[5] = s5 * d;
-        bi[6] = s6 * d;
-        bi[7] = s7 * d;
-    }
+    solve_lower_cols(L, n, ld, inv_diag, B, ldb, 8);
 }
 
