@@ -67,4 +67,20 @@ if command -v python3 >/dev/null && python3 -c 'import json' 2>/dev/null; then
   python3 -c 'import json,sys; d=json.load(open("ev.json")); assert len(d["trials"])==2; assert d["summary"]["knee"]["emgss"]["rmse_deg"]["mean"] > 0' \
     || fail "evaluate json does not parse"
 fi
+
+# evaluate --blocks: the per-block rows cover every scored frame, and their RMSEs combine to the
+# trial's (sqrt of the scored-weighted mean square); JSON has the block keys
+"$emgss" evaluate two.manifest.csv --folds 3 --blocks > evb.txt
+awk '/per test block/ {on = 1; next}
+     on && $2 ~ /^[0-9]+$/ {n[$1] += $3; s[$1] += $3 * $4 * $4; rows[$1]++}
+     on && $2 == "all" {tn[$1] = $3; tr[$1] = $4}
+     END {if (length(tn) != 2) exit 1
+          for (t in tn) {if (rows[t] != 3 || n[t] != tn[t]) exit 1
+                         d = sqrt(s[t] / n[t]) - tr[t]; if (d > 0.02 || d < -0.02) exit 1}}' evb.txt \
+  || fail "evaluate --blocks: block rows do not combine to the trial RMSE"
+"$emgss" evaluate two.manifest.csv --folds 3 --blocks --format json > evb.json
+for key in '"blocks":' '"angle_sd_deg":' '"bias_deg":' '"train_min_deg":' '"outside_share":' '"sensor_rmse_deg":'; do
+  grep -q "$key" evb.json || fail "evaluate --blocks json lacks $key"
+done
+grep -q '"blocks":' ev.json && fail "evaluate json has blocks without --blocks"
 echo "cli_roundtrip: ok"

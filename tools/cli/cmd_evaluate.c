@@ -9,7 +9,8 @@
 static const char help_head[] =
     "usage: emgss evaluate TRIAL... [--folds K] [--split blocks|trials] [--init prior|measured]\n"
     "                      [--format text|json] [--map J,J,..] [--wc-window N]\n"
-    "                      [--input raw|envelope|activation] [--dump FILE.csv] [trial options]\n"
+    "                      [--input raw|envelope|activation] [--dump FILE.csv] [--blocks]\n"
+    "                      [trial options]\n"
     "\n"
     "K-fold cross-validation (default 5 folds, docs/evaluation.md). --split blocks (default):\n"
     "fold f tests the f-th contiguous block of every trial and calibrates on the rest, leaving\n"
@@ -26,7 +27,11 @@ static const char help_head[] =
     "           blocked CV inside the training folds)\n"
     "  emgss    emgss's model: the paper's + damping + the ridge read-out fused as a sensor\n"
     "--dump FILE.csv writes every frame's measured angle and every method's estimate (deg), plus\n"
-    "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n\n";
+    "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n"
+    "--blocks adds, per trial and test block, emgss's RMSE, bias (mean error), the measured\n"
+    "angle's range, the training frames' range and the share of scored frames outside it, and\n"
+    "the RMSE of emgss's own read-out; per trial the angle's SD and RMSE / SD (where the error\n"
+    "is, and whether the block holds postures the calibration never saw).\n\n";
 
 enum { M_MEAN, M_HMM, M_UKF, M_UKF_IRL, M_RIDGE, M_EMGSS, M_N };
 static const char *const method_name[M_N] = {"mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss"};
@@ -90,6 +95,54 @@ static void json_num(FILE *f, double v)
     else fputs("null", f);
 }
 
+/* --blocks: emgss's error in one test block [lo, hi) of a trial, against the training range of
+ * its fold (tmin, tmax), over the scored frames. */
+typedef struct block_stats {
+    size_t n;
+    double rmse, bias, lo_deg, hi_deg, outside, sensor_rmse;
+} block_stats;
+
+static block_stats block_of(const double *pred, const double *sens, const double *ref, const uint8_t *valid, size_t lo,
+                            size_t hi, unsigned nj, unsigned j, double tmin, double tmax)
+{
+    const double r2d = 57.29577951308232;
+    block_stats b = {0, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN};
+    double se = 0, sb = 0, ss = 0, mn = INFINITY, mx = -INFINITY;
+    size_t out = 0, ns = 0;
+    for (size_t k = lo; k < hi; k++) {
+        double p = pred[k * nj + j], r = ref[k * nj + j], q = sens[k * nj + j];
+        if (!valid[k] || !isfinite(p) || !isfinite(r)) continue;
+        se += (p - r) * (p - r);
+        sb += p - r;
+        if (r < mn) mn = r;
+        if (r > mx) mx = r;
+        out += r < tmin || r > tmax;
+        if (isfinite(q)) { ss += (q - r) * (q - r); ns++; }
+        b.n++;
+    }
+    if (!b.n) return b;
+    b.rmse = sqrt(se / (double)b.n) * r2d;
+    b.bias = sb / (double)b.n * r2d;
+    b.lo_deg = mn * r2d;
+    b.hi_deg = mx * r2d;
+    b.outside = (double)out / (double)b.n;
+    if (ns) b.sensor_rmse = sqrt(ss / (double)ns) * r2d;
+    return b;
+}
+
+/* the SD of the scored measured angle of a trial */
+static double angle_sd(const double *ref, const uint8_t *valid, size_t n, unsigned nj, unsigned j)
+{
+    double s = 0, s2 = 0;
+    size_t m = 0;
+    for (size_t k = 0; k < n; k++) {
+        double r = ref[k * nj + j];
+        if (!valid[k] || !isfinite(r)) continue;
+        s += r; s2 += r * r; m++;
+    }
+    return m > 1 ? sqrt(fmax(0.0, (s2 - s * s / (double)m) / (double)(m - 1))) * 57.29577951308232 : CLI_NAN;
+}
+
 int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
                          unsigned *wc_window, emgss_est_input *input);
 
@@ -99,7 +152,7 @@ int cmd_evaluate(int argc, char **argv)
     memset(&to, 0, sizeof to);
     to.need_angle = 1;
     double folds_d = 5;
-    int split_trials = 0, init_measured = 0, json = 0, irl_opt = -1;
+    int split_trials = 0, init_measured = 0, json = 0, irl_opt = -1, blocks = 0;
     emgss_calib_model model_unused = EMGSS_CALIB_EMGSS;
     const char *map = NULL, *dump = NULL;
     unsigned wc_window = 0;
@@ -121,6 +174,7 @@ int cmd_evaluate(int argc, char **argv)
             i++;
             continue;
         }
+        if (!strcmp(a, "--blocks")) { blocks = 1; continue; }
         if (!strcmp(a, "--dump")) {
             if (!val) { cli_error("--dump: give FILE.csv"); free(files); return 2; }
             dump = val;
@@ -153,8 +207,9 @@ int cmd_evaluate(int argc, char **argv)
     uint8_t **use = calloc(n, sizeof *use), **valid = calloc(n, sizeof *valid);
     cli_trial *tt = calloc(n, sizeof *tt);   /* training copies: test-block angles masked */
     size_t *nf = calloc(n, sizeof *nf);
+    double (*trange)[CLI_MAX_JOINTS][2] = calloc(K, sizeof *trange); /* per fold: training angle min, max */
     for (int m = 0; m < M_N; m++) pred[m] = calloc(n, sizeof **pred);
-    if (!base || !cfg || !ref || !use || !valid || !tt || !nf || !sensor) goto done;
+    if (!base || !cfg || !ref || !use || !valid || !tt || !nf || !sensor || !trange) goto done;
     for (int m = 0; m < M_N; m++) if (!pred[m]) goto done;
     if (cli_base_cfg(&t[0], map, wc_window, input, base)) goto done;
     const size_t fl = (size_t)(base->fs_hz * base->frame_s + 0.5);
@@ -227,9 +282,15 @@ int cmd_evaluate(int argc, char **argv)
                     int ok = 1;
                     for (unsigned j = 0; j < nj; j++) if (!isfinite(ref[i][k * nj + j])) ok = 0;
                     if (!ok) continue;
-                    for (unsigned j = 0; j < nj; j++) sm[j] += ref[i][k * nj + j];
+                    for (unsigned j = 0; j < nj; j++) {
+                        double v = ref[i][k * nj + j];
+                        sm[j] += v;
+                        if (!cnt || v < trange[f][j][0]) trange[f][j][0] = v;
+                        if (!cnt || v > trange[f][j][1]) trange[f][j][1] = v;
+                    }
                     cnt++;
                 }
+            if (!cnt) for (unsigned j = 0; j < nj; j++) trange[f][j][0] = trange[f][j][1] = CLI_NAN;
             for (size_t i = 0; i < n; i++)
                 for (size_t k = lo[i]; k < hi[i]; k++)
                     for (unsigned j = 0; j < nj; j++) pred[M_MEAN][i][k * nj + j] = cnt ? sm[j] / (double)cnt : CLI_NAN;
@@ -302,6 +363,9 @@ int cmd_evaluate(int argc, char **argv)
                     per[i][m][j] = score(pred[m][i], ref[i], valid[i], nf[i], nj, j);
                     per[i][m][j].rmse *= r2d;
                 }
+        /* test block bounds of trial i in fold f (split trials: the whole trial in its fold) */
+#define BLOCK_LO(i, f) (split_trials ? ((unsigned)((i) % K) == (f) ? 0 : nf[i]) : (f) * nf[i] / K)
+#define BLOCK_HI(i, f) (split_trials ? nf[i] : ((f) + 1) * nf[i] / K)
         const char *jname[CLI_MAX_JOINTS];
         for (unsigned j = 0; j < nj; j++) jname[j] = t[0].joint_name[j] ? t[0].joint_name[j] : "joint";
         if (json) {
@@ -323,6 +387,31 @@ int cmd_evaluate(int argc, char **argv)
                         json_num(stdout, per[i][m][j].cc);
                         fputs("}", stdout);
                         first = 0;
+                    }
+                    if (blocks) {
+                        printf(",\"angle_sd_deg\":");
+                        json_num(stdout, angle_sd(ref[i], valid[i], nf[i], nj, j));
+                        fputs(",\"blocks\":[", stdout);
+                        int fb = 1;
+                        for (unsigned f = 0; f < K; f++) {
+                            size_t blo = BLOCK_LO(i, f), bhi = BLOCK_HI(i, f);
+                            if (blo >= bhi) continue;
+                            block_stats b = block_of(pred[M_EMGSS][i], sensor[i], ref[i], valid[i], blo, bhi, nj, j,
+                                                     trange[f][j][0], trange[f][j][1]);
+                            printf("%s{\"fold\":%u,\"first_frame\":%zu,\"n_frames\":%zu,\"n_scored\":%zu,\"rmse_deg\":",
+                                   fb ? "" : ",", f + 1, blo, bhi - blo, b.n);
+                            json_num(stdout, b.rmse);
+                            fputs(",\"bias_deg\":", stdout); json_num(stdout, b.bias);
+                            fputs(",\"min_deg\":", stdout); json_num(stdout, b.lo_deg);
+                            fputs(",\"max_deg\":", stdout); json_num(stdout, b.hi_deg);
+                            fputs(",\"train_min_deg\":", stdout); json_num(stdout, trange[f][j][0] * r2d);
+                            fputs(",\"train_max_deg\":", stdout); json_num(stdout, trange[f][j][1] * r2d);
+                            fputs(",\"outside_share\":", stdout); json_num(stdout, b.outside);
+                            fputs(",\"sensor_rmse_deg\":", stdout); json_num(stdout, b.sensor_rmse);
+                            fputs("}", stdout);
+                            fb = 0;
+                        }
+                        fputs("]", stdout);
                     }
                     fputs("}", stdout);
                 }
@@ -379,8 +468,30 @@ int cmd_evaluate(int argc, char **argv)
                     printf("   %6.3f +- %4.3f", a, b);
                 }
                 putchar('\n');
+                if (!blocks) continue;
+                printf("\n%s: emgss per test block (deg; outside = share of scored frames outside the training "
+                       "range; sensor = emgss's own read-out)\n", jname[j]);
+                printf("%-28s %5s %7s %7s %7s %17s %17s %8s %7s\n", "trial", "fold", "scored", "rmse", "bias",
+                       "measured range", "training range", "outside", "sensor");
+                for (size_t i = 0; i < n; i++) {
+                    const char *base_name = strrchr(t[i].path, '/');
+                    for (unsigned f = 0; f < K; f++) {
+                        size_t blo = BLOCK_LO(i, f), bhi = BLOCK_HI(i, f);
+                        if (blo >= bhi) continue;
+                        block_stats b = block_of(pred[M_EMGSS][i], sensor[i], ref[i], valid[i], blo, bhi, nj, j,
+                                                 trange[f][j][0], trange[f][j][1]);
+                        printf("%-28.28s %5u %7zu %7.2f %+7.2f %7.1f .. %6.1f %7.1f .. %6.1f %7.0f%% %7.2f\n",
+                               base_name ? base_name + 1 : t[i].path, f + 1, b.n, b.rmse, b.bias, b.lo_deg, b.hi_deg,
+                               trange[f][j][0] * r2d, trange[f][j][1] * r2d, 100.0 * b.outside, b.sensor_rmse);
+                    }
+                    double sd = angle_sd(ref[i], valid[i], nf[i], nj, j);
+                    printf("%-28.28s %5s %7zu %7.2f   angle SD %.1f, RMSE / SD %.2f\n", base_name ? base_name + 1 : t[i].path,
+                           "all", per[i][M_EMGSS][j].n, per[i][M_EMGSS][j].rmse, sd, per[i][M_EMGSS][j].rmse / sd);
+                }
             }
         }
+#undef BLOCK_LO
+#undef BLOCK_HI
         free(rm);
         free(cc);
         free(per);
@@ -396,7 +507,7 @@ done:
         for (int m = 0; m < M_N; m++) if (pred[m]) free(pred[m][i]);
     }
     for (int m = 0; m < M_N; m++) free(pred[m]);
-    free(ref); free(use); free(valid); free(sensor); free(tt); free(nf);
+    free(ref); free(use); free(valid); free(sensor); free(tt); free(nf); free(trange);
     free(base); free(cfg);
     cli_free_trials(t, n);
     return rc;
