@@ -6,7 +6,8 @@
  * RMSE (deg) and CC, and a summary per (motion, method, joint). Not a ctest test: run it as
  *     build/bench/bench_accuracy [n_seeds [dump_prefix]]      (default 10)
  * With dump_prefix, each emgss test run also writes PREFIX_motion_sSEED_jJOINT_LOADkg.csv
- * (frame, truth, estimate, ridge read-out, deg) for plotting.                            */
+ * (frame, truth, estimate, ridge read-out, deg) for plotting. A `split` line per motion and
+ * joint gives emgss's RMSE over the first cycle and after it (pooled over the runs).     */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,13 @@
 #define R2D 57.29577951308232
 #define DUR_S 20.0
 #define SKIP_FRAMES 110
+/* the end of the first flexion-extension cycle: 0.5 s of rest + one 2.5 s cycle (sim.h) */
+#define FIRST_CYCLE_END 300
+
+/* emgss's squared error summed over the first cycle's scored frames and over the rest, and
+ * their frame counts, over every test run of a motion and joint (the error split line) */
+static double split_se[2][2];
+static size_t split_n[2][2];
 
 /* a test session (tests/common/simdata.h) and its load */
 typedef struct sess { xt_session x; double load; } sess;
@@ -34,7 +42,7 @@ static int make(sess *s, emgss_sim_motion mo, double load, unsigned seed)
 static const char *dump_prefix;
 static char dump_name[512];
 
-static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc)
+static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc, int split)
 {
     static emgss_est est;
     size_t bl = emgss_est_buf_len(cfg), nf = s->x.lay.n_frames, nj = s->x.lay.n_joints;
@@ -50,6 +58,7 @@ static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rms
         for (size_t k = SKIP_FRAMES; k < got; k++) {
             double p = (double)o[k].angle_rad[j], r = s->x.frame_angle[k * nj + j];
             se += (p - r) * (p - r); sp += p; sr += r; spp += p * p; srr += r * r; spr += p * r; m++;
+            if (split) { split_se[j][k >= FIRST_CYCLE_END] += (p - r) * (p - r); split_n[j][k >= FIRST_CYCLE_END]++; }
         }
         *rmse = sqrt(se / (double)m) * R2D;
         double vp = spp - sp * sp / (double)m, vr = srr - sr * sr / (double)m;
@@ -80,6 +89,8 @@ int main(int argc, char **argv)
         double sum_r[NM][2] = {{0}}, sum_c[NM][2] = {{0}}, worst[NM][2] = {{0}};
         unsigned n_cc[NM][2] = {{0}}; /* seeds with a defined CC (a constant estimate has none) */
         unsigned nj = 0;
+        memset(split_se, 0, sizeof split_se);
+        memset(split_n, 0, sizeof split_n);
         for (unsigned sd = 1; sd <= n_seeds; sd++) {
             sess tr[2], te[2];
             if (make(&tr[0], motions[mi], 0, sd) || make(&tr[1], motions[mi], 3, sd + 1000) ||
@@ -113,10 +124,10 @@ int main(int argc, char **argv)
                     dump_name[0] = 0;
                     if (dump_prefix && m == EMG)
                         snprintf(dump_name, sizeof dump_name, "%s_%s_s%u_j%u_0kg.csv", dump_prefix, mname[mi], sd, j);
-                    run(&cfg[m], &te[0], j, &r0, &c0);
+                    run(&cfg[m], &te[0], j, &r0, &c0, m == EMG);
                     if (dump_prefix && m == EMG)
                         snprintf(dump_name, sizeof dump_name, "%s_%s_s%u_j%u_3kg.csv", dump_prefix, mname[mi], sd, j);
-                    run(&cfg[m], &te[1], j, &r1, &c1);
+                    run(&cfg[m], &te[1], j, &r1, &c1, m == EMG);
                     double r = 0.5 * (r0 + r1), c = 0.5 * (c0 + c1);
                     printf("%s,%u,%s,%u,%.3f,%.4f\n", mname[mi], sd, meth[m], j, r, c);
                     sum_r[m][j] += r;
@@ -131,6 +142,17 @@ int main(int argc, char **argv)
                         mname[mi], meth[m], j, sum_r[m][j] / n_seeds, worst[m][j],
                         n_cc[m][j] ? sum_c[m][j] / n_cc[m][j] : (double)NAN, n_seeds,
                         n_cc[m][j] < n_seeds ? " (CC undefined on some seeds: a constant estimate)" : "");
+        /* where emgss's error is: the first cycle (its first movement after the rest, the
+         * read-out's history just full) against the later cycles, pooled over every run */
+        for (unsigned j = 0; j < nj; j++) {
+            double a = split_se[j][0], b = split_se[j][1];
+            if (split_n[j][0] == 0 || split_n[j][1] == 0) continue;
+            fprintf(stderr, "split   %s emgss    joint %u: RMSE %.2f deg over the first cycle (frames %d-%d), %.2f deg "
+                            "after it; the first cycle holds %.0f %% of the frames and %.0f %% of the squared error\n",
+                    mname[mi], j, sqrt(a / (double)split_n[j][0]) * R2D, SKIP_FRAMES, FIRST_CYCLE_END - 1,
+                    sqrt(b / (double)split_n[j][1]) * R2D,
+                    100.0 * (double)split_n[j][0] / (double)(split_n[j][0] + split_n[j][1]), 100.0 * a / (a + b));
+        }
     }
     return 0;
 }
