@@ -107,7 +107,7 @@ static block_stats block_of(const double *pred, const double *sens, const double
 {
     const double r2d = 57.29577951308232;
     block_stats b = {0, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN};
-    double se = 0, sb = 0, ss = 0, mn = INFINITY, mx = -INFINITY;
+    double se = 0, sb = 0, ss = 0, mn = HUGE_VAL, mx = -HUGE_VAL;
     size_t out = 0, ns = 0;
     for (size_t k = lo; k < hi; k++) {
         double p = pred[k * nj + j], r = ref[k * nj + j], q = sens[k * nj + j];
