@@ -188,7 +188,7 @@ EMGSS_COLD static emgss_status check_cfg(const emgss_est_cfg *c)
     if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS) return EMGSS_EINVAL;
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N || emgss_est_meas_len(c) > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
     if (c->ridge_n_lags && (size_t)c->ridge_n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
-    if (c->ridge_vel > 1) return EMGSS_EINVAL;
+    if (c->ridge_vel > 1 || c->ridge_pad > 1) return EMGSS_EINVAL;
     if (!(c->ridge_gate >= 0)) return EMGSS_EINVAL;
     if (c->ridge_n_quad > c->ridge_n_lags || (size_t)c->ridge_n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX)
         return EMGSS_EINVAL;
@@ -474,25 +474,38 @@ static emgss_real ridge_quad(const emgss_est *est, const emgss_real *wq, size_t 
     return acc;
 }
 
+/* ridge_pad: the first frame after init or reset fills every other slot of the history with
+ * its log-features (once: span n_f copies) and counts the history as clean, so the read-outs
+ * run from this frame (end_of_frame still clears ridge_clean when a channel is out). */
+EMGSS_COLD static void ridge_pad_history(emgss_est *est, const emgss_real *row, size_t nf)
+{
+    for (size_t s = 0; s < est->ridge_span; s++)
+        if (s != est->ridge_pos) memcpy(est->ridge_hist + s * nf, row, nf * sizeof *row);
+    est->ridge_clean = est->ridge_span - 1u;
+}
+
 /* The ridge sensor: push this frame's log-features and evaluate theta_j (and thd_j when
- * ridge_vel is on, into vel[]). Returns 1 when the history is full and the read-outs were
- * computed. */
+ * ridge_vel is on, into vel[]). Returns 0 when the history is not full yet (nothing
+ * computed), 1 when the read-outs were computed from real frames, 2 when from a history that
+ * still holds the ridge_pad fill. */
 static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th, emgss_real *vel)
 {
     const emgss_est_cfg *c = est->cfg;
     const size_t nf = (size_t)c->n_ch * c->n_feat, step = c->ridge_lag_step ? c->ridge_lag_step : 1u;
     emgss_real *row = est->ridge_hist + est->ridge_pos * nf;
     for (size_t i = 0; i < nf; i++) row[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
+    if (est->ridge_filled == 0 && c->ridge_pad) ridge_pad_history(est, row, nf);
     if (est->ridge_filled < est->ridge_span) est->ridge_filled++;
     size_t newest = est->ridge_pos;
     est->ridge_pos = (est->ridge_pos + 1u) % est->ridge_span;
-    if (est->ridge_filled < est->ridge_span) return 0;
+    const int real = est->ridge_filled >= est->ridge_span;
+    if (!real && !c->ridge_pad) return 0;
     for (unsigned j = 0; j < c->n_joints; j++) {
         th[j] = ridge_dot(est, c->ridge_w[j], newest, nf, step);
         if (c->ridge_n_quad) th[j] += ridge_quad(est, c->ridge_wq[j], newest, nf, step);
         vel[j] = c->ridge_vel ? ridge_dot(est, c->ridge_wv[j], newest, nf, step) : EMGSS_R(0.0);
     }
-    return 1;
+    return real ? 1 : 2;
 }
 
 /* The read-outs' innovation gate: after the predict, joint j's angle read-out z[M + j] is
@@ -568,7 +581,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         if (in_use != all) est->ridge_clean = 0;
         else if (est->ridge_clean < est->ridge_span) est->ridge_clean++;
         int ok = valid && in_use == all && est->ridge_clean >= est->ridge_span;
-        if (valid) {
+        if (valid == 1) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;
             memcpy(ridge_out, th, c->n_joints * sizeof *th);
             memcpy(ridge_vout, vel, c->n_joints * sizeof *vel);

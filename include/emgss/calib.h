@@ -84,6 +84,10 @@ typedef struct emgss_calib_opts {
     int load_dyn;              /**< EMGSS model, trials at >= 2 distinct loads: fit the joint
                                     model's load terms (act_gain_per_kg, s5_per_kg, damping_per_kg
                                     of emgss_est_cfg) with the dynamics (default 1) */
+    int ridge_pad;             /**< EMGSS model: the cfg's ridge_pad (default 1: the read-outs
+                                    run from the first frame after init, their history filled
+                                    with it); the blocked-CV runs of the Q, Hill and lead choices
+                                    run without it, on histories of real frames */
 } emgss_calib_opts;
 
 typedef struct emgss_calib_report {

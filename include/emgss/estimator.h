@@ -150,6 +150,12 @@ typedef struct emgss_est_cfg {
      * this frame's update when (theta_j - prior angle)^2 > ridge_gate^2 (P-_angle + R_jj);
      * 0 = off (the default); >= 0 */
     emgss_real ridge_gate;
+    /* power-on history of the read-outs: 1 = at init and after emgss_est_reset the history
+     * starts filled with the first frame's log-features (as if the limb had been as it is for
+     * the history's span), so the read-outs are fused from the first frame instead of after
+     * (ridge_n_lags - 1) ridge_lag_step + 1 frames; EMGSS_EST_FLAG_RIDGE_VALID still waits for
+     * a history of real frames. 0 = the read-outs wait (the default); 0 or 1 */
+    uint8_t ridge_pad;
     /* joint limits */
     emgss_real theta_min_rad[EMGSS_EST_MAX_JOINTS];
     emgss_real theta_max_rad[EMGSS_EST_MAX_JOINTS];
@@ -193,7 +199,8 @@ typedef struct emgss_est_out {
 #define EMGSS_EST_FLAG_COV_RESET      0x08u /**< repeated failures: P reset to P0 */
 #define EMGSS_EST_FLAG_RIDGE_USED     0x10u /**< the ridge sensor was fused (for at least one
                                                  joint, after the ridge_gate) */
-#define EMGSS_EST_FLAG_RIDGE_VALID    0x20u /**< ridge_angle_rad holds a read-out */
+#define EMGSS_EST_FLAG_RIDGE_VALID    0x20u /**< ridge_angle_rad holds a read-out of a history
+                                                 of real frames (not the ridge_pad fill) */
 
 /** The estimator (fields private unless marked). */
 typedef struct emgss_est {

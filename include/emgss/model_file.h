@@ -52,8 +52,8 @@ extern "C" {
 #endif
 
 /** The model-file format version this emgss writes (and the newest it reads). */
-#define EMGSS_MODEL_FILE_VERSION 4u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
-                                       4: act_gain_per_kg, s5_per_kg, damping_per_kg */
+#define EMGSS_MODEL_FILE_VERSION 5u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
+                                       4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad */
 
 /** Largest model file the reader accepts, in bytes (a full cfg is about 100 kB). */
 #define EMGSS_MODEL_FILE_MAX_BYTES (16u << 20)

@@ -187,6 +187,11 @@ const emgss__mf_key emgss__mf_keys[] = {
      {"ridge_gate", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(NONE), 2, 3, NULL,
      "innovation gate of the read-outs in standard deviations, 0 = off: joint j's read-outs leave a "
      "frame's update when (theta_j - prior angle)^2 > ridge_gate^2 (prior variance + R)"},
+    /* power-on history of the read-outs (model-file version 5) */
+    {"ridge_pad", "ridge_pad", NOIDX, OFF(ridge_pad), {0, 0}, NULL, 0,
+     {"ridge_pad", "", T(U8), 0, 0, 1, 0u, NULL}, D(NONE), 0, 5, NULL,
+     "1: at init and reset the read-outs' history starts filled with the first frame, so they are "
+     "fused from the first frame; 0: they wait for a full history (files before version 5: 0)"},
     /* ---- joint limits ---- */
     VECTOR(theta_min_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, "joint limits", "rad, n_joints values"),
     VECTOR(theta_max_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, NULL, "rad, n_joints values (> theta_min_rad)"),

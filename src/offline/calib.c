@@ -44,6 +44,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->q_select = 1;
     o->limit_margin = 0.02;
     o->load_dyn = 1;
+    o->ridge_pad = 1;
 }
 
 void emgss_calib_frame_angle(const double *angle_rad, size_t n_samples, unsigned nj, size_t fl,
@@ -541,6 +542,11 @@ static int cv_run(cv_ctx *x, ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_M
 {
     emgss_est_cfg *c = x->c;
     const unsigned nj = c->n_joints;
+    /* every quarter is scored on a history of real frames: the other quarters have their
+     * warm-up, quarter 0 (from the trial's first frame) waits for its history instead of
+     * starting from the ridge_pad fill, which would put the power-on transient of one quarter
+     * into the choice of Q, Hill model and lead */
+    c->ridge_pad = 0;
     for (unsigned f = 0; f < 4; f++) {
         for (unsigned j = 0; j < nj; j++) {
             ridge_put(fw_a[f][col * nj + j], c->ridge_w[j], c->ridge_wq[j]);
@@ -1124,6 +1130,8 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     /* the read-outs' innovation gate (EMGSS model): a fixed 5 standard deviations, a guard
      * against read-outs thrown far off by interference (docs/calibration.md 2.10) */
     out->ridge_gate = out->ridge_n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
+    /* the read-outs' power-on history (docs/calibration.md 2.11) */
+    out->ridge_pad = (uint8_t)(out->ridge_n_lags && opt.ridge_pad ? 1 : 0);
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
     for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; rep->ridge_lead[j] = 0; }
     if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {

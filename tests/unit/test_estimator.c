@@ -454,8 +454,78 @@ static void test_load_terms(void)
     for (int i = 0; i < 2; i++) { xt_session_free(&tr[i]); xt_session_free(&te[i]); }
 }
 
+/* ridge_pad: the read-outs run from the first frame (RIDGE_USED) and again after a reset,
+ * RIDGE_VALID waits for a history of real frames, from which on the read-outs equal those
+ * without the fill bit for bit; a channel out of use on the first frame holds them back for a
+ * span of clean frames; calibration sets it; values other than 0 and 1 are refused. */
+static void test_ridge_pad(void)
+{
+    xt_session s;
+    XT_REQUIRE(xt_session_make(&s, EMGSS_SIM_KNEE, 0.0, 3, 6.0) == 0);
+    static emgss_est_cfg pad, nopad;
+    XT_REQUIRE(xt_calibrate(&s, 1, EMGSS_CALIB_EMGSS, &pad, NULL) == EMGSS_OK);
+    XT_CHECK(pad.ridge_n_lags > 0 && pad.ridge_pad == 1);
+    nopad = pad;
+    nopad.ridge_pad = 0;
+    const size_t span = (size_t)(pad.ridge_n_lags - 1u) * pad.ridge_lag_step + 1u, nf = s.lay.n_frames;
+    XT_REQUIRE(nf > 2 * span);
+    emgss_est_out *a = malloc(nf * sizeof *a), *b = malloc(nf * sizeof *b);
+    XT_REQUIRE(a && b);
+    XT_EQ_INT((long)run(&pad, &s, a, 5), (long)nf);
+    XT_EQ_INT((long)run(&nopad, &s, b, 0), (long)nf);
+    size_t used_early = 0, valid_early = 0, differ = 0;
+    for (size_t k = 0; k + 1 < span; k++) {
+        used_early += (a[k].flags & EMGSS_EST_FLAG_RIDGE_USED) != 0;
+        valid_early += (a[k].flags & EMGSS_EST_FLAG_RIDGE_VALID) != 0;
+        XT_CHECK(!(b[k].flags & (EMGSS_EST_FLAG_RIDGE_USED | EMGSS_EST_FLAG_RIDGE_VALID)));
+        differ += a[k].angle_rad[0] != b[k].angle_rad[0];
+    }
+    XT_CHECK(a[0].flags & EMGSS_EST_FLAG_RIDGE_USED);
+    XT_CHECK_MSG(used_early > (span - 1) / 2, "read-outs fused in %zu of the first %zu frames", used_early, span - 1);
+    XT_EQ_INT((long)valid_early, 0);
+    XT_CHECK(differ > 0);
+    for (size_t k = span - 1; k < nf; k++) {
+        XT_CHECK(a[k].flags & EMGSS_EST_FLAG_RIDGE_VALID);
+        XT_CHECK(a[k].ridge_angle_rad[0] == b[k].ridge_angle_rad[0] && a[k].ridge_vel_rad_s[0] == b[k].ridge_vel_rad_s[0]);
+    }
+    /* after a reset the fill repeats; a NaN in channel 0 at the first frame holds the read-outs
+     * back until span frames after the channel is back in use */
+    {
+        emgss_est est;
+        size_t bl = emgss_est_buf_len(&pad), fl = s.lay.frame_len, nc = s.lay.n_ch;
+        emgss_real *buf = malloc(bl * sizeof *buf), *emg = malloc(s.lay.n_samples * nc * sizeof *emg);
+        XT_REQUIRE(buf && emg && emgss_est_init(&est, &pad, buf, bl) == EMGSS_OK);
+        XT_EQ_INT((long)emgss_est_process(&est, s.emg, 3 * fl, a, nf), 3);
+        emgss_est_reset(&est);
+        XT_EQ_INT((long)emgss_est_process(&est, s.emg, fl, a, nf), 1);
+        XT_CHECK((a[0].flags & EMGSS_EST_FLAG_RIDGE_USED) && a[0].frame == 0);
+        emgss_est_reset(&est);
+        memcpy(emg, s.emg, s.lay.n_samples * nc * sizeof *emg);
+        emg[0] = (emgss_real)NAN;
+        size_t got = emgss_est_process(&est, emg, s.lay.n_samples, a, nf), first_used = nf;
+        for (size_t k = 0; k < got; k++)
+            if (a[k].flags & EMGSS_EST_FLAG_RIDGE_USED) { first_used = k; break; }
+        XT_CHECK_MSG(first_used >= span && first_used < nf, "first fused read-out at frame %zu (span %zu)", first_used, span);
+        free(buf);
+        free(emg);
+    }
+    nopad.ridge_pad = 2;
+    {
+        emgss_est est;
+        size_t bl = emgss_est_buf_len(&nopad);
+        emgss_real *buf = malloc(bl * sizeof *buf);
+        XT_REQUIRE(buf);
+        XT_EQ_INT(emgss_est_init(&est, &nopad, buf, bl), EMGSS_EINVAL);
+        free(buf);
+    }
+    free(a);
+    free(b);
+    xt_session_free(&s);
+}
+
 int main(void)
 {
+    test_ridge_pad();
     test_load_terms();
     test_frame_rate_inputs();
     test_rejection();

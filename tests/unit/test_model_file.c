@@ -225,7 +225,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 4\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 5\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -290,6 +290,8 @@ static void test_good_file(void)
     XT_CHECK(c.R[1] == EMGSS_R(0.001) && c.R[2] == EMGSS_R(0.001) && c.R[3] == EMGSS_R(0.02) && c.R[4] == 0);
     XT_CHECK(c.theta_min_rad[0] == EMGSS_R(-0.1) && c.theta_max_rad[0] == EMGSS_R(2.2));
     XT_CHECK(c.sat_abs == EMGSS_R(2.4) && c.fault_hold_frames == 20);
+    /* keys newer than the file's version read as 0 (version 1 here: e.g. ridge_pad, version 5) */
+    XT_CHECK(c.ridge_pad == 0 && c.ridge_gate == 0 && c.act_gain_per_kg[0] == 0);
     /* unstored parts are zero */
     XT_CHECK(c.pairs[2].s0 == 0 && c.channels[2].n_feat == 0 && c.Q[9] == 0 && c.feat_ref[2][0] == 0);
     /* CRLF line ends, a BOM and trailing blanks read the same */
@@ -325,7 +327,7 @@ typedef struct bad_case { const char *file; size_t line, col; const char *msg; }
 
 static const bad_case bad_cases[] = {
     {"bad_magic.model", 1, 1, "not an emgss model file"},
-    {"bad_version.model", 1, 13, "unsupported model-file version 5"},
+    {"bad_version.model", 1, 13, "unsupported model-file version 6"},
     {"empty.model", 0, 0, "empty file"},
     {"unknown_key.model", 13, 1, "unknown key 'frame_ms'"},
     {"duplicate_key.model", 20, 1, "duplicate key 'notch_q' (first given on line 19)"},
