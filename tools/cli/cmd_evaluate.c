@@ -95,18 +95,18 @@ static void json_num(FILE *f, double v)
     else fputs("null", f);
 }
 
-/* --blocks: emgss's error in one test block [lo, hi) of a trial, against the training range of
- * its fold (tmin, tmax), over the scored frames. */
+/* --blocks: emgss's error in one test block [first, first + len) of a trial (len 0: none in
+ * that fold), against the training range of its fold, over the scored frames. */
 typedef struct block_stats {
-    size_t n;
-    double rmse, bias, lo_deg, hi_deg, outside, sensor_rmse;
+    size_t first, len, n;
+    double rmse, bias, lo_deg, hi_deg, train_lo_deg, train_hi_deg, outside, sensor_rmse;
 } block_stats;
 
 static block_stats block_of(const double *pred, const double *sens, const double *ref, const uint8_t *valid, size_t lo,
                             size_t hi, unsigned nj, unsigned j, double tmin, double tmax)
 {
     const double r2d = 57.29577951308232;
-    block_stats b = {0, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN};
+    block_stats b = {lo, hi - lo, 0, CLI_NAN, CLI_NAN, CLI_NAN, CLI_NAN, tmin * r2d, tmax * r2d, CLI_NAN, CLI_NAN};
     double se = 0, sb = 0, ss = 0, mn = HUGE_VAL, mx = -HUGE_VAL;
     size_t out = 0, ns = 0;
     for (size_t k = lo; k < hi; k++) {
@@ -363,9 +363,18 @@ int cmd_evaluate(int argc, char **argv)
                     per[i][m][j] = score(pred[m][i], ref[i], valid[i], nf[i], nj, j);
                     per[i][m][j].rmse *= r2d;
                 }
-        /* test block bounds of trial i in fold f (split trials: the whole trial in its fold) */
-#define BLOCK_LO(i, f) (split_trials ? ((unsigned)((i) % K) == (f) ? 0 : nf[i]) : (f) * nf[i] / K)
-#define BLOCK_HI(i, f) (split_trials ? nf[i] : ((f) + 1) * nf[i] / K)
+        /* --blocks: every trial's test block of every fold (split trials: the whole trial in its
+         * fold), bs[(i K + f) nj + j] */
+        block_stats *bs = blocks ? calloc(n * K * nj, sizeof *bs) : NULL;
+        if (blocks && !bs) { free(rm); free(cc); free(per); goto done; }
+        for (size_t i = 0; i < n && bs; i++)
+            for (unsigned f = 0; f < K; f++) {
+                size_t lo = split_trials ? ((unsigned)(i % K) == f ? 0 : nf[i]) : f * nf[i] / K;
+                size_t hi = split_trials ? nf[i] : (f + 1) * nf[i] / K;
+                for (unsigned j = 0; j < nj && lo < hi; j++)
+                    bs[(i * K + f) * nj + j] = block_of(pred[M_EMGSS][i], sensor[i], ref[i], valid[i], lo, hi, nj, j,
+                                                        trange[f][j][0], trange[f][j][1]);
+            }
         const char *jname[CLI_MAX_JOINTS];
         for (unsigned j = 0; j < nj; j++) jname[j] = t[0].joint_name[j] ? t[0].joint_name[j] : "joint";
         if (json) {
@@ -394,18 +403,16 @@ int cmd_evaluate(int argc, char **argv)
                         fputs(",\"blocks\":[", stdout);
                         int fb = 1;
                         for (unsigned f = 0; f < K; f++) {
-                            size_t blo = BLOCK_LO(i, f), bhi = BLOCK_HI(i, f);
-                            if (blo >= bhi) continue;
-                            block_stats b = block_of(pred[M_EMGSS][i], sensor[i], ref[i], valid[i], blo, bhi, nj, j,
-                                                     trange[f][j][0], trange[f][j][1]);
+                            const block_stats b = bs[(i * K + f) * nj + j];
+                            if (!b.len) continue;
                             printf("%s{\"fold\":%u,\"first_frame\":%zu,\"n_frames\":%zu,\"n_scored\":%zu,\"rmse_deg\":",
-                                   fb ? "" : ",", f + 1, blo, bhi - blo, b.n);
+                                   fb ? "" : ",", f + 1, b.first, b.len, b.n);
                             json_num(stdout, b.rmse);
                             fputs(",\"bias_deg\":", stdout); json_num(stdout, b.bias);
                             fputs(",\"min_deg\":", stdout); json_num(stdout, b.lo_deg);
                             fputs(",\"max_deg\":", stdout); json_num(stdout, b.hi_deg);
-                            fputs(",\"train_min_deg\":", stdout); json_num(stdout, trange[f][j][0] * r2d);
-                            fputs(",\"train_max_deg\":", stdout); json_num(stdout, trange[f][j][1] * r2d);
+                            fputs(",\"train_min_deg\":", stdout); json_num(stdout, b.train_lo_deg);
+                            fputs(",\"train_max_deg\":", stdout); json_num(stdout, b.train_hi_deg);
                             fputs(",\"outside_share\":", stdout); json_num(stdout, b.outside);
                             fputs(",\"sensor_rmse_deg\":", stdout); json_num(stdout, b.sensor_rmse);
                             fputs("}", stdout);
@@ -476,13 +483,11 @@ int cmd_evaluate(int argc, char **argv)
                 for (size_t i = 0; i < n; i++) {
                     const char *base_name = strrchr(t[i].path, '/');
                     for (unsigned f = 0; f < K; f++) {
-                        size_t blo = BLOCK_LO(i, f), bhi = BLOCK_HI(i, f);
-                        if (blo >= bhi) continue;
-                        block_stats b = block_of(pred[M_EMGSS][i], sensor[i], ref[i], valid[i], blo, bhi, nj, j,
-                                                 trange[f][j][0], trange[f][j][1]);
+                        const block_stats b = bs[(i * K + f) * nj + j];
+                        if (!b.len) continue;
                         printf("%-28.28s %5u %7zu %7.2f %+7.2f %7.1f .. %6.1f %7.1f .. %6.1f %7.0f%% %7.2f\n",
                                base_name ? base_name + 1 : t[i].path, f + 1, b.n, b.rmse, b.bias, b.lo_deg, b.hi_deg,
-                               trange[f][j][0] * r2d, trange[f][j][1] * r2d, 100.0 * b.outside, b.sensor_rmse);
+                               b.train_lo_deg, b.train_hi_deg, 100.0 * b.outside, b.sensor_rmse);
                     }
                     double sd = angle_sd(ref[i], valid[i], nf[i], nj, j);
                     printf("%-28.28s %5s %7zu %7.2f   angle SD %.1f, RMSE / SD %.2f\n", base_name ? base_name + 1 : t[i].path,
@@ -490,8 +495,7 @@ int cmd_evaluate(int argc, char **argv)
                 }
             }
         }
-#undef BLOCK_LO
-#undef BLOCK_HI
+        free(bs);
         free(rm);
         free(cc);
         free(per);
