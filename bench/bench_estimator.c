@@ -45,18 +45,18 @@ static est_ctx *make_ctx(const bench_session *train, const bench_session *test, 
                 emgss_status_str(cst));
         cst = bench_calibrate(train, EMGSS_CALIB_PAPER, &c->cfg);
         if (cst == EMGSS_OK) {
-            c->cfg.ridge_n_lags = 10;
-            c->cfg.ridge_lag_step = 2;
-            const size_t nw = (size_t)c->cfg.ridge_n_lags * c->cfg.n_ch * c->cfg.n_feat;
+            c->cfg.ridge.n_lags = 10;
+            c->cfg.ridge.lag_step = 2;
+            const size_t nw = (size_t)c->cfg.ridge.n_lags * c->cfg.n_ch * c->cfg.n_feat;
             const size_t m0 = (size_t)c->cfg.n_ch * c->cfg.n_feat, m1 = m0 + c->cfg.n_joints;
             emgss_real R[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M] = {0};
             for (size_t a = 0; a < m0; a++)
                 for (size_t b = 0; b < m0; b++) R[a * m1 + b] = c->cfg.R[a * m0 + b];
             for (unsigned j = 0; j < c->cfg.n_joints; j++) {
-                c->cfg.ridge_w[j][0] = EMGSS_R(0.5);
-                for (size_t i = 1; i <= nw; i++) c->cfg.ridge_w[j][i] = EMGSS_R(1e-3) * (emgss_real)(i % 7);
-                c->cfg.ridge_var_rad2[j] = EMGSS_R(0.05);
-                R[(m0 + j) * m1 + m0 + j] = c->cfg.ridge_var_rad2[j];
+                c->cfg.ridge.w[j][0] = EMGSS_R(0.5);
+                for (size_t i = 1; i <= nw; i++) c->cfg.ridge.w[j][i] = EMGSS_R(1e-3) * (emgss_real)(i % 7);
+                c->cfg.ridge.var_rad2[j] = EMGSS_R(0.05);
+                R[(m0 + j) * m1 + m0 + j] = c->cfg.ridge.var_rad2[j];
             }
             memcpy(c->cfg.R, R, sizeof R);
         }

@@ -18,11 +18,11 @@
 
 size_t emgss_est_state_len(const emgss_est_cfg *cfg) { return 3u * (size_t)cfg->n_joints; }
 
-static size_t ridge_joints(const emgss_est_cfg *cfg) { return cfg->ridge_n_lags ? cfg->n_joints : 0u; }
+static size_t ridge_joints(const emgss_est_cfg *cfg) { return cfg->ridge.n_lags ? cfg->n_joints : 0u; }
 /* velocity read-outs: one per joint when the ridge sensor and ridge_vel are on */
 static size_t ridge_vel_joints(const emgss_est_cfg *cfg)
 {
-    return cfg->ridge_n_lags && cfg->ridge_vel ? cfg->n_joints : 0u;
+    return cfg->ridge.n_lags && cfg->ridge.vel ? cfg->n_joints : 0u;
 }
 
 size_t emgss_est_meas_len(const emgss_est_cfg *cfg)
@@ -110,7 +110,7 @@ static unsigned bp_sections(const emgss_est_cfg *c)
 
 static size_t ridge_span_of(const emgss_est_cfg *c)
 {
-    return c->ridge_n_lags ? (size_t)(c->ridge_n_lags - 1u) * (c->ridge_lag_step ? c->ridge_lag_step : 1u) + 1u : 0u;
+    return c->ridge.n_lags ? (size_t)(c->ridge.n_lags - 1u) * (c->ridge.lag_step ? c->ridge.lag_step : 1u) + 1u : 0u;
 }
 
 static void layout_of(const emgss_est_cfg *c, buf_layout *L)
@@ -187,10 +187,10 @@ EMGSS_COLD static emgss_status check_cfg(const emgss_est_cfg *c)
     }
     if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS) return EMGSS_EINVAL;
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N || emgss_est_meas_len(c) > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
-    if (c->ridge_n_lags && (size_t)c->ridge_n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
-    if (c->ridge_vel > 1 || c->ridge_pad > 1) return EMGSS_EINVAL;
-    if (!(c->ridge_gate >= 0)) return EMGSS_EINVAL;
-    if (c->ridge_n_quad > c->ridge_n_lags || (size_t)c->ridge_n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX)
+    if (c->ridge.n_lags && (size_t)c->ridge.n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
+    if (c->ridge.vel > 1 || c->ridge.pad > 1) return EMGSS_EINVAL;
+    if (!(c->ridge.gate >= 0)) return EMGSS_EINVAL;
+    if (c->ridge.n_quad > c->ridge.n_lags || (size_t)c->ridge.n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX)
         return EMGSS_EINVAL;
     for (unsigned j = 0; j < c->n_joints; j++) {
         if (!(c->theta_min_rad[j] < c->theta_max_rad[j])) return EMGSS_EINVAL;
@@ -453,7 +453,7 @@ static int apply_limits(emgss_est *est)
 static emgss_real ridge_dot(const emgss_est *est, const emgss_real *w, size_t newest, size_t nf, size_t step)
 {
     emgss_real acc = w[0];
-    for (size_t l = 0; l < est->cfg->ridge_n_lags; l++) {
+    for (size_t l = 0; l < est->cfg->ridge.n_lags; l++) {
         size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
         const emgss_real *r = est->ridge_hist + slot * nf, *wl = w + 1 + l * nf;
         for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i];
@@ -466,7 +466,7 @@ static emgss_real ridge_dot(const emgss_est *est, const emgss_real *w, size_t ne
 static emgss_real ridge_quad(const emgss_est *est, const emgss_real *wq, size_t newest, size_t nf, size_t step)
 {
     emgss_real acc = EMGSS_R(0.0);
-    for (size_t l = 0; l < est->cfg->ridge_n_quad; l++) {
+    for (size_t l = 0; l < est->cfg->ridge.n_quad; l++) {
         size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
         const emgss_real *r = est->ridge_hist + slot * nf, *wl = wq + l * nf;
         for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i] * r[i];
@@ -491,19 +491,19 @@ EMGSS_COLD static void ridge_pad_history(emgss_est *est, const emgss_real *row, 
 static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th, emgss_real *vel)
 {
     const emgss_est_cfg *c = est->cfg;
-    const size_t nf = (size_t)c->n_ch * c->n_feat, step = c->ridge_lag_step ? c->ridge_lag_step : 1u;
+    const size_t nf = (size_t)c->n_ch * c->n_feat, step = c->ridge.lag_step ? c->ridge.lag_step : 1u;
     emgss_real *row = est->ridge_hist + est->ridge_pos * nf;
     for (size_t i = 0; i < nf; i++) row[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
-    if (est->ridge_filled == 0 && c->ridge_pad) ridge_pad_history(est, row, nf);
+    if (est->ridge_filled == 0 && c->ridge.pad) ridge_pad_history(est, row, nf);
     if (est->ridge_filled < est->ridge_span) est->ridge_filled++;
     size_t newest = est->ridge_pos;
     est->ridge_pos = (est->ridge_pos + 1u) % est->ridge_span;
     const int real = est->ridge_filled >= est->ridge_span;
-    if (!real && !c->ridge_pad) return 0;
+    if (!real && !c->ridge.pad) return 0;
     for (unsigned j = 0; j < c->n_joints; j++) {
-        th[j] = ridge_dot(est, c->ridge_w[j], newest, nf, step);
-        if (c->ridge_n_quad) th[j] += ridge_quad(est, c->ridge_wq[j], newest, nf, step);
-        vel[j] = c->ridge_vel ? ridge_dot(est, c->ridge_wv[j], newest, nf, step) : EMGSS_R(0.0);
+        th[j] = ridge_dot(est, c->ridge.w[j], newest, nf, step);
+        if (c->ridge.n_quad) th[j] += ridge_quad(est, c->ridge.wq[j], newest, nf, step);
+        vel[j] = c->ridge.vel ? ridge_dot(est, c->ridge.wv[j], newest, nf, step) : EMGSS_R(0.0);
     }
     return real ? 1 : 2;
 }
@@ -517,7 +517,7 @@ static unsigned gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *p
     unsigned kept = 0;
     const emgss_est_cfg *c = est->cfg;
     const size_t base = (size_t)c->n_ch * c->n_feat, nr = ridge_joints(c), m = est->n_meas, n = est->n_state;
-    const emgss_real g2 = c->ridge_gate * c->ridge_gate;
+    const emgss_real g2 = c->ridge.gate * c->ridge.gate;
     for (size_t j = 0; j < nr; j++) {
         if (!present[base + j]) continue;
         const emgss_real nu = z[base + j] - est->ukf.x[3 * j + 2];
@@ -601,7 +601,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     int failed = 0;
     if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_PREDICT_FAILED; failed = 1; }
     /* RIDGE_USED only while some joint's read-outs pass the gate */
-    if (c->ridge_gate > 0 && est->ridge_span && gate_ridge(est, z, present) == 0) flags &= (uint16_t)~EMGSS_EST_FLAG_RIDGE_USED;
+    if (c->ridge.gate > 0 && est->ridge_span && gate_ridge(est, z, present) == 0) flags &= (uint16_t)~EMGSS_EST_FLAG_RIDGE_USED;
     if (!c->open_loop) {
         st = emgss_ukf_update_masked(&est->ukf, z, c->R, EMGSS_UKF_R_FULL, present);
         if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_UPDATE_FAILED; failed = 1; }

@@ -49,6 +49,7 @@
 #include "emgss/activation.h"
 #include "emgss/dynamics.h"
 #include "emgss/filter.h"
+#include "emgss/ridge.h"
 #include "emgss/rms.h"
 #include "emgss/ukf.h"
 #include "emgss/wavelet.h"
@@ -61,10 +62,10 @@ extern "C" {
 #define EMGSS_EST_MAX_CH 16u
 #define EMGSS_EST_MAX_JOINTS 4u
 /** Ridge read-out: at most this many weights per joint (lags x channels x features). */
-#define EMGSS_EST_RIDGE_MAX 256u
+#define EMGSS_EST_RIDGE_MAX EMGSS_RIDGE_MAX
 /** Ridge read-out: at most this many quadratic weights per joint (ridge_n_quad x channels x
  *  features). */
-#define EMGSS_EST_RIDGE_QMAX 256u
+#define EMGSS_EST_RIDGE_QMAX EMGSS_RIDGE_QMAX
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */
@@ -124,38 +125,9 @@ typedef struct emgss_est_cfg {
     emgss_real R[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M]; /**< m x m row-major, m = meas_len */
     emgss_real x0[EMGSS_UKF_MAX_N];
     emgss_real P0[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
-    /* ridge sensor: theta_j = w[j][0] + sum_i w[j][1 + i] log(max(feature_i(lag), 1e-6)) with
-     * i over (lag l = 0..n_lags-1 at lag_step frames, channel, feature) lag-major; fused as a
-     * measurement of theta_j with variance ridge_var_rad2[j]. 0 lags = off. */
-    uint8_t ridge_n_lags;
-    uint8_t ridge_lag_step;
-    emgss_real ridge_w[EMGSS_EST_MAX_JOINTS][1 + EMGSS_EST_RIDGE_MAX];
-    emgss_real ridge_var_rad2[EMGSS_EST_MAX_JOINTS]; /**< informational: the cross-validated
-                                    variance calibration put on R's diagonal for the ridge
-                                    measurements (R is what the UKF uses) */
-    /* velocity read-out (needs the ridge sensor): thd_j = wv[j][0] + sum_i wv[j][1 + i] (the
-     * same lagged log-features), fused as a measurement of the state's velocity after the
-     * angle read-outs; 0 = off (the default, and the paper's model) */
-    uint8_t ridge_vel;
-    emgss_real ridge_wv[EMGSS_EST_MAX_JOINTS][1 + EMGSS_EST_RIDGE_MAX];
-    emgss_real ridge_vel_var[EMGSS_EST_MAX_JOINTS]; /**< informational: (rad/s)^2, the CV
-                                    variance calibration put on R's diagonal */
-    /* quadratic terms of the angle read-out: theta_j += sum_i wq[j][i] lf_i^2 over the squared
-     * log-features lf of the ridge_n_quad most recent lags (i lag-major, as ridge_w); 0 = off
-     * (the default); ridge_n_quad <= ridge_n_lags, ridge_n_quad n_ch n_feat <=
-     * EMGSS_EST_RIDGE_QMAX */
-    uint8_t ridge_n_quad;
-    emgss_real ridge_wq[EMGSS_EST_MAX_JOINTS][EMGSS_EST_RIDGE_QMAX];
-    /* innovation gate of the read-outs: joint j's read-outs (angle and velocity) are left out of
-     * this frame's update when (theta_j - prior angle)^2 > ridge_gate^2 (P-_angle + R_jj);
-     * 0 = off (the default); >= 0 */
-    emgss_real ridge_gate;
-    /* power-on history of the read-outs: 1 = at init and after emgss_est_reset the history
-     * starts filled with the first frame's log-features (as if the limb had been as it is for
-     * the history's span), so the read-outs are fused from the first frame instead of after
-     * (ridge_n_lags - 1) ridge_lag_step + 1 frames; EMGSS_EST_FLAG_RIDGE_VALID still waits for
-     * a history of real frames. 0 = the read-outs wait (the default); 0 or 1 */
-    uint8_t ridge_pad;
+    /* the learned angle and velocity read-outs ("ridge sensor", ridge.h): fused as measurements
+     * of theta_j (and thd_j) after the channel features; ridge.n_lags = 0: off (the paper) */
+    emgss_ridge_cfg ridge;
     /* joint limits */
     emgss_real theta_min_rad[EMGSS_EST_MAX_JOINTS];
     emgss_real theta_max_rad[EMGSS_EST_MAX_JOINTS];

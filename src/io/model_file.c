@@ -19,11 +19,14 @@
 #define NOCOL {NULL, NULL, T(U8), 0, 0, 0, 0u, NULL}
 
 /* A one-value key whose name is the C field name. */
-#define SCALAR(f, vt, lo, hi, fl, sec, help) \
-    {#f, #f, NOIDX, OFF(f), {0, 0}, NULL, 0, {#f, "", vt, 0, lo, hi, fl, NULL}, D(NONE), 0, 1, sec, help}
+#define SCALAR(f, vt, lo, hi, fl, sec, help) SCALAR_K(#f, f, vt, lo, hi, fl, sec, help)
+/* The same, for a key whose name is not the C field's (a field of a nested struct). */
+#define SCALAR_K(k, f, vt, lo, hi, fl, sec, help) \
+    {k, #f, NOIDX, OFF(f), {0, 0}, NULL, 0, {k, "", vt, 0, lo, hi, fl, NULL}, D(NONE), 0, 1, sec, help}
 /* One line of `rep` values of the C array f (first index only, if any). */
-#define VECTOR(f, vt, rep, lo, hi, fl, sec, help) \
-    {#f, #f, NOIDX, OFF(f), {0, 0}, NULL, 0, {#f, "", vt, 0, lo, hi, fl, NULL}, rep, 2, 1, sec, help}
+#define VECTOR(f, vt, rep, lo, hi, fl, sec, help) VECTOR_K(#f, f, vt, rep, lo, hi, fl, sec, help)
+#define VECTOR_K(k, f, vt, rep, lo, hi, fl, sec, help) \
+    {k, #f, NOIDX, OFF(f), {0, 0}, NULL, 0, {k, "", vt, 0, lo, hi, fl, NULL}, rep, 2, 1, sec, help}
 /* Rows of a compact row-major matrix: key.I = row I, rep values each. */
 #define MATRIX(f, rep, sec, help) \
     {#f, #f, {rep, D(NONE)}, OFF(f), {0, 0}, NULL, 0, {#f, "", T(REAL), 0, -BIG, BIG, 0u, NULL}, rep, 2, 1, sec, help}
@@ -154,41 +157,41 @@ const emgss__mf_key emgss__mf_keys[] = {
            "ridge_vel) : 0); z = [ch0 f0, ch0 f1, ch1 f0, ..., then theta_j of the ridge sensor, then its "
            "thd_j when ridge_vel = 1]"),
     /* ---- ridge sensor ---- */
-    SCALAR(ridge_n_lags, T(U8), 0, 255, 0u, "ridge sensor (learned linear angle read-out)",
+    SCALAR_K("ridge_n_lags", ridge.n_lags, T(U8), 0, 255, 0u, "ridge sensor (learned linear angle read-out)",
            "lags, 0 = off; ridge_n_lags n_ch n_feat <= 256"),
-    SCALAR(ridge_lag_step, T(U8), 0, 255, 0u, NULL, "frames between lags"),
-    VECTOR(ridge_var_rad2, T(REAL), D(JOINT), 0, BIG, 0u, NULL,
+    SCALAR_K("ridge_lag_step", ridge.lag_step, T(U8), 0, 255, 0u, NULL, "frames between lags"),
+    VECTOR_K("ridge_var_rad2", ridge.var_rad2, T(REAL), D(JOINT), 0, BIG, 0u, NULL,
            "rad^2, n_joints values: variance of the fused read-out (> 0 when used)"),
-    {"ridge_w", "ridge_w[%u]", {D(JOINT), D(NONE)}, OFF(ridge_w), {sizeof(emgss_real) * (1u + EMGSS_EST_RIDGE_MAX), 0},
+    {"ridge_w", "ridge.w[%u]", {D(JOINT), D(NONE)}, OFF(ridge.w), {sizeof(emgss_real) * (1u + EMGSS_EST_RIDGE_MAX), 0},
      NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(RIDGE), 2, 1, NULL,
      "ridge_w.J = w0 w1 .. : theta_j (rad) = w0 + sum_i w_i log(max(feature_i, 1e-6)), 1 + "
      "ridge_n_lags n_ch n_feat values, i lag-major over (lag, channel, feature)"},
     /* velocity read-out (model-file version 2) */
-    {"ridge_vel", "ridge_vel", NOIDX, OFF(ridge_vel), {0, 0}, NULL, 0,
+    {"ridge_vel", "ridge.vel", NOIDX, OFF(ridge.vel), {0, 0}, NULL, 0,
      {"ridge_vel", "", T(U8), 0, 0, 1, 0u, NULL}, D(NONE), 0, 2, NULL,
      "1: also fuse a velocity read-out ridge_wv from the same features (needs ridge_n_lags > 0)"},
-    {"ridge_vel_var", "ridge_vel_var", NOIDX, OFF(ridge_vel_var), {0, 0}, NULL, 0,
+    {"ridge_vel_var", "ridge.vel_var", NOIDX, OFF(ridge.vel_var), {0, 0}, NULL, 0,
      {"ridge_vel_var", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(JOINT), 2, 2, NULL,
      "(rad/s)^2, n_joints values: variance of the fused velocity read-out (> 0 when used)"},
-    {"ridge_wv", "ridge_wv[%u]", {D(VJOINT), D(NONE)}, OFF(ridge_wv), {sizeof(emgss_real) * (1u + EMGSS_EST_RIDGE_MAX), 0},
+    {"ridge_wv", "ridge.wv[%u]", {D(VJOINT), D(NONE)}, OFF(ridge.wv), {sizeof(emgss_real) * (1u + EMGSS_EST_RIDGE_MAX), 0},
      NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(RIDGE), 2, 2, NULL,
      "ridge_wv.J = w0 w1 .. (only when ridge_vel = 1): thd_j (rad/s) = w0 + sum_i w_i "
      "log(max(feature_i, 1e-6)), the same features as ridge_w"},
     /* quadratic terms of the angle read-out (model-file version 3) */
-    {"ridge_n_quad", "ridge_n_quad", NOIDX, OFF(ridge_n_quad), {0, 0}, NULL, 0,
+    {"ridge_n_quad", "ridge.n_quad", NOIDX, OFF(ridge.n_quad), {0, 0}, NULL, 0,
      {"ridge_n_quad", "", T(U8), 0, 0, 255, 0u, NULL}, D(NONE), 0, 3, NULL,
      "most recent lags whose squared log-features enter theta_j, 0 = off; <= ridge_n_lags, "
      "ridge_n_quad n_ch n_feat <= 256"},
-    {"ridge_wq", "ridge_wq[%u]", {D(QJOINT), D(NONE)}, OFF(ridge_wq), {sizeof(emgss_real) * EMGSS_EST_RIDGE_QMAX, 0},
+    {"ridge_wq", "ridge.wq[%u]", {D(QJOINT), D(NONE)}, OFF(ridge.wq), {sizeof(emgss_real) * EMGSS_EST_RIDGE_QMAX, 0},
      NULL, 0, {"w", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(QUAD), 2, 3, NULL,
      "ridge_wq.J = q0 q1 .. (only when ridge_n_quad > 0): theta_j (rad) += sum_i q_i "
      "log(max(feature_i, 1e-6))^2, ridge_n_quad n_ch n_feat values, i lag-major over the most recent lags"},
-    {"ridge_gate", "ridge_gate", NOIDX, OFF(ridge_gate), {0, 0}, NULL, 0,
+    {"ridge_gate", "ridge.gate", NOIDX, OFF(ridge.gate), {0, 0}, NULL, 0,
      {"ridge_gate", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(NONE), 2, 3, NULL,
      "innovation gate of the read-outs in standard deviations, 0 = off: joint j's read-outs leave a "
      "frame's update when (theta_j - prior angle)^2 > ridge_gate^2 (prior variance + R)"},
     /* power-on history of the read-outs (model-file version 5) */
-    {"ridge_pad", "ridge_pad", NOIDX, OFF(ridge_pad), {0, 0}, NULL, 0,
+    {"ridge_pad", "ridge.pad", NOIDX, OFF(ridge.pad), {0, 0}, NULL, 0,
      {"ridge_pad", "", T(U8), 0, 0, 1, 0u, NULL}, D(NONE), 0, 5, NULL,
      "1: at init and reset the read-outs' history starts filled with the first frame, so they are "
      "fused from the first frame; 0: they wait for a full history (files before version 5: 0)"},
@@ -208,21 +211,21 @@ const size_t emgss__mf_n_keys = EMGSS_ARRAY_LEN(emgss__mf_keys);
 
 static size_t vel_joints(const emgss_est_cfg *c)
 {
-    return c->ridge_n_lags && c->ridge_vel ? (size_t)c->n_joints : 0u;
+    return c->ridge.n_lags && c->ridge.vel ? (size_t)c->n_joints : 0u;
 }
 
 static size_t meas_len(const emgss_est_cfg *c)
 {
-    return (size_t)c->n_ch * c->n_feat + (c->ridge_n_lags ? (size_t)c->n_joints : 0u) + vel_joints(c);
+    return (size_t)c->n_ch * c->n_feat + (c->ridge.n_lags ? (size_t)c->n_joints : 0u) + vel_joints(c);
 }
 
-static size_t ridge_n(const emgss_est_cfg *c) { return (size_t)c->ridge_n_lags * c->n_ch * c->n_feat; }
+static size_t ridge_n(const emgss_est_cfg *c) { return (size_t)c->ridge.n_lags * c->n_ch * c->n_feat; }
 
-static size_t quad_n(const emgss_est_cfg *c) { return (size_t)c->ridge_n_quad * c->n_ch * c->n_feat; }
+static size_t quad_n(const emgss_est_cfg *c) { return (size_t)c->ridge.n_quad * c->n_ch * c->n_feat; }
 
 static size_t quad_joints(const emgss_est_cfg *c)
 {
-    return c->ridge_n_lags && c->ridge_n_quad ? (size_t)c->n_joints : 0u;
+    return c->ridge.n_lags && c->ridge.n_quad ? (size_t)c->n_joints : 0u;
 }
 
 size_t emgss__mf_dim_count(emgss__mf_dim d, const emgss_est_cfg *c, size_t i0)
@@ -530,7 +533,7 @@ static const char *check_dims(const emgss_est_cfg *c, char *msg, size_t cap, con
         return msg;
     }
     if (meas_len(c) > EMGSS_UKF_MAX_M) {
-        *key_name = c->ridge_n_lags ? "ridge_n_lags" : "n_feat";
+        *key_name = c->ridge.n_lags ? "ridge_n_lags" : "n_feat";
         snprintf(msg, cap, "measurement length n_ch n_feat + (ridge_n_lags ? n_joints (1 + ridge_vel) : 0) = %zu exceeds "
                  "EMGSS_UKF_MAX_M = %u", meas_len(c), (unsigned)EMGSS_UKF_MAX_M);
         return msg;
@@ -541,10 +544,10 @@ static const char *check_dims(const emgss_est_cfg *c, char *msg, size_t cap, con
                  (unsigned)EMGSS_EST_RIDGE_MAX);
         return msg;
     }
-    if (c->ridge_n_quad > c->ridge_n_lags || quad_n(c) > EMGSS_EST_RIDGE_QMAX) {
+    if (c->ridge.n_quad > c->ridge.n_lags || quad_n(c) > EMGSS_EST_RIDGE_QMAX) {
         *key_name = "ridge_n_quad";
         snprintf(msg, cap, "ridge_n_quad = %u must be <= ridge_n_lags = %u and ridge_n_quad n_ch n_feat = %zu <= "
-                 "EMGSS_EST_RIDGE_QMAX = %u", (unsigned)c->ridge_n_quad, (unsigned)c->ridge_n_lags, quad_n(c),
+                 "EMGSS_EST_RIDGE_QMAX = %u", (unsigned)c->ridge.n_quad, (unsigned)c->ridge.n_lags, quad_n(c),
                  (unsigned)EMGSS_EST_RIDGE_QMAX);
         return msg;
     }

@@ -527,7 +527,7 @@ static int cv_open(cv_ctx *x, const emgss_calib_trial *trials, const tdata *td, 
     x->bl = emgss_est_buf_len(out);
     x->fl = out->input != EMGSS_EST_RAW ? 1u : (size_t)(out->fs_hz * out->frame_s + 0.5);
     for (size_t t = 0; t < n_trials; t++) if (td[t].nf > x->nmax) x->nmax = td[t].nf;
-    const size_t span = (size_t)(out->ridge_n_lags - 1u) * (out->ridge_lag_step ? out->ridge_lag_step : 1u) + 1u;
+    const size_t span = (size_t)(out->ridge.n_lags - 1u) * (out->ridge.lag_step ? out->ridge.lag_step : 1u) + 1u;
     x->warm = span + WARMUP_FRAMES + out->act_delay_frames;
     x->c = malloc(sizeof *x->c);
     x->est = malloc(sizeof *x->est);
@@ -546,11 +546,11 @@ static int cv_run(cv_ctx *x, ridge_wrow (*fw_a)[NJ_MAX], ridge_wrow (*fw_v)[NJ_M
      * warm-up, quarter 0 (from the trial's first frame) waits for its history instead of
      * starting from the ridge_pad fill, which would put the power-on transient of one quarter
      * into the choice of Q, Hill model and lead */
-    c->ridge_pad = 0;
+    c->ridge.pad = 0;
     for (unsigned f = 0; f < 4; f++) {
         for (unsigned j = 0; j < nj; j++) {
-            ridge_put(fw_a[f][col * nj + j], c->ridge_w[j], c->ridge_wq[j]);
-            if (c->ridge_vel) ridge_put(fw_v[f][col * nj + j], c->ridge_wv[j], NULL);
+            ridge_put(fw_a[f][col * nj + j], c->ridge.w[j], c->ridge.wq[j]);
+            if (c->ridge.vel) ridge_put(fw_v[f][col * nj + j], c->ridge.wv[j], NULL);
         }
         for (size_t t = 0; t < x->n_trials; t++) {
             const tdata *d = &x->td[t];
@@ -622,7 +622,7 @@ static int select_lead(cv_ctx *x, emgss_est_cfg *out, ridge_wrow (*fw_a)[NJ_MAX]
         *x->c = *out;
         for (unsigned j = 0; j < nj && h; j++) {
             x->c->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[(h - 1) * nj + j];
-            if (x->c->ridge_vel) x->c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[(h - 1) * nj + j];
+            if (x->c->ridge.vel) x->c->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[(h - 1) * nj + j];
         }
         if (cv_run(x, fw_a, fw_v, h, err[h]) != 0) return -1;
     }
@@ -632,12 +632,12 @@ static int select_lead(cv_ctx *x, emgss_est_cfg *out, ridge_wrow (*fw_a)[NJ_MAX]
         lead_out[j] = bh * lead;
         if (!bh) continue;
         const size_t i = (size_t)(bh - 1u) * nj + j;
-        ridge_put(lead_a[i], out->ridge_w[j], out->ridge_wq[j]);
-        out->ridge_var_rad2[j] = (emgss_real)var_a[i];
+        ridge_put(lead_a[i], out->ridge.w[j], out->ridge.wq[j]);
+        out->ridge.var_rad2[j] = (emgss_real)var_a[i];
         out->R[(nzm + j) * m + nzm + j] = (emgss_real)var_a[i];
-        if (out->ridge_vel) {
-            ridge_put(lead_v[i], out->ridge_wv[j], NULL);
-            out->ridge_vel_var[j] = (emgss_real)var_v[i];
+        if (out->ridge.vel) {
+            ridge_put(lead_v[i], out->ridge.wv[j], NULL);
+            out->ridge.vel_var[j] = (emgss_real)var_v[i];
             out->R[(nzm + nj + j) * m + nzm + nj + j] = (emgss_real)var_v[i];
         }
     }
@@ -673,7 +673,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     int have_acc = 0;
     if (!fe_cfg || !fe || !td) { st = EMGSS_EIO; goto out; }
     *fe_cfg = *base;
-    fe_cfg->ridge_n_lags = 0;
+    fe_cfg->ridge.n_lags = 0;
     fe_cfg->open_loop = 1;
     {
         size_t bl = emgss_est_buf_len(fe_cfg);
@@ -1028,9 +1028,9 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     }
 
     /* 6. ridge sensor */
-    out->ridge_n_lags = 0;
-    out->ridge_vel = 0;
-    out->ridge_n_quad = 0;
+    out->ridge.n_lags = 0;
+    out->ridge.vel = 0;
+    out->ridge.n_quad = 0;
     if (opt.model == EMGSS_CALIB_EMGSS && opt.ridge_lags > 0) {
         /* fewer lags when channels x features x lags would exceed the estimator's capacity */
         if ((size_t)opt.ridge_lags * nz > EMGSS_EST_RIDGE_MAX) opt.ridge_lags = (unsigned)(EMGSS_EST_RIDGE_MAX / nz);
@@ -1051,18 +1051,18 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
             st = EMGSS_ENUMERIC;
             goto out;
         }
-        out->ridge_n_quad = (uint8_t)nq;
-        for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_w[j], out->ridge_wq[j]);
+        out->ridge.n_quad = (uint8_t)nq;
+        for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge.w[j], out->ridge.wq[j]);
         if (lead) {
             memcpy(lead_a, wr + nj, (n_lc - 1u) * nj * sizeof *wr);
             for (unsigned j = 0; j < (n_lc - 1u) * nj; j++) lead_var_a[j] = var[nj + j] > 1e-8 ? var[nj + j] : 1e-8;
         }
         for (unsigned j = 0; j < nj; j++) {
-            out->ridge_var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
+            out->ridge.var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
             rep->ridge_cv_rmse_rad[j] = sqrt(var[j]);
         }
-        out->ridge_n_lags = (uint8_t)opt.ridge_lags;
-        out->ridge_lag_step = (uint8_t)step;
+        out->ridge.n_lags = (uint8_t)opt.ridge_lags;
+        out->ridge.lag_step = (uint8_t)step;
         if (opt.ridge_vel && opt.ridge_lags >= 2) {
             unsigned nq_v = 0;
             if (fit_ridge(base, td, n_trials, nj, opt.ridge_lags, step, 1, 0, lead, n_lc, wr, var,
@@ -1070,24 +1070,24 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
                 st = EMGSS_ENUMERIC;
                 goto out;
             }
-            for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge_wv[j], NULL);
+            for (unsigned j = 0; j < nj; j++) ridge_put(wr[j], out->ridge.wv[j], NULL);
             if (lead) {
                 memcpy(lead_v, wr + nj, (n_lc - 1u) * nj * sizeof *wr);
                 for (unsigned j = 0; j < (n_lc - 1u) * nj; j++) lead_var_v[j] = var[nj + j] > 1e-6 ? var[nj + j] : 1e-6;
             }
             for (unsigned j = 0; j < nj; j++) {
-                out->ridge_vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
+                out->ridge.vel_var[j] = (emgss_real)(var[j] > 1e-6 ? var[j] : 1e-6);
                 rep->ridge_vel_cv_rmse_rad_s[j] = sqrt(var[j]);
             }
-            out->ridge_vel = 1;
+            out->ridge.vel = 1;
         }
         const size_t m = emgss_est_meas_len(out);
         for (unsigned j = 0; j < nj; j++) {
             size_t i = nz + j;
-            out->R[i * m + i] = out->ridge_var_rad2[j];
-            if (out->ridge_vel) {
+            out->R[i * m + i] = out->ridge.var_rad2[j];
+            if (out->ridge.vel) {
                 i = nz + nj + j;
-                out->R[i * m + i] = out->ridge_vel_var[j];
+                out->R[i * m + i] = out->ridge.vel_var[j];
             }
         }
     }
@@ -1129,12 +1129,12 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     out->load_kg = trials[0].load_kg;
     /* the read-outs' innovation gate (EMGSS model): a fixed 5 standard deviations, a guard
      * against read-outs thrown far off by interference (docs/calibration.md 2.10) */
-    out->ridge_gate = out->ridge_n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
+    out->ridge.gate = out->ridge.n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
     /* the read-outs' power-on history (docs/calibration.md 2.11) */
-    out->ridge_pad = (uint8_t)(out->ridge_n_lags && opt.ridge_pad ? 1 : 0);
+    out->ridge.pad = (uint8_t)(out->ridge.n_lags && opt.ridge_pad ? 1 : 0);
     /* 8. the process-noise scale per joint by blocked CV (EMGSS model with the ridge sensor) */
     for (unsigned j = 0; j < nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; rep->ridge_lead[j] = 0; }
-    if (out->ridge_n_lags && opt.q_select && fold_a && fold_v) {
+    if (out->ridge.n_lags && opt.q_select && fold_a && fold_v) {
         cv_ctx cx;
         if (cv_open(&cx, trials, td, n_trials, out) != 0) { st = EMGSS_EIO; goto out; }
         int bad = select_q(&cx, out, fold_a, fold_v, opt.hill_select, rep->q_scale, rep->hill) != 0 ||

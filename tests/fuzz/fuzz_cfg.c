@@ -499,7 +499,7 @@ static const fz_field est_fields[] = {
     FLD(act_g2, K_DBL, -1.1, 1.1), FLD(act_delay_frames, K_INT, 0, 40), FLD(act_shape, K_DBL, -3.5, 0.5),
     FLD(n_joints, K_INT, 0, 5), FLD(n_pairs, K_INT, 0, 33), FLD(integrator, K_INT, 0, 2),
     FLD(ukf_alpha, K_DBL, 0, 2), FLD(ukf_beta, K_DBL, -1, 4), FLD(ukf_kappa, K_DBL, -13, 3),
-    FLD(sigma_mode, K_INT, 0, 2), FLD(ridge_n_lags, K_INT, 0, 6), FLD(ridge_lag_step, K_INT, 0, 5),
+    FLD(sigma_mode, K_INT, 0, 2), FLD(ridge.n_lags, K_INT, 0, 6), FLD(ridge.lag_step, K_INT, 0, 5),
     FLD(flat_rms, K_REAL, 0, 0.1), FLD(sat_abs, K_REAL, 0, 5), FLD(fault_hold_frames, K_INT, 0, 60),
     FLD(open_loop, K_INT, 0, 2),
 };
@@ -515,8 +515,8 @@ typedef struct fz_arr {
     {offsetof(emgss_est_cfg, f), sizeof(((emgss_est_cfg *)0)->f) / sizeof(emgss_real), sizeof(emgss_real), k, lo, hi}
 static const fz_arr est_arrays[] = {
     ARR2(feat_ref, K_REAL, 0, 3), ARR2(act_rest, K_REAL, -0.5, 1.5), ARR(Q, K_REAL, -0.1, 1),
-    ARR(R, K_REAL, -0.1, 1), ARR(x0, K_REAL, -4, 4), ARR(P0, K_REAL, -0.2, 2), ARR2(ridge_w, K_REAL, -3, 3),
-    ARR(ridge_var_rad2, K_REAL, -0.1, 1), ARR(theta_min_rad, K_REAL, -4, 1), ARR(theta_max_rad, K_REAL, -1, 4),
+    ARR(R, K_REAL, -0.1, 1), ARR(x0, K_REAL, -4, 4), ARR(P0, K_REAL, -0.2, 2), ARR2(ridge.w, K_REAL, -3, 3),
+    ARR(ridge.var_rad2, K_REAL, -0.1, 1), ARR(theta_min_rad, K_REAL, -4, 1), ARR(theta_max_rad, K_REAL, -1, 4),
     {offsetof(emgss_est_cfg, irl_lambda), EMGSS_EST_MAX_CH * EMGSS_EST_NF * 3, sizeof(double), K_DBL, -2, 2},
 };
 static void fz_put(void *p, size_t size, int kind, double v, uint64_t iv)

@@ -66,9 +66,9 @@ static int fz_extra_main(int argc, char **argv)
     emgss_est_cfg_default(&c, 8, 2, 1000.0);
     c.notch_hz = 50.0;
     c.irl_enabled = 1;
-    c.ridge_n_lags = 1;
-    c.ridge_lag_step = 1;
-    c.ridge_var_rad2[0] = c.ridge_var_rad2[1] = EMGSS_R(0.01);
+    c.ridge.n_lags = 1;
+    c.ridge.lag_step = 1;
+    c.ridge.var_rad2[0] = c.ridge.var_rad2[1] = EMGSS_R(0.01);
     write_seed(argv[2], "default_8ch_2j_notch_irl.model", &c, "default 8 ch, 2 joints, notch, irl");
     emgss_est_cfg_default(&c, 3, 1, 500.0);
     c.input = EMGSS_EST_ENVELOPE;

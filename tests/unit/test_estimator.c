@@ -72,26 +72,26 @@ static void test_accuracy_and_blocks(void)
     /* the EMGSS model's velocity read-out: on, one more measurement per joint, weights that
      * sum to zero over the lags of every feature (a constant feature offset gives no
      * velocity), and a read-out that follows the true velocity; the paper's model has none */
-    XT_EQ_INT(ours.ridge_vel, 1);
-    XT_EQ_INT(paper.ridge_vel, 0);
+    XT_EQ_INT(ours.ridge.vel, 1);
+    XT_EQ_INT(paper.ridge.vel, 0);
     /* the quadratic terms and the gate: the paper's model has neither; the EMGSS model's gate
      * is the fixed 5 sd, its quadratic lags chosen from the CV grid */
-    XT_EQ_INT(paper.ridge_n_quad, 0);
-    XT_CHECK(paper.ridge_gate == 0);
-    XT_CHECK(ours.ridge_gate == EMGSS_R(5.0));
-    XT_CHECK(ours.ridge_n_quad == 0 || ours.ridge_n_quad == 2 || ours.ridge_n_quad == 4 || ours.ridge_n_quad == 8 ||
-             ours.ridge_n_quad == 16);
-    printf("emgss: %u quadratic lags, RMSE %.2f deg\n", (unsigned)ours.ridge_n_quad, e_ours);
+    XT_EQ_INT(paper.ridge.n_quad, 0);
+    XT_CHECK(paper.ridge.gate == 0);
+    XT_CHECK(ours.ridge.gate == EMGSS_R(5.0));
+    XT_CHECK(ours.ridge.n_quad == 0 || ours.ridge.n_quad == 2 || ours.ridge.n_quad == 4 || ours.ridge.n_quad == 8 ||
+             ours.ridge.n_quad == 16);
+    printf("emgss: %u quadratic lags, RMSE %.2f deg\n", (unsigned)ours.ridge.n_quad, e_ours);
     {
         /* zero quadratic weights with ridge_n_quad > 0 give the rows of ridge_n_quad = 0 bit
          * for bit (the terms add exactly 0) */
         static emgss_est_cfg a, b;
         a = ours;
-        memset(a.ridge_wq, 0, sizeof a.ridge_wq);
-        a.ridge_n_quad = a.ridge_n_lags;
-        while ((size_t)a.ridge_n_quad * a.n_ch * a.n_feat > EMGSS_EST_RIDGE_QMAX) a.ridge_n_quad--;
+        memset(a.ridge.wq, 0, sizeof a.ridge.wq);
+        a.ridge.n_quad = a.ridge.n_lags;
+        while ((size_t)a.ridge.n_quad * a.n_ch * a.n_feat > EMGSS_EST_RIDGE_QMAX) a.ridge.n_quad--;
         b = a;
-        b.ridge_n_quad = 0;
+        b.ridge.n_quad = 0;
         emgss_est_out *qa = malloc(nf * sizeof *qa), *qb = malloc(nf * sizeof *qb);
         XT_REQUIRE(qa && qb);
         size_t ga = run(&a, &s[1], qa, 0), gb = run(&b, &s[1], qb, 0);
@@ -103,14 +103,14 @@ static void test_accuracy_and_blocks(void)
         free(qb);
     }
     XT_EQ_INT(emgss_est_meas_len(&ours), 4u * ours.n_feat + 2u);
-    XT_CHECK(ours.ridge_vel_var[0] > 0);
+    XT_CHECK(ours.ridge.vel_var[0] > 0);
     {
         const size_t nz = (size_t)ours.n_ch * ours.n_feat;
         double worst = 0, wmax = 0;
         for (size_t i = 0; i < nz; i++) {
             double sum = 0;
-            for (size_t l = 0; l < ours.ridge_n_lags; l++) {
-                double w = (double)ours.ridge_wv[0][1 + l * nz + i];
+            for (size_t l = 0; l < ours.ridge.n_lags; l++) {
+                double w = (double)ours.ridge.wv[0][1 + l * nz + i];
                 sum += w;
                 wmax = fmax(wmax, fabs(w));
             }
@@ -205,26 +205,26 @@ static void test_rejection(void)
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
     emgss_est_cfg_default(&c, 16, 4, 2000.0); /* 12 states, 32 features: fits */
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
-    c.ridge_n_lags = 1; /* + 4 ridge measurements: 36 > EMGSS_UKF_MAX_M */
-    for (unsigned j = 0; j < 4; j++) c.ridge_var_rad2[j] = EMGSS_R(0.01);
+    c.ridge.n_lags = 1; /* + 4 ridge measurements: 36 > EMGSS_UKF_MAX_M */
+    for (unsigned j = 0; j < 4; j++) c.ridge.var_rad2[j] = EMGSS_R(0.01);
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
     /* quadratic read-out terms: at most ridge_n_lags lags and EMGSS_EST_RIDGE_QMAX weights;
      * the gate >= 0 */
     emgss_est_cfg_default(&c, 4, 1, 2000.0);
-    c.ridge_n_lags = 4;
-    c.ridge_lag_step = 2;
-    c.ridge_n_quad = 4;
+    c.ridge.n_lags = 4;
+    c.ridge.lag_step = 2;
+    c.ridge.n_quad = 4;
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
-    c.ridge_n_quad = 5;
+    c.ridge.n_quad = 5;
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
-    c.ridge_n_quad = 0;
-    c.ridge_gate = EMGSS_R(-1.0);
+    c.ridge.n_quad = 0;
+    c.ridge.gate = EMGSS_R(-1.0);
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
-    c.ridge_gate = EMGSS_R(NAN);
+    c.ridge.gate = EMGSS_R(NAN);
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
     emgss_est_cfg_default(&c, 8, 1, 2000.0);
-    c.ridge_n_lags = 16; /* 16 x 8 x 2 = 256 linear weights */
-    c.ridge_n_quad = 16; /* and 256 quadratic ones: both capacities */
+    c.ridge.n_lags = 16; /* 16 x 8 x 2 = 256 linear weights */
+    c.ridge.n_quad = 16; /* and 256 quadratic ones: both capacities */
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
 }
 
@@ -464,10 +464,10 @@ static void test_ridge_pad(void)
     XT_REQUIRE(xt_session_make(&s, EMGSS_SIM_KNEE, 0.0, 3, 6.0) == 0);
     static emgss_est_cfg pad, nopad;
     XT_REQUIRE(xt_calibrate(&s, 1, EMGSS_CALIB_EMGSS, &pad, NULL) == EMGSS_OK);
-    XT_CHECK(pad.ridge_n_lags > 0 && pad.ridge_pad == 1);
+    XT_CHECK(pad.ridge.n_lags > 0 && pad.ridge.pad == 1);
     nopad = pad;
-    nopad.ridge_pad = 0;
-    const size_t span = (size_t)(pad.ridge_n_lags - 1u) * pad.ridge_lag_step + 1u, nf = s.lay.n_frames;
+    nopad.ridge.pad = 0;
+    const size_t span = (size_t)(pad.ridge.n_lags - 1u) * pad.ridge.lag_step + 1u, nf = s.lay.n_frames;
     XT_REQUIRE(nf > 2 * span);
     emgss_est_out *a = malloc(nf * sizeof *a), *b = malloc(nf * sizeof *b);
     XT_REQUIRE(a && b);
@@ -509,7 +509,7 @@ static void test_ridge_pad(void)
         free(buf);
         free(emg);
     }
-    nopad.ridge_pad = 2;
+    nopad.ridge.pad = 2;
     {
         emgss_est est;
         size_t bl = emgss_est_buf_len(&nopad);

@@ -161,15 +161,15 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
     c->n_ch = (uint16_t)xt_rng_int(r, 1, (int)EMGSS_EST_MAX_CH);
     c->n_feat = (uint8_t)xt_rng_int(r, 1, 2);
     c->n_pairs = (uint8_t)xt_rng_int(r, 1, (int)EMGSS_DYN_MAX_PAIRS);
-    c->ridge_n_lags = (uint8_t)(xt_rng_int(r, 0, 2) ? xt_rng_int(r, 0, 8) : 0);
-    c->ridge_vel = (uint8_t)xt_rng_int(r, 0, 1);
-    while ((size_t)c->n_ch * c->n_feat + (c->ridge_n_lags ? c->n_joints * (1u + c->ridge_vel) : 0u) > EMGSS_UKF_MAX_M ||
-           (size_t)c->ridge_n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) {
-        if (c->ridge_n_lags) c->ridge_n_lags--;
+    c->ridge.n_lags = (uint8_t)(xt_rng_int(r, 0, 2) ? xt_rng_int(r, 0, 8) : 0);
+    c->ridge.vel = (uint8_t)xt_rng_int(r, 0, 1);
+    while ((size_t)c->n_ch * c->n_feat + (c->ridge.n_lags ? c->n_joints * (1u + c->ridge.vel) : 0u) > EMGSS_UKF_MAX_M ||
+           (size_t)c->ridge.n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) {
+        if (c->ridge.n_lags) c->ridge.n_lags--;
         else c->n_ch--;
     }
-    c->ridge_n_quad = (uint8_t)xt_rng_int(r, 0, c->ridge_n_lags);
-    while ((size_t)c->ridge_n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX) c->ridge_n_quad--;
+    c->ridge.n_quad = (uint8_t)xt_rng_int(r, 0, c->ridge.n_lags);
+    while ((size_t)c->ridge.n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX) c->ridge.n_quad--;
     for (unsigned ch = 0; ch < c->n_ch; ch++) {
         emgss_dyn_channel *d = &c->channels[ch];
         d->n_joints = (uint8_t)(c->n_joints >= 2 ? xt_rng_int(r, 1, 2) : 1);
@@ -291,7 +291,7 @@ static void test_good_file(void)
     XT_CHECK(c.theta_min_rad[0] == EMGSS_R(-0.1) && c.theta_max_rad[0] == EMGSS_R(2.2));
     XT_CHECK(c.sat_abs == EMGSS_R(2.4) && c.fault_hold_frames == 20);
     /* keys newer than the file's version read as 0 (version 1 here: e.g. ridge_pad, version 5) */
-    XT_CHECK(c.ridge_pad == 0 && c.ridge_gate == 0 && c.act_gain_per_kg[0] == 0);
+    XT_CHECK(c.ridge.pad == 0 && c.ridge.gate == 0 && c.act_gain_per_kg[0] == 0);
     /* unstored parts are zero */
     XT_CHECK(c.pairs[2].s0 == 0 && c.channels[2].n_feat == 0 && c.Q[9] == 0 && c.feat_ref[2][0] == 0);
     /* CRLF line ends, a BOM and trailing blanks read the same */
@@ -406,8 +406,8 @@ static void test_mutations(void)
     a->n_feat = 2;
     a->n_joints = 2;
     a->n_pairs = 4;
-    a->ridge_n_lags = 2;
-    a->ridge_n_quad = 1; /* random_cfg drew it for its own ridge_n_lags */
+    a->ridge.n_lags = 2;
+    a->ridge.n_quad = 1; /* random_cfg drew it for its own ridge_n_lags */
     for (unsigned ch = 0; ch < 3; ch++) {
         a->channels[ch].n_feat = 2;
         a->channels[ch].n_joints = (uint8_t)(1 + ch % 2);
@@ -525,7 +525,7 @@ static void test_write_checks(void)
     XT_EQ_INT(emgss_model_write(path, &c, NULL, &e), EMGSS_EINVAL);
     XT_CHECK(strstr(e.message, "channels[1].n_feat = 1: must equal n_feat = 2") != NULL);
     emgss_est_cfg_default(&c, 16, 1, 1000.0);
-    c.ridge_n_lags = 1;
+    c.ridge.n_lags = 1;
     XT_EQ_INT(emgss_model_write(path, &c, NULL, &e), EMGSS_EINVAL);
     XT_CHECK(strstr(e.message, "exceeds EMGSS_UKF_MAX_M") != NULL);
     emgss_est_cfg_default(&c, 2, 1, 1000.0);
