@@ -14,6 +14,7 @@ const char *emgss_status_str(emgss_status s)
     case EMGSS_EMODEL:    return "model callback failed";
     case EMGSS_EIO:       return "input/output error";
     case EMGSS_EPARSE:    return "parse error";
+    case EMGSS_ENOMEM:    return "out of memory";
     }
     return "unknown status";
 }

@@ -37,7 +37,8 @@ typedef enum emgss_status {
     EMGSS_EUNSTABLE = -4,  /**< designed filter has a pole on/outside the unit circle */
     EMGSS_EMODEL    = -5,  /**< user callback returned failure */
     EMGSS_EIO       = -6,  /**< emgss_io only: read/write failure */
-    EMGSS_EPARSE    = -7   /**< emgss_io only: malformed input */
+    EMGSS_EPARSE    = -7,  /**< emgss_io only: malformed input */
+    EMGSS_ENOMEM    = -8   /**< offline and io only (they allocate): out of memory */
 } emgss_status;
 
 /** A static, human-readable name for a status; never NULL. */
