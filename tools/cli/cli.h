@@ -72,6 +72,10 @@ void cli_print_err(const emgss_io_err *e);
 /** printf-style error "emgss: ..." to stderr. */
 void cli_error(const char *fmt, ...);
 
+/** Print s as a JSON string (RFC 8259): quoted, with '"', '\\' and the control characters
+ *  U+0000..U+001F escaped (\n, \t, ... or \u00XX); other bytes as they are (UTF-8 passes). */
+void cli_json_str(FILE *f, const char *s);
+
 /** Parse a double / unsigned option value; prints an error and returns -1 when invalid. */
 int cli_num(const char *opt, const char *val, double lo, double hi, double *out);
 

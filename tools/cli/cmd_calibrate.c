@@ -19,60 +19,23 @@ static const char help_head[] =
     "normalised envelopes or activations, one row per frame (e.g. OpenSim .sto files; the frame\n"
     "rate is the file's row rate), instead of raw samples.\n\n";
 
-int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
-                         unsigned *wc_window, emgss_est_input *input);
-
-int cli_parse_model_opts(int argc, char **argv, int *i, emgss_calib_model *model, int *irl, const char **map,
-                         unsigned *wc_window, emgss_est_input *input)
-{
-    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
-    if (!strcmp(a, "--input")) {
-        if (val && !strcmp(val, "raw")) *input = EMGSS_EST_RAW;
-        else if (val && !strcmp(val, "envelope")) *input = EMGSS_EST_ENVELOPE;
-        else if (val && !strcmp(val, "activation")) *input = EMGSS_EST_ACTIVATION;
-        else { cli_error("--input: '%s' is not raw, envelope or activation", val ? val : ""); return 2; }
-    } else if (!strcmp(a, "--model")) {
-        if (val && !strcmp(val, "paper")) *model = EMGSS_CALIB_PAPER;
-        else if (val && !strcmp(val, "emgss")) *model = EMGSS_CALIB_EMGSS;
-        else { cli_error("--model: '%s' is not emgss or paper", val ? val : ""); return 2; }
-    } else if (!strcmp(a, "--irl")) {
-        if (val && !strcmp(val, "auto")) *irl = -1;
-        else if (val && !strcmp(val, "on")) *irl = 1;
-        else if (val && !strcmp(val, "off")) *irl = 0;
-        else { cli_error("--irl: '%s' is not auto, on or off", val ? val : ""); return 2; }
-    } else if (!strcmp(a, "--map")) {
-        if (!val) { cli_error("--map needs a value"); return 2; }
-        *map = val;
-    } else if (!strcmp(a, "--wc-window")) {
-        double v;
-        if (cli_num(a, val, 0, 65536, &v)) return 2;
-        *wc_window = (unsigned)v;
-    } else {
-        return -1;
-    }
-    (*i)++;
-    return 0;
-}
-
 int cmd_calibrate(int argc, char **argv)
 {
     cli_trial_opts to;
     memset(&to, 0, sizeof to);
     to.need_angle = 1;
-    emgss_calib_model model = EMGSS_CALIB_EMGSS;
-    int irl = -1;
-    const char *map = NULL, *out = NULL;
-    unsigned wc_window = 0;
-    emgss_est_input input = EMGSS_EST_RAW;
+    cli_model_opts mo;
+    cli_model_opts_default(&mo);
+    const char *out = NULL;
     char **files = calloc((size_t)argc, sizeof *files);
     size_t n_files = 0;
-    if (!files) return 1;
+    if (!files) { cli_error("out of memory"); return 1; }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         int used = 0, r;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); free(files); return 0; }
         if (!strcmp(a, "-o")) { if (!val) { cli_error("-o needs a file"); free(files); return 2; } out = val; i++; continue; }
-        r = cli_parse_model_opts(argc, argv, &i, &model, &irl, &map, &wc_window, &input);
+        r = cli_parse_model_opts(argc, argv, &i, &mo);
         if (r == 2) { free(files); return 2; }
         if (r == 0) continue;
         if (cli_parse_trial_opt(a, val, &to, &used)) { free(files); return 2; }
@@ -88,14 +51,14 @@ int cmd_calibrate(int argc, char **argv)
     emgss_est_cfg *base = malloc(sizeof *base), *cfg = malloc(sizeof *cfg);
     emgss_calib_report rep;
     int rc = 1;
-    if (!base || !cfg) goto done;
-    if (cli_base_cfg(&t[0], map, wc_window, input, base)) goto done;
-    if (cli_calibrate(t, n, base, model, irl, NULL, cfg, &rep)) goto done;
+    if (!base || !cfg) { cli_error("out of memory"); goto done; }
+    if (cli_base_cfg(&t[0], mo.map, mo.wc_window, mo.input, base)) goto done;
+    if (cli_calibrate(t, n, base, mo.model, mo.irl, cfg, &rep)) goto done;
     char prov[4096];
     int len = snprintf(prov, sizeof prov,
                        "calibrated by emgss %s from %zu trial(s), %zu frames; model %s; IRL %s\n"
                        "fit: activation A %g, g1 = g2 = %g, delay %u frames; passive exponent s4 %g\n",
-                       EMGSS_VERSION, n, rep.n_frames, model == EMGSS_CALIB_PAPER ? "paper" : "emgss",
+                       EMGSS_VERSION, n, rep.n_frames, mo.model == EMGSS_CALIB_PAPER ? "paper" : "emgss",
                        rep.irl_used ? "on" : "off", rep.act_shape, rep.act_g, rep.act_delay_frames, rep.s4);
     for (unsigned j = 0; j < cfg->n_joints && len > 0 && (size_t)len < sizeof prov; j++)
         len += snprintf(prov + len, sizeof prov - (size_t)len,

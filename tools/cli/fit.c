@@ -1,10 +1,50 @@
 /* SPDX-License-Identifier: MIT */
-/* fit.c: calibration and estimation over loaded trials (shared by calibrate, estimate, evaluate). */
-#include <math.h>
+/* fit.c: model options, base configuration and calibration over loaded trials (calibrate, evaluate). */
 #include <stdlib.h>
 #include <string.h>
 
+#include "emgss/eval.h"
 #include "fit.h"
+
+void cli_model_opts_default(cli_model_opts *o)
+{
+    o->model = EMGSS_CALIB_EMGSS;
+    o->irl = -1;
+    o->map = NULL;
+    o->wc_window = 0;
+    o->input = EMGSS_EST_RAW;
+}
+
+int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o)
+{
+    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
+    if (!strcmp(a, "--input")) {
+        if (val && !strcmp(val, "raw")) o->input = EMGSS_EST_RAW;
+        else if (val && !strcmp(val, "envelope")) o->input = EMGSS_EST_ENVELOPE;
+        else if (val && !strcmp(val, "activation")) o->input = EMGSS_EST_ACTIVATION;
+        else { cli_error("--input: '%s' is not raw, envelope or activation", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--model")) {
+        if (val && !strcmp(val, "paper")) o->model = EMGSS_CALIB_PAPER;
+        else if (val && !strcmp(val, "emgss")) o->model = EMGSS_CALIB_EMGSS;
+        else { cli_error("--model: '%s' is not emgss or paper", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--irl")) {
+        if (val && !strcmp(val, "auto")) o->irl = -1;
+        else if (val && !strcmp(val, "on")) o->irl = 1;
+        else if (val && !strcmp(val, "off")) o->irl = 0;
+        else { cli_error("--irl: '%s' is not auto, on or off", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--map")) {
+        if (!val) { cli_error("--map needs a value"); return 2; }
+        o->map = val;
+    } else if (!strcmp(a, "--wc-window")) {
+        double v;
+        if (cli_num(a, val, 0, 65536, &v)) return 2;
+        o->wc_window = (unsigned)v;
+    } else {
+        return -1;
+    }
+    (*i)++;
+    return 0;
+}
 
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base)
 {
@@ -20,12 +60,6 @@ int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_
             cli_error("%s: %g rows per second is not a frame rate of 10..1000 Hz", t->path, t->fs_hz);
             return 1;
         }
-    }
-    /* the upper band edge follows emgss_est_init's rule; the frame must hold whole samples */
-    double fl = t->fs_hz * base->frame_s;
-    if (fabs(fl - floor(fl + 0.5)) > 1e-9) {
-        cli_error("%s: %g Hz x %g s is not a whole number of samples per frame", t->path, t->fs_hz, base->frame_s);
-        return 1;
     }
     /* channel -> joint: --map "0,0,1,1" (joint index per channel), else consecutive halves */
     for (unsigned ch = 0; ch < t->n_ch; ch++) {
@@ -49,6 +83,15 @@ int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_
             else if (ch + 1 < t->n_ch) { cli_error("--map: '%s' has fewer than %u items", map, t->n_ch); return 1; }
         }
     }
+    /* the estimator's own frame-length rule (est.frame_len), not a copy of it */
+    size_t fl;
+    emgss_status st = emgss_eval_frame_len(base, &fl);
+    if (st == EMGSS_ENOMEM) { cli_error("out of memory"); return 1; }
+    if (st != EMGSS_OK) {
+        cli_error("%s: the estimator rejects %g Hz with %g s frames (%s): a frame must hold a whole number of "
+                  "samples, raw EMG 500..4000 Hz", t->path, t->fs_hz, base->frame_s, emgss_status_str(st));
+        return 1;
+    }
     return 0;
 }
 
@@ -62,97 +105,32 @@ emgss_real *cli_emg_real(const cli_trial *t)
 }
 
 int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
-                  uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep)
+                  emgss_est_cfg *out, emgss_calib_report *rep)
 {
-    return cli_calibrate_ridge(t, n, base, model, irl, 0, 0, use, out, rep);
-}
-
-int cli_calibrate_opts(const cli_trial *t, size_t n, const emgss_est_cfg *base, const emgss_calib_opts *opt,
-                       uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep)
-{
+    emgss_calib_opts opt;
+    emgss_calib_opts_default(&opt, model);
+    opt.irl = irl;
     emgss_calib_trial *ct = calloc(n, sizeof *ct);
     emgss_real **emg = calloc(n, sizeof *emg);
     int rc = 1;
-    if (!ct || !emg) goto done;
+    if (!ct || !emg) { cli_error("out of memory"); goto done; }
     for (size_t i = 0; i < n; i++) {
         if (!t[i].angle_rad) { cli_error("%s: calibration needs an angle column", t[i].path); goto done; }
         emg[i] = cli_emg_real(&t[i]);
-        if (!emg[i]) goto done;
+        if (!emg[i]) { cli_error("out of memory"); goto done; }
         ct[i].emg = emg[i];
         ct[i].n_samples = t[i].n_samples;
         ct[i].angle_rad = t[i].angle_rad;
         ct[i].load_kg = t[i].load_kg;
-        ct[i].use_frame = use ? use[i] : NULL;
+        ct[i].use_frame = NULL;
     }
-    emgss_status st = emgss_calib_run(base, opt, ct, n, out, rep);
+    emgss_status st = emgss_calib_run(base, &opt, ct, n, out, rep);
+    if (st == EMGSS_ENOMEM) { cli_error("out of memory"); goto done; }
     if (st != EMGSS_OK) { cli_error("calibration failed: %s", emgss_status_str(st)); goto done; }
     rc = 0;
 done:
     if (emg) for (size_t i = 0; i < n; i++) free(emg[i]);
     free(emg);
     free(ct);
-    return rc;
-}
-
-int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
-                        unsigned ridge_lags, unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out,
-                        emgss_calib_report *rep)
-{
-    emgss_calib_opts opt;
-    emgss_calib_opts_default(&opt, model);
-    opt.irl = irl;
-    if (ridge_lags) opt.ridge_lags = ridge_lags;
-    if (ridge_step) opt.ridge_lag_step = ridge_step;
-    return cli_calibrate_opts(t, n, base, &opt, use, out, rep);
-}
-
-int cli_run(const emgss_est_cfg *cfg, const cli_trial *t, const size_t *starts, size_t n_starts, int init_measured,
-            emgss_est_out **out, size_t *n_frames)
-{
-    emgss_est *est = malloc(sizeof *est);
-    size_t bl = emgss_est_buf_len(cfg);
-    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
-    emgss_real *emg = cli_emg_real(t);
-    size_t fl = (size_t)(cfg->fs_hz * cfg->frame_s + 0.5), nf = t->n_samples / fl;
-    emgss_est_out *o = malloc((nf ? nf : 1) * sizeof *o);
-    double *fa = t->angle_rad ? malloc((nf ? nf : 1) * t->n_joints * sizeof *fa) : NULL;
-    int rc = 1;
-    if (!est || !buf || !emg || !o || (t->angle_rad && !fa)) { cli_error("out of memory"); goto done; }
-    emgss_status st = emgss_est_init(est, cfg, buf, bl);
-    if (st != EMGSS_OK) { cli_error("model rejected by the estimator: %s", emgss_status_str(st)); goto done; }
-    if (t->n_ch != cfg->n_ch) { cli_error("%s has %u EMG channels, the model %u", t->path, t->n_ch, cfg->n_ch); goto done; }
-    if (fa) emgss_calib_frame_angle(t->angle_rad, nf * fl, t->n_joints, fl, fa);
-    size_t done_frames = 0, si = 0;
-    while (done_frames < nf) {
-        /* restart the state at each block start (evaluation), from the prior or the measurement */
-        if (si < n_starts && starts[si] == done_frames) {
-            emgss_real x[EMGSS_UKF_MAX_N];
-            memcpy(x, cfg->x0, sizeof x);
-            if (init_measured && fa)
-                for (unsigned j = 0; j < cfg->n_joints && j < t->n_joints; j++) {
-                    double a = fa[done_frames * t->n_joints + j];
-                    if (isfinite(a)) x[3 * j + 2] = (emgss_real)a;
-                    x[3 * j] = x[3 * j + 1] = 0;
-                }
-            (void)emgss_est_set_state(est, x, NULL);
-            si++;
-        }
-        size_t next = si < n_starts ? starts[si] : nf;
-        if (next <= done_frames) next = done_frames + 1;
-        size_t got = emgss_est_process(est, emg + done_frames * fl * t->n_ch, (next - done_frames) * fl, o + done_frames,
-                                       nf - done_frames);
-        done_frames += got;
-        if (got == 0) break;
-    }
-    *out = o;
-    o = NULL;
-    *n_frames = done_frames;
-    rc = 0;
-done:
-    free(o);
-    free(fa);
-    free(emg);
-    free(buf);
-    free(est);
     return rc;
 }

@@ -1,31 +1,36 @@
 /* SPDX-License-Identifier: MIT */
-/* fit.h: calibration and estimation over loaded trials (CLI internal). */
+/* fit.h: model options, base configuration and calibration over loaded trials (CLI internal). */
 #ifndef EMGSS_CLI_FIT_H
 #define EMGSS_CLI_FIT_H
 
 #include "cli.h"
 #include "emgss/calib.h"
 
+/** The model options shared by calibrate and evaluate. */
+typedef struct cli_model_opts {
+    emgss_calib_model model;  /**< --model emgss|paper (evaluate parses and ignores it) */
+    int irl;                  /**< --irl auto|on|off: -1, 1, 0 */
+    const char *map;          /**< --map J,J,..: joint index per channel (NULL: halves) */
+    unsigned wc_window;       /**< --wc-window N: samples (0: the frame) */
+    emgss_est_input input;    /**< --input raw|envelope|activation */
+} cli_model_opts;
+
+/** Defaults: model emgss, IRL auto, no map, WC window 0, raw input. */
+void cli_model_opts_default(cli_model_opts *o);
+/** Parse the model option at argv[*i] (advancing *i past its value): 0 parsed, -1 not a model
+ *  option, 2 a bad value (printed). */
+int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o);
+
 /** The base configuration of a set of trials: preprocessing defaults, channel-to-joint map
  *  (`map`: joint index per channel, "0,0,1,1"; NULL = consecutive halves), the input kind
  *  (RAW samples, or ENVELOPE / ACTIVATION rows at the frame rate, which is then the trial's
- *  row rate). 0 or 1 (error). */
+ *  row rate). The estimator must accept it (its frame-length rule: a whole number of samples
+ *  per frame). 0 or 1 (error printed). */
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base);
-/** A trial's EMG as emgss_real (malloc'd). */
+/** A trial's EMG as emgss_real (malloc'd; NULL when out of memory). */
 emgss_real *cli_emg_real(const cli_trial *t);
-/** Calibrate on the trials (use: per-trial frame masks or NULL). 0 or 1 (error printed). */
+/** Calibrate on every frame of the trials. 0 or 1 (error printed). */
 int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
-                  uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep);
-/** As cli_calibrate with the ridge sensor's lags and lag step given (0: the defaults). */
-int cli_calibrate_ridge(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
-                        unsigned ridge_lags, unsigned ridge_step, uint8_t *const *use, emgss_est_cfg *out,
-                        emgss_calib_report *rep);
-/** As cli_calibrate with every calibration option given. */
-int cli_calibrate_opts(const cli_trial *t, size_t n, const emgss_est_cfg *base, const emgss_calib_opts *opt,
-                       uint8_t *const *use, emgss_est_cfg *out, emgss_calib_report *rep);
-/** Run the estimator over a whole trial, causally; at each frame index in starts[] the state
- *  restarts from the prior (or the measured angle when init_measured). *out is malloc'd. */
-int cli_run(const emgss_est_cfg *cfg, const cli_trial *t, const size_t *starts, size_t n_starts, int init_measured,
-            emgss_est_out **out, size_t *n_frames);
+                  emgss_est_cfg *out, emgss_calib_report *rep);
 
 #endif

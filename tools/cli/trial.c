@@ -42,6 +42,26 @@ void cli_print_err(const emgss_io_err *e)
     fprintf(stderr, "emgss: %s\n", buf);
 }
 
+void cli_json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)(s ? s : ""); *p; p++) {
+        switch (*p) {
+        case '"': fputs("\\\"", f); break;
+        case '\\': fputs("\\\\", f); break;
+        case '\b': fputs("\\b", f); break;
+        case '\f': fputs("\\f", f); break;
+        case '\n': fputs("\\n", f); break;
+        case '\r': fputs("\\r", f); break;
+        case '\t': fputs("\\t", f); break;
+        default:
+            if (*p < 0x20) fprintf(f, "\\u%04x", (unsigned)*p);
+            else fputc(*p, f);
+        }
+    }
+    fputc('"', f);
+}
+
 int cli_num(const char *opt, const char *val, double lo, double hi, double *out)
 {
     char *end;
@@ -87,51 +107,56 @@ static int is_truth_name(const char *s) { return ends_with_ci(s, "_true_deg") ||
 static char *xstrdup(const char *s)
 {
     char *d = strdup(s ? s : "");
-    if (!d) { cli_error("out of memory"); exit(3); }
+    if (!d) cli_error("out of memory");
     return d;
 }
 
-/* Joint name from an angle column name: "knee_angle_deg" -> "knee". */
+/* Joint name from an angle column name: "knee_angle_deg" -> "knee" (NULL: out of memory). */
 static char *joint_from_col(const char *col)
 {
     const char *p = strstr(col, "_angle");
     size_t n = p ? (size_t)(p - col) : strlen(col);
     char *d = malloc(n + 1);
-    if (!d) exit(3);
+    if (!d) { cli_error("out of memory"); return NULL; }
     memcpy(d, col, n);
     d[n] = '\0';
     return d;
 }
 
-/* Split "a,b" joint names into names[] (at most cap). */
-static unsigned split_names(const char *s, char **names, unsigned cap)
+/* Split "a,b" joint names into names[] (at most cap), their number into *n. 0 or 1 (out of
+ * memory: the names split so far stay in names[] for the caller to free). */
+static int split_names(const char *s, char **names, unsigned cap, unsigned *n)
 {
-    unsigned n = 0;
-    while (s && *s && n < cap) {
+    *n = 0;
+    while (s && *s && *n < cap) {
         const char *c = strchr(s, ',');
         size_t l = c ? (size_t)(c - s) : strlen(s);
         char *d = malloc(l + 1);
-        if (!d) exit(3);
+        if (!d) { cli_error("out of memory"); return 1; }
         memcpy(d, s, l);
         d[l] = '\0';
-        names[n++] = d;
+        names[(*n)++] = d;
         s = c ? c + 1 : NULL;
     }
-    return n;
+    return 0;
 }
 
 typedef struct grow { double *v; size_t n, cap; } grow;
-static void grow_push(grow *g, const double *x, size_t k)
+/* Append k values; 0 or 1 (out of memory, printed; g keeps what it had). */
+static int grow_push(grow *g, const double *x, size_t k)
 {
-    if (k == 0) return;
+    if (k == 0) return 0;
     if (g->n + k > g->cap) {
-        g->cap = g->cap ? 2 * g->cap : 65536;
-        while (g->cap < g->n + k) g->cap *= 2;
-        g->v = realloc(g->v, g->cap * sizeof *g->v);
-        if (!g->v) { cli_error("out of memory"); exit(3); }
+        size_t cap = g->cap ? 2 * g->cap : 65536;
+        while (cap < g->n + k) cap *= 2;
+        double *v = realloc(g->v, cap * sizeof *v);
+        if (!v) { cli_error("out of memory"); return 1; }
+        g->v = v;
+        g->cap = cap;
     }
     memcpy(g->v + g->n, x, k * sizeof *x);
     g->n += k;
+    return 0;
 }
 
 /* The time, angle and EMG columns of an open reader from the options (shared by whole-file
@@ -147,7 +172,7 @@ static int pick_columns(emgss_io_reader *r, const char *path, const char *angles
     if (tcol == EMGSS_IO_NO_COL)
         for (size_t c = 0; c < nc; c++) if (names[c] && is_time_name(names[c])) { tcol = c; break; }
     unsigned char *taken = calloc(nc ? nc : 1, 1);
-    if (!taken) exit(3);
+    if (!taken) { cli_error("out of memory"); return 1; }
     if (tcol != EMGSS_IO_NO_COL) taken[tcol] = 1;
     /* angle columns */
     if (!angles_path) {
@@ -192,139 +217,193 @@ fail:
     return 1;
 }
 
+/* What load_one gathers before it hands it to the trial. */
+typedef struct load_state {
+    grow emg, ang, tim;        /* rows: EMG [n n_emg], angles [n n_ang], times [n] */
+    size_t emg_idx[EMGSS_EST_MAX_CH + 1], ang_idx[CLI_MAX_JOINTS + 1], n_emg, n_ang, tcol;
+    char *jn[CLI_MAX_JOINTS];  /* joint names */
+    unsigned n_jn;
+    int angle_unit;            /* 0 auto, 1 deg, 2 rad */
+} load_state;
+
+static void load_state_free(load_state *s)
+{
+    free(s->emg.v);
+    free(s->ang.v);
+    free(s->tim.v);
+    for (unsigned i = 0; i < CLI_MAX_JOINTS; i++) free(s->jn[i]);
+}
+
+/* Every row of the reader into s (EMG, angle and time columns). 0 or 1 (printed). */
+static int read_rows(emgss_io_reader *r, load_state *s)
+{
+    emgss_io_err err;
+    const double *row;
+    for (;;) {
+        if (emgss_io_reader_next(r, &row, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
+        if (!row) return 0;
+        double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
+        for (size_t i = 0; i < s->n_emg; i++) e[i] = row[s->emg_idx[i]];
+        for (size_t i = 0; i < s->n_ang; i++) a[i] = row[s->ang_idx[i]];
+        if (grow_push(&s->emg, e, s->n_emg) || grow_push(&s->ang, a, s->n_ang)) return 1;
+        if (s->tcol != EMGSS_IO_NO_COL && grow_push(&s->tim, &row[s->tcol], 1)) return 1;
+    }
+}
+
+/* The angle columns of an --angles table (by --angle, else by name, else the one beside the
+ * time column) into aidx[*na]; its time column into *atc. 0 or 1 (printed). */
+static int angles_columns(const emgss_io_table *at, const char *angles_path, const cli_trial_opts *o, size_t *atc,
+                          size_t *aidx, size_t *na)
+{
+    emgss_io_err err;
+    *na = 0;
+    *atc = at->time_col;
+    if (*atc == EMGSS_IO_NO_COL)
+        for (size_t c = 0; c < at->n_cols; c++) if (at->names[c] && is_time_name(at->names[c])) { *atc = c; break; }
+    if (*atc == EMGSS_IO_NO_COL) {
+        cli_error("%s: no time column: an --angles file needs one to be aligned", angles_path);
+        return 1;
+    }
+    if (o->angle_spec) {
+        if (emgss_io_select(o->angle_spec, "--angle", (const char *const *)at->names, at->n_cols, aidx, CLI_MAX_JOINTS,
+                            na, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
+    } else {
+        for (size_t c = 0; c < at->n_cols && *na < CLI_MAX_JOINTS; c++)
+            if (c != *atc && at->names[c] && (strstr(at->names[c], "angle") || is_angle_name(at->names[c]))) aidx[(*na)++] = c;
+        if (*na == 0 && at->n_cols == 2) aidx[(*na)++] = *atc == 0 ? 1 : 0;
+    }
+    if (*na == 0) { cli_error("%s: cannot tell the angle column; choose it with --angle", angles_path); return 1; }
+    return 0;
+}
+
+/* Angles from another file, interpolated at the EMG rows' times (the time column, else
+ * i / fs_hz), into s->ang; joint names from its columns unless --joint gave them. 0 or 1. */
+static int load_angles_file(const char *angles_path, const cli_trial_opts *o, size_t n_samples, double fs_hz,
+                            load_state *s)
+{
+    emgss_io_table at;
+    emgss_io_err err;
+    size_t atc, aidx[CLI_MAX_JOINTS + 1], na = 0;
+    if (emgss_io_load(angles_path, NULL, NULL, 0, &at, &err) != EMGSS_OK) {
+        cli_print_err(&err);
+        emgss_io_table_free(&at);
+        return 1;
+    }
+    int rc = 1;
+    double *ts = NULL, *ys = NULL, *td = NULL;
+    if (angles_columns(&at, angles_path, o, &atc, aidx, &na)) goto done;
+    ts = malloc((at.n_rows ? at.n_rows : 1) * sizeof *ts);
+    ys = malloc((at.n_rows ? at.n_rows : 1) * na * sizeof *ys);
+    td = malloc((n_samples ? n_samples : 1) * sizeof *td);
+    double *av = realloc(s->ang.v, (n_samples ? n_samples : 1) * na * sizeof *av);
+    if (av) s->ang.v = av;
+    if (!ts || !ys || !td || !av) { cli_error("out of memory"); goto done; }
+    for (size_t i = 0; i < at.n_rows; i++) {
+        ts[i] = at.v[i * at.n_cols + atc];
+        for (size_t j = 0; j < na; j++) ys[i * na + j] = at.v[i * at.n_cols + aidx[j]];
+    }
+    for (size_t i = 0; i < n_samples; i++) td[i] = s->tim.n == n_samples ? s->tim.v[i] : (double)i / fs_hz;
+    size_t first = 0, count = 0;
+    if (emgss_io_interp(ts, ys, at.n_rows, na, td, n_samples, s->ang.v, &first, &count, &err) != EMGSS_OK) {
+        cli_print_err(&err);
+        goto done;
+    }
+    if (s->angle_unit == 0 && at.in_degrees == 0) s->angle_unit = 2;
+    if (s->angle_unit == 0 && at.in_degrees == 1) s->angle_unit = 1;
+    s->n_ang = na;
+    /* joint names from the angle columns unless --joint gave them */
+    if (s->n_jn == 0) {
+        for (size_t j = 0; j < na; j++)
+            if (!(s->jn[j] = joint_from_col(at.names[aidx[j]] ? at.names[aidx[j]] : "joint"))) goto done;
+        s->n_jn = (unsigned)na;
+    }
+    rc = 0;
+done:
+    free(ts); free(ys); free(td);
+    emgss_io_table_free(&at);
+    return rc;
+}
+
+/* Joint names of same-file angle columns when --joint gave none. 0 or 1 (out of memory). */
+static int joint_names_of(const char *const *names, load_state *s)
+{
+    if (!s->n_ang || s->n_jn) return 0;
+    for (size_t j = 0; j < s->n_ang; j++) {
+        const char *nm = names[s->ang_idx[j]];
+        s->jn[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
+        if (!s->jn[j]) return 1;
+    }
+    s->n_jn = (unsigned)s->n_ang;
+    return 0;
+}
+
+/* The loaded rows into the trial t (it takes the arrays); angles to radians. 0 or 1. */
+static int fill_trial(const char *path, const char *const *names, int same_file_angles, load_state *s, cli_trial *t)
+{
+    t->n_ch = (unsigned)s->n_emg;
+    for (size_t i = 0; i < s->n_emg; i++) {
+        const char *nm = names[s->emg_idx[i]];
+        char tmpn[32];
+        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
+        if (!(t->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn))) return 1;
+    }
+    if (s->n_ang && s->n_jn != s->n_ang) {
+        cli_error("%s: --joint names %u joints but there are %zu angle columns", path, s->n_jn, s->n_ang);
+        return 1;
+    }
+    t->n_joints = (unsigned)s->n_ang;
+    for (unsigned j = 0; j < s->n_jn && j < CLI_MAX_JOINTS; j++) { t->joint_name[j] = s->jn[j]; s->jn[j] = NULL; }
+    if (s->n_ang) {
+        int unit = s->angle_unit;
+        if (unit == 0 && same_file_angles && names[s->ang_idx[0]] && ends_with_ci(names[s->ang_idx[0]], "_rad")) unit = 2;
+        double k = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
+        for (size_t i = 0; i < t->n_samples * s->n_ang; i++) s->ang.v[i] *= k;
+        t->angle_rad = s->ang.v;
+        s->ang.v = NULL;
+    }
+    t->emg = s->emg.v;
+    s->emg.v = NULL;
+    if (!(t->path = xstrdup(path))) return 1;
+    return 0;
+}
+
+static void trial_free(cli_trial *t);
+
+/* One trial file (angles from it or from angles_path). 0, or 1 (printed; *t left empty). */
 static int load_one(const char *path, const char *angles_path, const cli_trial_opts *o, double fs_hz,
                     double load_kg, const char *joint_names, int angle_unit, cli_trial *t)
 {
     emgss_io_reader r;
     emgss_io_err err;
+    load_state s;
     memset(t, 0, sizeof *t);
     memset(&r, 0, sizeof r);
+    memset(&s, 0, sizeof s);
+    s.angle_unit = angle_unit;
     int rc = 1;
-    if (emgss_io_reader_open(&r, path, NULL, &err) != EMGSS_OK) { cli_print_err(&err); emgss_io_reader_close(&r); return 1; }
+    if (emgss_io_reader_open(&r, path, NULL, &err) != EMGSS_OK) { cli_print_err(&err); goto out; }
     const char *const *names = (const char *const *)r.names;
-    size_t emg_idx[EMGSS_EST_MAX_CH + 1], ang_idx[CLI_MAX_JOINTS + 1], n_emg = 0, n_ang = 0, tcol = 0;
-    if (pick_columns(&r, path, angles_path, o, emg_idx, &n_emg, ang_idx, &n_ang, &tcol)) goto out;
-    emgss_io_reader_require(&r, emg_idx, n_emg);
-    /* rows */
-    grow emg = {0}, ang = {0}, tim = {0};
-    const double *row;
-    for (;;) {
-        if (emgss_io_reader_next(&r, &row, &err) != EMGSS_OK) {
-            cli_print_err(&err);
-            free(emg.v); free(ang.v); free(tim.v);
-            goto out;
-        }
-        if (!row) break;
-        double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
-        for (size_t i = 0; i < n_emg; i++) e[i] = row[emg_idx[i]];
-        grow_push(&emg, e, n_emg);
-        for (size_t i = 0; i < n_ang; i++) a[i] = row[ang_idx[i]];
-        if (n_ang) grow_push(&ang, a, n_ang);
-        if (tcol != EMGSS_IO_NO_COL) grow_push(&tim, &row[tcol], 1);
-    }
-    t->n_samples = n_emg ? emg.n / n_emg : 0; /* n_emg >= 1 (pick_columns) */
-    /* sampling rate */
-    if (!(fs_hz > 0) && tim.n >= 2) {
-        double dt = (tim.v[tim.n - 1] - tim.v[0]) / (double)(tim.n - 1);
+    if (pick_columns(&r, path, angles_path, o, s.emg_idx, &s.n_emg, s.ang_idx, &s.n_ang, &s.tcol)) goto out;
+    emgss_io_reader_require(&r, s.emg_idx, s.n_emg);
+    if (read_rows(&r, &s)) goto out;
+    t->n_samples = s.emg.n / s.n_emg; /* n_emg >= 1 (pick_columns) */
+    /* sampling rate: the option or manifest, else the time column */
+    if (!(fs_hz > 0) && s.tim.n >= 2) {
+        double dt = (s.tim.v[s.tim.n - 1] - s.tim.v[0]) / (double)(s.tim.n - 1);
         if (dt > 0) fs_hz = floor(1.0 / dt + 0.5);
     }
     if (!(fs_hz > 0)) {
         cli_error("%s: sampling rate unknown: give --fs HZ (no time column, no manifest fs_hz)", path);
-        free(emg.v); free(ang.v); free(tim.v);
         goto out;
     }
     t->fs_hz = fs_hz;
-    t->emg = emg.v;
-    t->n_ch = (unsigned)n_emg;
-    for (size_t i = 0; i < n_emg; i++) {
-        const char *nm = names[emg_idx[i]];
-        char tmpn[32];
-        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
-        t->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn);
-    }
-    /* angles from the same file or from --angles */
-    char *jn[CLI_MAX_JOINTS] = {0};
-    unsigned n_jn = split_names(joint_names, jn, CLI_MAX_JOINTS);
-    if (angles_path) {
-        emgss_io_table at;
-        if (emgss_io_load(angles_path, NULL, NULL, 0, &at, &err) != EMGSS_OK) {
-            cli_print_err(&err);
-            emgss_io_table_free(&at);
-            free(ang.v); free(tim.v);
-            for (unsigned i = 0; i < n_jn; i++) free(jn[i]);
-            goto out;
-        }
-        size_t atc = at.time_col;
-        if (atc == EMGSS_IO_NO_COL)
-            for (size_t c = 0; c < at.n_cols; c++) if (at.names[c] && is_time_name(at.names[c])) { atc = c; break; }
-        size_t aidx[CLI_MAX_JOINTS + 1], na = 0;
-        if (atc == EMGSS_IO_NO_COL) {
-            cli_error("%s: no time column: an --angles file needs one to be aligned", angles_path);
-        } else if (o->angle_spec) {
-            if (emgss_io_select(o->angle_spec, "--angle", (const char *const *)at.names, at.n_cols, aidx,
-                                CLI_MAX_JOINTS, &na, &err) != EMGSS_OK) cli_print_err(&err);
-        } else {
-            for (size_t c = 0; c < at.n_cols && na < CLI_MAX_JOINTS; c++)
-                if (c != atc && at.names[c] && (strstr(at.names[c], "angle") || is_angle_name(at.names[c]))) aidx[na++] = c;
-            if (na == 0 && at.n_cols == 2) aidx[na++] = atc == 0 ? 1 : 0;
-            if (na == 0) cli_error("%s: cannot tell the angle column; choose it with --angle", angles_path);
-        }
-        if (atc == EMGSS_IO_NO_COL || na == 0) {
-            emgss_io_table_free(&at);
-            free(ang.v); free(tim.v);
-            for (unsigned i = 0; i < n_jn; i++) free(jn[i]);
-            goto out;
-        }
-        double *ts = malloc(at.n_rows * sizeof *ts), *ys = malloc(at.n_rows * na * sizeof *ys);
-        double *td = malloc(t->n_samples * sizeof *td);
-        ang.v = realloc(ang.v, t->n_samples * na * sizeof *ang.v);
-        if (!ts || !ys || !td || !ang.v) exit(3);
-        for (size_t i = 0; i < at.n_rows; i++) {
-            ts[i] = at.v[i * at.n_cols + atc];
-            for (size_t j = 0; j < na; j++) ys[i * na + j] = at.v[i * at.n_cols + aidx[j]];
-        }
-        for (size_t i = 0; i < t->n_samples; i++) td[i] = tim.n == t->n_samples ? tim.v[i] : (double)i / fs_hz;
-        size_t first = 0, count = 0;
-        emgss_status s2 = emgss_io_interp(ts, ys, at.n_rows, na, td, t->n_samples, ang.v, &first, &count, &err);
-        if (s2 != EMGSS_OK) cli_print_err(&err);
-        if (angle_unit == 0 && at.in_degrees == 0) angle_unit = 2;
-        if (angle_unit == 0 && at.in_degrees == 1) angle_unit = 1;
-        n_ang = na;
-        /* joint names from the angle columns unless --joint gave them */
-        if (n_jn == 0) for (size_t j = 0; j < na; j++) jn[j] = joint_from_col(at.names[aidx[j]] ? at.names[aidx[j]] : "joint");
-        if (n_jn == 0) n_jn = (unsigned)na;
-        free(ts); free(ys); free(td);
-        emgss_io_table_free(&at);
-        if (s2 != EMGSS_OK) { free(ang.v); free(tim.v); for (unsigned i = 0; i < n_jn; i++) free(jn[i]); goto out; }
-    } else if (n_ang && n_jn == 0) {
-        for (size_t j = 0; j < n_ang; j++) {
-            const char *nm = names[ang_idx[j]];
-            jn[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(n_ang == 1 ? "knee" : (j == 0 ? "knee" : "ankle"));
-        }
-        n_jn = (unsigned)n_ang;
-    }
-    if (n_ang && n_jn != n_ang) {
-        cli_error("%s: --joint names %u joints but there are %zu angle columns", path, n_jn, n_ang);
-        free(ang.v); free(tim.v);
-        for (unsigned i = 0; i < n_jn; i++) free(jn[i]);
-        goto out;
-    }
-    t->n_joints = (unsigned)n_ang;
-    for (unsigned j = 0; j < n_jn && j < CLI_MAX_JOINTS; j++) t->joint_name[j] = jn[j];
-    if (n_ang) {
-        int unit = angle_unit;
-        if (unit == 0 && !angles_path && names[ang_idx[0]] && ends_with_ci(names[ang_idx[0]], "_rad")) unit = 2;
-        double k = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
-        for (size_t i = 0; i < t->n_samples * n_ang; i++) ang.v[i] *= k;
-        t->angle_rad = ang.v;
-    } else {
-        free(ang.v);
-    }
-    free(tim.v);
-    t->path = xstrdup(path);
     t->load_kg = load_kg;
-    rc = 0;
+    if (split_names(joint_names, s.jn, CLI_MAX_JOINTS, &s.n_jn)) goto out;
+    if (angles_path ? load_angles_file(angles_path, o, t->n_samples, fs_hz, &s) : joint_names_of(names, &s)) goto out;
+    rc = fill_trial(path, names, !angles_path, &s, t);
 out:
+    if (rc) trial_free(t);
+    load_state_free(&s);
     emgss_io_reader_close(&r);
     return rc;
 }
@@ -346,46 +425,70 @@ static int is_manifest(const char *path)
     return yes;
 }
 
+/* Room for one more trial in *t (of *cap). 0 or 1 (out of memory, printed). */
+static int trials_reserve(cli_trial **t, size_t n, size_t *cap)
+{
+    if (n < *cap) return 0;
+    size_t c = *cap ? 2 * *cap : 16;
+    cli_trial *nt = realloc(*t, c * sizeof *nt);
+    if (!nt) { cli_error("out of memory"); return 1; }
+    *t = nt;
+    *cap = c;
+    return 0;
+}
+
+static void trial_free(cli_trial *t)
+{
+    free(t->path);
+    free(t->emg);
+    free(t->angle_rad);
+    for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(t->ch_name[c]);
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(t->joint_name[j]);
+    memset(t, 0, sizeof *t);
+}
+
+/* The trials of one manifest appended to *t. 0 or 1 (printed). */
+static int load_manifest(const char *file, const cli_trial_opts *o, cli_trial **t, size_t *n, size_t *cap)
+{
+    emgss_io_manifest m;
+    emgss_io_err err;
+    int rc = 1;
+    if (emgss_io_manifest_read(file, &m, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
+    for (size_t i = 0; i < m.n_trials; i++) {
+        const emgss_io_trial *mt = &m.trials[i];
+        if (trials_reserve(t, *n, cap)) goto done;
+        int unit = o->angle_unit;
+        if (mt->angle_unit) unit = !strcmp(mt->angle_unit, "rad") ? 2 : 1;
+        double fs = o->fs_hz > 0 ? o->fs_hz : mt->fs_hz;
+        if (load_one(mt->emg_path, mt->angle_path ? mt->angle_path : o->angles_file, o, fs,
+                     o->has_load ? o->load_kg : mt->load_kg, mt->joint ? mt->joint : o->joints, unit, &(*t)[*n])) {
+            fprintf(stderr, "emgss: (trial on line %zu of %s)\n", mt->line, file);
+            goto done;
+        }
+        (*n)++;
+    }
+    rc = 0;
+done:
+    emgss_io_manifest_free(&m);
+    return rc;
+}
+
 int cli_load_trials(char **files, size_t n_files, const cli_trial_opts *o, cli_trial **out, size_t *n_out)
 {
-    size_t cap = 16, n = 0;
-    cli_trial *t = calloc(cap, sizeof *t);
-    if (!t) exit(3);
+    size_t cap = 0, n = 0;
+    cli_trial *t = NULL;
     for (size_t f = 0; f < n_files; f++) {
         if (is_manifest(files[f])) {
-            emgss_io_manifest m;
-            emgss_io_err err;
-            if (emgss_io_manifest_read(files[f], &m, &err) != EMGSS_OK) {
-                cli_print_err(&err);
-                emgss_io_manifest_free(&m);
-                cli_free_trials(t, n);
-                return 1;
-            }
-            for (size_t i = 0; i < m.n_trials; i++) {
-                const emgss_io_trial *mt = &m.trials[i];
-                if (n == cap) { cap *= 2; t = realloc(t, cap * sizeof *t); if (!t) exit(3); }
-                int unit = o->angle_unit;
-                if (mt->angle_unit) unit = !strcmp(mt->angle_unit, "rad") ? 2 : 1;
-                double fs = o->fs_hz > 0 ? o->fs_hz : mt->fs_hz;
-                if (load_one(mt->emg_path, mt->angle_path ? mt->angle_path : o->angles_file, o, fs,
-                             o->has_load ? o->load_kg : mt->load_kg, mt->joint ? mt->joint : o->joints, unit, &t[n])) {
-                    fprintf(stderr, "emgss: (trial on line %zu of %s)\n", mt->line, files[f]);
-                    emgss_io_manifest_free(&m);
-                    cli_free_trials(t, n);
-                    return 1;
-                }
-                n++;
-            }
-            emgss_io_manifest_free(&m);
-        } else {
-            if (n == cap) { cap *= 2; t = realloc(t, cap * sizeof *t); if (!t) exit(3); }
-            if (load_one(files[f], o->angles_file, o, o->fs_hz, o->has_load ? o->load_kg : 0.0, o->joints,
-                         o->angle_unit, &t[n])) {
-                cli_free_trials(t, n);
-                return 1;
-            }
-            n++;
+            if (load_manifest(files[f], o, &t, &n, &cap)) { cli_free_trials(t, n); return 1; }
+            continue;
         }
+        if (trials_reserve(&t, n, &cap) ||
+            load_one(files[f], o->angles_file, o, o->fs_hz, o->has_load ? o->load_kg : 0.0, o->joints, o->angle_unit,
+                     &t[n])) {
+            cli_free_trials(t, n);
+            return 1;
+        }
+        n++;
     }
     /* all trials must agree on channels and joints */
     for (size_t i = 1; i < n; i++)
@@ -403,13 +506,7 @@ int cli_load_trials(char **files, size_t n_files, const cli_trial_opts *o, cli_t
 void cli_free_trials(cli_trial *t, size_t n)
 {
     if (!t) return;
-    for (size_t i = 0; i < n; i++) {
-        free(t[i].path);
-        free(t[i].emg);
-        free(t[i].angle_rad);
-        for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(t[i].ch_name[c]);
-        for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(t[i].joint_name[j]);
-    }
+    for (size_t i = 0; i < n; i++) trial_free(&t[i]);
     free(t);
 }
 
@@ -431,20 +528,21 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
     int unit = o->angle_unit;
     if (unit == 0 && s->n_ang && names[s->ang_idx[0]] && ends_with_ci(names[s->ang_idx[0]], "_rad")) unit = 2;
     s->angle_scale = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
-    char *jn[CLI_MAX_JOINTS] = {0};
-    unsigned n_jn = split_names(o->joints, jn, CLI_MAX_JOINTS);
-    for (size_t j = 0; j < s->n_ang && n_jn == 0; j++) {
+    unsigned n_jn = 0;
+    int oom = split_names(o->joints, s->joint_name, CLI_MAX_JOINTS, &n_jn);
+    for (size_t j = 0; j < s->n_ang && n_jn == 0 && !oom; j++) {
         const char *nm = names[s->ang_idx[j]];
-        jn[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
+        s->joint_name[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
+        oom = !s->joint_name[j];
     }
-    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) s->joint_name[j] = jn[j];
-    for (size_t i = 0; i < s->n_emg; i++) {
+    for (size_t i = 0; i < s->n_emg && !oom; i++) {
         const char *nm = names[s->emg_idx[i]];
         char tmpn[32];
         snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
-        s->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn);
+        oom = !(s->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn));
     }
-    s->path = xstrdup(path);
+    if (!oom) oom = !(s->path = xstrdup(path));
+    if (oom) { cli_stream_close(s); return 1; }
     return 0;
 }
 

@@ -1,0 +1,340 @@
+/* SPDX-License-Identifier: MIT */
+/* eval.c: the k-fold evaluation protocol (eval.h): per fold the masks, calibrations and runs. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/eval.h"
+
+#define EVAL_NAN ((double)NAN)
+
+/* Everything one run of the protocol shares between its steps. */
+typedef struct eval_ctx {
+    const emgss_est_cfg *base;
+    const emgss_eval_opts *opt;
+    const emgss_eval_trial *t;
+    size_t n;
+    unsigned nj, K;
+    size_t fl;
+    emgss_eval_result *res;
+    size_t *lo, *hi;           /* [n] this fold's test blocks */
+    uint8_t **use;             /* [n][n_frames] this fold's training masks */
+    double **masked;           /* [n][n_samples * nj] the angles with the test blocks NaN */
+    emgss_calib_trial *trn;    /* [n] the trials with training frames in this fold */
+    size_t n_trn;
+    emgss_est_cfg *cfg;        /* the current calibration */
+    emgss_est_out *out;        /* [max n_frames] one run's output */
+} eval_ctx;
+
+emgss_status emgss_eval_frame_len(const emgss_est_cfg *cfg, size_t *frame_len)
+{
+    emgss_est *est = malloc(sizeof *est);
+    size_t bl = emgss_est_buf_len(cfg);
+    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_status st = EMGSS_ENOMEM;
+    if (est && buf) st = emgss_est_init(est, cfg, buf, bl);
+    if (st == EMGSS_OK) *frame_len = est->frame_len;
+    free(buf);
+    free(est);
+    return st;
+}
+
+void emgss_eval_free(emgss_eval_result *res)
+{
+    if (!res) return;
+    for (size_t i = 0; res->trial && i < res->n_trials; i++) {
+        emgss_eval_trial_result *tr = &res->trial[i];
+        free(tr->angle_rad);
+        free(tr->scored);
+        free(tr->sensor_rad);
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) free(tr->pred_rad[m]);
+    }
+    free(res->trial);
+    free(res->train_range_rad);
+    res->trial = NULL;
+    res->train_range_rad = NULL;
+    res->n_trials = 0;
+}
+
+static double *nan_array(size_t n)
+{
+    double *v = malloc((n ? n : 1) * sizeof *v);
+    if (v) for (size_t k = 0; k < n; k++) v[k] = EVAL_NAN;
+    return v;
+}
+
+/* The per-trial arrays: the reference angle, the scored frames, NaN estimates. */
+static emgss_status alloc_trials(eval_ctx *c)
+{
+    emgss_eval_result *res = c->res;
+    res->trial = calloc(c->n, sizeof *res->trial);
+    res->train_range_rad = malloc((size_t)c->K * c->nj * 2 * sizeof *res->train_range_rad);
+    if (!res->trial || !res->train_range_rad) return EMGSS_ENOMEM;
+    res->n_trials = c->n;
+    for (size_t i = 0; i < c->n; i++) {
+        emgss_eval_trial_result *tr = &res->trial[i];
+        const size_t nf = c->t[i].n_samples / c->fl, len = nf * c->nj;
+        tr->n_frames = nf;
+        tr->angle_rad = malloc((len ? len : 1) * sizeof *tr->angle_rad);
+        tr->scored = malloc(nf ? nf : 1);
+        tr->sensor_rad = nan_array(len);
+        if (!tr->angle_rad || !tr->scored || !tr->sensor_rad) return EMGSS_ENOMEM;
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+            if (!(tr->pred_rad[m] = nan_array(len))) return EMGSS_ENOMEM;
+        emgss_calib_frame_angle(c->t[i].angle_rad, nf * c->fl, c->nj, c->fl, tr->angle_rad);
+        for (size_t k = 0; k < nf; k++) tr->scored[k] = k >= res->guard.skip_start;
+    }
+    return EMGSS_OK;
+}
+
+/* The working arrays of the fold loop. */
+static emgss_status alloc_work(eval_ctx *c)
+{
+    size_t max_nf = 1;
+    c->lo = calloc(c->n, sizeof *c->lo);
+    c->hi = calloc(c->n, sizeof *c->hi);
+    c->use = calloc(c->n, sizeof *c->use);
+    c->masked = calloc(c->n, sizeof *c->masked);
+    c->trn = calloc(c->n, sizeof *c->trn);
+    c->cfg = malloc(sizeof *c->cfg);
+    if (!c->lo || !c->hi || !c->use || !c->masked || !c->trn || !c->cfg) return EMGSS_ENOMEM;
+    for (size_t i = 0; i < c->n; i++) {
+        const size_t nf = c->res->trial[i].n_frames, ns = c->t[i].n_samples * c->nj;
+        if (nf > max_nf) max_nf = nf;
+        c->use[i] = malloc(nf ? nf : 1);
+        c->masked[i] = malloc((ns ? ns : 1) * sizeof *c->masked[i]);
+        if (!c->use[i] || !c->masked[i]) return EMGSS_ENOMEM;
+    }
+    c->out = malloc(max_nf * sizeof *c->out);
+    return c->out ? EMGSS_OK : EMGSS_ENOMEM;
+}
+
+static void free_work(eval_ctx *c)
+{
+    for (size_t i = 0; i < c->n; i++) {
+        if (c->use) free(c->use[i]);
+        if (c->masked) free(c->masked[i]);
+    }
+    free(c->lo); free(c->hi); free(c->use); free(c->masked); free(c->trn); free(c->cfg); free(c->out);
+}
+
+/* Fold f: the test blocks, the training masks, the masked angles and the trials that train
+ * (those with at least 2 s of training frames). */
+static void fold_setup(eval_ctx *c, unsigned f)
+{
+    c->n_trn = 0;
+    for (size_t i = 0; i < c->n; i++) {
+        const size_t nf = c->res->trial[i].n_frames, ns = c->t[i].n_samples;
+        emgss_eval_fold_bounds(c->opt->split, c->K, i, f, nf, &c->lo[i], &c->hi[i]);
+        memcpy(c->masked[i], c->t[i].angle_rad, ns * c->nj * sizeof *c->masked[i]);
+        for (size_t s = c->lo[i] * c->fl; s < c->hi[i] * c->fl && s < ns; s++)
+            for (unsigned j = 0; j < c->nj; j++) c->masked[i][s * c->nj + j] = EVAL_NAN;
+        emgss_eval_train_mask(nf, c->lo[i], c->hi[i], &c->res->guard, c->use[i]);
+        size_t cnt = 0;
+        for (size_t k = 0; k < nf; k++) cnt += c->use[i][k];
+        if ((double)cnt * c->base->frame_s < 2.0) continue;
+        emgss_calib_trial *ct = &c->trn[c->n_trn++];
+        ct->emg = c->t[i].emg;
+        ct->n_samples = ns;
+        ct->angle_rad = c->masked[i];
+        ct->load_kg = c->t[i].load_kg;
+        ct->use_frame = c->use[i];
+    }
+}
+
+/* The mean baseline of fold f (over every trial's training frames outside its block, with
+ * every joint's angle finite) and the fold's training range. */
+static void fold_mean(eval_ctx *c, unsigned f)
+{
+    const unsigned nj = c->nj;
+    double sm[EMGSS_EST_MAX_JOINTS] = {0}, *range = c->res->train_range_rad + (size_t)f * nj * 2;
+    size_t cnt = 0;
+    for (size_t i = 0; i < c->n; i++) {
+        const emgss_eval_trial_result *tr = &c->res->trial[i];
+        for (size_t k = 0; k < tr->n_frames; k++) {
+            if (!c->use[i][k] || (k >= c->lo[i] && k < c->hi[i])) continue;
+            int ok = 1;
+            for (unsigned j = 0; j < nj; j++) if (!isfinite(tr->angle_rad[k * nj + j])) ok = 0;
+            if (!ok) continue;
+            for (unsigned j = 0; j < nj; j++) {
+                double v = tr->angle_rad[k * nj + j];
+                sm[j] += v;
+                if (!cnt || v < range[2 * j]) range[2 * j] = v;
+                if (!cnt || v > range[2 * j + 1]) range[2 * j + 1] = v;
+            }
+            cnt++;
+        }
+    }
+    if (!cnt) for (unsigned j = 0; j < nj; j++) range[2 * j] = range[2 * j + 1] = EVAL_NAN;
+    for (size_t i = 0; i < c->n; i++)
+        for (size_t k = c->lo[i]; k < c->hi[i]; k++)
+            for (unsigned j = 0; j < nj; j++)
+                c->res->trial[i].pred_rad[EMGSS_EVAL_MEAN][k * nj + j] = cnt ? sm[j] / (double)cnt : EVAL_NAN;
+}
+
+/* The calibration of a method on this fold's training trials into c->cfg (hmm runs the
+ * paper's model calibrated for ukf, so it calibrates nothing). */
+static emgss_status calibrate(eval_ctx *c, emgss_eval_method m)
+{
+    emgss_calib_opts o;
+    if (m == EMGSS_EVAL_HMM) return EMGSS_OK;
+    emgss_calib_opts_default(&o, m == EMGSS_EVAL_UKF || m == EMGSS_EVAL_UKF_IRL ? EMGSS_CALIB_PAPER : EMGSS_CALIB_EMGSS);
+    o.irl = m == EMGSS_EVAL_UKF ? 0 : m == EMGSS_EVAL_UKF_IRL ? 1 : c->opt->irl;
+    if (m == EMGSS_EVAL_RIDGE) {
+        /* the plain ridge regression of log-features: linear, of the current angle */
+        o.ridge_lags = EMGSS_EVAL_RIDGE_LAGS;
+        o.ridge_lag_step = EMGSS_EVAL_RIDGE_STEP;
+        o.ridge_quad = 0;
+        o.ridge_lead = 0;
+    }
+    emgss_calib_report rep;
+    return emgss_calib_run(c->base, &o, c->trn, c->n_trn, c->cfg, &rep);
+}
+
+/* Trial i through the estimator, causally, the state restarting at frame `start`; frames
+ * into c->out, their number into *got. */
+static emgss_status run_trial(eval_ctx *c, const emgss_est_cfg *cfg, size_t i, size_t start, size_t *got)
+{
+    const emgss_eval_trial *t = &c->t[i];
+    const emgss_eval_trial_result *tr = &c->res->trial[i];
+    emgss_est *est = malloc(sizeof *est);
+    size_t bl = emgss_est_buf_len(cfg), nf = tr->n_frames, done = 0;
+    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_status st = EMGSS_ENOMEM;
+    if (!est || !buf) goto out;
+    if ((st = emgss_est_init(est, cfg, buf, bl)) != EMGSS_OK) goto out;
+    st = EMGSS_EINVAL;
+    if (est->frame_len != c->fl) goto out;
+    st = EMGSS_OK;
+    if (start > 0) done = emgss_est_process(est, t->emg, start * c->fl, c->out, nf);
+    if (done == start) {
+        /* restart from the prior, or with the measured angle (velocity, acceleration 0) */
+        emgss_real x[EMGSS_UKF_MAX_N];
+        memcpy(x, cfg->x0, sizeof x);
+        if (c->opt->init == EMGSS_EVAL_INIT_MEASURED)
+            for (unsigned j = 0; j < cfg->n_joints && j < c->nj; j++) {
+                double a = tr->angle_rad[start * c->nj + j];
+                if (isfinite(a)) x[3 * j + 2] = (emgss_real)a;
+                x[3 * j] = x[3 * j + 1] = 0;
+            }
+        (void)emgss_est_set_state(est, x, NULL);
+        if (start < nf)
+            done += emgss_est_process(est, t->emg + start * c->fl * cfg->n_ch, (nf - start) * c->fl, c->out + start,
+                                      nf - start);
+    }
+    *got = done;
+out:
+    free(buf);
+    free(est);
+    return st;
+}
+
+/* Method m's estimates in this fold's test blocks from c->cfg. */
+static emgss_status run_method(eval_ctx *c, emgss_eval_method m)
+{
+    emgss_est_cfg run_cfg = *c->cfg;
+    run_cfg.open_loop = (uint8_t)(m == EMGSS_EVAL_HMM);
+    const unsigned nj = c->nj;
+    for (size_t i = 0; i < c->n; i++) {
+        if (c->lo[i] == c->hi[i]) continue;
+        emgss_eval_trial_result *tr = &c->res->trial[i];
+        size_t got = 0;
+        run_cfg.load_kg = c->t[i].load_kg;
+        emgss_status st = run_trial(c, &run_cfg, i, c->lo[i], &got);
+        if (st != EMGSS_OK) return st;
+        for (size_t k = c->lo[i]; k < c->hi[i] && k < got; k++) {
+            const emgss_est_out *o = &c->out[k];
+            const int ridge_ok = (o->flags & EMGSS_EST_FLAG_RIDGE_VALID) != 0;
+            for (unsigned j = 0; j < nj; j++) {
+                if (m == EMGSS_EVAL_RIDGE)
+                    tr->pred_rad[m][k * nj + j] = ridge_ok ? (double)o->ridge_angle_rad[j] : EVAL_NAN;
+                else
+                    tr->pred_rad[m][k * nj + j] = (double)o->angle_rad[j];
+                if (m == EMGSS_EVAL_EMGSS && ridge_ok) tr->sensor_rad[k * nj + j] = (double)o->ridge_angle_rad[j];
+            }
+        }
+    }
+    return EMGSS_OK;
+}
+
+/* One fold: masks, mean, then every calibrated method in order (ukf before hmm, which runs
+ * ukf's model open loop). */
+static emgss_status run_fold(eval_ctx *c, unsigned f)
+{
+    static const emgss_eval_method order[] = {EMGSS_EVAL_UKF, EMGSS_EVAL_HMM, EMGSS_EVAL_UKF_IRL, EMGSS_EVAL_RIDGE,
+                                              EMGSS_EVAL_EMGSS};
+    fold_setup(c, f);
+    fold_mean(c, f);
+    for (size_t r = 0; r < sizeof order / sizeof order[0]; r++) {
+        const emgss_eval_method m = order[r];
+        if (!c->res->ran[m]) continue;
+        c->res->failed_method = m;
+        if (c->n_trn == 0) return EMGSS_ENUMERIC;
+        emgss_status st = calibrate(c, m);
+        if (st == EMGSS_OK) st = run_method(c, m);
+        if (st != EMGSS_OK) return st;
+    }
+    return EMGSS_OK;
+}
+
+static emgss_status check_args(const emgss_est_cfg *base, const emgss_eval_opts *opt, const emgss_eval_trial *trials,
+                               size_t n_trials)
+{
+    if (!base || !opt || !trials || n_trials == 0) return EMGSS_EINVAL;
+    if (opt->n_folds < 2 || opt->n_folds > 100) return EMGSS_EINVAL;
+    if (opt->split != EMGSS_EVAL_SPLIT_BLOCKS && opt->split != EMGSS_EVAL_SPLIT_TRIALS) return EMGSS_EINVAL;
+    if (opt->init != EMGSS_EVAL_INIT_PRIOR && opt->init != EMGSS_EVAL_INIT_MEASURED) return EMGSS_EINVAL;
+    if (opt->split == EMGSS_EVAL_SPLIT_TRIALS && n_trials < 2) return EMGSS_EINVAL;
+    if (base->n_joints == 0 || base->n_joints > EMGSS_EST_MAX_JOINTS) return EMGSS_EINVAL;
+    for (size_t i = 0; i < n_trials; i++)
+        if (!trials[i].emg || !trials[i].angle_rad || !(trials[i].load_kg >= 0)) return EMGSS_EINVAL;
+    return EMGSS_OK;
+}
+
+emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *opt, const emgss_eval_trial *trials,
+                            size_t n_trials, emgss_eval_result *res)
+{
+    eval_ctx c;
+    memset(&c, 0, sizeof c);
+    if (!res) return EMGSS_EINVAL;
+    memset(res, 0, sizeof *res);
+    emgss_status st = check_args(base, opt, trials, n_trials);
+    if (st != EMGSS_OK) return st;
+    c.base = base;
+    c.opt = opt;
+    c.t = trials;
+    c.n = n_trials;
+    c.nj = base->n_joints;
+    c.K = opt->n_folds;
+    if (opt->split == EMGSS_EVAL_SPLIT_TRIALS && c.K > n_trials) c.K = (unsigned)n_trials;
+    c.res = res;
+    if ((st = emgss_eval_frame_len(base, &c.fl)) != EMGSS_OK) return st;
+    res->n_joints = c.nj;
+    res->n_folds = c.K;
+    res->split = opt->split;
+    res->init = opt->init;
+    res->frame_len = c.fl;
+    res->guard = emgss_eval_guard_of(base, c.fl);
+    for (size_t i = 1; i < n_trials; i++)
+        if (fabs(trials[i].load_kg - trials[0].load_kg) > 1e-9) res->loads_differ = 1;
+    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) res->ran[m] = m != EMGSS_EVAL_UKF_IRL || res->loads_differ;
+    st = alloc_trials(&c);
+    if (st == EMGSS_OK) st = alloc_work(&c);
+    for (unsigned f = 0; f < c.K && st == EMGSS_OK; f++) {
+        st = run_fold(&c, f);
+        if (st != EMGSS_OK) res->failed_fold = f + 1;
+    }
+    free_work(&c);
+    if (st != EMGSS_OK) {
+        emgss_eval_free(res);
+        return st;
+    }
+    res->failed_method = EMGSS_EVAL_MEAN;
+    for (size_t i = 0; i < n_trials; i++) {
+        emgss_eval_trial_result *tr = &res->trial[i];
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+            for (unsigned j = 0; j < c.nj; j++)
+                tr->score[m][j] = emgss_eval_score_of(tr->pred_rad[m], tr->angle_rad, tr->scored, tr->n_frames, c.nj, j);
+    }
+    return EMGSS_OK;
+}
