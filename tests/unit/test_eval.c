@@ -1,0 +1,295 @@
+/* SPDX-License-Identifier: MIT */
+/* test_eval.c: the evaluation protocol (eval.h): folds, guards, scoring, init modes, a run. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/eval.h"
+#include "emgss/sim.h"
+#include "xt.h"
+
+XT_MAIN_DEFS
+
+/* Blocks: for every n and K the K blocks are contiguous, in order, and cover [0, n) once. */
+static void test_fold_bounds_blocks(void)
+{
+    static const size_t ns[] = {0, 1, 4, 7, 100, 1001, 123457};
+    static const unsigned ks[] = {2, 3, 5, 7, 100};
+    for (size_t a = 0; a < sizeof ns / sizeof *ns; a++)
+        for (size_t b = 0; b < sizeof ks / sizeof *ks; b++) {
+            const size_t n = ns[a];
+            const unsigned K = ks[b];
+            unsigned char *hits = calloc(n ? n : 1, 1);
+            XT_REQUIRE(hits);
+            size_t expect_lo = 0;
+            for (unsigned f = 0; f < K; f++) {
+                size_t lo, hi;
+                emgss_eval_fold_bounds(EMGSS_EVAL_SPLIT_BLOCKS, K, 3, f, n, &lo, &hi);
+                XT_EQ_INT(lo, expect_lo);
+                XT_CHECK(lo <= hi && hi <= n);
+                /* blocks differ in length by at most one frame */
+                XT_CHECK(hi - lo == n / K || hi - lo == n / K + 1);
+                for (size_t k = lo; k < hi; k++) hits[k]++;
+                expect_lo = hi;
+            }
+            XT_EQ_INT(expect_lo, n);
+            int once = 1;
+            for (size_t k = 0; k < n; k++) once &= hits[k] == 1;
+            XT_CHECK_MSG(once, "n %zu K %u", n, K);
+            free(hits);
+        }
+}
+
+/* Trials: each of 1100 trials (more than the old fixed 1024) is tested whole in exactly one
+ * fold, i mod K, and not at all in the others. */
+static void test_fold_bounds_trials(void)
+{
+    const size_t n_trials = 1100;
+    static const unsigned ks[] = {2, 5, 100};
+    for (size_t b = 0; b < sizeof ks / sizeof *ks; b++) {
+        const unsigned K = ks[b];
+        int ok = 1;
+        for (size_t i = 0; i < n_trials; i++) {
+            const size_t nf = 50 + i % 13;
+            unsigned tested = 0;
+            for (unsigned f = 0; f < K; f++) {
+                size_t lo, hi;
+                emgss_eval_fold_bounds(EMGSS_EVAL_SPLIT_TRIALS, K, i, f, nf, &lo, &hi);
+                if (lo < hi) {
+                    tested++;
+                    ok &= lo == 0 && hi == nf && f == i % K;
+                } else {
+                    ok &= lo == nf && hi == nf;
+                }
+            }
+            ok &= tested == 1;
+        }
+        XT_CHECK_MSG(ok, "K %u", K);
+    }
+}
+
+/* The guard rule, stated independently of the code: a training frame k before a test block
+ * [lo, hi) must have its smoothed angle (k +- EMGSS_EVAL_SMOOTH_GUARD) clear of the block; one
+ * after it must have its whole feature history (the read-out's span, the WC window, the
+ * calibration's largest activation delay, 4 frames) and that history's smoothed angle clear of
+ * it. And a frame of the block is never a training frame. */
+static void test_guards(void)
+{
+    emgss_est_cfg base;
+    emgss_calib_opts dopt;
+    emgss_calib_opts_default(&dopt, EMGSS_CALIB_EMGSS);
+    static const unsigned wcs[] = {0, 20, 50, 400};
+    for (size_t w = 0; w < sizeof wcs / sizeof *wcs; w++) {
+        emgss_est_cfg_default(&base, 4, 1, 2000.0);
+        base.wc_window = wcs[w];
+        const size_t fl = 20;
+        XT_EQ_INT(emgss_eval_frame_len(&base, &(size_t){0}), EMGSS_OK);
+        const emgss_eval_guard g = emgss_eval_guard_of(&base, fl);
+        const size_t history = (size_t)(dopt.ridge_lags - 1) * dopt.ridge_lag_step + (wcs[w] + fl - 1) / fl + 4u;
+        XT_CHECK(g.before >= EMGSS_EVAL_SMOOTH_GUARD);
+        XT_CHECK(g.skip_start >= history - 4u);
+        const size_t n = 2000;
+        uint8_t *use = malloc(n);
+        XT_REQUIRE(use);
+        static const size_t los[] = {0, 10, 400, 1500, 1990, 2000};
+        static const size_t lens[] = {0, 1, 100, 400};
+        int ok = 1;
+        for (size_t a = 0; a < sizeof los / sizeof *los; a++)
+            for (size_t b = 0; b < sizeof lens / sizeof *lens; b++) {
+                size_t lo = los[a], hi = lo + lens[b] > n ? n : lo + lens[b];
+                emgss_eval_train_mask(n, lo, hi, &g, use);
+                size_t n_use = 0;
+                for (size_t k = 0; k < n; k++) {
+                    if (!use[k]) continue;
+                    n_use++;
+                    if (lo == hi) continue;
+                    ok &= !(k >= lo && k < hi);
+                    if (k < lo) ok &= k + EMGSS_EVAL_SMOOTH_GUARD < lo;
+                    else ok &= k >= history + EMGSS_EVAL_SMOOTH_GUARD && k - history - EMGSS_EVAL_SMOOTH_GUARD >= hi;
+                }
+                if (lo == hi) ok &= n_use == n; /* nothing tested: everything trains */
+                /* not more conservative than the rule: frames well clear of the block train */
+                if (lo > g.before + 1) ok &= use[0] == 1;
+                if (hi + g.after < n) ok &= use[hi + g.after] == 1;
+            }
+        XT_CHECK_MSG(ok, "wc_window %u", wcs[w]);
+        free(use);
+    }
+}
+
+/* Scoring on constructed predictions with known RMSE and CC. */
+static void test_score(void)
+{
+    /* two joints interleaved; joint 0: p = [0 1 2 4], r = [0 1 2 3]: RMSE 0.5,
+     * CC = 6.5 / sqrt(8.75 * 5); joint 1: p = r + 0.25: RMSE 0.25, CC 1 */
+    const double r[] = {0, 10, 1, 11, 2, 12, 3, 13};
+    const double p[] = {0, 10.25, 1, 11.25, 2, 12.25, 4, 13.25};
+    const uint8_t all[] = {1, 1, 1, 1};
+    emgss_eval_score s = emgss_eval_score_of(p, r, all, 4, 2, 0);
+    XT_EQ_INT(s.n, 4);
+    XT_NEAR(s.rmse_rad, 0.5, 1e-15, 0);
+    XT_NEAR(s.cc, 6.5 / sqrt(8.75 * 5.0), 1e-14, 0);
+    s = emgss_eval_score_of(p, r, all, 4, 2, 1);
+    XT_NEAR(s.rmse_rad, 0.25, 1e-13, 0);
+    XT_NEAR(s.cc, 1.0, 1e-12, 0);
+    /* unscored and non-finite frames are skipped: frames 0..2 of joint 0 match exactly */
+    const uint8_t first3[] = {1, 1, 1, 0};
+    s = emgss_eval_score_of(p, r, first3, 4, 2, 0);
+    XT_EQ_INT(s.n, 3);
+    XT_NEAR(s.rmse_rad, 0.0, 1e-15, 0);
+    XT_NEAR(s.cc, 1.0, 1e-12, 0);
+    const double pn[] = {NAN, 0, 1, 0, 2, 0, 4, 0};
+    s = emgss_eval_score_of(pn, r, all, 4, 2, 0);
+    XT_EQ_INT(s.n, 3);
+    XT_NEAR(s.rmse_rad, sqrt(1.0 / 3.0), 1e-15, 0);
+    /* anti-correlated; a constant prediction has no CC; fewer than 2 frames: NaN */
+    const double pa[] = {3, 0, 2, 0, 1, 0, 0, 0};
+    s = emgss_eval_score_of(pa, r, all, 4, 2, 0);
+    XT_NEAR(s.cc, -1.0, 1e-12, 0);
+    XT_NEAR(s.rmse_rad, sqrt((9.0 + 1.0 + 1.0 + 9.0) / 4.0), 1e-15, 0);
+    const double pc[] = {1, 0, 1, 0, 1, 0, 1, 0};
+    s = emgss_eval_score_of(pc, r, all, 4, 2, 0);
+    XT_CHECK(isnan(s.cc));
+    XT_NEAR(s.rmse_rad, sqrt((1.0 + 0.0 + 1.0 + 4.0) / 4.0), 1e-15, 0);
+    const uint8_t one[] = {1, 0, 0, 0};
+    s = emgss_eval_score_of(p, r, one, 4, 2, 0);
+    XT_CHECK(isnan(s.rmse_rad) && isnan(s.cc) && s.n == 1);
+    /* mean and sample SD over the finite values */
+    const double v[] = {1, NAN, 2, 3, INFINITY};
+    double m, sd;
+    emgss_eval_mean_sd(v, 5, &m, &sd);
+    XT_NEAR(m, 2.0, 1e-15, 0);
+    XT_NEAR(sd, 1.0, 1e-15, 0);
+    emgss_eval_mean_sd(v, 1, &m, &sd);
+    XT_NEAR(m, 1.0, 0, 0);
+    XT_NEAR(sd, 0.0, 0, 0);
+    XT_CHECK(strcmp(emgss_eval_method_name(EMGSS_EVAL_UKF_IRL), "ukf_irl") == 0);
+    XT_CHECK(strcmp(emgss_eval_method_name(EMGSS_EVAL_N_METHODS), "?") == 0);
+}
+
+typedef struct sim_trial { emgss_real *emg; double *angle; size_t n; } sim_trial;
+
+static sim_trial simulate(uint64_t seed, double load_kg, emgss_est_cfg *base)
+{
+    emgss_sim_cfg c;
+    emgss_sim_layout lay;
+    emgss_sim_cfg_default(&c, EMGSS_SIM_KNEE);
+    c.fs_hz = 1000;
+    c.duration_s = 12;
+    c.seed = seed;
+    c.load_kg = load_kg;
+    XT_REQUIRE(emgss_sim_layout_of(&c, &lay) == EMGSS_OK);
+    double *emg = malloc(lay.n_samples * lay.n_ch * sizeof *emg);
+    sim_trial t = {malloc(lay.n_samples * lay.n_ch * sizeof *t.emg), malloc(lay.n_samples * sizeof *t.angle),
+                   lay.n_samples};
+    XT_REQUIRE(emg && t.emg && t.angle);
+    emgss_sim_out o = {emg, t.angle, NULL, NULL, NULL};
+    XT_REQUIRE(emgss_sim_run(&c, &o) == EMGSS_OK);
+    for (size_t i = 0; i < lay.n_samples * lay.n_ch; i++) t.emg[i] = (emgss_real)emg[i];
+    free(emg);
+    emgss_est_cfg_default(base, (uint16_t)lay.n_ch, 1, c.fs_hz);
+    return t;
+}
+
+/* Argument checks: each refused with EMGSS_EINVAL and nothing to free. */
+static void test_rejects(const emgss_est_cfg *base, const emgss_eval_trial *tr)
+{
+    emgss_eval_opts o;
+    emgss_eval_result res;
+    emgss_eval_opts_default(&o);
+    o.n_folds = 1;
+    XT_EQ_INT(emgss_eval_run(base, &o, tr, 2, &res), EMGSS_EINVAL);
+    o.n_folds = 101;
+    XT_EQ_INT(emgss_eval_run(base, &o, tr, 2, &res), EMGSS_EINVAL);
+    emgss_eval_opts_default(&o);
+    o.split = EMGSS_EVAL_SPLIT_TRIALS;
+    XT_EQ_INT(emgss_eval_run(base, &o, tr, 1, &res), EMGSS_EINVAL);
+    emgss_eval_opts_default(&o);
+    XT_EQ_INT(emgss_eval_run(base, &o, tr, 0, &res), EMGSS_EINVAL);
+    emgss_eval_trial bad = tr[0];
+    bad.angle_rad = NULL;
+    XT_EQ_INT(emgss_eval_run(base, &o, &bad, 1, &res), EMGSS_EINVAL);
+    emgss_est_cfg b2 = *base;
+    b2.fs_hz = 1024; /* 10.24 samples per 10 ms frame */
+    XT_EQ_INT(emgss_eval_run(&b2, &o, tr, 2, &res), EMGSS_EINVAL);
+    XT_CHECK(res.trial == NULL);
+    emgss_eval_free(&res);
+}
+
+/* A small run: 2 simulated trials at different loads, 3 folds. */
+static void test_run(void)
+{
+    emgss_est_cfg base;
+    sim_trial s[2] = {simulate(11, 0, &base), simulate(12, 3, &base)};
+    emgss_eval_trial tr[2];
+    for (int i = 0; i < 2; i++) {
+        tr[i].emg = s[i].emg;
+        tr[i].n_samples = s[i].n;
+        tr[i].angle_rad = s[i].angle;
+        tr[i].load_kg = i ? 3.0 : 0.0;
+    }
+    test_rejects(&base, tr);
+    emgss_eval_opts o;
+    emgss_eval_opts_default(&o);
+    o.n_folds = 3;
+    emgss_eval_result res, rm;
+    XT_REQUIRE(emgss_eval_run(&base, &o, tr, 2, &res) == EMGSS_OK);
+    o.init = EMGSS_EVAL_INIT_MEASURED;
+    XT_REQUIRE(emgss_eval_run(&base, &o, tr, 2, &rm) == EMGSS_OK);
+    XT_EQ_INT(res.n_trials, 2);
+    XT_EQ_INT(res.n_folds, 3);
+    XT_EQ_INT(res.frame_len, 10);
+    XT_CHECK(res.loads_differ);
+    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) XT_CHECK(res.ran[m]);
+    double gap_prior = 0, gap_measured = 0;
+    for (size_t i = 0; i < 2; i++) {
+        const emgss_eval_trial_result *t = &res.trial[i];
+        XT_EQ_INT(t->n_frames, 1200);
+        /* every frame has a finite estimate (each tested once), the scored ones counted */
+        int finite = 1;
+        size_t n_scored = 0;
+        for (size_t k = 0; k < t->n_frames; k++) {
+            finite &= isfinite(t->pred_rad[EMGSS_EVAL_EMGSS][k]) && isfinite(t->pred_rad[EMGSS_EVAL_MEAN][k]) &&
+                      isfinite(t->pred_rad[EMGSS_EVAL_HMM][k]);
+            n_scored += t->scored[k];
+        }
+        XT_CHECK(finite);
+        XT_EQ_INT(n_scored, t->n_frames - res.guard.skip_start);
+        XT_EQ_INT(t->score[EMGSS_EVAL_EMGSS][0].n, n_scored);
+        /* the headline ordering on simulated data: emgss beats the mean and the paper's UKF */
+        XT_CHECK(t->score[EMGSS_EVAL_EMGSS][0].rmse_rad < t->score[EMGSS_EVAL_MEAN][0].rmse_rad);
+        XT_CHECK(t->score[EMGSS_EVAL_EMGSS][0].rmse_rad < t->score[EMGSS_EVAL_UKF][0].rmse_rad);
+        XT_CHECK(t->score[EMGSS_EVAL_EMGSS][0].cc > 0.8);
+        /* init modes: open loop, the first frame of a block starts near the measured angle
+         * only with INIT_MEASURED; the blocks of --blocks tile the trial */
+        size_t covered = 0;
+        for (unsigned f = 0; f < res.n_folds; f++) {
+            emgss_eval_block b;
+            XT_REQUIRE(emgss_eval_block_of(&res, i, f, 0, &b) == EMGSS_OK);
+            XT_EQ_INT(b.first, covered);
+            covered += b.len;
+            const size_t k = b.first;
+            gap_prior += fabs(t->pred_rad[EMGSS_EVAL_HMM][k] - t->angle_rad[k]);
+            gap_measured += fabs(rm.trial[i].pred_rad[EMGSS_EVAL_HMM][k] - t->angle_rad[k]);
+        }
+        XT_EQ_INT(covered, t->n_frames);
+        XT_CHECK(emgss_eval_angle_sd(&res, i, 0) > 0.1);
+    }
+    XT_CHECK_MSG(gap_measured < 0.5 * gap_prior, "first-frame gap measured %g, prior %g rad", gap_measured, gap_prior);
+    emgss_eval_block b;
+    XT_EQ_INT(emgss_eval_block_of(&res, 2, 0, 0, &b), EMGSS_EINVAL);
+    emgss_eval_free(&res);
+    emgss_eval_free(&rm);
+    emgss_eval_free(&rm); /* idempotent */
+    for (int i = 0; i < 2; i++) { free(s[i].emg); free(s[i].angle); }
+}
+
+int main(void)
+{
+    test_fold_bounds_blocks();
+    test_fold_bounds_trials();
+    test_guards();
+    test_score();
+    test_run();
+    return XT_DONE();
+}
