@@ -18,182 +18,253 @@ static const char help_head[] =
     "docs/estimator.md). --plot draws the estimate (and the measured angle, when the trial\n"
     "has one) as SVG.\n\n";
 
-int cmd_estimate(int argc, char **argv)
-{
+#define R2D 57.29577951308232
+enum { BLOCK_FRAMES = 100 };
+
+typedef struct est_args {
     cli_trial_opts to;
-    memset(&to, 0, sizeof to);
-    const char *model = NULL, *out = NULL, *plot = NULL, *file = NULL;
-    int init_measured = 0;
+    const char *model, *out, *plot, *file;
+    int init_measured;
+} est_args;
+
+/* 0 parsed, 1 --help printed, 2 usage error (printed). */
+static int parse_args(int argc, char **argv, est_args *a)
+{
     for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        const char *o = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         int used = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); return 0; }
-        if (!strcmp(a, "-o") || !strcmp(a, "--model") || !strcmp(a, "--plot") || !strcmp(a, "--init")) {
-            if (!val) { cli_error("%s needs a value", a); return 2; }
-            if (!strcmp(a, "-o")) out = val;
-            else if (!strcmp(a, "--model")) model = val;
-            else if (!strcmp(a, "--plot")) plot = val;
-            else if (!strcmp(val, "measured")) init_measured = 1;
-            else if (!strcmp(val, "prior")) init_measured = 0;
+        if (!strcmp(o, "--help") || !strcmp(o, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); return 1; }
+        if (!strcmp(o, "-o") || !strcmp(o, "--model") || !strcmp(o, "--plot") || !strcmp(o, "--init")) {
+            if (!val) { cli_error("%s needs a value", o); return 2; }
+            if (!strcmp(o, "-o")) a->out = val;
+            else if (!strcmp(o, "--model")) a->model = val;
+            else if (!strcmp(o, "--plot")) a->plot = val;
+            else if (!strcmp(val, "measured")) a->init_measured = 1;
+            else if (!strcmp(val, "prior")) a->init_measured = 0;
             else { cli_error("--init: '%s' is not prior or measured", val); return 2; }
             i++;
             continue;
         }
-        if (cli_parse_trial_opt(a, val, &to, &used)) return 2;
+        if (cli_parse_trial_opt(o, val, &a->to, &used)) return 2;
         if (used) { i += used - 1; continue; }
-        if (a[0] == '-' && a[1]) { cli_error("estimate: unknown option '%s' (see emgss estimate --help)", a); return 2; }
-        if (file) { cli_error("estimate: one TRIAL at a time ('%s' and '%s')", file, a); return 2; }
-        file = a;
+        if (o[0] == '-' && o[1]) { cli_error("estimate: unknown option '%s' (see emgss estimate --help)", o); return 2; }
+        if (a->file) { cli_error("estimate: one TRIAL at a time ('%s' and '%s')", a->file, o); return 2; }
+        a->file = o;
     }
-    if (!model || !file || !out) { cli_error("estimate: give --model MODEL TRIAL -o OUT.csv"); return 2; }
-    emgss_est_cfg *cfg = malloc(sizeof *cfg);
-    emgss_io_err err;
-    if (!cfg) return 1;
-    if (emgss_model_read(model, cfg, &err) != EMGSS_OK) { cli_print_err(&err); free(cfg); return 1; }
-    if (!(to.fs_hz > 0)) to.fs_hz = cfg->fs_hz;
-    if (to.has_load) cfg->load_kg = to.load_kg;
-    int rc = 1;
-    emgss_io_writer w;
-    int w_open = 0;
-    const double r2d = 57.29577951308232;
-    const unsigned nj = cfg->n_joints, nch = cfg->n_ch;
-    const size_t fl = (size_t)(cfg->fs_hz * cfg->frame_s + 0.5);
-    enum { BLOCK_FRAMES = 100 };
-    emgss_est *est = malloc(sizeof *est);
-    size_t bl = emgss_est_buf_len(cfg);
-    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
-    emgss_real *blk = malloc(BLOCK_FRAMES * fl * nch * sizeof *blk);
-    double *ang_blk = malloc(BLOCK_FRAMES * fl * CLI_MAX_JOINTS * sizeof *ang_blk);
-    emgss_est_out *o = malloc(BLOCK_FRAMES * sizeof *o);
-    double *plot_est = NULL, *plot_meas = NULL, *plot_sd = NULL;
-    size_t plot_cap = 0, nf = 0;
-    cli_trial *t = NULL;
-    size_t nt = 0;
+    if (!a->model || !a->file || !a->out) { cli_error("estimate: give --model MODEL TRIAL -o OUT.csv"); return 2; }
+    return 0;
+}
+
+/* The run's state: the estimator, the input (streamed rows or a loaded trial), one block. */
+typedef struct est_run {
+    const est_args *a;
+    emgss_est_cfg *cfg;
+    emgss_est *est;
+    emgss_real *buf, *blk;     /* estimator buffer; one block of rows [BLOCK_FRAMES fl n_ch] */
+    double *ang_blk;           /* the block's angles [BLOCK_FRAMES fl CLI_MAX_JOINTS] */
+    emgss_est_out *o;          /* [BLOCK_FRAMES] */
+    size_t fl, n_ang, row_total, nf;
+    int streaming;
     cli_stream st;
-    int streaming = !to.angles_file && !cli_is_manifest(file);
-    memset(&st, 0, sizeof st);
-    if (!est || !buf || !blk || !ang_blk || !o) { cli_error("out of memory"); goto done; }
-    if (emgss_est_init(est, cfg, buf, bl) != EMGSS_OK) { cli_error("%s: model rejected by the estimator", model); goto done; }
-    /* Rows stream from the file in blocks of 1 s: memory does not grow with the file (only
-     * --plot keeps one value per frame). --angles and manifests load the trial first. */
-    size_t n_ang = 0;
+    cli_trial *t;
+    size_t nt;
     const char *const *jnames;
-    if (streaming) {
-        if (cli_stream_open(file, &to, &st)) goto done;
-        if (st.n_emg != nch) { cli_error("%s has %zu EMG channels, the model %u", file, st.n_emg, nch); goto done; }
-        n_ang = st.n_ang;
-        jnames = (const char *const *)st.joint_name;
-    } else {
-        char *files[1] = {(char *)file};
-        if (cli_load_trials(files, 1, &to, &t, &nt)) goto done;
-        if (t[0].n_ch != nch || t[0].fs_hz != cfg->fs_hz) {
-            cli_error("%s: %u channels at %g Hz, the model wants %u at %g Hz", file, t[0].n_ch, t[0].fs_hz, nch, cfg->fs_hz);
-            goto done;
-        }
-        n_ang = t[0].angle_rad ? t[0].n_joints : 0;
-        jnames = (const char *const *)t[0].joint_name;
+    double *plot_est, *plot_meas, *plot_sd;
+    size_t plot_cap;
+} est_run;
+
+/* Model, estimator and block buffers; the frame length is the estimator's. 0 or 1 (printed). */
+static int run_setup(est_run *r)
+{
+    emgss_io_err err;
+    if (!(r->cfg = malloc(sizeof *r->cfg))) { cli_error("out of memory"); return 1; }
+    if (emgss_model_read(r->a->model, r->cfg, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
+    if (r->a->to.has_load) r->cfg->load_kg = r->a->to.load_kg;
+    size_t bl = emgss_est_buf_len(r->cfg);
+    r->est = malloc(sizeof *r->est);
+    r->buf = malloc((bl ? bl : 1) * sizeof *r->buf);
+    if (!r->est || !r->buf) { cli_error("out of memory"); return 1; }
+    if (emgss_est_init(r->est, r->cfg, r->buf, bl) != EMGSS_OK) { cli_error("%s: model rejected by the estimator", r->a->model); return 1; }
+    r->fl = r->est->frame_len;
+    r->blk = malloc(BLOCK_FRAMES * r->fl * r->cfg->n_ch * sizeof *r->blk);
+    r->ang_blk = malloc(BLOCK_FRAMES * r->fl * CLI_MAX_JOINTS * sizeof *r->ang_blk);
+    r->o = malloc(BLOCK_FRAMES * sizeof *r->o);
+    if (!r->blk || !r->ang_blk || !r->o) { cli_error("out of memory"); return 1; }
+    return 0;
+}
+
+/* Rows stream from the file in blocks of 1 s: memory does not grow with the file (only --plot
+ * keeps one value per frame). --angles and manifests load the trial first. The rate is the
+ * model's unless --fs gives one. 0 or 1 (printed). */
+static int open_input(est_run *r)
+{
+    cli_trial_opts to = r->a->to;
+    const emgss_est_cfg *cfg = r->cfg;
+    if (!(to.fs_hz > 0)) to.fs_hz = cfg->fs_hz;
+    r->streaming = !to.angles_file && !cli_is_manifest(r->a->file);
+    if (r->streaming) {
+        if (cli_stream_open(r->a->file, &to, &r->st)) { r->streaming = 0; return 1; }
+        if (r->st.n_emg != cfg->n_ch) { cli_error("%s has %zu EMG channels, the model %u", r->a->file, r->st.n_emg, cfg->n_ch); return 1; }
+        r->n_ang = r->st.n_ang;
+        r->jnames = (const char *const *)r->st.joint_name;
+        return 0;
     }
-    if (emgss_io_writer_open(&w, out, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
-    w_open = 1;
-    emgss_io_writer_puts(&w, "time_s");
-    for (unsigned j = 0; j < nj; j++) {
-        const char *jn = j < n_ang && jnames[j] ? jnames[j] : (j == 0 ? "knee" : "ankle");
+    char *files[1] = {(char *)r->a->file};
+    if (cli_load_trials(files, 1, &to, &r->t, &r->nt)) return 1;
+    if (r->t[0].n_ch != cfg->n_ch || r->t[0].fs_hz != cfg->fs_hz) {
+        cli_error("%s: %u channels at %g Hz, the model wants %u at %g Hz", r->a->file, r->t[0].n_ch, r->t[0].fs_hz,
+                  cfg->n_ch, cfg->fs_hz);
+        return 1;
+    }
+    r->n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
+    r->jnames = (const char *const *)r->t[0].joint_name;
+    return 0;
+}
+
+static void write_header(const est_run *r, emgss_io_writer *w)
+{
+    emgss_io_writer_puts(w, "time_s");
+    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
+        const char *jn = j < r->n_ang && r->jnames[j] ? r->jnames[j] : (j == 0 ? "knee" : "ankle");
         const char *suf[] = {"_angle_deg", "_vel_deg_s", "_angle_sd_deg", "_vel_sd_deg_s"};
-        for (int sfx = 0; sfx < 4; sfx++) { emgss_io_writer_puts(&w, ","); emgss_io_writer_puts(&w, jn); emgss_io_writer_puts(&w, suf[sfx]); }
+        for (int sfx = 0; sfx < 4; sfx++) { emgss_io_writer_puts(w, ","); emgss_io_writer_puts(w, jn); emgss_io_writer_puts(w, suf[sfx]); }
     }
-    emgss_io_writer_puts(&w, ",ch_in_use,flags\n");
-    size_t row_total = 0;
+    emgss_io_writer_puts(w, ",ch_in_use,flags\n");
+}
+
+/* Fill one block of up to BLOCK_FRAMES frames of rows; *rows gets their number. 0 or 1. */
+static int read_block(est_run *r, size_t *rows)
+{
+    const unsigned nch = r->cfg->n_ch;
+    double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
+    *rows = 0;
+    while (*rows < BLOCK_FRAMES * r->fl) {
+        int got;
+        if (r->streaming) {
+            if ((got = cli_stream_next(&r->st, e, a)) < 0) return 1;
+        } else if ((got = r->row_total + *rows < r->t[0].n_samples)) {
+            size_t k = r->row_total + *rows;
+            for (unsigned c = 0; c < nch; c++) e[c] = r->t[0].emg[k * nch + c];
+            for (size_t j = 0; j < r->n_ang; j++) a[j] = r->t[0].angle_rad[k * r->n_ang + j];
+        }
+        if (!got) break;
+        for (unsigned c = 0; c < nch; c++) r->blk[*rows * nch + c] = (emgss_real)e[c];
+        for (size_t j = 0; j < r->n_ang; j++) r->ang_blk[*rows * CLI_MAX_JOINTS + j] = a[j];
+        (*rows)++;
+    }
+    r->row_total += *rows;
+    return 0;
+}
+
+/* Start from the measured angle of the first frame (the paper's protocol). */
+static void init_measured(est_run *r)
+{
+    emgss_real x[EMGSS_UKF_MAX_N];
+    memcpy(x, r->cfg->x0, sizeof x);
+    for (unsigned j = 0; j < r->cfg->n_joints && j < r->n_ang; j++) {
+        double m = 0;
+        for (size_t i = 0; i < r->fl; i++) m += r->ang_blk[i * CLI_MAX_JOINTS + j];
+        x[3 * j + 2] = (emgss_real)(m / (double)r->fl);
+    }
+    (void)emgss_est_set_state(r->est, x, NULL);
+}
+
+static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
+{
+    char line[1024];
+    for (size_t k = 0; k < got; k++) {
+        const emgss_est_out *o = &r->o[k];
+        char *p = line;
+        p += emgss_io_fmt_g(p, (double)(r->nf + k + 1) * r->cfg->frame_s, 9);
+        for (unsigned j = 0; j < r->cfg->n_joints; j++) {
+            double v[4] = {(double)o->angle_rad[j] * R2D, (double)o->vel_rad_s[j] * R2D, sqrt((double)o->angle_var[j]) * R2D,
+                           sqrt((double)o->vel_var[j]) * R2D};
+            for (int sfx = 0; sfx < 4; sfx++) { *p++ = ','; p += emgss_io_fmt_g(p, v[sfx], 7); }
+        }
+        p += snprintf(p, 64, ",%lu,%u\n", (unsigned long)o->ch_in_use, (unsigned)o->flags);
+        emgss_io_writer_write(w, line, (size_t)(p - line));
+    }
+}
+
+/* --plot: keep the block's estimate, its SD and the frame-mean measured angle. 0 or 1. */
+static int plot_append(est_run *r, size_t got)
+{
+    const unsigned nj = r->cfg->n_joints;
+    if (r->nf + got > r->plot_cap) {
+        r->plot_cap = 2 * (r->nf + got) + 1024;
+        double *pe = realloc(r->plot_est, r->plot_cap * nj * sizeof *pe);
+        if (pe) r->plot_est = pe;
+        double *pm = realloc(r->plot_meas, r->plot_cap * nj * sizeof *pm);
+        if (pm) r->plot_meas = pm;
+        double *ps = realloc(r->plot_sd, r->plot_cap * nj * sizeof *ps);
+        if (ps) r->plot_sd = ps;
+        if (!pe || !pm || !ps) { cli_error("out of memory"); return 1; }
+    }
+    for (size_t k = 0; k < got; k++)
+        for (unsigned j = 0; j < nj; j++) {
+            size_t at = (r->nf + k) * nj + j;
+            r->plot_est[at] = (double)r->o[k].angle_rad[j] * R2D;
+            r->plot_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
+            double m = 0;
+            for (size_t i = 0; i < r->fl && j < r->n_ang; i++) m += r->ang_blk[(k * r->fl + i) * CLI_MAX_JOINTS + j];
+            r->plot_meas[at] = j < r->n_ang ? m / (double)r->fl * R2D : CLI_NAN;
+        }
+    return 0;
+}
+
+/* Every block through the estimator into the writer. 0 or 1 (printed). */
+static int run_blocks(est_run *r, emgss_io_writer *w)
+{
     cli_progress_t prog;
     cli_progress_start(&prog);
     for (int first = 1;; first = 0) {
-        /* fill one block of whole frames */
-        size_t rows = 0;
-        double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
-        while (rows < BLOCK_FRAMES * fl) {
-            int got;
-            if (streaming) {
-                got = cli_stream_next(&st, e, a);
-                if (got < 0) goto done;
-            } else {
-                got = row_total + rows < t[0].n_samples;
-                if (got) {
-                    size_t r = row_total + rows;
-                    for (unsigned c = 0; c < nch; c++) e[c] = t[0].emg[r * nch + c];
-                    for (size_t j = 0; j < n_ang; j++) a[j] = t[0].angle_rad[r * n_ang + j];
-                }
-            }
-            if (!got) break;
-            for (unsigned c = 0; c < nch; c++) blk[rows * nch + c] = (emgss_real)e[c];
-            for (size_t j = 0; j < n_ang; j++) ang_blk[rows * CLI_MAX_JOINTS + j] = a[j];
-            rows++;
-        }
-        row_total += rows;
-        if (first && init_measured && n_ang && rows >= fl) {
-            /* start from the measured angle of the first frame (the paper's protocol) */
-            emgss_real x[EMGSS_UKF_MAX_N];
-            memcpy(x, cfg->x0, sizeof x);
-            for (unsigned j = 0; j < nj && j < n_ang; j++) {
-                double m = 0;
-                for (size_t i = 0; i < fl; i++) m += ang_blk[i * CLI_MAX_JOINTS + j];
-                x[3 * j + 2] = (emgss_real)(m / (double)fl);
-            }
-            (void)emgss_est_set_state(est, x, NULL);
-        }
-        size_t got = emgss_est_process(est, blk, rows, o, BLOCK_FRAMES);
-        char line[1024];
-        for (size_t k = 0; k < got; k++) {
-            char *p = line;
-            p += emgss_io_fmt_g(p, (double)(nf + k + 1) * cfg->frame_s, 9);
-            for (unsigned j = 0; j < nj; j++) {
-                double v[4] = {(double)o[k].angle_rad[j] * r2d, (double)o[k].vel_rad_s[j] * r2d,
-                               sqrt((double)o[k].angle_var[j]) * r2d, sqrt((double)o[k].vel_var[j]) * r2d};
-                for (int sfx = 0; sfx < 4; sfx++) { *p++ = ','; p += emgss_io_fmt_g(p, v[sfx], 7); }
-            }
-            p += snprintf(p, 64, ",%lu,%u\n", (unsigned long)o[k].ch_in_use, (unsigned)o[k].flags);
-            emgss_io_writer_write(&w, line, (size_t)(p - line));
-        }
-        if (plot && got) {
-            if (nf + got > plot_cap) {
-                plot_cap = 2 * (nf + got) + 1024;
-                double *pe = realloc(plot_est, plot_cap * nj * sizeof *pe);
-                if (pe) plot_est = pe;
-                double *pm = realloc(plot_meas, plot_cap * nj * sizeof *pm);
-                if (pm) plot_meas = pm;
-                double *ps = realloc(plot_sd, plot_cap * nj * sizeof *ps);
-                if (ps) plot_sd = ps;
-                if (!pe || !pm || !ps) { cli_error("out of memory"); goto done; }
-            }
-            for (size_t k = 0; k < got; k++)
-                for (unsigned j = 0; j < nj; j++) {
-                    plot_est[(nf + k) * nj + j] = (double)o[k].angle_rad[j] * r2d;
-                    plot_sd[(nf + k) * nj + j] = sqrt((double)o[k].angle_var[j]) * r2d;
-                    double m = 0;
-                    for (size_t i = 0; i < fl && j < n_ang; i++) m += ang_blk[(k * fl + i) * CLI_MAX_JOINTS + j];
-                    plot_meas[(nf + k) * nj + j] = j < n_ang ? m / (double)fl * r2d : CLI_NAN;
-                }
-        }
-        nf += got;
-        cli_progress(&prog, "estimate", nf, (double)nf * cfg->frame_s);
-        if (rows < BLOCK_FRAMES * fl) break;
+        size_t rows;
+        if (read_block(r, &rows)) return 1;
+        if (first && r->a->init_measured && r->n_ang && rows >= r->fl) init_measured(r);
+        size_t got = emgss_est_process(r->est, r->blk, rows, r->o, BLOCK_FRAMES);
+        write_rows(r, w, got);
+        if (r->a->plot && got && plot_append(r, got)) return 1;
+        r->nf += got;
+        cli_progress(&prog, "estimate", r->nf, (double)r->nf * r->cfg->frame_s);
+        if (rows < BLOCK_FRAMES * r->fl) break;
     }
     cli_progress_end(&prog);
-    if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { w_open = 0; cli_print_err(&err); goto done; }
+    return 0;
+}
+
+static void run_free(est_run *r)
+{
+    if (r->streaming) cli_stream_close(&r->st);
+    cli_free_trials(r->t, r->nt);
+    free(r->plot_est); free(r->plot_meas); free(r->plot_sd);
+    free(r->o); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg);
+}
+
+int cmd_estimate(int argc, char **argv)
+{
+    est_args a;
+    est_run r;
+    emgss_io_writer w;
+    emgss_io_err err;
+    memset(&a, 0, sizeof a);
+    memset(&r, 0, sizeof r);
+    int rc = parse_args(argc, argv, &a);
+    if (rc) return rc == 1 ? 0 : 2;
+    r.a = &a;
+    rc = 1;
+    int w_open = 0;
+    if (run_setup(&r) || open_input(&r)) goto done;
+    if (emgss_io_writer_open(&w, a.out, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
+    w_open = 1;
+    write_header(&r, &w);
+    if (run_blocks(&r, &w)) goto done;
     w_open = 0;
-    if (plot && cli_plot_svg(plot, file, cfg->frame_s, nf, nj, jnames, plot_est, plot_sd,
-                             n_ang == nj ? plot_meas : NULL)) goto done;
+    if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
+    if (a.plot && cli_plot_svg(a.plot, a.file, r.cfg->frame_s, r.nf, r.cfg->n_joints, r.jnames, r.plot_est, r.plot_sd,
+                               r.n_ang == r.cfg->n_joints ? r.plot_meas : NULL)) goto done;
     rc = 0;
 done:
     if (w_open) emgss_io_writer_abort(&w);
-    if (streaming) cli_stream_close(&st);
-    cli_free_trials(t, nt);
-    free(plot_est);
-    free(plot_meas);
-    free(plot_sd);
-    free(o);
-    free(ang_blk);
-    free(blk);
-    free(buf);
-    free(est);
-    free(cfg);
+    run_free(&r);
     return rc;
 }

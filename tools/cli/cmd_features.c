@@ -69,12 +69,13 @@ int cmd_features(int argc, char **argv)
         emgss_est *est = malloc(sizeof *est);
         size_t bl = emgss_est_buf_len(cfg);
         emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf), *emg = cli_emg_real(&t[0]);
-        size_t fl = (size_t)(cfg->fs_hz * cfg->frame_s + 0.5), nf = t[0].n_samples / fl;
+        int ok = est && buf && emg && emgss_est_init(est, cfg, buf, bl) == EMGSS_OK;
+        /* the estimator's frame length (est.frame_len), not a copy of its rule */
+        size_t fl = ok ? est->frame_len : 1, nf = t[0].n_samples / fl;
         emgss_est_feat *fr = malloc((nf ? nf : 1) * sizeof *fr);
-        emgss_est_out *o = model ? malloc((nf ? nf : 1) * sizeof *o) : NULL;
         emgss_act act;
         emgss_real *act_state = NULL;
-        int ok = est && buf && emg && fr && (!model || o) && emgss_est_init(est, cfg, buf, bl) == EMGSS_OK;
+        ok = ok && fr;
         if (ok) nf = emgss_est_features(est, emg, nf * fl, fr, nf);
         emgss_real *a = NULL;
         if (ok && model) {
@@ -125,7 +126,7 @@ int cmd_features(int argc, char **argv)
         } else {
             cli_error("features: cannot set up the front end for %s", file);
         }
-        free(a); free(act_state); free(o); free(fr); free(emg); free(buf); free(est);
+        free(a); free(act_state); free(fr); free(emg); free(buf); free(est);
     }
 done:
     free(cfg);

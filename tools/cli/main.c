@@ -23,7 +23,9 @@ static const char usage[] =
     "  export-c    write a MODEL as a C header holding a const estimator configuration\n"
     "\n"
     "`emgss COMMAND --help` describes each; `emgss --version` prints the version.\n"
-    "Exit status: 0 success, 1 bad input or failed run (with FILE:LINE:COL), 2 usage error.\n";
+    "Exit status: 0 success; 1 bad input or a failed run (the message names FILE:LINE:COL), or\n"
+    "out of memory (\"emgss: out of memory\"); 2 usage error. Outputs (-o, --dump, --plot) go\n"
+    "to a temporary renamed over the destination when complete: a failure leaves no partial file.\n";
 
 int main(int argc, char **argv)
 {
