@@ -108,9 +108,9 @@ static void test_guards(void)
                     else ok &= k >= history + EMGSS_EVAL_SMOOTH_GUARD && k - history - EMGSS_EVAL_SMOOTH_GUARD >= hi;
                 }
                 if (lo == hi) ok &= n_use == n; /* nothing tested: everything trains */
-                /* not more conservative than the rule: frames well clear of the block train */
-                if (lo > g.before + 1) ok &= use[0] == 1;
-                if (hi + g.after < n) ok &= use[hi + g.after] == 1;
+                /* exactly the documented mask: [lo - before, hi + after) left out */
+                if (lo != hi && lo >= g.before + 1) ok &= use[lo - g.before - 1] == 1 && use[lo - g.before] == 0;
+                if (lo != hi && hi + g.after < n) ok &= use[hi + g.after] == 1 && use[hi + g.after - 1] == 0;
             }
         XT_CHECK_MSG(ok, "wc_window %u", wcs[w]);
         free(use);
