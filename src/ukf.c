@@ -290,6 +290,7 @@ void emgss_ukf_reset(emgss_ukf *k)
     memcpy(k->P, k->P0, n * n * sizeof k->P[0]);
     k->nis = EMGSS_R(0.0);
     k->m_used = 0;
+    k->diag_ok = 0;
     k->sigf_ok = 0;
     /* Cannot fail: P0 was factorised at init; the same operations give the same factor. */
     memset(k->L, 0, sizeof k->L);
@@ -366,41 +367,26 @@ emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_rea
     return emgss_ukf_update_masked(k, z, R, EMGSS_UKF_R_FULL, NULL);
 }
 
-emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const emgss_real *R,
-                                     emgss_ukf_rform rform, const uint8_t *present)
+/* Update step 1: the used channels into k->idx; their measurements must be finite (checked
+ * before any work). Returns m_used, or (size_t)-1 for a non-finite used z. */
+static size_t used_channels(emgss_ukf *k, const emgss_real *z, const uint8_t *present)
 {
-    EMGSS_ASSERT(k != NULL && z != NULL && R != NULL);
-    const size_t n = k->n, m = k->m, ns = 2 * n + 1;
-
-    /* Used channels; their measurements must be finite (checked before any work). */
     size_t mu = 0;
-    for (size_t j = 0; j < m; j++) {
+    for (size_t j = 0; j < k->m; j++) {
         if (present && !present[j]) continue;
-        if (!emgss_isfinite(z[j])) return EMGSS_ENUMERIC;
+        if (!emgss_isfinite(z[j])) return (size_t)-1;
         k->idx[mu++] = (uint16_t)j;
     }
-    if (mu == 0) {
-        k->m_used = 0;
-        k->nis = EMGSS_R(0.0);
-        return EMGSS_OK;
-    }
+    return mu;
+}
 
-    /* Sigma points for h: re-drawn from (x-, P-) (default, filterpy), or the propagated ones. */
-    const int reuse = (k->sigma_mode == EMGSS_UKF_SIGMA_REUSE) && k->sigf_ok;
-    const emgss_real *X;
-    if (reuse) {
-        X = k->sigmas_f;
-    } else {
-        emgss_status st = ensure_factor(k);
-        if (st != EMGSS_OK) return st;
-        draw_sigmas(k);
-        X = k->sigmas;
-    }
-
-    /* Z_i = h(X_i): h writes all m channels into row i (stride m), then the used channels are
-     * packed to stride mu. Packing in place is safe: destinations never pass their sources. */
+/* Update step 2: Z_i = h(X_i) into k->sigmas_h. h writes all m channels into row i (stride
+ * m), then the used channels are packed to stride mu. Packing in place is safe: destinations
+ * never pass their sources. part: use h_part (the re-drawn points have the structure). */
+static emgss_status eval_h(emgss_ukf *k, const emgss_real *X, size_t mu, int part)
+{
+    const size_t n = k->n, m = k->m, ns = 2 * n + 1;
     emgss_real *Z = k->sigmas_h;
-    const int part = k->h_part && !reuse;   /* the re-drawn points have the structure */
     for (size_t i = 0; i < ns; i++) {
         emgss_real *zi = Z + i * m;
         if (i > 0 && part) {   /* as in predict: the skipped outputs are h(X_0)'s */
@@ -415,17 +401,18 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
         for (size_t i = 0; i < ns; i++)
             for (size_t jj = 0; jj < mu; jj++) Z[i * mu + jj] = Z[i * m + k->idx[jj]];
     }
+    return EMGSS_OK;
+}
 
-    /* zp, y = z - zp. */
-    weighted_mean(k, Z, ns, mu, k->zp);
-    for (size_t jj = 0; jj < mu; jj++) k->y[jj] = z[k->idx[jj]] - k->zp[jj];
-    if (!all_finite(k->y, mu)) return EMGSS_ENUMERIC;
-
-    /* S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, lower triangle of k->S (stride mu). */
+/* Update step 3: S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, lower triangle of k->S (stride mu),
+ * factorised in place (S itself is not kept: emgss_ukf_get_S rebuilds it from the factor). */
+static emgss_status innovation_cov(emgss_ukf *k, size_t mu, const emgss_real *R, emgss_ukf_rform rform)
+{
+    const size_t m = k->m, ns = 2 * k->n + 1;
     emgss_real *S = k->S;
     /* + R: the full R of all channels in the covariance's last pass, else afterwards */
     const int r_in = (rform == EMGSS_UKF_R_FULL) && mu == m;
-    weighted_cov_lower(k, Z, ns, mu, k->zp, S, mu, r_in ? R : NULL, m);
+    weighted_cov_lower(k, k->sigmas_h, ns, mu, k->zp, S, mu, r_in ? R : NULL, m);
     if (rform == EMGSS_UKF_R_DIAG) {
         for (size_t a = 0; a < mu; a++) S[a * mu + a] += R[k->idx[a]];
     } else if (!r_in) {
@@ -434,11 +421,14 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
             for (size_t b = 0; b <= a; b++) S[a * mu + b] += Ra[k->idx[b]];
         }
     }
-    /* Factor S's lower triangle in place (S itself is not kept: emgss_ukf_get_S rebuilds it
-     * from the factor on demand). */
-    if (emgss__chol_lower(S, mu, mu, k->S_inv_diag) != EMGSS_OK) return EMGSS_ENUMERIC;
+    return emgss__chol_lower(S, mu, mu, k->S_inv_diag) != EMGSS_OK ? EMGSS_ENUMERIC : EMGSS_OK;
+}
 
-    /* Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T. */
+/* Update step 4: Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T into k->Pxz (n rows of mu). */
+static void cross_cov(emgss_ukf *k, const emgss_real *X, size_t mu, int reuse)
+{
+    const size_t n = k->n, ns = 2 * n + 1;
+    const emgss_real *Z = k->sigmas_h;
     emgss_real *Pxz = k->Pxz;
     if (!reuse) {
         /* Re-drawn points: X_0 - x- = 0 and X_{c+1} - x- = -(X_{n+c+1} - x-) = gamma L[:,c], so
@@ -470,26 +460,38 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
             }
         }
     }
+}
 
-    /* W = Pxz Ls^-T (row r: Ls w = Pxz_r), v = Ls^-1 y. Then K y = W v, K S K^T = W W^T.
-     * The n + 1 right-hand sides are solved together, four per sweep over Ls: B = [Pxz^T | y | 0]
-     * (mu rows of ld, zero columns up to a multiple of 4) becomes [W^T | v | 0]. Each column
-     * sees the operations of a single solve, in the same order (bit-identical). */
-    const size_t ld = EMGSS_UKF_WT_LD(n);
+/* Update step 5: W = Pxz Ls^-T (row r: Ls w = Pxz_r), v = Ls^-1 y. Then K y = W v,
+ * K S K^T = W W^T. The n + 1 right-hand sides are solved together, four per sweep over Ls:
+ * B = [Pxz^T | y | 0] (mu rows of ld, zero columns up to a multiple of 4) becomes
+ * [W^T | v | 0] in k->Wt. Each column sees the operations of a single solve, in the same
+ * order (bit-identical). Returns NIS = v^T v. */
+static emgss_real solve_gain(emgss_ukf *k, size_t mu)
+{
+    const size_t n = k->n, ld = EMGSS_UKF_WT_LD(n);
     emgss_real *B = k->Wt;
     for (size_t jj = 0; jj < mu; jj++) {
         emgss_real *bj = B + jj * ld;
-        for (size_t r = 0; r < n; r++) bj[r] = Pxz[r * mu + jj];
+        for (size_t r = 0; r < n; r++) bj[r] = k->Pxz[r * mu + jj];
         bj[n] = k->y[jj];
         /* columns n+1..ld-1 stay zero: zeroed at init, never written but by the solves,
          * which keep them +0 (0 - l*0 = +0, 0 * 1/Ls_ii = +0) */
     }
     size_t cb = 0;
-    for (; cb + 8 <= ld; cb += 8) emgss__solve_lower8(S, mu, mu, k->S_inv_diag, B + cb, ld);
-    for (; cb < ld; cb += 4) emgss__solve_lower4(S, mu, mu, k->S_inv_diag, B + cb, ld);
+    for (; cb + 8 <= ld; cb += 8) emgss__solve_lower8(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
+    for (; cb < ld; cb += 4) emgss__solve_lower4(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
     for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];
+    return nis;
+}
 
+/* Update step 6: the candidate posterior x+ = x- + W v into k->xn and the lower triangle of
+ * P+ = P- - W W^T into k->Pn. Returns EMGSS_ENUMERIC when x+ or nis is not finite. */
+static emgss_status posterior(emgss_ukf *k, size_t mu, emgss_real nis)
+{
+    const size_t n = k->n, ld = EMGSS_UKF_WT_LD(n);
+    const emgss_real *B = k->Wt;
     /* x+ = x- + W v: s_r = sum_jj W_r,jj v_jj summed over jj in order, for all r at once. */
     emgss_real *s = k->xn;
     for (size_t r = 0; r < n; r++) s[r] = EMGSS_R(0.0);
@@ -519,18 +521,63 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
             for (size_t c = c0; c < ce; c++) k->Pn[r * n + c] = k->P[r * n + c] - t[c - c0];
         }
     }
+    return EMGSS_OK;
+}
+
+emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const emgss_real *R,
+                                     emgss_ukf_rform rform, const uint8_t *present)
+{
+    EMGSS_ASSERT(k != NULL && z != NULL && R != NULL);
+    const size_t n = k->n, ns = 2 * n + 1;
+    const size_t mu = used_channels(k, z, present);
+    if (mu == (size_t)-1) return EMGSS_ENUMERIC;
+    if (mu == 0) {
+        k->m_used = 0;
+        k->nis = EMGSS_R(0.0);
+        k->diag_ok = 0;   /* no S, no gain: get_S / get_gain write nothing */
+        return EMGSS_OK;
+    }
+
+    /* Sigma points for h: re-drawn from (x-, P-) (default, filterpy), or the propagated ones. */
+    const int reuse = (k->sigma_mode == EMGSS_UKF_SIGMA_REUSE) && k->sigf_ok;
+    const emgss_real *X;
+    if (reuse) {
+        X = k->sigmas_f;
+    } else {
+        emgss_status st = ensure_factor(k);
+        if (st != EMGSS_OK) return st;
+        draw_sigmas(k);
+        X = k->sigmas;
+    }
+    emgss_status st = eval_h(k, X, mu, k->h_part && !reuse);
+    if (st != EMGSS_OK) return st;
+
+    /* zp, y = z - zp. */
+    weighted_mean(k, k->sigmas_h, ns, mu, k->zp);
+    for (size_t jj = 0; jj < mu; jj++) k->y[jj] = z[k->idx[jj]] - k->zp[jj];
+    if (!all_finite(k->y, mu)) return EMGSS_ENUMERIC;
+
+    /* From here on S and [W^T | v] are overwritten: the last successful update's S and gain
+     * are gone until this update succeeds (emgss_ukf_get_S returns 0 meanwhile). */
+    k->diag_ok = 0;
+    if (innovation_cov(k, mu, R, rform) != EMGSS_OK) return EMGSS_ENUMERIC;
+    cross_cov(k, X, mu, reuse);
+    const emgss_real nis = solve_gain(k, mu);
+    if (posterior(k, mu, nis) != EMGSS_OK) return EMGSS_ENUMERIC;
     /* Factorise P+ now: validates it and is the factor the next predict needs. */
     if (factor_into(k->Ln, k->Pn, n) != EMGSS_OK) return EMGSS_ENUMERIC;
     commit(k, 1);
     k->sigf_ok = 0;
     k->m_used = mu;
     k->nis = nis;
+    k->diag_ok = 1;
     return EMGSS_OK;
 }
 
-void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
+size_t emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
 {
     EMGSS_ASSERT(k != NULL && S_out != NULL);
+    if (!k->diag_ok) return 0;
     const size_t mu = k->m_used;
     const emgss_real *L = k->S;   /* lower factor, stride mu */
     for (size_t a = 0; a < mu; a++)
@@ -540,11 +587,13 @@ void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
             S_out[a * mu + b] = s;
             S_out[b * mu + a] = s;
         }
+    return mu;
 }
 
-void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
+size_t emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
 {
     EMGSS_ASSERT(k != NULL && K_out != NULL);
+    if (!k->diag_ok) return 0;
     const size_t n = k->n, mu = k->m_used;
     /* K = W Ls^-1: row r solves Ls^T k_r = w_r (w_r is column r of k->Wt). */
     const size_t ld = EMGSS_UKF_WT_LD(n);
@@ -552,4 +601,5 @@ void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
         for (size_t jj = 0; jj < mu; jj++) K_out[r * mu + jj] = k->Wt[jj * ld + r];
         emgss__solve_lower_t(k->S, mu, mu, k->S_inv_diag, K_out + r * mu);
     }
+    return mu;
 }

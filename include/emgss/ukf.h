@@ -34,6 +34,11 @@
  * Memory: everything lives inside emgss_ukf (fixed capacity, no heap, no borrowed buffers), so
  * a struct copy is a complete, independent copy of the filter. Not thread-safe per object.
  * See docs/ukf.md for the algorithm, cost per step and reference cases.
+ *
+ * Floating point: the golden tests match filterpy bit for bit (double) because every sum and
+ * product here is evaluated in the written order with FP contraction off: the library is built
+ * with -ffp-contract=off (CMake pins it for gcc and clang; a build that fuses a*b + c into an
+ * FMA still works but differs from filterpy in the last bits). Never -ffast-math.
  */
 
 #include <stddef.h>
@@ -184,6 +189,7 @@ typedef struct emgss_ukf {
     uint16_t f_order[EMGSS_UKF_MAX_N];
     uint16_t f_cnt[EMGSS_UKF_MAX_N];
     uint8_t chol_ok;   /* L is the factor of P */
+    uint8_t diag_ok;   /* S, S_inv_diag and Wt hold the last successful update's (m_used > 0) */
     uint8_t sigf_ok;   /* sigmas_f belong to the current (x, P) (REUSE mode) */
 } emgss_ukf;
 
@@ -263,23 +269,33 @@ emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_rea
  *           S or the updated P is not positive definite (e.g. R with a negative diagonal).
  *         On failure x, P, nis, m_used are unchanged.
  * After success: x, P posterior; nis = y^T S^-1 y (chi-square with m_used degrees of freedom
- * when the filter is consistent); zp, y, Pxz, sigmas_h, idx hold the step's internals.
+ * when the filter is consistent); zp, y, Pxz, sigmas_h, idx hold the step's internals (scratch:
+ * a later refused update may overwrite them; emgss_ukf_get_S / get_gain say whether their S
+ * and gain are still the last successful update's).
  * Cost (m' = used channels): (2n+1) calls of h (with h_part: 1 of h, 2n of h_part),
  * ~ (2n+1) m'^2/2 + m'^3/6 + n m'^2/2 + n^2 m' + n^3/6 multiply-adds, n + m' square roots.
  */
 emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const emgss_real *R,
                                      emgss_ukf_rform rform, const uint8_t *present);
 
-/** Diagnostics: the innovation covariance S of the last successful update,
- *  [m_used*m_used] row-major into S_out, rebuilt from its Cholesky factor (S = Ls Ls^T: equal
- *  to the S that was factorised to rounding, exactly symmetric). Cost m_used^3/6 mul-adds
- *  (S is not kept, which saves its copy on every update). */
-void emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out);
+/** Diagnostics: the innovation covariance S of the last successful update, [m_used*m_used]
+ *  row-major into S_out, rebuilt from its Cholesky factor (S = Ls Ls^T: equal to the S that was
+ *  factorised to rounding, exactly symmetric).
+ *  @return the dimension written, m_used; 0 (S_out untouched) when there is no such S: before
+ *  the first update, after reset, after an update with no channel present, or after an update
+ *  that was refused once it had started forming its S (EMGSS_ENUMERIC from S or P+ not
+ *  positive definite, a non-finite result): that update overwrote the factor, and the filter
+ *  keeps no second copy (it would cost m^2 + n m elements, 1.5 kB at the firmware capacities
+ *  6/16). An update refused earlier (a non-finite z or innovation, h failing) leaves the last
+ *  successful update's S in place. Cost m_used^3/6 mul-adds (S is not kept, which saves its
+ *  copy on every update). */
+size_t emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out);
 
 /** Diagnostics: the Kalman gain K = Pxz S^-1 of the last successful update, [n*m_used]
  *  row-major into K_out (computed on demand by n back substitutions; the update itself never
- *  forms K). Cost n m_used^2/2 multiply-adds. */
-void emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out);
+ *  forms K). @return m_used, or 0 (K_out untouched) exactly when emgss_ukf_get_S returns 0.
+ *  Cost n m_used^2/2 multiply-adds. */
+size_t emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out);
 
 #ifdef __cplusplus
 }

@@ -464,6 +464,68 @@ static void test_canaries(void)
     for (size_t i = 2 * N + 1; i < EMGSS_UKF_MAX_SIGMA; i++) XT_CHECK(g.k.Wm[i] == 0 && g.k.Wc[i] == 0);
 }
 
+/* After a refused update, get_S / get_gain never return a mix of two updates: either the last
+ * successful update's S and K, or nothing (S_out / K_out untouched). Regression: they read the
+ * refused update's partial factor with the last good update's m_used. */
+static void test_diag_after_refused_update(void)
+{
+    tmodel t = {0};
+    static emgss_ukf k;
+    emgss_ukf_cfg c = make_cfg(&t);
+    XT_REQUIRE(emgss_ukf_init(&k, &c, X0, P0) == EMGSS_OK);
+    run(&k, 0, 5);
+    emgss_real u[1], z[M];
+    step_data(5, u, z);
+    const uint8_t mask[M] = {1, 0, 1, 1};
+    XT_REQUIRE(emgss_ukf_predict(&k, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+    XT_REQUIRE(emgss_ukf_update_masked(&k, z, R, EMGSS_UKF_R_FULL, mask) == EMGSS_OK);
+    emgss_real S_good[3 * 3], K_good[N * 3], S[M * M], K[N * M];
+    XT_EQ_INT(emgss_ukf_get_S(&k, S_good), 3);
+    XT_EQ_INT(emgss_ukf_get_gain(&k, K_good), 3);
+    /* a refused update that fails before forming S (non-finite z) keeps them */
+    emgss_real zb[M];
+    memcpy(zb, z, sizeof zb);
+    zb[0] = (emgss_real)NAN;
+    XT_EQ_INT(emgss_ukf_update(&k, zb, R), EMGSS_ENUMERIC);
+    XT_EQ_INT(emgss_ukf_get_S(&k, S), 3);
+    XT_CHECK(memcmp(S, S_good, sizeof S_good) == 0);
+    XT_EQ_INT(emgss_ukf_get_gain(&k, K), 3);
+    XT_CHECK(memcmp(K, K_good, sizeof K_good) == 0);
+    /* one refused while forming S (R not positive definite), with all 4 channels */
+    step_data(6, u, z);
+    XT_REQUIRE(emgss_ukf_predict(&k, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+    emgss_real Rb[M * M];
+    memcpy(Rb, R, sizeof Rb);
+    Rb[3 * M + 3] = -EMGSS_R(10.0);
+    XT_EQ_INT(emgss_ukf_update(&k, z, Rb), EMGSS_ENUMERIC);
+    XT_EQ_INT(k.m_used, 3);   /* transactional: the last good update's m_used */
+    for (size_t i = 0; i < EMGSS_ARRAY_LEN(S); i++) S[i] = CAN;
+    for (size_t i = 0; i < EMGSS_ARRAY_LEN(K); i++) K[i] = CAN;
+    const size_t ms = emgss_ukf_get_S(&k, S), mk = emgss_ukf_get_gain(&k, K);
+    XT_EQ_INT(ms, mk);
+    int untouched = 1, good = 1;
+    for (size_t i = 0; i < 9; i++) {
+        untouched &= S[i] == CAN;
+        good &= S[i] == S_good[i];
+    }
+    XT_CHECK(untouched || good);
+    XT_CHECK(ms == (good ? 3u : 0u));
+    untouched = good = 1;
+    for (size_t i = 0; i < N * 3; i++) {
+        untouched &= K[i] == CAN;
+        good &= K[i] == K_good[i];
+    }
+    XT_CHECK(untouched || good);
+    /* the next successful update gives its own S again */
+    XT_EQ_INT(emgss_ukf_update(&k, z, R), EMGSS_OK);
+    XT_EQ_INT(emgss_ukf_get_S(&k, S), M);
+    XT_CHECK(S[0] != CAN && S[M * M - 1] != CAN);
+    /* reset and an update with no channel: nothing */
+    emgss_ukf_reset(&k);
+    XT_EQ_INT(emgss_ukf_get_S(&k, S), 0);
+    XT_EQ_INT(emgss_ukf_get_gain(&k, K), 0);
+}
+
 /* The callbacks see n-element state vectors (the UKF never hands them a longer row). */
 static void test_callback_counts(void)
 {
@@ -488,5 +550,6 @@ int main(void)
     test_nonfinite_and_failures();
     test_canaries();
     test_callback_counts();
+    test_diag_after_refused_update();
     return XT_DONE();
 }
