@@ -62,10 +62,9 @@ void emgss_act_cfg_default(emgss_act_cfg *cfg)
 
 static int pole_ok(double g) { return isfinite(g) && fabs(g) < 1.0; }
 
-EMGSS_COLD emgss_status emgss_act_init(emgss_act *obj, const emgss_act_cfg *cfg, emgss_real *state,
-                            size_t state_len)
+EMGSS_COLD emgss_status emgss_act_cfg_check(const emgss_act_cfg *cfg)
 {
-    if (!obj || !cfg || !state || cfg->n_ch == 0) return EMGSS_EINVAL;
+    if (!cfg || cfg->n_ch == 0) return EMGSS_EINVAL;
     if (cfg->ref) {
         for (size_t c = 0; c < cfg->n_ch; c++) {
             const emgss_real r = cfg->ref[c];
@@ -76,6 +75,15 @@ EMGSS_COLD emgss_status emgss_act_init(emgss_act *obj, const emgss_act_cfg *cfg,
     if (cfg->delay_samples > EMGSS_ACT_MAX_DELAY) return EMGSS_EINVAL;
     if (!(isfinite(cfg->shape) && cfg->shape >= EMGSS_ACT_SHAPE_MIN && cfg->shape <= EMGSS_ACT_SHAPE_MAX))
         return EMGSS_EINVAL;
+    return EMGSS_OK;
+}
+
+EMGSS_COLD emgss_status emgss_act_init(emgss_act *obj, const emgss_act_cfg *cfg, emgss_real *state,
+                            size_t state_len)
+{
+    if (!obj || !cfg || !state) return EMGSS_EINVAL;
+    emgss_status st = emgss_act_cfg_check(cfg);
+    if (st != EMGSS_OK) return st;
     if (state_len < EMGSS_ACT_STATE_LEN(cfg->n_ch, cfg->delay_samples)) return EMGSS_ESIZE;
 
     /* Coefficients in double (init only). In the double build this is exactly

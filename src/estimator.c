@@ -6,13 +6,13 @@
 
 #include "emgss/irl.h"
 #include "internal/check.h"
+#include "internal/linalg.h"
 #include "internal/math.h"
 #include "internal/attr.h"
 
 /* Fraction of a frame's samples at or beyond sat_abs that marks the frame saturated. */
 #define SAT_FRACTION_NUM 1u
 #define SAT_FRACTION_DEN 8u
-#define RIDGE_FLOOR EMGSS_R(1e-6)
 /* Consecutive refused UKF steps after which P is reset to P0. */
 #define FAIL_RESET_RUN 3u
 
@@ -71,19 +71,23 @@ void emgss_est_cfg_default(emgss_est_cfg *c, uint16_t n_ch, uint8_t n_joints, do
             p->joint = dc->joint[0];
         }
     }
-    for (size_t i = 0; i < n && i < EMGSS_UKF_MAX_N; i++) {
-        c->Q[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : (i % 3 == 1 ? EMGSS_R(1e-2) : EMGSS_R(1e-4));
-        c->P0[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : EMGSS_R(0.1);
-    }
+    /* The matrices are n x n and m x m inside arrays of capacity MAX_N^2 and MAX_M^2: a
+     * dimension beyond the capacity leaves them zero (the flat index i n + i would run past
+     * the array into the next one), and emgss_est_cfg_check refuses such a cfg by name. */
+    if (n <= EMGSS_UKF_MAX_N)
+        for (size_t i = 0; i < n; i++) {
+            c->Q[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : (i % 3 == 1 ? EMGSS_R(1e-2) : EMGSS_R(1e-4));
+            c->P0[i * n + i] = (i % 3 == 0) ? EMGSS_R(1.0) : EMGSS_R(0.1);
+        }
     const size_t m = emgss_est_meas_len(c);
-    for (size_t i = 0; i < m && i < EMGSS_UKF_MAX_M; i++) c->R[i * m + i] = EMGSS_R(0.01);
+    if (m <= EMGSS_UKF_MAX_M)
+        for (size_t i = 0; i < m; i++) c->R[i * m + i] = EMGSS_R(0.01);
     for (unsigned j = 0; j < n_joints && j < EMGSS_EST_MAX_JOINTS; j++) {
         c->theta_min_rad[j] = EMGSS_R(-3.14159265);
         c->theta_max_rad[j] = EMGSS_R(3.14159265);
     }
 }
 
-static emgss_status check_cfg(const emgss_est_cfg *c);
 
 /* ---- the WC feature (wavelet.h): W = wc_window, or the frame as the paper does ---- */
 static size_t wc_window_of(const emgss_est_cfg *c, size_t frame_len)
@@ -108,11 +112,6 @@ static unsigned bp_sections(const emgss_est_cfg *c)
     return c->bp_order ? (unsigned)EMGSS_BUTTER_N_SEC(c->bp_order, EMGSS_BAND_PASS) : 0u;
 }
 
-static size_t ridge_span_of(const emgss_est_cfg *c)
-{
-    return c->ridge.n_lags ? (size_t)(c->ridge.n_lags - 1u) * (c->ridge.lag_step ? c->ridge.lag_step : 1u) + 1u : 0u;
-}
-
 static void layout_of(const emgss_est_cfg *c, buf_layout *L)
 {
     memset(L, 0, sizeof *L);
@@ -133,72 +132,42 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
     L->act = o;
     if (c->input != EMGSS_EST_ACTIVATION) o += EMGSS_ACT_STATE_LEN(n_ch, c->act_delay_frames);
     L->ridge = o;
-    o += ridge_span_of(c) * n_ch * c->n_feat;
+    o += emgss_ridge_buf_len(&c->ridge, n_ch * c->n_feat);
     L->total = o;
 }
 
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg)
 {
     /* validate first: the layout converts fs_hz * frame_s to a size (fuzz finding F1) */
-    if (!cfg || check_cfg(cfg) != EMGSS_OK) return 0;
+    if (!cfg || emgss_est_cfg_check(cfg, NULL) != EMGSS_OK) return 0;
     buf_layout L;
     layout_of(cfg, &L);
     return L.total;
 }
 
-static int finite_pos(double v) { return isfinite(v) && v > 0.0; }
-
-/* Scale factors 1/ref or 1/psi(load) per channel and feature. */
+/* Scale factors 1/ref or 1/psi(load) (irl.c's emgss_irl_scale) per channel and feature; on
+ * failure *bad_ch / *bad_f say which. */
 EMGSS_COLD static emgss_status compute_scales(const emgss_est_cfg *c, double load_kg,
-                                   emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF])
+                                   emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF],
+                                   unsigned *bad_ch, unsigned *bad_f)
 {
     if (!isfinite(load_kg) || load_kg < 0.0) return EMGSS_EINVAL;
     for (unsigned ch = 0; ch < c->n_ch; ch++)
         for (unsigned f = 0; f < EMGSS_EST_NF; f++) {
-            double s;
-            if (c->irl_enabled) s = emgss_irl_psi(c->irl_lambda[ch][f], load_kg);
-            else s = (double)c->feat_ref[ch][f];
-            if (!finite_pos(s)) return EMGSS_EINVAL;
-            inv[ch][f] = (emgss_real)(1.0 / s);
+            emgss_status st = EMGSS_OK;
+            if (c->irl_enabled) {
+                st = emgss_irl_scale(c->irl_lambda[ch][f], load_kg, &inv[ch][f]);
+            } else {
+                const double s = (double)c->feat_ref[ch][f];
+                if (isfinite(s) && s > 0.0) inv[ch][f] = (emgss_real)(1.0 / s);
+                else st = EMGSS_EINVAL;
+            }
+            if (st != EMGSS_OK) {
+                *bad_ch = ch;
+                *bad_f = f;
+                return st;
+            }
         }
-    return EMGSS_OK;
-}
-
-EMGSS_COLD static emgss_status check_cfg(const emgss_est_cfg *c)
-{
-    if (c->version != EMGSS_EST_CFG_VERSION) return EMGSS_EINVAL;
-    if (c->input != EMGSS_EST_RAW && c->input != EMGSS_EST_ENVELOPE && c->input != EMGSS_EST_ACTIVATION)
-        return EMGSS_EINVAL;
-    if (c->n_ch == 0 || c->n_ch > EMGSS_EST_MAX_CH) return EMGSS_EINVAL;
-    if (!(c->frame_s >= 0.001 && c->frame_s <= 0.1)) return EMGSS_EINVAL;
-    if (c->input == EMGSS_EST_RAW) {
-        if (!(c->fs_hz >= 500.0 && c->fs_hz <= 4000.0)) return EMGSS_EINVAL;
-        double fl = c->fs_hz * c->frame_s;
-        if (fl < 2.0 || emgss_fabs((emgss_real)(fl - (double)(size_t)(fl + 0.5))) > EMGSS_R(1e-6)) return EMGSS_EINVAL;
-        if (c->n_feat < 1 || c->n_feat > 2) return EMGSS_EINVAL;
-        if (c->bp_order > EMGSS_BUTTER_MAX_ORDER) return EMGSS_EINVAL;
-        if (c->notch_hz < 0.0 || !isfinite(c->notch_hz)) return EMGSS_EINVAL;
-        if (c->notch_hz > 0.0 && !(c->notch_q > 0.0 && c->notch_hz < c->fs_hz / 2)) return EMGSS_EINVAL;
-        if (!(c->flat_rms >= 0) || !(c->sat_abs >= 0)) return EMGSS_EINVAL;
-        if (c->wc_window > 65536u) return EMGSS_EINVAL;
-        if (c->fault_hold_frames > 60000u) return EMGSS_EINVAL;
-    } else if (c->n_feat != 1) {
-        return EMGSS_EINVAL;
-    }
-    if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS) return EMGSS_EINVAL;
-    if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N || emgss_est_meas_len(c) > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
-    if (c->ridge.n_lags && (size_t)c->ridge.n_lags * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_MAX) return EMGSS_EINVAL;
-    if (c->ridge.vel > 1 || c->ridge.pad > 1) return EMGSS_EINVAL;
-    if (!(c->ridge.gate >= 0)) return EMGSS_EINVAL;
-    if (c->ridge.n_quad > c->ridge.n_lags || (size_t)c->ridge.n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX)
-        return EMGSS_EINVAL;
-    for (unsigned j = 0; j < c->n_joints; j++) {
-        if (!(c->theta_min_rad[j] < c->theta_max_rad[j])) return EMGSS_EINVAL;
-    }
-    for (unsigned ch = 0; ch < c->n_ch; ch++) {
-        if (c->channels[ch].n_feat != c->n_feat) return EMGSS_EINVAL;
-        if (!(c->act_rest[ch] >= 0 && c->act_rest[ch] <= 1)) return EMGSS_EINVAL;
-    }
     return EMGSS_OK;
 }
 
@@ -260,102 +229,255 @@ EMGSS_COLD static emgss_status load_model(const emgss_est_cfg *c, double load_kg
     return EMGSS_OK;
 }
 
-EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
+/* The sub-modules' cfgs, built once for both validation and init. */
+static void dyn_cfg_of(const emgss_est_cfg *c, const emgss_dyn_joint *joints, emgss_dyn_cfg *dc)
 {
-    if (!est || !c) return EMGSS_EINVAL;
-    emgss_status st = check_cfg(c);
-    if (st != EMGSS_OK) return st;
-    buf_layout L;
-    layout_of(c, &L);
-    if (L.total > 0 && (!buf || buf_len < L.total)) return EMGSS_ESIZE;
-    memset(est, 0, sizeof *est);
-    est->cfg = c;
-    est->frame_len = frame_len_of(c);
-    est->n_state = emgss_est_state_len(c);
-    est->n_meas = emgss_est_meas_len(c);
-    est->dt_s = (emgss_real)c->frame_s;   /* converted once: no double on the frame path */
-    est->has_notch = (uint8_t)(c->input == EMGSS_EST_RAW && c->notch_hz > 0.0);
-    st = compute_scales(c, c->load_kg, est->inv_scale);
-    if (st != EMGSS_OK) return st;
-    st = load_model(c, c->load_kg, est->act_gain, est->joints_at_load);
-    if (st != EMGSS_OK) return st;
+    memset(dc, 0, sizeof *dc);
+    dc->n_joints = c->n_joints;
+    dc->n_muscles = (uint8_t)c->n_ch;
+    dc->n_pairs = c->n_pairs;
+    dc->n_channels = (uint8_t)c->n_ch;
+    dc->joints = joints;
+    dc->pairs = c->pairs;
+    dc->channels = c->channels;
+    dc->integrator = c->integrator;
+}
 
-    emgss_dyn_cfg dc;
-    memset(&dc, 0, sizeof dc);
-    dc.n_joints = c->n_joints;
-    dc.n_muscles = (uint8_t)c->n_ch;
-    dc.n_pairs = c->n_pairs;
-    dc.n_channels = (uint8_t)c->n_ch;
-    dc.joints = est->joints_at_load;  /* the model borrows them: set_load rewrites them in place */
-    dc.pairs = c->pairs;
-    dc.channels = c->channels;
-    dc.integrator = c->integrator;
-    st = emgss_dyn_init(&est->dyn, &dc);
-    if (st != EMGSS_OK) return st;
+static void act_cfg_of(const emgss_est_cfg *c, emgss_act_cfg *ac)
+{
+    emgss_act_cfg_default(ac);
+    ac->n_ch = c->n_ch;
+    ac->ref = NULL;
+    ac->g1 = c->act_g1;
+    ac->g2 = c->act_g2;
+    ac->delay_samples = c->act_delay_frames;
+    ac->shape = c->act_shape;
+}
 
-    if (c->input == EMGSS_EST_RAW) {
-        uint16_t n_sec = 0;
-        if (c->bp_order) {
-            double hi = c->bp_hi_hz, lim = 0.45 * c->fs_hz;
-            if (hi > lim) hi = lim;  /* the upper edge pulled below Nyquist (estimator.h) */
-            st = emgss_butter_design(c->bp_order, EMGSS_BAND_PASS, c->bp_lo_hz, hi, c->fs_hz,
-                                     est->bp_coef, EMGSS_ARRAY_LEN(est->bp_coef), &n_sec);
-            if (st != EMGSS_OK) return st;
-            emgss_sos_cfg sc = {est->bp_coef, n_sec, c->n_ch};
-            st = emgss_sos_init(&est->bp, &sc, buf + L.bp, EMGSS_SOS_STATE_LEN(n_sec, c->n_ch));
-            if (st != EMGSS_OK) return st;
-        }
-        if (c->notch_hz > 0.0) {
-            st = emgss_notch_design(c->notch_hz, c->notch_q, c->fs_hz, est->notch_coef,
-                                    EMGSS_ARRAY_LEN(est->notch_coef));
-            if (st != EMGSS_OK) return st;
-            emgss_sos_cfg sc = {est->notch_coef, 1, c->n_ch};
-            st = emgss_sos_init(&est->notch, &sc, buf + L.notch, EMGSS_SOS_STATE_LEN(1, c->n_ch));
-            if (st != EMGSS_OK) return st;
-        }
-        emgss_rms_cfg rc;
-        emgss_rms_cfg_default(&rc);
-        rc.n_ch = c->n_ch;
-        rc.frame_len = est->frame_len;
-        st = emgss_rms_init(&est->rms, &rc, buf + L.rms, EMGSS_RMS_STATE_LEN(c->n_ch));
-        if (st != EMGSS_OK) return st;
-        if (c->n_feat >= 2) {
-            emgss_wc_cfg wcfg;
-            emgss_wc_cfg_default(&wcfg, c->n_ch, (uint32_t)est->frame_len);
-            wcfg.window_len = (uint32_t)wc_window_of(c, est->frame_len);
-            st = emgss_wc_init(&est->wc, &wcfg, buf + L.wc, EMGSS_WC_BUF_LEN(c->n_ch, wcfg.window_len));
-            if (st != EMGSS_OK) return st;
-        }
-        est->scratch = buf + L.scratch;
+/* est NULL: for validation only (user NULL, no structure tables). */
+static void ukf_cfg_of(const emgss_est_cfg *c, emgss_est *est, emgss_ukf_cfg *uc)
+{
+    emgss_ukf_cfg_default(uc);
+    uc->n = emgss_est_state_len(c);
+    uc->m = emgss_est_meas_len(c);
+    uc->alpha = (emgss_real)c->ukf_alpha;
+    uc->beta = (emgss_real)c->ukf_beta;
+    uc->kappa = (emgss_real)c->ukf_kappa;
+    uc->f = est_f;
+    uc->h = est_h;
+    uc->user = est;
+    uc->sigma_mode = c->sigma_mode;
+}
+
+/* ---- validation (emgss_est_cfg_check): each refusal names its field ---- */
+static emgss_status bad(emgss_est_cfg_error *err, emgss_status st, const char *field, int index, int col,
+                        const char *msg)
+{
+    if (err) {
+        err->status = st;
+        err->field = field;
+        err->index = index;
+        err->col = col;
+        err->msg = msg;
     }
+    return st;
+}
+
+/* RAW input: sampling, frame, filters, features, health. */
+EMGSS_COLD static emgss_status check_raw(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+{
+    if (!(c->fs_hz >= 500.0 && c->fs_hz <= 4000.0)) return bad(err, EMGSS_EINVAL, "fs_hz", -1, -1, "not in 500..4000 Hz");
+    double fl = c->fs_hz * c->frame_s;
+    if (fl < 2.0 || emgss_fabs((emgss_real)(fl - (double)(size_t)(fl + 0.5))) > EMGSS_R(1e-6))
+        return bad(err, EMGSS_EINVAL, "frame_s", -1, -1, "fs_hz frame_s is not an integer >= 2");
+    if (c->n_feat < 1 || c->n_feat > 2) return bad(err, EMGSS_EINVAL, "n_feat", -1, -1, "not 1 or 2");
+    if (c->bp_order > EMGSS_BUTTER_MAX_ORDER) return bad(err, EMGSS_EINVAL, "bp_order", -1, -1, "above 8");
+    if (c->bp_order) {
+        const double hi = c->bp_hi_hz < 0.45 * c->fs_hz ? c->bp_hi_hz : 0.45 * c->fs_hz;
+        if (!(isfinite(c->bp_lo_hz) && c->bp_lo_hz > 0.0))
+            return bad(err, EMGSS_EINVAL, "bp_lo_hz", -1, -1, "not a finite frequency > 0");
+        if (!(isfinite(c->bp_hi_hz) && hi > c->bp_lo_hz))
+            return bad(err, EMGSS_EINVAL, "bp_hi_hz", -1, -1, "not above bp_lo_hz (after the pull to 0.45 fs_hz)");
+    }
+    if (c->notch_hz < 0.0 || !isfinite(c->notch_hz)) return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "negative or not finite");
+    if (c->notch_hz > 0.0 && !(c->notch_hz < c->fs_hz / 2))
+        return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "not below fs_hz / 2");
+    if (c->notch_hz > 0.0 && !(c->notch_q > 0.0 && isfinite(c->notch_q)))
+        return bad(err, EMGSS_EINVAL, "notch_q", -1, -1, "not a finite value > 0");
+    if (!(c->flat_rms >= 0)) return bad(err, EMGSS_EINVAL, "flat_rms", -1, -1, "negative or NaN");
+    if (!(c->sat_abs >= 0)) return bad(err, EMGSS_EINVAL, "sat_abs", -1, -1, "negative or NaN");
+    if (c->wc_window > 65536u) return bad(err, EMGSS_EINVAL, "wc_window", -1, -1, "above 65536");
+    if (c->fault_hold_frames > 60000u) return bad(err, EMGSS_EINVAL, "fault_hold_frames", -1, -1, "above 60000");
+    return EMGSS_OK;
+}
+
+/* A symmetric matrix A (n x n, row-major) of the cfg: finite, exactly symmetric, diagonal
+ * >= 0, and positive definite (pd) or semi-definite: Cholesky of A (+ 1e-6 max A_ii I for
+ * semi-definite) succeeds. */
+EMGSS_COLD static emgss_status check_cov(const emgss_real *A, size_t n, int pd, const char *name,
+                                         emgss_est_cfg_error *err)
+{
+    emgss_real L[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M > EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N
+                     ? EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M : EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
+    emgss_real dmax = EMGSS_R(0.0);
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j < n; j++)
+            if (!emgss_isfinite(A[i * n + j])) return bad(err, EMGSS_ENUMERIC, name, (int)i, (int)j, "not finite");
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++)
+            if (!(A[i * n + j] == A[j * n + i])) return bad(err, EMGSS_EINVAL, name, (int)i, (int)j, "not symmetric");
+    for (size_t i = 0; i < n; i++) {
+        const emgss_real d = A[i * n + i];
+        if (pd ? !(d > 0) : !(d >= 0)) return bad(err, EMGSS_ENUMERIC, name, (int)i, (int)i, pd ? "diagonal <= 0" : "diagonal < 0");
+        if (d > dmax) dmax = d;
+    }
+    const emgss_real eps = pd ? EMGSS_R(0.0) : EMGSS_R(1e-6) * dmax;
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j <= i; j++) L[i * n + j] = A[i * n + j] + (i == j ? eps : EMGSS_R(0.0));
+    if (emgss__chol_lower(L, n, n, NULL) != EMGSS_OK)
+        return bad(err, EMGSS_ENUMERIC, name, -1, -1, pd ? "not positive definite" : "not positive semi-definite");
+    return EMGSS_OK;
+}
+
+/* The UKF's matrices and numbers: Q (semi-definite), R and P0 (definite), x0, alpha/beta/kappa. */
+EMGSS_COLD static emgss_status check_ukf(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+{
+    const size_t n = emgss_est_state_len(c), m = emgss_est_meas_len(c);
+    emgss_status st;
+    for (size_t i = 0; i < n; i++)
+        if (!emgss_isfinite(c->x0[i])) return bad(err, EMGSS_ENUMERIC, "x0", (int)i, -1, "not finite");
+    if ((st = check_cov(c->Q, n, 0, "Q", err)) != EMGSS_OK) return st;
+    /* R: only when updates run (open_loop = 1 never reads it: calibration's front end runs
+     * such a cfg before it has an R) */
+    if (!c->open_loop && (st = check_cov(c->R, m, 1, "R", err)) != EMGSS_OK) return st;
+    if ((st = check_cov(c->P0, n, 1, "P0", err)) != EMGSS_OK) return st;
+    emgss_ukf_cfg uc;
+    ukf_cfg_of(c, NULL, &uc);
+    if (emgss_ukf_cfg_check(&uc) != EMGSS_OK)
+        return bad(err, EMGSS_EINVAL, "ukf_alpha", -1, -1,
+                   "ukf_alpha, ukf_beta, ukf_kappa or sigma_mode outside ukf.h's ranges");
+    return EMGSS_OK;
+}
+
+/* Normalisation, load terms, activation, limits, channels. */
+EMGSS_COLD static emgss_status check_model(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+{
+    for (unsigned j = 0; j < c->n_joints; j++) {
+        if (!(c->theta_min_rad[j] < c->theta_max_rad[j]))
+            return bad(err, EMGSS_EINVAL, "theta_max_rad", (int)j, -1, "not above theta_min_rad (or NaN)");
+    }
+    for (unsigned ch = 0; ch < c->n_ch; ch++) {
+        if (c->channels[ch].n_feat != c->n_feat)
+            return bad(err, EMGSS_EINVAL, "channels.n_feat", (int)ch, -1, "differs from n_feat");
+        if (!(c->act_rest[ch] >= 0 && c->act_rest[ch] <= 1)) return bad(err, EMGSS_EINVAL, "act_rest", (int)ch, -1, "not in [0, 1]");
+    }
+    if (c->irl_enabled > 1) return bad(err, EMGSS_EINVAL, "irl_enabled", -1, -1, "not 0 or 1");
+    if (!isfinite(c->load_kg) || c->load_kg < 0.0) return bad(err, EMGSS_EINVAL, "load_kg", -1, -1, "negative or not finite");
+    emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF], gain[EMGSS_EST_MAX_CH];
+    unsigned bc = 0, bf = 0;
+    emgss_status st = compute_scales(c, c->load_kg, inv, &bc, &bf);
+    if (st != EMGSS_OK)
+        return bad(err, st, c->irl_enabled ? "irl_lambda" : "feat_ref", (int)bc, (int)bf,
+                   c->irl_enabled ? "psi(load_kg) not finite and > 0" : "not finite and > 0");
+    for (unsigned ch = 0; ch < c->n_ch; ch++)
+        if (!emgss_isfinite(c->act_gain_per_kg[ch])) return bad(err, EMGSS_ENUMERIC, "act_gain_per_kg", (int)ch, -1, "not finite");
+    for (unsigned j = 0; j < c->n_joints; j++) {
+        if (!emgss_isfinite(c->s5_per_kg[j])) return bad(err, EMGSS_ENUMERIC, "s5_per_kg", (int)j, -1, "not finite");
+        if (!emgss_isfinite(c->damping_per_kg[j])) return bad(err, EMGSS_ENUMERIC, "damping_per_kg", (int)j, -1, "not finite");
+    }
+    emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
+    st = load_model(c, c->load_kg, gain, joints);
+    if (st != EMGSS_OK) return bad(err, st, "act_gain_per_kg", -1, -1, "1 + act_gain_per_kg load_kg <= 0, or a load term not finite");
+    emgss_dyn_cfg dc;
+    emgss_dyn_model dm;
+    dyn_cfg_of(c, joints, &dc);
+    st = emgss_dyn_init(&dm, &dc);
+    if (st != EMGSS_OK)
+        return bad(err, st, "pairs", -1, -1, "the joint model (pairs, joints, channels) is refused by emgss_dyn_init (dynamics.h)");
     if (c->input != EMGSS_EST_ACTIVATION) {
         emgss_act_cfg ac;
-        emgss_act_cfg_default(&ac);
-        ac.n_ch = c->n_ch;
-        ac.ref = NULL;
-        ac.g1 = c->act_g1;
-        ac.g2 = c->act_g2;
-        ac.delay_samples = c->act_delay_frames;
-        ac.shape = c->act_shape;
-        st = emgss_act_init(&est->act, &ac, buf + L.act, EMGSS_ACT_STATE_LEN(c->n_ch, c->act_delay_frames));
+        act_cfg_of(c, &ac);
+        if (emgss_act_cfg_check(&ac) != EMGSS_OK)
+            return bad(err, EMGSS_EINVAL, "act_g1", -1, -1, "act_g1, act_g2, act_delay_frames or act_shape outside activation.h's ranges");
+    }
+    return EMGSS_OK;
+}
+
+EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+{
+    (void)bad(err, EMGSS_OK, NULL, -1, -1, "ok");
+    if (!c) return bad(err, EMGSS_EINVAL, "cfg", -1, -1, "NULL");
+    if (c->version != EMGSS_EST_CFG_VERSION) return bad(err, EMGSS_EINVAL, "version", -1, -1, "not EMGSS_EST_CFG_VERSION");
+    if (c->input != EMGSS_EST_RAW && c->input != EMGSS_EST_ENVELOPE && c->input != EMGSS_EST_ACTIVATION)
+        return bad(err, EMGSS_EINVAL, "input", -1, -1, "not RAW, ENVELOPE or ACTIVATION");
+    if (c->n_ch == 0 || c->n_ch > EMGSS_EST_MAX_CH) return bad(err, EMGSS_EINVAL, "n_ch", -1, -1, "not in 1..EMGSS_EST_MAX_CH");
+    if (!(c->frame_s >= 0.001 && c->frame_s <= 0.1)) return bad(err, EMGSS_EINVAL, "frame_s", -1, -1, "not in 0.001..0.1 s");
+    emgss_status st;
+    if (c->input == EMGSS_EST_RAW) {
+        if ((st = check_raw(c, err)) != EMGSS_OK) return st;
+    } else if (c->n_feat != 1) {
+        return bad(err, EMGSS_EINVAL, "n_feat", -1, -1, "not 1 for ENVELOPE or ACTIVATION input");
+    }
+    if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS)
+        return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "not in 1..EMGSS_EST_MAX_JOINTS");
+    if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N)
+        return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "3 n_joints exceeds EMGSS_UKF_MAX_N");
+    emgss_ridge_error re;
+    if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
+        return bad(err, st, re.field, re.index, re.entry, "outside ridge.h's ranges");
+    if (emgss_est_meas_len(c) > EMGSS_UKF_MAX_M)
+        return bad(err, EMGSS_EINVAL, "n_ch", -1, -1, "the measurement length n_ch n_feat (+ read-outs) exceeds EMGSS_UKF_MAX_M");
+    if ((st = check_model(c, err)) != EMGSS_OK) return st;
+    return check_ukf(c, err);
+}
+
+/* The RAW front end: band-pass, notch, RMS and WC over buf. */
+EMGSS_COLD static emgss_status init_frontend(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf,
+                                             const buf_layout *L)
+{
+    emgss_status st;
+    uint16_t n_sec = 0;
+    if (c->bp_order) {
+        double hi = c->bp_hi_hz, lim = 0.45 * c->fs_hz;
+        if (hi > lim) hi = lim;  /* the upper edge pulled below Nyquist (estimator.h) */
+        st = emgss_butter_design(c->bp_order, EMGSS_BAND_PASS, c->bp_lo_hz, hi, c->fs_hz,
+                                 est->bp_coef, EMGSS_ARRAY_LEN(est->bp_coef), &n_sec);
+        if (st != EMGSS_OK) return st;
+        emgss_sos_cfg sc = {est->bp_coef, n_sec, c->n_ch};
+        st = emgss_sos_init(&est->bp, &sc, buf + L->bp, EMGSS_SOS_STATE_LEN(n_sec, c->n_ch));
         if (st != EMGSS_OK) return st;
     }
-    est->ridge_span = ridge_span_of(c);
-    est->ridge_hist = est->ridge_span ? buf + L.ridge : NULL;
+    if (c->notch_hz > 0.0) {
+        st = emgss_notch_design(c->notch_hz, c->notch_q, c->fs_hz, est->notch_coef,
+                                EMGSS_ARRAY_LEN(est->notch_coef));
+        if (st != EMGSS_OK) return st;
+        emgss_sos_cfg sc = {est->notch_coef, 1, c->n_ch};
+        st = emgss_sos_init(&est->notch, &sc, buf + L->notch, EMGSS_SOS_STATE_LEN(1, c->n_ch));
+        if (st != EMGSS_OK) return st;
+    }
+    emgss_rms_cfg rc;
+    emgss_rms_cfg_default(&rc);
+    rc.n_ch = c->n_ch;
+    rc.frame_len = est->frame_len;
+    st = emgss_rms_init(&est->rms, &rc, buf + L->rms, EMGSS_RMS_STATE_LEN(c->n_ch));
+    if (st != EMGSS_OK) return st;
+    if (c->n_feat >= 2) {
+        emgss_wc_cfg wcfg;
+        emgss_wc_cfg_default(&wcfg, c->n_ch, (uint32_t)est->frame_len);
+        wcfg.window_len = (uint32_t)wc_window_of(c, est->frame_len);
+        st = emgss_wc_init(&est->wc, &wcfg, buf + L->wc, EMGSS_WC_BUF_LEN(c->n_ch, wcfg.window_len));
+        if (st != EMGSS_OK) return st;
+    }
+    est->scratch = buf + L->scratch;
+    return EMGSS_OK;
+}
 
+/* The UKF, with the measurement structure: each feature depends on its channel's joints'
+ * states only, the ridge angle / velocity of joint j on th_j / thd_j. */
+EMGSS_COLD static emgss_status init_ukf(emgss_est *est, const emgss_est_cfg *c)
+{
     emgss_ukf_cfg uc;
-    emgss_ukf_cfg_default(&uc);
-    uc.n = est->n_state;
-    uc.m = est->n_meas;
-    uc.alpha = (emgss_real)c->ukf_alpha;
-    uc.beta = (emgss_real)c->ukf_beta;
-    uc.kappa = (emgss_real)c->ukf_kappa;
-    uc.f = est_f;
-    uc.h = est_h;
-    uc.user = est;
-    uc.sigma_mode = c->sigma_mode;
-    /* measurement structure: each feature depends on its channel's joints' states only, the
-     * ridge angle / velocity of joint j on th_j / thd_j */
+    ukf_cfg_of(c, est, &uc);
     uint8_t f_last[EMGSS_UKF_MAX_N], h_last[EMGSS_UKF_MAX_M];
     emgss_dyn_f_last_state(&est->dyn, f_last);
     uc.f_last_state = f_last;
@@ -366,14 +488,53 @@ EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, e
         h_last[(size_t)c->n_ch * c->n_feat + ridge_joints(c) + j] = (uint8_t)(3 * j + 1);
     uc.h_last_state = h_last;
     uc.h_part = est_h_part;
-    st = emgss_ukf_init(&est->ukf, &uc, c->x0, c->P0);
+    return emgss_ukf_init(&est->ukf, &uc, c->x0, c->P0);
+}
+
+EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
+{
+    if (!est || !c) return EMGSS_EINVAL;
+    emgss_status st = emgss_est_cfg_check(c, NULL);
     if (st != EMGSS_OK) return st;
+    buf_layout L;
+    layout_of(c, &L);
+    if (L.total > 0 && (!buf || buf_len < L.total)) return EMGSS_ESIZE;
+    memset(est, 0, sizeof *est);
+    est->self = est;
+    est->cfg = c;
+    est->frame_len = frame_len_of(c);
+    est->n_state = emgss_est_state_len(c);
+    est->n_meas = emgss_est_meas_len(c);
+    est->dt_s = (emgss_real)c->frame_s;   /* converted once: no double on the frame path */
+    est->has_notch = (uint8_t)(c->input == EMGSS_EST_RAW && c->notch_hz > 0.0);
+    unsigned bc, bf;
+    st = compute_scales(c, c->load_kg, est->inv_scale, &bc, &bf);
+    if (st != EMGSS_OK) return st;
+    st = load_model(c, c->load_kg, est->act_gain, est->joints_at_load);
+    if (st != EMGSS_OK) return st;
+
+    emgss_dyn_cfg dc;
+    dyn_cfg_of(c, est->joints_at_load, &dc);  /* the model borrows them: set_load rewrites them in place */
+    st = emgss_dyn_init(&est->dyn, &dc);
+    if (st != EMGSS_OK) return st;
+    if (c->input == EMGSS_EST_RAW && (st = init_frontend(est, c, buf, &L)) != EMGSS_OK) return st;
+    if (c->input != EMGSS_EST_ACTIVATION) {
+        emgss_act_cfg ac;
+        act_cfg_of(c, &ac);
+        st = emgss_act_init(&est->act, &ac, buf + L.act, EMGSS_ACT_STATE_LEN(c->n_ch, c->act_delay_frames));
+        if (st != EMGSS_OK) return st;
+    }
+    st = emgss_ridge_init(&est->ridge, &c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat,
+                          c->ridge.n_lags ? buf + L.ridge : NULL, c->ridge.n_lags ? L.total - L.ridge : 0u);
+    if (st != EMGSS_OK) return st;
+    if ((st = init_ukf(est, c)) != EMGSS_OK) return st;
     emgss_est_reset(est);
     return EMGSS_OK;
 }
 
 EMGSS_COLD void emgss_est_reset(emgss_est *est)
 {
+    EMGSS_ASSERT(est->self == est);   /* a struct copy: init another object (estimator.h) */
     const emgss_est_cfg *c = est->cfg;
     if (c->input == EMGSS_EST_RAW) {
         if (c->bp_order) emgss_sos_reset(&est->bp);
@@ -383,9 +544,7 @@ EMGSS_COLD void emgss_est_reset(emgss_est *est)
     }
     if (c->input != EMGSS_EST_ACTIVATION) emgss_act_reset(&est->act);
     emgss_ukf_reset(&est->ukf);
-    if (est->ridge_hist) memset(est->ridge_hist, 0, est->ridge_span * c->n_ch * c->n_feat * sizeof *est->ridge_hist);
-    est->ridge_pos = est->ridge_filled = 0;
-    est->ridge_clean = 0;
+    emgss_ridge_reset(&est->ridge);
     for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++) {
         est->mav_acc[ch] = 0;
         est->a_prev[ch] = ch < c->n_ch ? c->act_rest[ch] * est->act_gain[ch] : 0;
@@ -400,6 +559,7 @@ EMGSS_COLD void emgss_est_reset(emgss_est *est)
 
 emgss_status emgss_est_set_state(emgss_est *est, const emgss_real *x, const emgss_real *P)
 {
+    EMGSS_ASSERT(est->self == est);
     return emgss_ukf_set_state(&est->ukf, x ? x : est->cfg->x0, P ? P : est->cfg->P0);
 }
 
@@ -407,7 +567,9 @@ EMGSS_COLD emgss_status emgss_est_set_load(emgss_est *est, double load_kg)
 {
     emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF], gain[EMGSS_EST_MAX_CH];
     emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
-    emgss_status st = compute_scales(est->cfg, load_kg, inv);
+    unsigned bc, bf;
+    EMGSS_ASSERT(est->self == est);
+    emgss_status st = compute_scales(est->cfg, load_kg, inv, &bc, &bf);
     if (st == EMGSS_OK) st = load_model(est->cfg, load_kg, gain, joints);
     if (st != EMGSS_OK) return st;
     memcpy(est->inv_scale, inv, sizeof inv);
@@ -447,65 +609,6 @@ static int apply_limits(emgss_est *est)
     }
     if (hit) (void)emgss_ukf_set_state(&est->ukf, x, NULL);
     return hit;
-}
-
-/* One read-out: w[0] + sum over lags and features of w[1 + l nf + i] hist(l)[i]. */
-static emgss_real ridge_dot(const emgss_est *est, const emgss_real *w, size_t newest, size_t nf, size_t step)
-{
-    emgss_real acc = w[0];
-    for (size_t l = 0; l < est->cfg->ridge.n_lags; l++) {
-        size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
-        const emgss_real *r = est->ridge_hist + slot * nf, *wl = w + 1 + l * nf;
-        for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i];
-    }
-    return acc;
-}
-
-/* The quadratic part of an angle read-out: sum of wq[l nf + i] hist(l)[i]^2 over the
- * ridge_n_quad most recent lags. */
-static emgss_real ridge_quad(const emgss_est *est, const emgss_real *wq, size_t newest, size_t nf, size_t step)
-{
-    emgss_real acc = EMGSS_R(0.0);
-    for (size_t l = 0; l < est->cfg->ridge.n_quad; l++) {
-        size_t slot = (newest + est->ridge_span - l * step) % est->ridge_span;
-        const emgss_real *r = est->ridge_hist + slot * nf, *wl = wq + l * nf;
-        for (size_t i = 0; i < nf; i++) acc += wl[i] * r[i] * r[i];
-    }
-    return acc;
-}
-
-/* ridge_pad: the first frame after init or reset fills every other slot of the history with
- * its log-features (once: span n_f copies) and counts the history as clean, so the read-outs
- * run from this frame (end_of_frame still clears ridge_clean when a channel is out). */
-EMGSS_COLD static void ridge_pad_history(emgss_est *est, const emgss_real *row, size_t nf)
-{
-    for (size_t s = 0; s < est->ridge_span; s++)
-        if (s != est->ridge_pos) memcpy(est->ridge_hist + s * nf, row, nf * sizeof *row);
-    est->ridge_clean = est->ridge_span - 1u;
-}
-
-/* The ridge sensor: push this frame's log-features and evaluate theta_j (and thd_j when
- * ridge_vel is on, into vel[]). Returns 0 when the history is not full yet (nothing
- * computed), 1 when the read-outs were computed from real frames, 2 when from a history that
- * still holds the ridge_pad fill. */
-static int ridge_step(emgss_est *est, const emgss_real *feat, emgss_real *th, emgss_real *vel)
-{
-    const emgss_est_cfg *c = est->cfg;
-    const size_t nf = (size_t)c->n_ch * c->n_feat, step = c->ridge.lag_step ? c->ridge.lag_step : 1u;
-    emgss_real *row = est->ridge_hist + est->ridge_pos * nf;
-    for (size_t i = 0; i < nf; i++) row[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
-    if (est->ridge_filled == 0 && c->ridge.pad) ridge_pad_history(est, row, nf);
-    if (est->ridge_filled < est->ridge_span) est->ridge_filled++;
-    size_t newest = est->ridge_pos;
-    est->ridge_pos = (est->ridge_pos + 1u) % est->ridge_span;
-    const int real = est->ridge_filled >= est->ridge_span;
-    if (!real && !c->ridge.pad) return 0;
-    for (unsigned j = 0; j < c->n_joints; j++) {
-        th[j] = ridge_dot(est, c->ridge.w[j], newest, nf, step);
-        if (c->ridge.n_quad) th[j] += ridge_quad(est, c->ridge.wq[j], newest, nf, step);
-        vel[j] = c->ridge.vel ? ridge_dot(est, c->ridge.wv[j], newest, nf, step) : EMGSS_R(0.0);
-    }
-    return real ? 1 : 2;
 }
 
 /* The read-outs' innovation gate: after the predict, joint j's angle read-out z[M + j] is
@@ -568,20 +671,15 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         if (!(in_use & (1u << ch))) a[ch] = c->act_rest[ch];
         a[ch] = clip01(a[ch]);
     }
-    if (est->ridge_span) {
+    if (c->ridge.n_lags) {
         emgss_real th[EMGSS_EST_MAX_JOINTS] = {0}, vel[EMGSS_EST_MAX_JOINTS] = {0};
-        int valid = ridge_step(est, z, th, vel);
-        /* a read-out that is not finite (absurd weights or features) is neither reported nor
-         * fused (fuzz finding F3) */
-        for (unsigned j = 0; j < c->n_joints && valid; j++)
-            if (!emgss_isfinite(th[j]) || !emgss_isfinite(vel[j])) valid = 0;
         /* fused only when every channel is in use and has been for the whole history, so no
          * fault-time feature (sanitised to 0) is in the read-out */
         const uint32_t all = (n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u);
-        if (in_use != all) est->ridge_clean = 0;
-        else if (est->ridge_clean < est->ridge_span) est->ridge_clean++;
-        int ok = valid && in_use == all && est->ridge_clean >= est->ridge_span;
-        if (valid == 1) {
+        emgss_ridge_push(&est->ridge, z, in_use == all);
+        const unsigned rb = emgss_ridge_read(&est->ridge, th, vel);
+        const int ok = (rb & EMGSS_RIDGE_FUSE) != 0;
+        if (rb & EMGSS_RIDGE_VALID) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;
             memcpy(ridge_out, th, c->n_joints * sizeof *th);
             memcpy(ridge_vout, vel, c->n_joints * sizeof *vel);
@@ -601,7 +699,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     int failed = 0;
     if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_PREDICT_FAILED; failed = 1; }
     /* RIDGE_USED only while some joint's read-outs pass the gate */
-    if (c->ridge.gate > 0 && est->ridge_span && gate_ridge(est, z, present) == 0) flags &= (uint16_t)~EMGSS_EST_FLAG_RIDGE_USED;
+    if (c->ridge.gate > 0 && c->ridge.n_lags && gate_ridge(est, z, present) == 0) flags &= (uint16_t)~EMGSS_EST_FLAG_RIDGE_USED;
     if (!c->open_loop) {
         st = emgss_ukf_update_masked(&est->ukf, z, c->R, EMGSS_UKF_R_FULL, present);
         if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_UPDATE_FAILED; failed = 1; }
@@ -741,6 +839,7 @@ size_t emgss_est_process(emgss_est *est, const emgss_real *in, size_t n_rows, em
                          size_t out_cap)
 {
     size_t n_out = 0;
+    EMGSS_ASSERT(est->self == est);   /* a struct copy runs the original's model: init another */
     EMGSS_ASSERT(out_cap >= emgss_est_rows_for(est, n_rows));
     if (est->cfg->input != EMGSS_EST_RAW) {
         process_frame_rows(est, in, n_rows, out, out_cap, &n_out);
@@ -752,7 +851,20 @@ size_t emgss_est_process(emgss_est *est, const emgss_real *in, size_t n_rows, em
 size_t emgss_est_features(emgss_est *est, const emgss_real *in, size_t n_rows, emgss_est_feat *feat,
                           size_t out_cap)
 {
+    EMGSS_ASSERT(est->self == est);
     EMGSS_ASSERT(est->cfg->input == EMGSS_EST_RAW);
     EMGSS_ASSERT(out_cap >= emgss_est_rows_for(est, n_rows));
     return frontend(est, in, n_rows, NULL, feat, out_cap);
+}
+
+emgss_real emgss_est_feat_scale(const emgss_est *est, unsigned ch, unsigned feat)
+{
+    EMGSS_ASSERT(est != NULL && ch < est->cfg->n_ch && feat < EMGSS_EST_NF);
+    return est->inv_scale[ch][feat];
+}
+
+emgss_real emgss_est_act_gain(const emgss_est *est, unsigned ch)
+{
+    EMGSS_ASSERT(est != NULL && ch < est->cfg->n_ch);
+    return est->act_gain[ch];
 }

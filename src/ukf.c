@@ -203,10 +203,15 @@ static emgss_status ensure_factor(emgss_ukf *k)
 
 /* ---- public API ---- */
 
-EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_real *x0,
-                            const emgss_real *P0)
+/* The weights with filterpy's exact expressions, in double at init (not on the step path):
+ * lambda = alpha^2 (n + kappa) - n; c = .5/(n + lambda); Wm0 = lambda/(n + lambda);
+ * Wc0 = Wm0 + (1 - alpha^2 + beta). n + lambda is formed as filterpy forms it, by adding n
+ * back to lambda (this cancellation is what makes small alpha ill-conditioned). */
+typedef struct ukf_weights { double lam, c, wm0, wc0, gam; } ukf_weights;
+
+EMGSS_COLD static emgss_status check_cfg(const emgss_ukf_cfg *cfg, ukf_weights *w)
 {
-    if (!k || !cfg || !x0 || !P0) return EMGSS_EINVAL;
+    if (!cfg) return EMGSS_EINVAL;
     const size_t n = cfg->n, m = cfg->m;
     if (n == 0 || n > EMGSS_UKF_MAX_N || m == 0 || m > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
     if (!cfg->f || !cfg->h) return EMGSS_EINVAL;
@@ -221,23 +226,36 @@ EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, c
     if (!emgss_isfinite(cfg->alpha) || !(cfg->alpha > EMGSS_R(0.0)) ||
         !emgss_isfinite(cfg->beta) || !emgss_isfinite(cfg->kappa))
         return EMGSS_EINVAL;
-
-    /* Weights with filterpy's exact expressions, in double at init (not on the step path):
-     * lambda = alpha^2 (n + kappa) - n; c = .5/(n + lambda); Wm0 = lambda/(n + lambda);
-     * Wc0 = Wm0 + (1 - alpha^2 + beta). n + lambda is formed as filterpy forms it, by adding n
-     * back to lambda (this cancellation is what makes small alpha ill-conditioned). */
     const double a = (double)cfg->alpha, nn = (double)n;
-    const double lam = a * a * (nn + (double)cfg->kappa) - nn;
-    const double nl = nn + lam;
+    w->lam = a * a * (nn + (double)cfg->kappa) - nn;
+    const double nl = nn + w->lam;
     if (!(nl > 0.0) || !isfinite(nl)) return EMGSS_EINVAL;
-    const double c = 0.5 / nl;
-    const double wm0 = lam / nl;
-    const double wc0 = wm0 + (1.0 - a * a + (double)cfg->beta);
-    const double gam = sqrt(nl);
-    if (!isfinite(c) || !isfinite(wm0) || !isfinite(wc0) || !isfinite(gam) ||
-        !emgss_isfinite((emgss_real)c) || !emgss_isfinite((emgss_real)wm0) ||
-        !emgss_isfinite((emgss_real)wc0))
+    w->c = 0.5 / nl;
+    w->wm0 = w->lam / nl;
+    w->wc0 = w->wm0 + (1.0 - a * a + (double)cfg->beta);
+    w->gam = sqrt(nl);
+    if (!isfinite(w->c) || !isfinite(w->wm0) || !isfinite(w->wc0) || !isfinite(w->gam) ||
+        !emgss_isfinite((emgss_real)w->c) || !emgss_isfinite((emgss_real)w->wm0) ||
+        !emgss_isfinite((emgss_real)w->wc0))
         return EMGSS_EINVAL;
+    return EMGSS_OK;
+}
+
+EMGSS_COLD emgss_status emgss_ukf_cfg_check(const emgss_ukf_cfg *cfg)
+{
+    ukf_weights w;
+    return check_cfg(cfg, &w);
+}
+
+EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, const emgss_real *x0,
+                            const emgss_real *P0)
+{
+    if (!k || !cfg || !x0 || !P0) return EMGSS_EINVAL;
+    ukf_weights wt;
+    emgss_status cst = check_cfg(cfg, &wt);
+    if (cst != EMGSS_OK) return cst;
+    const size_t n = cfg->n, m = cfg->m;
+    const double lam = wt.lam, c = wt.c, wm0 = wt.wm0, wc0 = wt.wc0, gam = wt.gam;
 
     if (!all_finite(x0, n)) return EMGSS_ENUMERIC;
     for (size_t i = 0; i < n; i++)

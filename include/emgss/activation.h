@@ -119,6 +119,11 @@ typedef struct emgss_act {
  *  at z = 0.5), d = 0, A = -1. @param[out] cfg filled; never fails. */
 void emgss_act_cfg_default(emgss_act_cfg *cfg);
 
+/** Validate cfg alone (emgss_act_init's EMGSS_EINVAL rules but the NULL obj/state ones).
+ *  @return EMGSS_OK; EMGSS_EINVAL (cfg NULL, n_ch == 0, a ref, g1, g2, delay_samples or shape
+ *          out of range, as listed for emgss_act_init). Cost O(n_ch). */
+emgss_status emgss_act_cfg_check(const emgss_act_cfg *cfg);
+
 /**
  * Initialise. Copies the scalars of cfg, borrows cfg->ref and state.
  * Coefficients: beta1 = g1 + g2, beta2 = g1 g2 and alpha = 1 + beta1 + beta2 are computed in

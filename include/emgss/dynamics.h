@@ -225,6 +225,9 @@ void emgss_dyn_meas_last_state(const emgss_dyn_model *m, uint8_t *last);
 emgss_status emgss_dyn_process(const emgss_dyn_model *m, emgss_real *x, const emgss_real *u,
                                size_t n_steps, emgss_real dt_s, emgss_real *x_traj);
 
+/* ---- Regressors (double): in emgss_offline (src/offline/dyn_regressor.c), for calibration;
+ *      the firmware library emgss_core does not contain them. ---- */
+
 /** Number of regressor columns of joint j: for each pair acting on j (in cfg order) 4 columns
  *  (7 if coupled), then 1 gravity column. 0 if j >= n_joints. */
 size_t emgss_dyn_accel_reg_len(const emgss_dyn_model *m, size_t joint);
@@ -233,7 +236,9 @@ size_t emgss_dyn_accel_reg_len(const emgss_dyn_model *m, size_t joint);
  *  p = [per pair acting on j: s0, s1, s2, s3 (, sx1, sx2, sx3 if coupled)] ..., s5_j],
  *      A_j + d_j thd_j = row . p     (exactly linear in p for the fixed exponents s4, s4x).
  *  Columns per pair: a_m, th_j a_m, th_j^2 a_m, exp(s4 th_j + s4x th_o) (, th_o a_m,
- *  th_o^2 a_m, th_j th_o a_m); last column -sin(th_j).
+ *  th_o^2 a_m, th_j th_o a_m); last column -sin(th_j). Products are formed left to right from
+ *  a_m ((a_m th_j) th_j, ...) and an uncoupled pair's exponent is s4 th_j alone, so a caller
+ *  that forms the same columns by hand gets the same bits.
  *  @param[in] theta_rad [n_joints], act [n_muscles]
  *  @param[out] row [row_len], the first emgss_dyn_accel_reg_len() entries are written
  *  @param[out] n_cols the number written (may be NULL)

@@ -43,6 +43,16 @@
  *
  * Units: angles in rad, velocities rad/s, accelerations rad/s^2, time in frames; raw EMG in the
  * units the calibration used (mV for the CLI).
+ *
+ * Copying: the object holds pointers into itself (the joint model's joints, the filters'
+ * coefficients, the UKF's model context) and into the caller buffer. Do not copy it (a copy
+ * would run the original's model over the original's buffer): init another object with the
+ * same cfg and its own buffer. Debug builds assert it (EMGSS_ASSERT(est->self == est) in
+ * process, features, reset, set_state and set_load).
+ *
+ * Floating point: the filters, features and UKF match scipy, pywt and filterpy bit for bit
+ * (double builds; the golden tests) only with FP contraction off: the library is compiled with
+ * -ffp-contract=off (CMake pins it for gcc and clang). Never -ffast-math.
  */
 
 #include "emgss/types.h"
@@ -176,6 +186,7 @@ typedef struct emgss_est_out {
 
 /** The estimator (fields private unless marked). */
 typedef struct emgss_est {
+    const struct emgss_est *self;  /* this object's address (set by init): a copy has another */
     const emgss_est_cfg *cfg;
     emgss_dyn_model dyn;
     emgss_ukf ukf;
@@ -190,9 +201,7 @@ typedef struct emgss_est {
     emgss_real a_prev[EMGSS_EST_MAX_CH];
     emgss_real act_gain[EMGSS_EST_MAX_CH];      /* 1 + act_gain_per_kg load_kg */
     emgss_dyn_joint joints_at_load[EMGSS_EST_MAX_JOINTS]; /* joints[] at load_kg: the model's */
-    emgss_real *ridge_hist;  /* in buf: ring of ridge_span frames x n_ch n_feat log-features */
-    size_t ridge_span, ridge_pos, ridge_filled;
-    size_t ridge_clean;      /* frames since a channel was last out of use (capped at the span) */
+    emgss_ridge ridge;       /* the read-outs' history (ridge.h), in buf */
     uint16_t sat_count[EMGSS_EST_MAX_CH];
     uint16_t hold[EMGSS_EST_MAX_CH];
     uint32_t nonfinite_mask;
@@ -208,20 +217,51 @@ typedef struct emgss_est {
 
 /** A default configuration for n_ch channels and n_joints joints at fs_hz (RAW): paper
  *  preprocessing, identity-like model (no muscles' effect: calibrate before use), all
- *  channels on joint 0 (spread round-robin over joints when n_joints > 1). */
+ *  channels on joint 0 (spread round-robin over joints when n_joints > 1). Q, P0 (n = 3
+ *  n_joints) and R (m = emgss_est_meas_len) get diagonals only when n <= EMGSS_UKF_MAX_N and
+ *  m <= EMGSS_UKF_MAX_M: beyond the capacity nothing is written past any array, and
+ *  emgss_est_cfg_check / init refuse the cfg (field "n_joints" or "n_ch"). */
 void emgss_est_cfg_default(emgss_est_cfg *cfg, uint16_t n_ch, uint8_t n_joints, double fs_hz);
+
+/** Where emgss_est_cfg_check found a cfg invalid. Strings are static (never freed). */
+typedef struct emgss_est_cfg_error {
+    emgss_status status;  /**< what init returns for it (EMGSS_OK when valid) */
+    const char *field;    /**< the cfg field's name as in emgss_est_cfg, e.g. "Q", "R",
+                               "fs_hz", "ridge.n_quad", "irl_lambda"; NULL when valid */
+    int index;            /**< row (matrices), channel, joint or first index; -1 if none */
+    int col;              /**< column (matrices), feature or weight index; -1 if none */
+    const char *msg;      /**< what is wrong, e.g. "not finite", "not positive definite" */
+} emgss_est_cfg_error;
+
+/**
+ * Validate every field init reads, stopping at the first invalid one (the order of the
+ * emgss_est_cfg fields, roughly: structure before numbers). Init calls it, so a refused init
+ * can be explained by calling it again with err. Rules beyond the field comments above:
+ *   - Q (n x n): finite, exactly symmetric, diagonal >= 0, positive semi-definite (its Cholesky
+ *     factorisation with 1e-6 max(Q_ii) added to the diagonal succeeds);
+ *   - R (m x m; not read, so not checked, when open_loop = 1) and P0 (n x n): finite,
+ *     exactly symmetric, positive definite; x0 finite;
+ *   - the ridge read-outs: emgss_ridge_check (ridge.h), weights finite;
+ *   - the joint model: emgss_dyn_init (dynamics.h), reported as field "pairs" (its joints,
+ *     pairs and channels together); activation and UKF parameters: activation.h / ukf.h
+ *     ranges, reported as "act_g1" resp. "ukf_alpha" with the group named in msg.
+ * Filter designs (EMGSS_EUNSTABLE) are not run here: init can still refuse those.
+ * @param[out] err may be NULL; always written when not NULL.
+ * @return EMGSS_OK; EMGSS_EINVAL (a field out of range, e.g. "n_ch" 0, "Q" not symmetric);
+ *         EMGSS_ENUMERIC (a non-finite number, a matrix not (semi-)definite, e.g. "R" with a
+ *         negative diagonal, "Q" with a NaN). Cost: Choleskys of Q, R, P0; init time only.
+ */
+emgss_status emgss_est_cfg_check(const emgss_est_cfg *cfg, emgss_est_cfg_error *err);
 
 /** Buffer length in elements that init needs for cfg (0 if cfg is invalid). */
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg);
 
 /**
- * Validate cfg, design the filters, and set up every stage over buf.
- * @return EMGSS_OK; EMGSS_EINVAL (a field out of range: version, n_ch, fs_hz, frame_s,
- *         filter edges, n_feat, activation, joints/pairs/channels (dynamics.h), limits
- *         min >= max, meas_len > EMGSS_UKF_MAX_M, IRL psi <= 0); EMGSS_ESIZE (buf_len <
- *         emgss_est_buf_len(cfg)); EMGSS_ENUMERIC (P0 not positive definite, non-finite
- *         coefficients); EMGSS_EUNSTABLE (a filter design). Cost: filter design and one
- *         Cholesky; call it once, not per frame.
+ * Validate cfg (emgss_est_cfg_check: call it with an error struct to learn which field is
+ * wrong), design the filters, and set up every stage over buf.
+ * @return EMGSS_OK; EMGSS_EINVAL / EMGSS_ENUMERIC (emgss_est_cfg_check's); EMGSS_ESIZE (buf
+ *         NULL or buf_len < emgss_est_buf_len(cfg)); EMGSS_EUNSTABLE (a filter design).
+ *         Cost: filter design and a few Choleskys; call it once, not per frame.
  */
 emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *cfg, emgss_real *buf, size_t buf_len);
 
@@ -235,8 +275,9 @@ emgss_status emgss_est_set_state(emgss_est *est, const emgss_real *x, const emgs
 
 /** Change the session's external load (IRL normalisation, and the joint model's load terms
  *  act_gain_per_kg, s5_per_kg, damping_per_kg); takes effect from the next frame.
- *  @return EMGSS_OK; EMGSS_EINVAL (load < 0, psi(load) <= 0 for a used feature, or an
- *  activation gain 1 + act_gain_per_kg load <= 0; nothing changed). */
+ *  @return EMGSS_OK; EMGSS_EINVAL (load < 0 or not finite, psi(load) <= 0 for a feature, or
+ *  an activation gain 1 + act_gain_per_kg load <= 0); EMGSS_ENUMERIC (psi(load) not
+ *  representable, emgss_irl_scale); nothing changed on failure. */
 emgss_status emgss_est_set_load(emgss_est *est, double load_kg);
 
 /** The number of output rows the next process call over n_rows input rows gives. */
@@ -253,6 +294,17 @@ size_t emgss_est_rows_for(const emgss_est *est, size_t n_rows);
  */
 size_t emgss_est_process(emgss_est *est, const emgss_real *in, size_t n_rows, emgss_est_out *out,
                          size_t out_cap);
+
+/** The factor the estimator multiplies channel ch's raw feature feat (EMGSS_EST_F_RMS, _WC,
+ *  _MAV) by: 1/feat_ref[ch][feat], or 1/psi(load_kg) with IRL (emgss_irl_scale), at the
+ *  current load. MAV times it is the activation dynamics' input e (RAW mode).
+ *  @param ch < n_ch, feat < EMGSS_EST_NF (EMGSS_ASSERT). O(1). */
+emgss_real emgss_est_feat_scale(const emgss_est *est, unsigned ch, unsigned feat);
+
+/** The gain 1 + act_gain_per_kg[ch] load_kg the joint model's input is multiplied by: the
+ *  dynamics receive u_ch = clip01(a_ch) act_gain (a_ch the activation, or act_rest when the
+ *  channel is masked), 1 when the cfg has no load terms. @param ch < n_ch. O(1). */
+emgss_real emgss_est_act_gain(const emgss_est *est, unsigned ch);
 
 /** Raw (unnormalised) features of one frame, from the front end alone. */
 typedef struct emgss_est_feat {

@@ -22,6 +22,10 @@
  * list of errors in docs/model.md). Eq. 12 is exact only while 0.5 <= l(theta) <= 1.5;
  * emgss_hill_theta_range() gives that interval.
  *
+ * Library: emgss_offline (src/offline/hill.c), not the firmware library emgss_core: only the
+ * simulator (sim.h) derives s0..s5 from muscle parameters; the estimator runs on calibrated
+ * coefficients (dynamics.h).
+ *
  * Conventions: SI units (N, m, rad, kg m^2, N m), theta in rad, positive theta and positive
  * torque in the same direction (docs/model.md, "Sign conventions"). The parameter-to-coefficient
  * functions compute in double (offline); emgss_hill_eq12_r() evaluates eq. 12 in emgss_real for

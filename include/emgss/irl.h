@@ -14,6 +14,11 @@
  * of a feature recorded under load m. A session fixes m, so emgss_irl_init() evaluates every
  * psi once (in double) and emgss_irl_process() only divides. emgss_irl_fit() estimates the
  * lambdas from (load, peak feature) pairs by least squares.
+ *
+ * Libraries: emgss_irl_psi and emgss_irl_scale are in emgss_core (the estimator normalises
+ * with emgss_irl_scale); the IRL object (emgss_irl_init, emgss_irl_process) and
+ * emgss_irl_fit are in emgss_offline (src/offline/irl.c): calibration and tests use them, the
+ * firmware does not.
  */
 
 #include "emgss/types.h"
@@ -38,6 +43,15 @@ typedef struct emgss_irl {
 
 /** psi(m) = lambda0 + lambda1 m + lambda2 m^2 (eq. 22) in double, Horner form. */
 double emgss_irl_psi(const double lambda[EMGSS_IRL_NCOEF], double load_kg);
+
+/** The estimator's normalisation factor 1/psi(load_kg) (eq. 23 as a multiplication), with
+ *  the one validation of a psi (also emgss_irl_init's): psi computed in double, then
+ *  inv_psi = (emgss_real)(1 / psi).
+ *  @param[out] inv_psi may be NULL (validation only); written only on success.
+ *  @return EMGSS_OK; EMGSS_EINVAL (lambda NULL, load_kg < 0, psi(load_kg) <= 0);
+ *          EMGSS_ENUMERIC (load_kg or a lambda NaN/Inf, psi not finite, or in float builds
+ *          psi outside [FLT_MIN, FLT_MAX]). Cost: a few flops in double (init time). */
+emgss_status emgss_irl_scale(const double lambda[EMGSS_IRL_NCOEF], double load_kg, emgss_real *inv_psi);
 
 /** Evaluate psi_f(load_kg) for every feature.
  *  @return EMGSS_OK; EMGSS_EINVAL (irl/cfg/lambda NULL, n_feat 0 or > EMGSS_IRL_MAX_FEAT,

@@ -14,6 +14,19 @@
  * channel, feature), lag-major, lag 0 the newest frame; the quadratic sum runs over the n_quad
  * most recent lags only. Calibration fits the weights (calib.h); the estimator fuses the
  * read-outs as measurements of theta_j and thd_j (estimator.h).
+ *
+ * The object emgss_ridge keeps the history: a ring of span = (n_lags - 1) lag_step + 1 frames
+ * of n_in log-features in a caller buffer (EMGSS_RIDGE_BUF_LEN), the number of frames pushed
+ * (capped at span), and the number of consecutive clean frames (capped at span). A read-out
+ * is:
+ *   - computed once the history is full, or from the first frame with pad = 1 (the other
+ *     slots then hold copies of the first frame);
+ *   - valid (EMGSS_RIDGE_VALID) when computed from span real frames and finite;
+ *   - fusable (EMGSS_RIDGE_FUSE) when computed, finite, and the last span frames were all
+ *     clean (the caller says whether a frame is clean, e.g. every EMG channel in use; with pad
+ *     the first frame counts for the whole fill).
+ * Cost per frame: n_in logs; per read-out n_joints (1 + vel) (n_lags n_in) + n_joints n_quad
+ * n_in multiply-adds; no heap, no double.
  */
 
 #include "emgss/types.h"
@@ -56,6 +69,75 @@ typedef struct emgss_ridge_cfg {
                                     estimator's RIDGE_VALID flag still waits for a history of
                                     real frames. 0 = the read-outs wait for a full history */
 } emgss_ridge_cfg;
+
+/** Frames the history spans: (n_lags - 1) lag_step + 1 (lag_step 0 counts as 1); 0 when
+ *  n_lags == 0. */
+#define EMGSS_RIDGE_SPAN(n_lags, lag_step) \
+    ((n_lags) ? ((size_t)(n_lags) - 1u) * ((lag_step) ? (size_t)(lag_step) : 1u) + 1u : (size_t)0)
+/** History buffer length in elements for n_in features per frame. */
+#define EMGSS_RIDGE_BUF_LEN(n_lags, lag_step, n_in) (EMGSS_RIDGE_SPAN(n_lags, lag_step) * (size_t)(n_in))
+
+/** Result bits of emgss_ridge_read. */
+#define EMGSS_RIDGE_COMPUTED 0x1u /**< th (and vel) written */
+#define EMGSS_RIDGE_VALID    0x2u /**< computed from a history of real frames only, finite */
+#define EMGSS_RIDGE_FUSE     0x4u /**< computed, finite, and the last span frames were clean */
+
+/** The read-outs' history (fields private; emgss_ridge_valid() and the read-out bits say what
+ *  it holds). A struct copy shares the caller buffer: init another object instead. */
+typedef struct emgss_ridge {
+    const emgss_ridge_cfg *cfg; /* borrowed */
+    emgss_real *hist;           /* caller buffer: span rows of n_in log-features */
+    size_t n_in, span, pos, filled, clean, newest;
+    uint8_t n_joints;
+} emgss_ridge;
+
+/** Which cfg field emgss_ridge_check refused (static strings). */
+typedef struct emgss_ridge_error {
+    const char *field;   /**< e.g. "ridge.n_quad", "ridge.w"; NULL when OK */
+    int index;           /**< joint (weights) or -1 */
+    int entry;           /**< weight index within the joint's row, or -1 */
+} emgss_ridge_error;
+
+/** Validate cfg for n_joints joints and n_in features per frame.
+ *  @param[out] err where it failed (may be NULL).
+ *  @return EMGSS_OK; EMGSS_EINVAL (n_joints 0 or > EMGSS_RIDGE_MAX_JOINTS, n_in 0, n_lags
+ *          n_in > EMGSS_RIDGE_MAX, n_quad > n_lags or n_quad n_in > EMGSS_RIDGE_QMAX, vel or
+ *          pad not 0/1, gate < 0 or NaN: checked also when n_lags == 0); EMGSS_ENUMERIC (a
+ *          weight that is read, w, wv when vel, wq, is NaN or infinite; n_lags == 0 reads
+ *          none). var_rad2 and vel_var are informational and not checked. */
+emgss_status emgss_ridge_check(const emgss_ridge_cfg *cfg, size_t n_joints, size_t n_in,
+                               emgss_ridge_error *err);
+
+/** Buffer length in elements for cfg and n_in (EMGSS_RIDGE_BUF_LEN). */
+size_t emgss_ridge_buf_len(const emgss_ridge_cfg *cfg, size_t n_in);
+
+/** Validate (emgss_ridge_check), borrow cfg (it must outlive r) and buf, and reset.
+ *  @param[in] buf [buf_len] >= emgss_ridge_buf_len(cfg, n_in) elements (may be NULL when
+ *             that is 0, i.e. n_lags == 0: the object is then inert and reads compute nothing).
+ *  @return EMGSS_OK; emgss_ridge_check's codes; EMGSS_ESIZE (buf NULL or too short). */
+emgss_status emgss_ridge_init(emgss_ridge *r, const emgss_ridge_cfg *cfg, size_t n_joints,
+                              size_t n_in, emgss_real *buf, size_t buf_len);
+
+/** Back to just-initialised: empty history (zeros), no clean frames. */
+void emgss_ridge_reset(emgss_ridge *r);
+
+/** Push one frame: lf_i = log(max(feat[i], 1e-6)) into the history (the first frame after
+ *  init/reset fills the other slots too when cfg->pad), and count the frame clean or not.
+ *  @param[in] feat  [n_in] features (the estimator's normalised measurement features).
+ *  @param[in] clean nonzero: a clean frame (counts towards EMGSS_RIDGE_FUSE); 0 restarts the
+ *             count. Cost: n_in logs. */
+void emgss_ridge_push(emgss_ridge *r, const emgss_real *feat, int clean);
+
+/** Evaluate the read-outs of the history's newest frame (after a push).
+ *  @param[out] th  [n_joints] angle read-outs, rad (written when COMPUTED)
+ *  @param[out] vel [n_joints] velocity read-outs, rad/s; 0 when cfg->vel == 0 (written when
+ *              COMPUTED)
+ *  @return EMGSS_RIDGE_* bits; 0 = nothing usable: history not full without pad, off, or a
+ *          read-out not finite (th / vel may then hold it). */
+unsigned emgss_ridge_read(const emgss_ridge *r, emgss_real *th, emgss_real *vel);
+
+/** 1 when the history holds span real frames (no pad fill left), else 0. */
+int emgss_ridge_valid(const emgss_ridge *r);
 
 #ifdef __cplusplus
 }

@@ -197,6 +197,10 @@ typedef struct emgss_ukf {
  *  sigma_mode = EMGSS_UKF_SIGMA_REDRAW. The caller then sets n, m, f, h (and user). */
 void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg);
 
+/** Validate cfg alone: emgss_ukf_init's EMGSS_EINVAL rules on cfg (not those on x0 and P0).
+ *  @return EMGSS_OK; EMGSS_EINVAL (as listed for emgss_ukf_init). Cost O(n + m). */
+emgss_status emgss_ukf_cfg_check(const emgss_ukf_cfg *cfg);
+
 /**
  * Validate cfg, compute the weights (once, in double precision, with filterpy's formulas),
  * and set x = x0, P = P0 (lower triangle of P0, mirrored).

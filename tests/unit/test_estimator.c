@@ -170,6 +170,15 @@ static void test_accuracy_and_blocks(void)
     xt_session_free(&s[1]);
 }
 
+/* R := 0.01 I for the cfg's current measurement length (after a change of n_feat or the
+ * read-outs, the default R no longer has the right stride). */
+static void diag_R(emgss_est_cfg *c)
+{
+    const size_t m = emgss_est_meas_len(c);
+    memset(c->R, 0, sizeof c->R);
+    for (size_t i = 0; i < m; i++) c->R[i * m + i] = EMGSS_R(0.01);
+}
+
 static void test_rejection(void)
 {
     static emgss_est_cfg c;
@@ -214,6 +223,7 @@ static void test_rejection(void)
     c.ridge.n_lags = 4;
     c.ridge.lag_step = 2;
     c.ridge.n_quad = 4;
+    diag_R(&c);   /* m grew by the read-out: R laid out for the new m (init checks R) */
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
     c.ridge.n_quad = 5;
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
@@ -225,6 +235,7 @@ static void test_rejection(void)
     emgss_est_cfg_default(&c, 8, 1, 2000.0);
     c.ridge.n_lags = 16; /* 16 x 8 x 2 = 256 linear weights */
     c.ridge.n_quad = 16; /* and 256 quadratic ones: both capacities */
+    diag_R(&c);
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
 }
 
@@ -523,8 +534,162 @@ static void test_ridge_pad(void)
     xt_session_free(&s);
 }
 
+/* emgss_est_cfg_default beyond the UKF capacities: n = 3 n_joints > EMGSS_UKF_MAX_N or m >
+ * EMGSS_UKF_MAX_M. Regression: the diagonal loops bounded i by the capacity but not the flat
+ * index i n + i, and wrote past Q into R and past R into x0 / P0. Now nothing is written past
+ * any array and cfg_check / init refuse the cfg by name. */
+static void test_cfg_default_capacity(void)
+{
+    static emgss_est_cfg c;
+    emgss_est est;
+    static emgss_real buf[8];
+    emgss_est_cfg_error err;
+    /* m too large: n_ch n_feat = 2 n_ch > EMGSS_UKF_MAX_M (17 channels at the default 32, 9
+     * at the firmware's 16) */
+    const uint16_t n_ch = (uint16_t)(EMGSS_UKF_MAX_M / 2u + 1u);
+    emgss_est_cfg_default(&c, n_ch, 1, 2000.0);
+    for (size_t i = 0; i < EMGSS_ARRAY_LEN(c.x0); i++) XT_CHECK(c.x0[i] == 0);
+    for (size_t i = 0; i < EMGSS_ARRAY_LEN(c.P0); i++) {
+        const emgss_real want = i == 0 ? EMGSS_R(1.0) : (i == 4 || i == 8) ? EMGSS_R(0.1) : EMGSS_R(0.0);
+        XT_CHECK(c.P0[i] == want);
+    }
+    XT_EQ_INT(emgss_est_cfg_check(&c, &err), EMGSS_EINVAL);
+    XT_CHECK(err.field != NULL && strcmp(err.field, "n_ch") == 0);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    /* n too large: 3 n_joints > EMGSS_UKF_MAX_N (5 joints at 12, 3 at 6) */
+    const uint8_t nj = (uint8_t)(EMGSS_UKF_MAX_N / 3u + 1u);
+    emgss_est_cfg_default(&c, 4, nj, 2000.0);
+    const size_t m = emgss_est_meas_len(&c);
+    for (size_t i = 0; i < EMGSS_ARRAY_LEN(c.R); i++) {
+        const int diag = i < m * m && i % (m + 1) == 0;
+        XT_CHECK(c.R[i] == (diag ? EMGSS_R(0.01) : EMGSS_R(0.0)));
+    }
+    XT_EQ_INT(emgss_est_cfg_check(&c, &err), EMGSS_EINVAL);
+    XT_CHECK(err.field != NULL && strcmp(err.field, "n_joints") == 0);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+}
+
+/* Every matrix is validated at init, and cfg_check names the field. Regression: a NaN in Q or
+ * a negative R diagonal passed init, then every frame's predict or update failed. */
+static int refused_as(const emgss_est_cfg *c, emgss_status st, const char *field, int index, int col)
+{
+    emgss_est_cfg_error err;
+    emgss_est est;
+    static emgss_real buf[4096];
+    int ok = emgss_est_cfg_check(c, &err) == st && err.status == st && err.field != NULL &&
+             strcmp(err.field, field) == 0 && err.msg != NULL && err.index == index && err.col == col;
+    ok &= emgss_est_init(&est, c, buf, EMGSS_ARRAY_LEN(buf)) == st;
+    return ok;
+}
+
+static void test_cfg_check_fields(void)
+{
+    static emgss_est_cfg c;
+    emgss_est_cfg_error err;
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    XT_EQ_INT(emgss_est_cfg_check(&c, &err), EMGSS_OK);
+    XT_CHECK(err.field == NULL && err.status == EMGSS_OK);
+    XT_EQ_INT(emgss_est_cfg_check(&c, NULL), EMGSS_OK);
+    const size_t n = emgss_est_state_len(&c), m = emgss_est_meas_len(&c);
+    c.Q[1 * n + 1] = (emgss_real)NAN;
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "Q", 1, 1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.Q[2 * n + 0] = EMGSS_R(1e-3);   /* lower only: not symmetric */
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "Q", 0, 2));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.Q[2 * n + 2] = EMGSS_R(-1e-4);
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "Q", 2, 2));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.Q[0 * n + 1] = c.Q[1 * n + 0] = EMGSS_R(0.5);   /* |q01| > sqrt(q00 q11) = 0.1 */
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "Q", -1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.Q[2 * n + 2] = EMGSS_R(0.0);   /* semi-definite: accepted */
+    XT_EQ_INT(emgss_est_cfg_check(&c, NULL), EMGSS_OK);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.R[3 * m + 3] = EMGSS_R(-0.01);
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "R", 3, 3));
+    c.open_loop = 1;   /* R is not read open loop */
+    XT_EQ_INT(emgss_est_cfg_check(&c, NULL), EMGSS_OK);
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.R[5 * m + 6] = c.R[6 * m + 5] = EMGSS_R(0.02);   /* not positive definite */
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "R", -1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.R[7 * m + 0] = (emgss_real)INFINITY;
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "R", 7, 0));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.P0[0] = EMGSS_R(-1.0);
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "P0", 0, 0));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.x0[1] = (emgss_real)NAN;
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "x0", 1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.feat_ref[2][1] = EMGSS_R(0.0);
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "feat_ref", 2, 1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.irl_enabled = 1;
+    c.irl_lambda[1][0][2] = NAN;
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "irl_lambda", 1, 0));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.act_gain_per_kg[3] = (emgss_real)NAN;
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "act_gain_per_kg", 3, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.fs_hz = 300.0;
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "fs_hz", -1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.ukf_alpha = 0.0;
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "ukf_alpha", -1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.act_shape = 0.5;
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "act_g1", -1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.pairs[0].joint = 3;
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "pairs", -1, -1));
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.ridge.n_lags = 2;
+    c.ridge.n_quad = 3;
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "ridge.n_quad", -1, -1));
+    c.ridge.n_quad = 0;
+    diag_R(&c);
+    c.ridge.w[0][5] = (emgss_real)NAN;
+    XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "ridge.w", 0, 5));
+    XT_EQ_INT(emgss_est_cfg_check(NULL, &err), EMGSS_EINVAL);
+}
+
+/* The object is not copyable (pointers into itself): init records its address, and the
+ * documented rule is testable as est.self == &est for an initialised object and != for a
+ * struct copy (the debug-build assertion in process checks exactly this). The scale and gain
+ * accessors return what the estimator multiplies by. */
+static void test_self_and_accessors(void)
+{
+    static emgss_est_cfg c;
+    static emgss_est est, copy;
+    static emgss_real buf[4096];
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.feat_ref[1][EMGSS_EST_F_MAV] = EMGSS_R(4.0);
+    c.act_gain_per_kg[2] = EMGSS_R(0.25);
+    c.load_kg = 2.0;
+    XT_REQUIRE(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)) == EMGSS_OK);
+    XT_CHECK(est.self == &est);
+    copy = est;
+    XT_CHECK(copy.self != &copy);
+    XT_CHECK(emgss_est_feat_scale(&est, 1, EMGSS_EST_F_MAV) == EMGSS_R(0.25));
+    XT_CHECK(emgss_est_feat_scale(&est, 0, EMGSS_EST_F_RMS) == EMGSS_R(1.0));
+    XT_CHECK(emgss_est_act_gain(&est, 2) == EMGSS_R(1.5));
+    XT_CHECK(emgss_est_act_gain(&est, 0) == EMGSS_R(1.0));
+    XT_REQUIRE(emgss_est_set_load(&est, 4.0) == EMGSS_OK);
+    XT_CHECK(emgss_est_act_gain(&est, 2) == EMGSS_R(2.0));
+    c.irl_enabled = 1;
+    c.irl_lambda[3][EMGSS_EST_F_WC][0] = 2.0;
+    c.irl_lambda[3][EMGSS_EST_F_WC][1] = 1.0;   /* psi(2 kg) = 4 */
+    XT_REQUIRE(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)) == EMGSS_OK);
+    XT_CHECK(emgss_est_feat_scale(&est, 3, EMGSS_EST_F_WC) == EMGSS_R(0.25));
+}
+
 int main(void)
 {
+    test_cfg_default_capacity();
+    test_cfg_check_fields();
+    test_self_and_accessors();
     test_ridge_pad();
     test_load_terms();
     test_frame_rate_inputs();
