@@ -1,12 +1,17 @@
 /* SPDX-License-Identifier: MIT */
-/* model_file_internal.h: the one table of emgss_est_cfg fields that the model-file reader, writer and C export share (not installed). */
+/* model_file_internal.h: the one table of emgss_est_cfg fields that the model-file reader, writer, check and C export share (not installed). */
 #ifndef EMGSS_MODEL_FILE_INTERNAL_H
 #define EMGSS_MODEL_FILE_INTERNAL_H
 
 #include <stddef.h>
 #include "emgss/model_file.h"
 
-/* To add a cfg field: add one entry to emgss__mf_keys[] in model_file.c (key name, C name,
+/* The model file is four sources around this header: model_file_keys.c (the table and its
+ * helpers), model_file_check.c (emgss_model_check, emgss_model_canonical), model_file_write.c
+ * (emgss_model_write) and model_file_read.c (emgss_model_parse, emgss_model_read); export_c.c
+ * (emgss_model_export_c) walks the same table.
+ *
+ * To add a cfg field: add one entry to emgss__mf_keys[] in model_file_keys.c (key name, C name,
  * type, range, unit) with `since` = the new EMGSS_MODEL_FILE_VERSION; reader, writer, check,
  * canonical form and C export all follow from the table. */
 
@@ -103,5 +108,31 @@ typedef int (*emgss__mf_visit_fn)(void *ctx, const emgss__mf_key *k, size_t i0, 
 int emgss__mf_visit(const emgss_est_cfg *c, int phase, emgss__mf_visit_fn fn, void *ctx);
 /** Formats v of type t as the file writes it ("2000", "0.10000000000000001", "raw"). buf >= 48. */
 void emgss__mf_format(emgss__mf_vt t, double v, char *buf);
+
+/** Capacity of a dimension: an index at or beyond it is never valid, whatever the counts. */
+size_t emgss__mf_dim_cap(emgss__mf_dim d);
+/** What a dimension counts, for messages ("n_ch", "1 + ridge_n_lags n_ch n_feat"); "" for NONE. */
+const char *emgss__mf_dim_what(emgss__mf_dim d);
+/** File names of the EMGSS__MF_D_NF index: "rms", "wc", "mav". */
+extern const char *const emgss__mf_feat_names[EMGSS_EST_NF];
+/** Stores v (already checked to fit: integer, in range, valid enum) at p as type t. */
+void emgss__mf_set(emgss__mf_vt t, void *p, double v);
+/** 1 for the enum types (INPUT, INTEG, SIGMA). */
+int emgss__mf_is_enum(emgss__mf_vt t);
+/** 1 for the unsigned integer types (U8, U16, U32). */
+int emgss__mf_is_int(emgss__mf_vt t);
+/** Number of values of enum type t (0 for a non-enum). */
+size_t emgss__mf_enum_count(emgss__mf_vt t);
+/** Parses exactly [s, e) as a decimal number (no inf/nan); 1 on success. */
+int emgss__mf_parse_num(const char *s, const char *e, double *out);
+/** col's range for cfg c as text ("1..16", "(-1, 1)", ">= 0", "any finite number"), into buf[cap]. */
+void emgss__mf_range_text(const emgss__mf_col *col, const emgss_est_cfg *c, char *buf, size_t cap);
+/** 1 when v (as stored in type col->t) is finite and inside col's range for cfg c. */
+int emgss__mf_in_range(const emgss__mf_col *col, const emgss_est_cfg *c, double v);
+/** Cross-field checks that guard the array sizes (state and measurement lengths against the UKF
+ *  capacities, ridge sizes, fs_hz of raw input), made by emgss_model_check and by the reader
+ *  after the scalars. Returns msg (filled, cap bytes) or NULL when c passes; *key_name gets the
+ *  key to blame. */
+const char *emgss__mf_check_dims(const emgss_est_cfg *c, char *msg, size_t cap, const char **key_name);
 
 #endif
