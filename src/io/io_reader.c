@@ -561,22 +561,222 @@ static void sto_keyval(emgss_io_reader *r, const char *s)
         r->in_degrees = (lower((unsigned char)*v) == 'y') ? 1 : (lower((unsigned char)*v) == 'n') ? 0 : -1;
 }
 
+/* What emgss_io_reader_open has gathered from the lines before the first data row. */
+typedef struct hdr_scan {
+    const char *cands;               /* delimiters to try, in order */
+    int sto, sto_end;                /* sto_end: `endheader` seen */
+    char *last_hdr;                  /* last non-blank line before the data */
+    size_t last_hdr_len, labels_line;
+    char **ch_names;                 /* from UCI Channel lines */
+    long *ch_counts;
+    size_t n_ch, ch_cap;
+} hdr_scan;
+
+static void hdr_scan_free(hdr_scan *h)
+{
+    free(h->last_hdr);
+    free_strv(h->ch_names, h->n_ch);
+    free(h->ch_counts);
+}
+
+static emgss_status oom_error(emgss_io_err *err, const char *path)
+{
+    emgss__io_errf(err, path, 0, 0, "out of memory");
+    return EMGSS_EIO;
+}
+
+/* Remembers line as the last header line (the names candidate). */
+static emgss_status keep_header_line(hdr_scan *h, const char *line, size_t len, const char *path,
+                                     emgss_io_err *err)
+{
+    free(h->last_hdr);
+    h->last_hdr = emgss__io_strndup(line, len);
+    h->last_hdr_len = len;
+    return h->last_hdr ? EMGSS_OK : oom_error(err, path);
+}
+
+/* Appends a UCI Channel line's name (owned) and declared count. */
+static emgss_status add_channel(hdr_scan *h, char *nm, long cnt, const char *path, emgss_io_err *err)
+{
+    if (h->n_ch == h->ch_cap) {
+        size_t nc = h->ch_cap ? 2 * h->ch_cap : 8;
+        char **a = realloc(h->ch_names, nc * sizeof *a);
+        long *b;
+        if (!a) { free(nm); return oom_error(err, path); }
+        h->ch_names = a;
+        b = realloc(h->ch_counts, nc * sizeof *b);
+        if (!b) { free(nm); return oom_error(err, path); }
+        h->ch_counts = b;
+        h->ch_cap = nc;
+    }
+    h->ch_names[h->n_ch] = nm;
+    h->ch_counts[h->n_ch] = cnt;
+    h->n_ch++;
+    return EMGSS_OK;
+}
+
+/* The end of the file came before any data row: why. */
+static emgss_status no_data_error(const emgss_io_reader *r, const hdr_scan *h, const char *path,
+                                  emgss_io_err *err)
+{
+    if (r->next_line_no == 1) {
+        emgss__io_errf(err, path, 0, 0, "empty file");
+    } else if (h->sto && !h->sto_end) {
+        emgss__io_errf(err, path, 0, 0, "no 'endheader' line: not an OpenSim .sto/.mot file");
+    } else if (h->sto && !h->labels_line) {
+        emgss__io_errf(err, path, 0, 0, "no column labels after 'endheader'");
+    } else {
+        emgss__io_errf(err, path, 0, 0, "no data rows: %zu lines, none of them a row of numbers",
+                       r->next_line_no - 1);
+    }
+    return EMGSS_EPARSE;
+}
+
+/* One line before the data. *is_data = 1 (with *d, *nf) when it is the first data row;
+ * otherwise it is taken into h (STO header, labels, comment, UCI Channel line, other text). */
+static emgss_status scan_line(emgss_io_reader *r, hdr_scan *h, const char *line, size_t len, size_t lineno,
+                              int *is_data, char *d, size_t *nf, emgss_io_err *err)
+{
+    const char *path = r->path_only.path;
+    char *nm = NULL;
+    long cnt = -1;
+    emgss_status st;
+    *is_data = 0;
+    if (is_blank_line(line, len)) return EMGSS_OK;
+    if (h->sto && !h->sto_end) {
+        if (emgss__io_name_eq(line, len, "endheader")) h->sto_end = 1;
+        else sto_keyval(r, line);
+        return EMGSS_OK;
+    }
+    if (!h->sto && emgss__io_name_eq(line, len, "endheader")) {
+        /* An OpenSim file under another extension. */
+        h->sto = 1;
+        h->sto_end = 1;
+        return EMGSS_OK;
+    }
+    if (h->sto && !h->labels_line) {
+        h->labels_line = lineno;
+        return keep_header_line(h, line, len, path, err);
+    }
+    if (!h->sto && is_comment(line, len)) return keep_header_line(h, line, len, path, err);
+    for (const char *k = h->cands; *k; k++) {
+        if (try_numeric(line, len, *k, nf)) { *d = *k; *is_data = 1; return EMGSS_OK; }
+    }
+    if (h->sto) {
+        /* After the labels every line must be data. */
+        r->delim = '\t';
+        r->n_cols = 1;
+        emgss__io_errf(err, path, lineno, 1, "expected a row of numbers after the column labels");
+        return EMGSS_EPARSE;
+    }
+    if (parse_channel_line(line, &nm, &cnt)) {
+        if (!nm) return oom_error(err, path);
+        if ((st = add_channel(h, nm, cnt, path, err)) != EMGSS_OK) return st;
+    }
+    return keep_header_line(h, line, len, path, err);
+}
+
+/* Column names: UCI Channel lines first, then the last header line if it splits right. */
+static emgss_status take_names(emgss_io_reader *r, hdr_scan *h, char d, emgss_io_err *err)
+{
+    const char *path = r->path_only.path;
+    if (!h->sto && h->n_ch == r->n_cols) {
+        for (size_t j = 0; j < r->n_cols; j++) {
+            r->names[j] = h->ch_names[j];
+            h->ch_names[j] = NULL;
+            r->declared_count[j] = h->ch_counts[j];
+        }
+    } else if (h->last_hdr) {
+        const char *s = h->last_hdr;
+        size_t hl = h->last_hdr_len;
+        char **nm;
+        if (!h->sto && is_comment(s, hl)) {
+            while (hl && (is_blank((unsigned char)*s) || *s == '#' || *s == '%')) { s++; hl--; }
+        }
+        nm = split_names(s, hl, d, r->n_cols);
+        if (!nm && d != ' ' && hl && s[hl - 1] == d) nm = split_names(s, hl - 1, d, r->n_cols);
+        if (!nm && d == '\t' && h->sto) nm = split_names(s, hl, ' ', r->n_cols);
+        if (nm) {
+            free(r->names);
+            r->names = nm;
+        } else if (h->sto) {
+            size_t got = 0;
+            for (const char *k = s; k < s + hl; k++) got += (*k == d);
+            emgss__io_errf(err, path, h->labels_line, 0, "the labels line has %zu fields but the data rows have %zu",
+                           got + 1, r->n_cols);
+            return EMGSS_EPARSE;
+        }
+    }
+    for (size_t j = 0; j < r->n_cols; j++) {
+        if (!r->names[j]) r->names[j] = emgss__io_strndup("", 0);
+        if (!r->names[j]) return oom_error(err, path);
+    }
+    return EMGSS_OK;
+}
+
+/* The first data line (delimiter d, nf fields): the column count, the per-column arrays, the
+ * names, the format (STO: the time column and nColumns), then the row itself. */
+static emgss_status take_first_row(emgss_io_reader *r, hdr_scan *h, const char *line, size_t len, size_t lineno,
+                                   char d, size_t nf, emgss_io_err *err)
+{
+    const char *path = r->path_only.path;
+    emgss_status st;
+    rowinfo ri;
+    r->delim = d;
+    r->n_cols = nf;
+    if (d != ' ') {
+        /* A delimiter at the very end is not an extra (empty) column. */
+        size_t t = len;
+        while (t && is_blank((unsigned char)line[t - 1]) && line[t - 1] != d) t--;
+        if (t && line[t - 1] == d && nf > 1) r->n_cols = nf - 1;
+    }
+    r->n_header_lines = lineno - 1;
+    r->row = calloc(r->n_cols, sizeof *r->row);
+    r->prev = calloc(r->n_cols, sizeof *r->prev);
+    r->req = malloc(r->n_cols);
+    r->names = calloc(r->n_cols, sizeof *r->names);
+    r->declared_count = malloc(r->n_cols * sizeof *r->declared_count);
+    if (!r->row || !r->prev || !r->req || !r->names || !r->declared_count) return oom_error(err, path);
+    memset(r->req, 1, r->n_cols);
+    for (size_t j = 0; j < r->n_cols; j++) r->declared_count[j] = -1;
+    if ((st = take_names(r, h, d, err)) != EMGSS_OK) return st;
+    if (h->sto) {
+        r->format = EMGSS_IO_FORMAT_STO;
+        r->time_col = emgss_io_reader_find(r, "time");
+        if (r->time_col == EMGSS_IO_NO_COL) {
+            emgss__io_errf(err, path, h->labels_line, 1, "no 'time' column in the labels");
+            return EMGSS_EPARSE;
+        }
+        if (r->sto_n_cols >= 0 && (size_t)r->sto_n_cols != r->n_cols) {
+            emgss__io_errf(err, path, lineno, 0, "nColumns=%ld in the header but the rows have %zu fields",
+                           r->sto_n_cols, r->n_cols);
+            return EMGSS_EPARSE;
+        }
+    } else {
+        r->format = EMGSS_IO_FORMAT_DELIMITED;
+    }
+    st = parse_row(r, line, len, lineno, &ri, err);
+    if (st != EMGSS_OK) return st;
+    if (ri.n_empty) {
+        r->tail_line = lineno;
+        r->tail_col = ri.first_empty_col;
+        r->tail_field = ri.first_empty_field + 1;
+        r->tail_drop = 1; /* nothing to hold from */
+        r->n_tail_dropped++;
+        r->pending = 0;
+    } else {
+        r->pending = 1;
+        r->line = lineno;
+    }
+    return EMGSS_OK;
+}
+
 emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
                                   const emgss_io_reader_cfg *cfg, emgss_io_err *err)
 {
     emgss_io_reader_cfg c;
     emgss_status st;
-    char *line;
-    size_t len, lineno;
-    char *last_hdr = NULL;           /* last non-blank line before the data */
-    size_t last_hdr_len = 0, labels_line = 0;
-    char **ch_names = NULL;          /* from UCI Channel lines */
-    long *ch_counts = NULL;
-    size_t n_ch = 0, ch_cap = 0;
-    int sto = 0, sto_end = 0;        /* sto_end: `endheader` seen */
-    const char *cands = ",;\t ";
-    rowinfo ri;
-
+    hdr_scan h;
     if (!r) return EMGSS_EINVAL;
     memset(&c, 0, sizeof c);
     if (cfg) c = *cfg;
@@ -587,195 +787,34 @@ emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
     }
     st = emgss__io_lines_open(r, path, c.max_line_bytes, err);
     if (st != EMGSS_OK) return st;
+    memset(&h, 0, sizeof h);
     switch (c.delim) {
-    case EMGSS_IO_DELIM_COMMA: cands = ","; break;
-    case EMGSS_IO_DELIM_TAB: cands = "\t"; break;
-    case EMGSS_IO_DELIM_SEMICOLON: cands = ";"; break;
-    case EMGSS_IO_DELIM_WHITESPACE: cands = " "; break;
-    default: break;
+    case EMGSS_IO_DELIM_COMMA: h.cands = ","; break;
+    case EMGSS_IO_DELIM_TAB: h.cands = "\t"; break;
+    case EMGSS_IO_DELIM_SEMICOLON: h.cands = ";"; break;
+    case EMGSS_IO_DELIM_WHITESPACE: h.cands = " "; break;
+    default: h.cands = ",;\t "; break;
     }
-    sto = c.format == EMGSS_IO_FORMAT_STO ||
-          (c.format == EMGSS_IO_FORMAT_AUTO && strcmp(path, "-") != 0 && has_sto_ext(path));
-
+    h.sto = c.format == EMGSS_IO_FORMAT_STO ||
+            (c.format == EMGSS_IO_FORMAT_AUTO && strcmp(path, "-") != 0 && has_sto_ext(path));
     for (;;) {
-        size_t nf = 0;
-        char d = 0;
+        char *line, d = 0;
+        size_t len, lineno, nf = 0;
+        int is_data;
         st = emgss__io_lines_next(r, &line, &len, &lineno, err);
-        if (st != EMGSS_OK) goto fail;
-        if (!line) {
-            if (r->next_line_no == 1) {
-                emgss__io_errf(err, path, 0, 0, "empty file");
-            } else if (sto && !sto_end) {
-                emgss__io_errf(err, path, 0, 0, "no 'endheader' line: not an OpenSim .sto/.mot file");
-            } else if (sto && !labels_line) {
-                emgss__io_errf(err, path, 0, 0, "no column labels after 'endheader'");
-            } else {
-                emgss__io_errf(err, path, 0, 0, "no data rows: %zu lines, none of them a row of numbers",
-                               r->next_line_no - 1);
-            }
-            st = EMGSS_EPARSE;
-            goto fail;
-        }
-        if (is_blank_line(line, len)) continue;
-        if (sto && !sto_end) {
-            if (emgss__io_name_eq(line, len, "endheader")) sto_end = 1;
-            else sto_keyval(r, line);
-            continue;
-        }
-        if (!sto && emgss__io_name_eq(line, len, "endheader")) {
-            /* An OpenSim file under another extension. */
-            sto = 1;
-            sto_end = 1;
-            continue;
-        }
-        if (sto && !labels_line) {
-            free(last_hdr);
-            last_hdr = emgss__io_strndup(line, len);
-            last_hdr_len = len;
-            labels_line = lineno;
-            if (!last_hdr) { st = EMGSS_EIO; goto oom; }
-            continue;
-        }
-        if (!sto && is_comment(line, len)) {
-            free(last_hdr);
-            last_hdr = emgss__io_strndup(line, len);
-            last_hdr_len = len;
-            if (!last_hdr) { st = EMGSS_EIO; goto oom; }
-            continue;
-        }
-        for (const char *k = cands; *k; k++) {
-            if (try_numeric(line, len, *k, &nf)) { d = *k; break; }
-        }
-        if (!d) {
-            char *nm = NULL;
-            long cnt = -1;
-            if (sto) {
-                /* After the labels every line must be data. */
-                r->delim = '\t';
-                r->n_cols = 1;
-                emgss__io_errf(err, path, lineno, 1, "expected a row of numbers after the column labels");
-                st = EMGSS_EPARSE;
-                goto fail;
-            }
-            if (parse_channel_line(line, &nm, &cnt)) {
-                if (!nm) { st = EMGSS_EIO; goto oom; }
-                if (n_ch == ch_cap) {
-                    size_t nc = ch_cap ? 2 * ch_cap : 8;
-                    char **a = realloc(ch_names, nc * sizeof *a);
-                    long *b;
-                    if (!a) { free(nm); st = EMGSS_EIO; goto oom; }
-                    ch_names = a;
-                    b = realloc(ch_counts, nc * sizeof *b);
-                    if (!b) { free(nm); st = EMGSS_EIO; goto oom; }
-                    ch_counts = b;
-                    ch_cap = nc;
-                }
-                ch_names[n_ch] = nm;
-                ch_counts[n_ch] = cnt;
-                n_ch++;
-            }
-            free(last_hdr);
-            last_hdr = emgss__io_strndup(line, len);
-            last_hdr_len = len;
-            if (!last_hdr) { st = EMGSS_EIO; goto oom; }
-            continue;
-        }
-        /* First data line. */
-        r->delim = d;
-        r->n_cols = nf;
-        if (d != ' ') {
-            /* A delimiter at the very end is not an extra (empty) column. */
-            size_t t = len;
-            while (t && is_blank((unsigned char)line[t - 1]) && line[t - 1] != d) t--;
-            if (t && line[t - 1] == d && nf > 1) r->n_cols = nf - 1;
-        }
-        r->n_header_lines = lineno - 1;
-        r->row = calloc(r->n_cols, sizeof *r->row);
-        r->prev = calloc(r->n_cols, sizeof *r->prev);
-        r->req = malloc(r->n_cols);
-        r->names = calloc(r->n_cols, sizeof *r->names);
-        r->declared_count = malloc(r->n_cols * sizeof *r->declared_count);
-        if (!r->row || !r->prev || !r->req || !r->names || !r->declared_count) { st = EMGSS_EIO; goto oom; }
-        memset(r->req, 1, r->n_cols);
-        for (size_t j = 0; j < r->n_cols; j++) r->declared_count[j] = -1;
-        /* Names: UCI Channel lines first, then the last header line if it splits right. */
-        if (!sto && n_ch == r->n_cols) {
-            for (size_t j = 0; j < r->n_cols; j++) {
-                r->names[j] = ch_names[j];
-                ch_names[j] = NULL;
-                r->declared_count[j] = ch_counts[j];
-            }
-        } else if (last_hdr) {
-            const char *h = last_hdr;
-            size_t hl = last_hdr_len;
-            char **nm;
-            if (!sto && is_comment(h, hl)) {
-                while (hl && (is_blank((unsigned char)*h) || *h == '#' || *h == '%')) { h++; hl--; }
-            }
-            nm = split_names(h, hl, d, r->n_cols);
-            if (!nm && d != ' ' && hl && h[hl - 1] == d) nm = split_names(h, hl - 1, d, r->n_cols);
-            if (!nm && d == '\t' && sto) nm = split_names(h, hl, ' ', r->n_cols);
-            if (nm) {
-                free(r->names);
-                r->names = nm;
-            } else if (sto) {
-                size_t got = 0;
-                for (const char *k = h; k < h + hl; k++) got += (*k == d);
-                emgss__io_errf(err, path, labels_line, 0,
-                               "the labels line has %zu fields but the data rows have %zu",
-                               got + 1, r->n_cols);
-                st = EMGSS_EPARSE;
-                goto fail;
-            }
-        }
-        for (size_t j = 0; j < r->n_cols; j++) {
-            if (!r->names[j]) r->names[j] = emgss__io_strndup("", 0);
-            if (!r->names[j]) { st = EMGSS_EIO; goto oom; }
-        }
-        if (sto) {
-            r->format = EMGSS_IO_FORMAT_STO;
-            r->time_col = emgss_io_reader_find(r, "time");
-            if (r->time_col == EMGSS_IO_NO_COL) {
-                emgss__io_errf(err, path, labels_line, 1, "no 'time' column in the labels");
-                st = EMGSS_EPARSE;
-                goto fail;
-            }
-            if (r->sto_n_cols >= 0 && (size_t)r->sto_n_cols != r->n_cols) {
-                emgss__io_errf(err, path, lineno, 0, "nColumns=%ld in the header but the rows have %zu fields",
-                               r->sto_n_cols, r->n_cols);
-                st = EMGSS_EPARSE;
-                goto fail;
-            }
-        } else {
-            r->format = EMGSS_IO_FORMAT_DELIMITED;
-        }
-        st = parse_row(r, line, len, lineno, &ri, err);
-        if (st != EMGSS_OK) goto fail;
-        if (ri.n_empty) {
-            r->tail_line = lineno;
-            r->tail_col = ri.first_empty_col;
-            r->tail_field = ri.first_empty_field + 1;
-            r->tail_drop = 1; /* nothing to hold from */
-            r->n_tail_dropped++;
-            r->pending = 0;
-        } else {
-            r->pending = 1;
-            r->line = lineno;
-        }
+        if (st != EMGSS_OK) break;
+        if (!line) { st = no_data_error(r, &h, path, err); break; }
+        st = scan_line(r, &h, line, len, lineno, &is_data, &d, &nf, err);
+        if (st != EMGSS_OK) break;
+        if (!is_data) continue;
+        st = take_first_row(r, &h, line, len, lineno, d, nf, err);
         break;
     }
-    free(last_hdr);
-    free_strv(ch_names, n_ch);
-    free(ch_counts);
-    return EMGSS_OK;
-oom:
-    emgss__io_errf(err, path, 0, 0, "out of memory");
-fail:
-    free(last_hdr);
-    free_strv(ch_names, n_ch);
-    free(ch_counts);
-    r->done = 1;
-    r->pending = -1; /* sticky failure */
+    hdr_scan_free(&h);
+    if (st != EMGSS_OK) {
+        r->done = 1;
+        r->pending = -1; /* sticky failure */
+    }
     return st;
 }
 
