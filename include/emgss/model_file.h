@@ -7,10 +7,10 @@
  * @file
  * A model file stores one ::emgss_est_cfg ("everything a calibration produces") as
  * human-readable text, exactly: every value is printed so that reading it back gives the same
- * bits (%.17g for double fields, %.9g for float fields in a float build). docs/model-file.md
- * describes the format; in short:
+ * bits (the shortest of %.15g..%.17g for double fields, of %.6g..%.9g for float fields in a
+ * float build). docs/model-file.md describes the format; in short:
  *
- *     emgss-model 1                      <- magic and format version, always the first line
+ *     emgss-model 5                      <- magic and format version, always the first line
  *     # provenance lines (free-form comments, e.g. "# fit: dyn_r2 knee 0.71")
  *     fs_hz = 2000                       # Hz, ...
  *     n_ch = 4                           # ...
@@ -55,7 +55,9 @@ extern "C" {
 #define EMGSS_MODEL_FILE_VERSION 5u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
                                        4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad */
 
-/** Largest model file the reader accepts, in bytes (a full cfg is about 100 kB). */
+/** Largest model file the reader accepts, in bytes. Far above any model: `emgss calibrate` writes
+ *  about 20 kB for 4 channels and 1 joint, 53 kB for 8 channels and 2 joints (`wc -c` of the
+ *  file; docs/model-file.md "Size" has the commands). */
 #define EMGSS_MODEL_FILE_MAX_BYTES (16u << 20)
 
 /**
@@ -120,7 +122,8 @@ emgss_status emgss_model_check(const emgss_est_cfg *cfg, emgss_io_err *err);
  * reading it back gives, so two configurations that store the same model compare equal with
  * memcmp after this. src must pass emgss_model_check() (otherwise dst is zeroed and the
  * function returns EMGSS_EINVAL). dst and src may be the same object.
- * @return EMGSS_OK; EMGSS_EINVAL; EMGSS_EIO (out of memory for the ~30 kB scratch copy).
+ * @return EMGSS_OK; EMGSS_EINVAL; EMGSS_EIO (out of memory for the scratch copy of
+ *         sizeof(emgss_est_cfg) bytes: 43,528 in the double build, 22,416 in the float build).
  */
 emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src);
 

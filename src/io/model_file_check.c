@@ -137,7 +137,7 @@ emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src)
         memset(dst, 0, sizeof *dst);
         return EMGSS_EINVAL;
     }
-    tmp = calloc(1, sizeof *tmp); /* ~30 kB: not on the stack of small threads */
+    tmp = calloc(1, sizeof *tmp); /* 43.5 kB (double build): not on the stack of small threads */
     if (!tmp) return EMGSS_EIO;
     x.src = src;
     x.dst = tmp;
