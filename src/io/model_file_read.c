@@ -490,7 +490,7 @@ static emgss_status split_lines(parser *P, const char *text, size_t len)
         q = p;
         while (q < ce && is_blank((unsigned char)*q)) q++;
         if (!have_magic) {
-            if ((st = read_magic(P, &l, q, ce, p, end)) != EMGSS_OK) return st;
+            if ((st = read_magic(P, &l, q, ce, text, end)) != EMGSS_OK) return st;
             have_magic = 1;
         } else if (q == ce) {
             /* blank or comment line */

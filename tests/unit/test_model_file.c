@@ -385,6 +385,17 @@ static void test_rejections(void)
         XT_EQ_INT(emgss_model_parse(t, sizeof t - 1, "nul", &c, &e), EMGSS_EPARSE);
         XT_CHECK(e.line == 2 && e.column == 9 && strstr(e.message, "NUL byte"));
     }
+    /* a truncated one-line file after a BOM: the position just past the last byte counts the BOM's
+     * three bytes, as every other line-1 column does (it used to say 1:14, the BOM left out) */
+    {
+        static const char t[] = "\xEF\xBB\xBF" "emgss-model 5";
+        XT_EQ_INT(emgss_model_parse(t, sizeof t - 1, "bom", &c, &e), EMGSS_EPARSE);
+        XT_CHECK_MSG(e.line == 1 && e.column == 17 && strstr(e.message, "truncated file"), "%zu:%zu: %s", e.line,
+                     e.column, e.message);
+        XT_EQ_INT(emgss_model_parse(t, 15, "bom", &c, &e), EMGSS_EPARSE); /* "...emgss-model" */
+        XT_CHECK_MSG(e.line == 1 && e.column == 15 && strstr(e.message, "missing model-file version"), "%zu:%zu: %s",
+                     e.line, e.column, e.message);
+    }
     XT_EQ_INT(emgss_model_read(NULL, &c, &e), EMGSS_EINVAL);
     XT_EQ_INT(emgss_model_read(DATA_DIR "good.model", NULL, &e), EMGSS_EINVAL);
     XT_CHECK(memcmp(&c, &sentinel, sizeof c) == 0);
