@@ -130,7 +130,8 @@ typedef struct emgss_io_reader {
  * @return EMGSS_OK; EMGSS_EIO (cannot open or read: "cannot open: No such file or directory");
  *         EMGSS_EPARSE (empty file, no data rows, binary data, a line over the cap, a first data
  *         row that does not parse, a .sto without `endheader`/labels/time column, ...);
- *         EMGSS_EINVAL (bad cfg, NULL argument). Cost: O(bytes of the header and first row).
+ *         EMGSS_EINVAL (bad cfg, NULL argument); EMGSS_ENOMEM (out of memory).
+ *         Cost: O(bytes of the header and first row).
  */
 emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
                                   const emgss_io_reader_cfg *cfg, emgss_io_err *err);
@@ -150,7 +151,7 @@ emgss_status emgss_io_reader_require(emgss_io_reader *r, const size_t *cols, siz
  * @return EMGSS_OK (row or end); EMGSS_EPARSE with file:line:column for a non-numeric field,
  *         a non-finite value ("nan", "inf", 1e999), a ragged row, an empty field inside the
  *         data, a NUL byte, a line over the cap, an STO row count not matching nRows;
- *         EMGSS_EIO on a read error. After an error, further calls return the same status.
+ *         EMGSS_EIO on a read error; EMGSS_ENOMEM when the line buffer cannot grow. After an error, further calls return the same status.
  *         Cost: O(bytes of the row); no allocation except growing the line buffer.
  */
 emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_io_err *err);
@@ -281,7 +282,7 @@ typedef struct emgss_io_manifest {
  * at least emg_file, angle_file, load_kg (any order, case-insensitive, other columns kept);
  * '#' comment lines and blank lines skipped; fields may be "double-quoted" ("" for a quote).
  * Known optional columns: fs_hz (> 0), joint, angle_unit (deg|rad).
- * @return EMGSS_OK; EMGSS_EIO (cannot open); EMGSS_EPARSE with file:line:column (missing
+ * @return EMGSS_OK; EMGSS_EIO (cannot open); EMGSS_ENOMEM (out of memory); EMGSS_EPARSE with file:line:column (missing
  *         required column, ragged row, empty emg_file, bad load_kg/fs_hz/angle_unit, no rows).
  *         Free with emgss_io_manifest_free even on failure.
  */
@@ -321,7 +322,8 @@ typedef struct emgss_io_writer {
 /**
  * Creates a temporary file next to path (".NAME.tmp-PID-N", mode 0666 & ~umask, O_EXCL).
  * path "-" writes to stdout directly (no atomicity).
- * @return EMGSS_OK; EMGSS_EIO ("cannot create ...: reason"); EMGSS_EINVAL (NULL/empty path).
+ * @return EMGSS_OK; EMGSS_EIO ("cannot create ...: reason"); EMGSS_EINVAL (NULL/empty path);
+ *         EMGSS_ENOMEM (out of memory).
  */
 emgss_status emgss_io_writer_open(emgss_io_writer *w, const char *path, emgss_io_err *err);
 /** Appends n bytes. Errors are sticky and reported by close. */

@@ -74,7 +74,8 @@ extern "C" {
  *           not be read back: a count out of range such as n_ch = 17, a measurement length over
  *           EMGSS_UKF_MAX_M, a NaN, a value outside its documented range; err->message names
  *           the field, e.g. "pairs[2].s0 = nan: not a finite number"; nothing is written);
- *         EMGSS_EIO (cannot create or write the file: "cannot create ...: Permission denied").
+ *         EMGSS_EIO (cannot create or write the file: "cannot create ...: Permission denied");
+ *         EMGSS_ENOMEM (out of memory).
  * Cost: O(size of the meaningful cfg), a few ms.
  */
 emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const char *provenance,
@@ -90,7 +91,7 @@ emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const
  *                   "m.model:7:8: n_ch = 17 out of range 1..16",
  *                   "m.model:40:1: missing key 'pair.2' (n_pairs = 3)".
  * @return EMGSS_OK;
- *         EMGSS_EIO (cannot open or read; line 0);
+ *         EMGSS_EIO (cannot open or read; line 0); EMGSS_ENOMEM (out of memory);
  *         EMGSS_EPARSE (wrong magic or a newer version; an empty or binary file; a file over
  *           EMGSS_MODEL_FILE_MAX_BYTES; a malformed line; an unknown key; a duplicate key; an
  *           index out of range; a missing key; too few or too many values; a non-numeric value;
@@ -122,7 +123,7 @@ emgss_status emgss_model_check(const emgss_est_cfg *cfg, emgss_io_err *err);
  * reading it back gives, so two configurations that store the same model compare equal with
  * memcmp after this. src must pass emgss_model_check() (otherwise dst is zeroed and the
  * function returns EMGSS_EINVAL). dst and src may be the same object.
- * @return EMGSS_OK; EMGSS_EINVAL; EMGSS_EIO (out of memory for the scratch copy of
+ * @return EMGSS_OK; EMGSS_EINVAL; EMGSS_ENOMEM (out of memory for the scratch copy of
  *         sizeof(emgss_est_cfg) bytes: 43,528 in the double build, 22,416 in the float build).
  */
 emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src);
@@ -144,7 +145,8 @@ emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src)
  * EMGSS_UKF_MAX_N and EMGSS_UKF_MAX_M against the values at export.
  * @param[in] var_name  a C identifier ([A-Za-z_][A-Za-z0-9_]*, at most 63 characters); NULL
  *                      gives "emgss_model".
- * @return EMGSS_OK; EMGSS_EINVAL (bad var_name, or cfg fails emgss_model_check); EMGSS_EIO.
+ * @return EMGSS_OK; EMGSS_EINVAL (bad var_name, or cfg fails emgss_model_check); EMGSS_EIO;
+ *         EMGSS_ENOMEM (out of memory).
  */
 emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, const char *var_name,
                                   emgss_io_err *err);

@@ -152,7 +152,7 @@ typedef struct manifest_cols {
 static emgss_status oom_error(emgss_io_err *err, const char *path)
 {
     emgss__io_errf(err, path, 0, 0, "out of memory");
-    return EMGSS_EIO;
+    return EMGSS_ENOMEM;
 }
 
 /* The header row (the first line that is not blank or a comment): the delimiter, the column

@@ -203,7 +203,7 @@ emgss_status emgss__io_lines_open(emgss_io_reader *r, const char *path, size_t m
     r->buf = malloc(r->buf_cap);
     if (!r->buf) {
         emgss__io_errf(err, path, 0, 0, "out of memory");
-        return EMGSS_EIO;
+        return EMGSS_ENOMEM;
     }
     r->next_line_no = 1;
     return EMGSS_OK;
@@ -273,7 +273,7 @@ emgss_status emgss__io_lines_next(emgss_io_reader *r, char **line, size_t *len, 
             nb = realloc(r->buf, nc);
             if (!nb) {
                 emgss__io_errf(err, path, r->next_line_no, 0, "out of memory");
-                return EMGSS_EIO;
+                return EMGSS_ENOMEM;
             }
             r->buf = nb;
             r->buf_cap = nc;
@@ -582,7 +582,7 @@ static void hdr_scan_free(hdr_scan *h)
 static emgss_status oom_error(emgss_io_err *err, const char *path)
 {
     emgss__io_errf(err, path, 0, 0, "out of memory");
-    return EMGSS_EIO;
+    return EMGSS_ENOMEM;
 }
 
 /* Remembers line as the last header line (the names candidate). */
@@ -984,7 +984,7 @@ emgss_status emgss_io_load(const char *path, const emgss_io_reader_cfg *cfg,
             double *nv = realloc(t->v, nc * t->n_cols * sizeof *nv);
             if (!nv) {
                 emgss__io_errf(err, path, 0, 0, "out of memory");
-                st = EMGSS_EIO;
+                st = EMGSS_ENOMEM;
                 break;
             }
             t->v = nv;

@@ -209,7 +209,7 @@ emgss_status emgss_io_align_init(emgss_io_align *a, emgss_io_reader *src, size_t
     a->b = malloc(a->n_cols * sizeof *a->b);
     if (!a->a || !a->b) {
         emgss__io_errf(err, src->path_only.path, 0, 0, "out of memory");
-        return EMGSS_EIO;
+        return EMGSS_ENOMEM;
     }
     st = align_read(a, a->a, &a->have_a, err);
     if (st != EMGSS_OK) return st;

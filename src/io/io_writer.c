@@ -187,7 +187,7 @@ emgss_status emgss_io_writer_open(emgss_io_writer *w, const char *path, emgss_io
 oom:
     emgss__io_errf(err, path, 0, 0, "out of memory");
     emgss_io_writer_abort(w);
-    return EMGSS_EIO;
+    return EMGSS_ENOMEM;
 }
 
 void emgss_io_writer_write(emgss_io_writer *w, const char *s, size_t n)

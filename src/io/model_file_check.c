@@ -138,7 +138,7 @@ emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src)
         return EMGSS_EINVAL;
     }
     tmp = calloc(1, sizeof *tmp); /* 43.5 kB (double build): not on the stack of small threads */
-    if (!tmp) return EMGSS_EIO;
+    if (!tmp) return EMGSS_ENOMEM;
     x.src = src;
     x.dst = tmp;
     emgss__mf_visit(src, -1, copy_line, &x);

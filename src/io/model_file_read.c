@@ -55,6 +55,13 @@ static emgss_status perr(parser *P, size_t line, size_t col, const char *fmt, ..
     return EMGSS_EPARSE;
 }
 
+/* Out of memory: EMGSS_ENOMEM, no position. */
+static emgss_status perr_oom(parser *P)
+{
+    perr(P, 0, 0, "out of memory");
+    return EMGSS_ENOMEM;
+}
+
 /* The printed name of a line's key ("pair.3", "irl_lambda.0.wc") into buf. */
 static void line_key(const mline *l, char *buf, size_t cap)
 {
@@ -450,7 +457,7 @@ static emgss_status add_key_line(parser *P, mline *l, const char *q, size_t *n_a
     if (P->n_lines == *n_alloc) {
         size_t nn = *n_alloc ? 2 * *n_alloc : 256;
         mline *nl2 = realloc(P->lines, nn * sizeof *nl2);
-        if (!nl2) return perr(P, 0, 0, "out of memory");
+        if (!nl2) return perr_oom(P);
         P->lines = nl2;
         *n_alloc = nn;
     }
@@ -568,7 +575,7 @@ emgss_status emgss_model_parse(const char *text, size_t len, const char *name, e
     P.seen = calloc(emgss__mf_n_keys * P.cap0 * P.cap1, sizeof *P.seen);
     P.c = calloc(1, sizeof *P.c);
     if (!P.seen || !P.c) {
-        st = perr(&P, 0, 0, "out of memory");
+        st = perr_oom(&P);
     } else {
         st = parse_text(&P, text, len);
         if (st == EMGSS_OK) memcpy(cfg, P.c, sizeof *cfg);
@@ -613,7 +620,7 @@ emgss_status emgss_model_read(const char *path, emgss_est_cfg *cfg, emgss_io_err
                 emgss__io_errf(err, path, 0, 0, "out of memory");
                 free(buf);
                 if (!is_stdin) fclose(fp);
-                return EMGSS_EIO;
+                return EMGSS_ENOMEM;
             }
             buf = nb;
             cap = nc;
