@@ -110,6 +110,10 @@ typedef struct emgss_calib_report {
                                           then refined around it (the cfg's act_gain_per_kg) */
     int irl_used;
     size_t n_frames;           /**< frames used for fitting */
+    const char *why;           /**< NULL after success; after a failure a static string naming
+                                    the step and what failed, e.g. "measurement: eq. 18 normal
+                                    equations singular (channel why_index)" */
+    long why_index;            /**< the trial, channel or joint that why names; -1 if none */
 } emgss_calib_report;
 
 void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);

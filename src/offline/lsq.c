@@ -6,19 +6,21 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "calib_internal.h"
+
 static size_t cap_p(const emgss_lsq *a) { return a->n; }
 
-int emgss__lsq_init(emgss_lsq *a, size_t p, size_t n_rhs)
+emgss_status emgss__lsq_init(emgss_lsq *a, size_t p, size_t n_rhs)
 {
     memset(a, 0, sizeof *a);
-    if (p == 0 || p > EMGSS_LSQ_MAX_P || n_rhs == 0 || n_rhs > EMGSS_LSQ_MAX_RHS) return -1;
+    if (p == 0 || p > EMGSS_LSQ_MAX_P || n_rhs == 0 || n_rhs > EMGSS_LSQ_MAX_RHS) return EMGSS_EINVAL;
     a->p = p;
     a->n_rhs = n_rhs;
-    a->xtx = calloc(p * p, sizeof *a->xtx);
-    a->xty = calloc(n_rhs * p, sizeof *a->xty);
-    if (!a->xtx || !a->xty) { emgss__lsq_free(a); return -1; }
+    a->xtx = emgss__calib_calloc(p * p, sizeof *a->xtx);
+    a->xty = emgss__calib_calloc(n_rhs * p, sizeof *a->xty);
+    if (!a->xtx || !a->xty) { emgss__lsq_free(a); return EMGSS_ENOMEM; }
     a->n = p; /* allocated capacity, kept in n until the first clear */
-    return 0;
+    return EMGSS_OK;
 }
 
 void emgss__lsq_free(emgss_lsq *a)
@@ -83,13 +85,14 @@ static double dot4(const double *x, const double *y, size_t n)
     return (s0 + s2) + (s1 + s3);
 }
 
-static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w, int fast)
+static emgss_status solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w,
+                               int fast)
 {
     const size_t p = a->p, nr = a->n_rhs;
-    double *A = malloc(p * p * sizeof *A), *b = malloc(nr * p * sizeof *b), *sc = malloc(p * sizeof *sc);
-    double *x = malloc(p * sizeof *x);
-    int rc = 0;
-    if (!A || !b || !sc || !x) { rc = -1; goto out; }
+    double *A = emgss__calib_malloc(p * p, sizeof *A), *b = emgss__calib_malloc(nr * p, sizeof *b);
+    double *sc = emgss__calib_malloc(p, sizeof *sc), *x = emgss__calib_malloc(p, sizeof *x);
+    emgss_status rc = EMGSS_OK;
+    if (!A || !b || !sc || !x) { rc = EMGSS_ENOMEM; goto out; }
     /* equilibrate: scale column i by 1/sqrt(XtX_ii) so the ridge acts evenly */
     for (size_t i = 0; i < p; i++) {
         double d = a->xtx[i * p + i];
@@ -107,7 +110,7 @@ static int solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const siz
         double d = A[j * p + j];
         if (fast) d -= dot4(A + j * p, A + j * p, j);
         else for (size_t k = 0; k < j; k++) d -= A[j * p + k] * A[j * p + k];
-        if (!(d > 0.0)) { rc = -1; goto out; }
+        if (!(d > 0.0)) { rc = EMGSS_ENUMERIC; goto out; }
         d = sqrt(d);
         A[j * p + j] = d;
         for (size_t i = j + 1; i < p; i++) {
@@ -145,16 +148,17 @@ out:
     return rc;
 }
 
-int emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
+emgss_status emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
 {
-    for (size_t u = 0; u < n_sub; u++) if (p_sub[u] == 0 || p_sub[u] > a->p) return -1;
+    for (size_t u = 0; u < n_sub; u++) if (p_sub[u] == 0 || p_sub[u] > a->p) return EMGSS_EINVAL;
     return solve_core(a, lambda, n_sub, p_sub, w, 1);
 }
 
-int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
+emgss_status emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
 {
     const size_t p = a->p, nr = a->n_rhs;
-    if (solve_core(a, lambda, 1, &a->p, w, 0) != 0) return -1;
+    emgss_status st = solve_core(a, lambda, 1, &a->p, w, 0);
+    if (st != EMGSS_OK) return st;
     if (rss)
         for (size_t k = 0; k < nr; k++) {
             /* rss = yty - 2 w.xty + w' XtX w */
@@ -168,5 +172,5 @@ int emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
             }
             rss[k] = r > 0.0 ? r : 0.0;
         }
-    return 0;
+    return EMGSS_OK;
 }

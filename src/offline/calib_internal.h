@@ -1,0 +1,207 @@
+/* SPDX-License-Identifier: MIT */
+/* calib_internal.h: the steps of emgss_calib_run, for calib*.c and their tests (emgss_offline internal). */
+#ifndef EMGSS_OFFLINE_CALIB_INTERNAL_H
+#define EMGSS_OFFLINE_CALIB_INTERNAL_H
+
+/*
+ * emgss_calib_run (calib.c) runs these steps in order over one context (docs/calibration.md):
+ *
+ *   emgss__calib_features      per trial: front-end features, frame angle, usable frames
+ *     emgss__calib_smooth_angle  (zero-phase low-pass and central differences of the angle)
+ *   emgss__calib_normalise     feature references / IRL lambdas, normalised and log features
+ *   emgss__calib_grid_search   activation and passive-exponent grid, each point by
+ *     emgss__calib_fit_dynamics  (the least squares of the dynamics, eq. 14)
+ *   emgss__calib_load_gains    per-channel activation gain per kg (load terms)
+ *   emgss__calib_store_dynamics the chosen fit into the cfg
+ *   emgss__calib_meas          eq. 18 per channel and feature, R from its residuals
+ *   emgss__calib_noise         Q from the dynamics and integration residuals
+ *   emgss__calib_readouts      the ridge read-outs (angle, velocity, lead candidates)
+ *   emgss__calib_init_state    x0, P0, joint limits, rest activations
+ *   emgss__calib_select_q / emgss__calib_select_lead  blocked CV of the whole estimator
+ *
+ * Every step returns an emgss_status and, on failure, names itself and what failed in
+ * ctx->rep->why (a static string) and ctx->rep->why_index.
+ */
+
+#include "emgss/calib.h"
+#include "lsq.h"
+
+#define EMGSS__CALIB_NJ EMGSS_EST_MAX_JOINTS
+#define EMGSS__CALIB_NCH EMGSS_EST_MAX_CH
+/* Frames at each trial's start left out of every fit (filter and feature transients). */
+#define EMGSS__CALIB_WARMUP 20u
+
+/* Allocation of every calib*.c and lsq.c buffer: malloc(n * size) and calloc(n, size), NULL
+ * on overflow of n * size. Defined in calib_alloc.c; a test may define both itself (the
+ * linker then leaves calib_alloc.o out of the static library) to make allocations fail. */
+void *emgss__calib_malloc(size_t n, size_t size);
+void *emgss__calib_calloc(size_t n, size_t size);
+
+/* One trial's working data. */
+typedef struct emgss__calib_td {
+    size_t nf;
+    double load;
+    emgss_est_feat *feat;   /* [nf] raw features */
+    double *th, *thd, *thdd;/* [nf * nj] smoothed angle and derivatives */
+    uint8_t *use;           /* [nf] usable for fitting */
+    double *z;              /* [nf * nz] normalised measurement features */
+    double *e;              /* [nf * n_ch] normalised MAV (activation-dynamics input) */
+    double *a;              /* [nf * n_ch] activations at the current grid point */
+    double *lz;             /* [nf * nz] log of the normalised features (ridge sensor) */
+} emgss__calib_td;
+
+/* Pairs of the model: one per (channel, joint it is assigned to). */
+typedef struct emgss__calib_pairs {
+    unsigned n;
+    unsigned ch[EMGSS_DYN_MAX_PAIRS], joint[EMGSS_DYN_MAX_PAIRS];
+} emgss__calib_pairs;
+
+/* One read-out's weights: ridge_w's layout (1 + EMGSS_EST_RIDGE_MAX), then the quadratic
+ * weights (ridge_wq's layout, EMGSS_EST_RIDGE_QMAX). */
+#define EMGSS__CALIB_RIDGE_QOFF (1u + EMGSS_EST_RIDGE_MAX)
+typedef emgss_real emgss__calib_wrow[EMGSS__CALIB_RIDGE_QOFF + EMGSS_EST_RIDGE_QMAX];
+
+/* The read-outs the CV selection needs: those of the 4 folds (trained without quarter f) and
+ * the full fits `lead` frames ahead, with their CV variances. */
+typedef struct emgss__calib_readout_fits {
+    emgss__calib_wrow fold_a[4][EMGSS__CALIB_NJ], fold_v[4][EMGSS__CALIB_NJ];
+    emgss__calib_wrow lead_a[EMGSS__CALIB_NJ], lead_v[EMGSS__CALIB_NJ];
+    double lead_var_a[EMGSS__CALIB_NJ], lead_var_v[EMGSS__CALIB_NJ];
+    unsigned lead, n_lc;    /* lead frames (0: none), lead candidates 1..3 */
+} emgss__calib_readout_fits;
+
+/* The whole calibration's state (emgss_calib_run fills it step by step). */
+typedef struct emgss__calib_ctx {
+    const emgss_est_cfg *base;
+    emgss_calib_opts opt;           /* a copy: ridge_lags may be lowered to the capacity */
+    const emgss_calib_trial *trials;
+    size_t n_trials;
+    emgss__calib_td *td;            /* [n_trials] */
+    unsigned n_ch, nj, nfe;
+    size_t nz;                      /* n_ch * nfe: the eq. 18 measurements */
+    size_t fl;                      /* samples per frame: the estimator's frame_len */
+    double frame_s;
+    double *tmp;                    /* [2 * total frames + 1] quantile scratch */
+    size_t n_loads;                 /* distinct loads among the trials */
+    double max_load;
+    emgss__calib_pairs pm;
+    emgss_calib_report *rep;
+} emgss__calib_ctx;
+
+/* A step's failure: sets rep->why / why_index (the first failure only) and returns st. */
+emgss_status emgss__calib_fail(emgss__calib_ctx *c, emgss_status st, const char *why, long index);
+
+/* The least-squares fit of the dynamics: every joint's regressor weights, residual and total
+ * sums of squares over n frame pairs; score the sum of rss / tss over the joints fitted. */
+typedef struct emgss__calib_dyn_fit {
+    double w[EMGSS__CALIB_NJ][EMGSS_LSQ_MAX_P];
+    size_t p[EMGSS__CALIB_NJ];
+    double rss[EMGSS__CALIB_NJ], tss[EMGSS__CALIB_NJ];
+    size_t n;
+    double score;
+} emgss__calib_dyn_fit;
+
+/* ---- features (calib_prep.c) ---- */
+/* q-quantile (nearest rank) of v[0..n), n > 0, sorting a copy in tmp[n]. */
+double emgss__calib_quantile(const double *v, size_t n, double q, double *tmp);
+/* Feature `which` (EMGSS_EST_F_*) of channel ch, in double. */
+double emgss__calib_feat_of(const emgss_est_feat *f, unsigned ch, unsigned which);
+/* Smooth (zero-phase 2nd-order Butterworth low-pass at min(fc_hz, 0.45 / frame_s), NaN gaps
+ * filled by the previous value) and differentiate (central differences, one-sided at the
+ * ends) the frame angle ang[nf * nj]. @return EMGSS_OK; EMGSS_ENUMERIC (a joint without any
+ * finite angle); EMGSS_ENOMEM; a status of the filter design or emgss_sosfiltfilt. */
+emgss_status emgss__calib_smooth_angle(const double *ang, size_t nf, unsigned nj, double frame_s, double fc_hz,
+                                       double *th, double *thd, double *thdd);
+/* Per trial: allocate td[t], run the front end (est: a model-free, open-loop estimator of
+ * base), the smoothed frame angle and the usable frames; sums the usable frames into
+ * ctx->rep->n_frames. */
+emgss_status emgss__calib_features(emgss__calib_ctx *c, emgss_est *fe);
+/* Feature references (mean trial peak) or IRL lambdas into out; then every trial's z, e, lz. */
+emgss_status emgss__calib_normalise(emgss__calib_ctx *c, emgss_est_cfg *out);
+
+/* ---- dynamics (calib_dyn.c) ---- */
+void emgss__calib_make_pairs(const emgss_est_cfg *b, emgss__calib_pairs *pm);
+/* td[t].a for (A, g, d) (ACTIVATION input: the clipped rows). @return EMGSS_OK, EMGSS_ENOMEM,
+ * or the activation object's init status. */
+emgss_status emgss__calib_activation(const emgss_est_cfg *base, const emgss__calib_td *t, unsigned n_ch, double A,
+                                     double g, unsigned d, double *a);
+/* Least squares of every joint's acceleration one frame ahead (td[].thdd) on its regressor
+ * (a, a th, a th^2, exp(s4 th) per pair; -sin th; -thd if damping; -L sin th, -L thd if
+ * load_cols; a times 1 + gam[ch] L if gam) over the usable frame pairs; only >= 0: that joint
+ * alone (the others' entries of out are left as they were). acc[nj] accumulators of
+ * EMGSS_LSQ_MAX_P columns. @return EMGSS_OK; EMGSS_ESIZE (too many columns); EMGSS_ENUMERIC
+ * (fewer than p + 10 rows, a singular fit); EMGSS_ENOMEM. */
+emgss_status emgss__calib_fit_dynamics(const emgss__calib_pairs *pm, const emgss__calib_td *td, size_t n_trials,
+                                       unsigned n_ch, unsigned nj, double s4, int damping, const double *gam,
+                                       int load_cols, int only, emgss_lsq *acc, emgss__calib_dyn_fit *out);
+/* The grid over (A, g = g1 = g2, d, s4) with the least dynamics score (ties: the first);
+ * leaves td[].a at the chosen point. */
+emgss_status emgss__calib_grid_search(emgss__calib_ctx *c, emgss_lsq *acc, emgss__calib_dyn_fit *best,
+                                      emgss__calib_dyn_fit *cur, double *A, double *g, unsigned *d, double *s4);
+/* Per joint the activation gain per kg, then per channel around it; gam[n_ch] out. */
+emgss_status emgss__calib_load_gains(emgss__calib_ctx *c, emgss_lsq *acc, double s4, emgss__calib_dyn_fit *cur,
+                                     double *gam);
+/* The dynamics step: grid search, load gains, the final fit stored into out. */
+emgss_status emgss__calib_dynamics(emgss__calib_ctx *c, emgss_est_cfg *out);
+
+/* ---- measurement and noise (calib_meas.c) ---- */
+/* Eq. 18 per channel and feature by least squares into out->channels; R (stride
+ * emgss_est_meas_len(out): set out->ridge first) the covariance of the residuals. */
+emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out);
+/* Q (diagonal): the acceleration residual variance (rep->dyn_rmse_rad_s2), the velocity and
+ * angle integration residuals of the smoothed angle. */
+void emgss__calib_noise(const emgss__calib_ctx *c, emgss_est_cfg *out);
+/* x0, P0, the joint limits and the rest activations. */
+void emgss__calib_init_state(emgss__calib_ctx *c, emgss_est_cfg *out);
+
+/* ---- read-outs (calib_ridge.c) ---- */
+/* out->ridge.n_lags, lag_step, vel as the read-out step will fit them (0 lags: none). */
+void emgss__calib_readout_layout(emgss__calib_ctx *c, emgss_est_cfg *out);
+/* One ridge read-out per joint (nc lead candidates), lambda and nq by blocked 4-fold CV; see
+ * calib_ridge.c. @return EMGSS_OK; EMGSS_EINVAL (sizes over capacity); EMGSS_ENUMERIC (no
+ * usable row, no finite CV error, a singular final fit); EMGSS_ENOMEM. */
+emgss_status emgss__calib_fit_ridge(const emgss_est_cfg *b, const emgss__calib_td *td, size_t n_trials, unsigned nt,
+                                    unsigned lags, unsigned step, int vel, unsigned nq, unsigned lead, unsigned nc,
+                                    emgss__calib_wrow *w_out, double *var_out, double *lambda_out, unsigned *nq_out,
+                                    emgss__calib_wrow (*fold_w)[EMGSS__CALIB_NJ]);
+/* The read-out step (EMGSS model): the angle and velocity read-outs into out (and R's
+ * read-out diagonal), the fold and lead read-outs into rf. */
+emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf);
+void emgss__calib_ridge_put(const emgss_real *src, emgss_real *w, emgss_real *wq);
+
+/* ---- CV selection (calib_cv.c) ---- */
+#define EMGSS__CALIB_QSEL_N 5
+/* The Q-scale grids without (row 0) and with (row 1) the Hill terms zeroed. */
+extern const double emgss__calib_qsel_grid[2][EMGSS__CALIB_QSEL_N];
+/* Per joint the (Hill, scale) cell of err[h][qi][j] with the least error over n_h rows
+ * (ties: scale 1 with the Hill model, then the first). */
+void emgss__calib_pick_q(const double (*err)[EMGSS__CALIB_QSEL_N][EMGSS__CALIB_NJ], unsigned n_h, unsigned nj,
+                         unsigned *h_out, unsigned *qi_out);
+/* Per joint the lead candidate of err[h][j] (h < nc) with the least error (ties: lead 0). */
+void emgss__calib_pick_lead(const double (*err)[EMGSS__CALIB_NJ], unsigned nc, unsigned nj, unsigned *h_out);
+
+/* The causal estimator runs of the blocked CV. */
+typedef struct emgss__calib_cv {
+    const emgss_calib_trial *trials;
+    const emgss__calib_td *td;
+    size_t n_trials, nmax, fl, bl, warm;
+    emgss_est_cfg *c;
+    emgss_est *est;
+    emgss_real *buf;
+    emgss_est_out *o;
+} emgss__calib_cv;
+
+emgss_status emgss__calib_cv_open(emgss__calib_cv *x, const emgss__calib_ctx *c, const emgss_est_cfg *out);
+void emgss__calib_cv_free(emgss__calib_cv *x);
+/* x->c holds the cfg to score; the fold read-outs of column col replace its read-outs per
+ * fold; adds the squared angle errors to err[nj]. @return EMGSS_OK or emgss_est_init's status. */
+emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[EMGSS__CALIB_NJ],
+                                 emgss__calib_wrow (*fw_v)[EMGSS__CALIB_NJ], unsigned col, double *err);
+emgss_status emgss__calib_select_q(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
+                                   int hill_select, double *scale_out, int *hill_out);
+emgss_status emgss__calib_select_lead(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
+                                      unsigned *lead_out);
+/* The CV step: select_q then select_lead (EMGSS model with read-outs and q_select). */
+emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf);
+
+#endif
