@@ -69,7 +69,7 @@ static emgss_status open_front_end(emgss__calib_ctx *c, emgss_est_cfg *fe_cfg, e
     fe_cfg->open_loop = 1;
     size_t bl = emgss_est_buf_len(fe_cfg);
     *buf = emgss__calib_malloc(bl ? bl : 1, sizeof **buf);
-    if (!*buf) return emgss__calib_fail(c, EMGSS_EIO, "features: out of memory (front-end buffer)", -1);
+    if (!*buf) return emgss__calib_fail(c, EMGSS_ENOMEM, "features: out of memory (front-end buffer)", -1);
     emgss_status st = emgss_est_init(fe, fe_cfg, *buf, bl);
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "features: the base cfg is refused by emgss_est_init", -1);
     c->fl = fe->frame_len;
@@ -92,7 +92,7 @@ static emgss_status fit_all(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__cali
     emgss__calib_noise(c, out);
     if (out->ridge.n_lags) {
         *rf = emgss__calib_malloc(1, sizeof **rf);
-        if (!*rf) return emgss__calib_fail(c, EMGSS_EIO, "read-outs: out of memory (fold read-outs)", -1);
+        if (!*rf) return emgss__calib_fail(c, EMGSS_ENOMEM, "read-outs: out of memory (fold read-outs)", -1);
         st = emgss__calib_readouts(c, out, *rf);
         if (st != EMGSS_OK) return st;
     }
@@ -139,7 +139,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     emgss_real *buf = NULL;
     emgss_status st;
     c.td = emgss__calib_calloc(n_trials, sizeof *c.td);
-    if (!fe_cfg || !fe || !c.td) st = emgss__calib_fail(&c, EMGSS_EIO, "features: out of memory (trial data)", -1);
+    if (!fe_cfg || !fe || !c.td) st = emgss__calib_fail(&c, EMGSS_ENOMEM, "features: out of memory (trial data)", -1);
     else st = open_front_end(&c, fe_cfg, fe, &buf);
     if (st == EMGSS_OK) st = emgss__calib_features(&c, fe);
     if (st == EMGSS_OK) st = fit_all(&c, out, &rf);

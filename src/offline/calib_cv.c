@@ -186,11 +186,15 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
 {
     emgss__calib_cv cx;
     emgss_calib_report *rep = c->rep;
-    if (emgss__calib_cv_open(&cx, c, out) != EMGSS_OK)
-        return emgss__calib_fail(c, EMGSS_EIO, "cv selection: out of memory (estimator runs)", -1);
-    int bad = emgss__calib_select_q(&cx, out, rf, c->opt.hill_select, rep->q_scale, rep->hill) != EMGSS_OK ||
-              (rf->lead && emgss__calib_select_lead(&cx, out, rf, rep->ridge_lead) != EMGSS_OK);
+    emgss_status st = emgss__calib_cv_open(&cx, c, out);
+    if (st != EMGSS_OK) return emgss__calib_fail(c, st, "cv selection: out of memory (estimator runs)", -1);
+    st = emgss__calib_select_q(&cx, out, rf, c->opt.hill_select, rep->q_scale, rep->hill);
+    if (st != EMGSS_OK) {
+        emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a Q-scale candidate cfg", -1);
+    } else if (rf->lead) {
+        st = emgss__calib_select_lead(&cx, out, rf, rep->ridge_lead);
+        emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a read-out lead candidate cfg", -1);
+    }
     emgss__calib_cv_free(&cx);
-    if (bad) return emgss__calib_fail(c, EMGSS_EIO, "cv selection: an estimator run was refused", -1);
-    return EMGSS_OK;
+    return st;
 }

@@ -129,6 +129,19 @@ static int load_terms_of(const emgss__calib_ctx *c)
     return damping_of(c) && c->opt.load_dyn && c->n_loads >= 2 && c->max_load > 0.0;
 }
 
+/* Every trial's activations td[t].a at (A, g, d). */
+static emgss_status activations(emgss__calib_ctx *c, double A, double g, unsigned d)
+{
+    for (size_t t = 0; t < c->n_trials; t++) {
+        emgss_status st = emgss__calib_activation(c->base, &c->td[t], c->n_ch, A, g, d, c->td[t].a);
+        if (st != EMGSS_OK)
+            return emgss__calib_fail(c, st, st == EMGSS_ENOMEM ? "grid search: out of memory (activation state)"
+                                                               : "grid search: the activation object refused a grid point",
+                                     (long)t);
+    }
+    return EMGSS_OK;
+}
+
 emgss_status emgss__calib_grid_search(emgss__calib_ctx *c, emgss_lsq *acc, emgss__calib_dyn_fit *best,
                                       emgss__calib_dyn_fit *cur, double *bA, double *bg, unsigned *bd, double *bs4)
 {
@@ -143,14 +156,14 @@ emgss_status emgss__calib_grid_search(emgss__calib_ctx *c, emgss_lsq *acc, emgss
     for (size_t ia = 0; ia < sizeof A_grid / sizeof *A_grid; ia++)
         for (size_t ig = 0; ig < sizeof g_grid / sizeof *g_grid; ig++)
             for (size_t id = 0; id < sizeof d_grid / sizeof *d_grid; id++) {
-                for (size_t t = 0; t < c->n_trials; t++)
-                    if (emgss__calib_activation(c->base, &c->td[t], c->n_ch, A_grid[ia], g_grid[ig], d_grid[id],
-                                                c->td[t].a) != EMGSS_OK)
-                        return emgss__calib_fail(c, EMGSS_EIO, "grid search: the activations of a grid point", (long)t);
+                emgss_status st = activations(c, A_grid[ia], g_grid[ig], d_grid[id]);
+                if (st != EMGSS_OK) return st;
                 for (size_t is = 0; is < sizeof s4_grid / sizeof *s4_grid; is++) {
-                    if (emgss__calib_fit_dynamics(&c->pm, c->td, c->n_trials, c->n_ch, c->nj, s4_grid[is], damping,
-                                                  NULL, load_terms, -1, acc, cur) != EMGSS_OK)
-                        continue;
+                    /* a point whose fit is singular is skipped; out of memory ends the search */
+                    st = emgss__calib_fit_dynamics(&c->pm, c->td, c->n_trials, c->n_ch, c->nj, s4_grid[is], damping,
+                                                   NULL, load_terms, -1, acc, cur);
+                    if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "grid search: out of memory (solver)", -1);
+                    if (st != EMGSS_OK) continue;
                     if (cur->score < best->score) {
                         *best = *cur;
                         *bA = A_grid[ia]; *bg = g_grid[ig]; *bd = d_grid[id]; *bs4 = s4_grid[is];
@@ -160,15 +173,14 @@ emgss_status emgss__calib_grid_search(emgss__calib_ctx *c, emgss_lsq *acc, emgss
     if (!isfinite(best->score))
         return emgss__calib_fail(c, EMGSS_ENUMERIC, "grid search: no grid point gave a solvable dynamics fit", -1);
     /* activations at the chosen point, for the gain search and the rest of the fit */
-    for (size_t t = 0; t < c->n_trials; t++) emgss__calib_activation(c->base, &c->td[t], c->n_ch, *bA, *bg, *bd, c->td[t].a);
-    return EMGSS_OK;
+    return activations(c, *bA, *bg, *bd);
 }
 
 /* Joint j's least residual over gam[ch] = g0 + step r / max_load, r = -nr..nr, for the
  * channels ch of joint j (all = 1: every such channel shares the candidate; else channel
  * `one` alone, and candidates whose gain 1 + gam max_load < 0.2 are skipped). */
 static double gain_line(emgss__calib_ctx *c, emgss_lsq *acc, double s4, emgss__calib_dyn_fit *cur, double *gam,
-                        unsigned j, int all, unsigned one, double g0, int nr)
+                        unsigned j, int all, unsigned one, double g0, int nr, emgss_status *st)
 {
     double bgam = all ? 0.0 : g0, bsc = (double)INFINITY;
     for (int r = -nr; r <= nr; r++) {
@@ -179,9 +191,10 @@ static double gain_line(emgss__calib_ctx *c, emgss_lsq *acc, double s4, emgss__c
             gam[one] = gcand;
             if (1.0 + gam[one] * c->max_load < 0.2) continue;   /* keep the gain well above 0 */
         }
-        if (emgss__calib_fit_dynamics(&c->pm, c->td, c->n_trials, c->n_ch, c->nj, s4, 1, gam, 1, (int)j, acc, cur) !=
-            EMGSS_OK)
-            continue;
+        emgss_status sf = emgss__calib_fit_dynamics(&c->pm, c->td, c->n_trials, c->n_ch, c->nj, s4, 1, gam, 1, (int)j,
+                                                    acc, cur);
+        if (sf == EMGSS_ENOMEM) *st = sf;   /* a singular candidate is skipped */
+        if (sf != EMGSS_OK) continue;
         double sc = cur->rss[j] / (cur->tss[j] > 0 ? cur->tss[j] : 1.0);
         if (sc < bsc) { bsc = sc; bgam = gcand; }
     }
@@ -194,7 +207,8 @@ emgss_status emgss__calib_load_gains(emgss__calib_ctx *c, emgss_lsq *acc, double
     for (unsigned j = 0; j < c->nj; j++) {
         /* gain 1 + gam L of the activations of the channels on joint j (their first joint):
          * gam max_load over -0.6 .. 0.6 in steps of 0.05, the least residual of joint j */
-        double bgam = gain_line(c, acc, s4, cur, gam, j, 1, 0, 0.0, 12);
+        emgss_status st = EMGSS_OK;
+        double bgam = gain_line(c, acc, s4, cur, gam, j, 1, 0, 0.0, 12, &st);
         for (unsigned ch = 0; ch < c->n_ch; ch++) if (c->base->channels[ch].joint[0] == j) gam[ch] = bgam;
         c->rep->act_gain_per_kg[j] = bgam;
         /* then each of those channels in turn, around the joint's gain: +-0.2 / max_load in
@@ -202,8 +216,9 @@ emgss_status emgss__calib_load_gains(emgss__calib_ctx *c, emgss_lsq *acc, double
          * the least residual of joint j */
         for (unsigned ch = 0; ch < c->n_ch; ch++) {
             if (c->base->channels[ch].joint[0] != j) continue;
-            gam[ch] = gain_line(c, acc, s4, cur, gam, j, 0, ch, gam[ch], 4);
+            gam[ch] = gain_line(c, acc, s4, cur, gam, j, 0, ch, gam[ch], 4, &st);
         }
+        if (st != EMGSS_OK) return emgss__calib_fail(c, st, "load gains: out of memory (solver)", (long)j);
     }
     return EMGSS_OK;
 }
@@ -252,8 +267,9 @@ static emgss_status dynamics_with(emgss__calib_ctx *c, emgss_est_cfg *out, emgss
     if (load_terms) {
         st = emgss__calib_load_gains(c, acc, s4, cur, gam);
         if (st != EMGSS_OK) return st;
-        if (emgss__calib_fit_dynamics(&c->pm, c->td, c->n_trials, c->n_ch, c->nj, s4, damping, gam, 1, -1, acc,
-                                      best) != EMGSS_OK)
+        st = emgss__calib_fit_dynamics(&c->pm, c->td, c->n_trials, c->n_ch, c->nj, s4, damping, gam, 1, -1, acc, best);
+        if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "dynamics: out of memory (solver)", -1);
+        if (st != EMGSS_OK)
             return emgss__calib_fail(c, EMGSS_ENUMERIC, "dynamics: the final fit with the load gains is singular", -1);
     }
     for (unsigned ch = 0; ch < c->n_ch; ch++) out->act_gain_per_kg[ch] = (emgss_real)gam[ch];
@@ -272,12 +288,12 @@ emgss_status emgss__calib_dynamics(emgss__calib_ctx *c, emgss_est_cfg *out)
     for (unsigned j = 0; j < c->nj; j++) {
         if (emgss__lsq_init(&acc[j], EMGSS_LSQ_MAX_P, 1) != EMGSS_OK) {
             for (unsigned i = 0; i < j; i++) emgss__lsq_free(&acc[i]);
-            return emgss__calib_fail(c, EMGSS_EIO, "dynamics: out of memory (normal equations)", (long)j);
+            return emgss__calib_fail(c, EMGSS_ENOMEM, "dynamics: out of memory (normal equations)", (long)j);
         }
     }
     emgss__calib_dyn_fit *best = emgss__calib_malloc(1, sizeof *best), *cur = emgss__calib_malloc(1, sizeof *cur);
     emgss_status st = best && cur ? dynamics_with(c, out, acc, best, cur)
-                                  : emgss__calib_fail(c, EMGSS_EIO, "dynamics: out of memory (fits)", -1);
+                                  : emgss__calib_fail(c, EMGSS_ENOMEM, "dynamics: out of memory (fits)", -1);
     free(best);
     free(cur);
     for (unsigned j = 0; j < c->nj; j++) emgss__lsq_free(&acc[j]);

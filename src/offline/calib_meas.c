@@ -39,7 +39,9 @@ static emgss_status fit_eq18(emgss__calib_ctx *c, emgss_est_cfg *out, emgss_lsq 
                     sy += y; syy += y * y; n++;
                 }
             double rss = 0;
-            if (emgss__lsq_solve(ma, 1e-8, cw[ch * nfe + f], &rss) != EMGSS_OK)
+            emgss_status st = emgss__lsq_solve(ma, 1e-8, cw[ch * nfe + f], &rss);
+            if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "measurement: out of memory (solver)", (long)ch);
+            if (st != EMGSS_OK)
                 return emgss__calib_fail(c, EMGSS_ENUMERIC, "measurement: eq. 18 normal equations singular (channel)",
                                          (long)ch);
             for (size_t i = 0; i < 12; i++) dc->c[f][i] = i < p ? (emgss_real)cw[ch * nfe + f][i] : EMGSS_R(0.0);
@@ -97,7 +99,7 @@ emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out)
     memset(&ma, 0, sizeof ma);
     emgss_status st = EMGSS_OK;
     if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12, 1) != EMGSS_OK)
-        st = emgss__calib_fail(c, EMGSS_EIO, "measurement: out of memory (eq. 18 sums)", -1);
+        st = emgss__calib_fail(c, EMGSS_ENOMEM, "measurement: out of memory (eq. 18 sums)", -1);
     if (st == EMGSS_OK) st = fit_eq18(c, out, &ma, cw);
     if (st == EMGSS_OK) residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross);
     if (ma.xtx) emgss__lsq_free(&ma);

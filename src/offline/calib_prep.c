@@ -110,7 +110,7 @@ static emgss_status trial_features(emgss__calib_ctx *c, emgss_est *fe, size_t t,
     double *ang = emgss__calib_calloc(nf * nj, sizeof *ang);
     if (!alloc_td(d, nf, nj, c->nz, c->n_ch) || !ang) {
         free(ang);
-        return emgss__calib_fail(c, EMGSS_EIO, "features: out of memory (trial arrays)", (long)t);
+        return emgss__calib_fail(c, EMGSS_ENOMEM, "features: out of memory (trial arrays)", (long)t);
     }
     size_t got = nf;
     if (c->base->input == EMGSS_EST_RAW) {
@@ -120,8 +120,7 @@ static emgss_status trial_features(emgss__calib_ctx *c, emgss_est *fe, size_t t,
         rows_as_features(tr->emg, nf, c->n_ch, d->feat);
     }
     emgss_calib_frame_angle(tr->angle_rad, nf * fl, nj, fl, ang);
-    int bad = got != nf ||
-              emgss__calib_smooth_angle(ang, nf, nj, c->frame_s, c->opt.smooth_hz, d->th, d->thd, d->thdd) != EMGSS_OK;
+    emgss_status ss = emgss__calib_smooth_angle(ang, nf, nj, c->frame_s, c->opt.smooth_hz, d->th, d->thd, d->thdd);
     for (size_t k = 0; k < nf; k++) {
         int u = k >= EMGSS__CALIB_WARMUP && (!tr->use_frame || tr->use_frame[k]);
         for (unsigned j = 0; j < nj; j++) if (!isfinite(ang[k * nj + j])) u = 0;
@@ -130,7 +129,11 @@ static emgss_status trial_features(emgss__calib_ctx *c, emgss_est *fe, size_t t,
         *total += (size_t)u;
     }
     free(ang);
-    if (bad) return emgss__calib_fail(c, EMGSS_ENUMERIC, "smoothing: the trial's angle could not be smoothed", (long)t);
+    if (ss == EMGSS_ENOMEM) return emgss__calib_fail(c, ss, "smoothing: out of memory (filter buffers)", (long)t);
+    if (got != nf) return emgss__calib_fail(c, EMGSS_ENUMERIC, "features: the front end returned too few frames", (long)t);
+    if (ss != EMGSS_OK)
+        return emgss__calib_fail(c, EMGSS_ENUMERIC, "smoothing: a joint without a finite angle, or the low-pass failed",
+                                 (long)t);
     return EMGSS_OK;
 }
 
@@ -222,7 +225,7 @@ static emgss_status normalised_features(emgss__calib_ctx *c, const emgss_est_cfg
             }
     for (size_t t = 0; t < c->n_trials; t++) {
         td[t].lz = emgss__calib_malloc(td[t].nf * nz, sizeof *td[t].lz);
-        if (!td[t].lz) return emgss__calib_fail(c, EMGSS_EIO, "normalisation: out of memory (log-features)", (long)t);
+        if (!td[t].lz) return emgss__calib_fail(c, EMGSS_ENOMEM, "normalisation: out of memory (log-features)", (long)t);
         for (size_t i = 0; i < td[t].nf * nz; i++) td[t].lz[i] = log(td[t].z[i] > 1e-6 ? td[t].z[i] : 1e-6);
     }
     return EMGSS_OK;
@@ -237,7 +240,7 @@ emgss_status emgss__calib_normalise(emgss__calib_ctx *c, emgss_est_cfg *out)
     double *loads = emgss__calib_malloc(c->n_trials, sizeof *loads);
     emgss_status st = EMGSS_OK;
     if (!c->tmp || !peaks || !loads) {
-        st = emgss__calib_fail(c, EMGSS_EIO, "normalisation: out of memory (peaks)", -1);
+        st = emgss__calib_fail(c, EMGSS_ENOMEM, "normalisation: out of memory (peaks)", -1);
     } else {
         trial_peaks(c, maxnf, peaks, loads);
         int irl = c->opt.irl < 0 ? c->n_loads >= 2 : c->opt.irl;

@@ -165,7 +165,9 @@ static emgss_status ridge_cv(const ridge_prob *r, emgss_lsq *acc, double *wall, 
     for (unsigned li = 0; li < N_LAMBDA; li++)
         for (unsigned f = 0; f < N_FOLD; f++) {
             double *w = wall + (li * N_FOLD + f) * wsz;
-            if (emgss__lsq_solve_nested(&acc[f], lambdas[li], r->n_sub, r->psub, w) != EMGSS_OK) {
+            emgss_status st = emgss__lsq_solve_nested(&acc[f], lambdas[li], r->n_sub, r->psub, w);
+            if (st == EMGSS_ENOMEM) return st;   /* a singular lambda only drops out */
+            if (st != EMGSS_OK) {
                 for (size_t u = 0; u < r->n_sub; u++)
                     for (unsigned j = 0; j < r->nj; j++) cv_err[li][u][j] = (double)INFINITY;
                 continue;
@@ -289,7 +291,8 @@ static emgss_status velocity_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, e
     unsigned nq_v = 0;
     emgss_status st = emgss__calib_fit_ridge(c->base, c->td, c->n_trials, nj, c->opt.ridge_lags, step, 1, 0, rf->lead,
                                              rf->n_lc, wr, var, &c->rep->ridge_vel_lambda, &nq_v, rf->fold_v);
-    if (st != EMGSS_OK) return emgss__calib_fail(c, EMGSS_ENUMERIC, "read-outs: the velocity read-out fit", -1);
+    if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "read-outs: out of memory (velocity read-out)", -1);
+    if (st != EMGSS_OK) return emgss__calib_fail(c, st, "read-outs: the velocity read-out fit (no usable row, or singular)", -1);
     for (unsigned j = 0; j < nj; j++) emgss__calib_ridge_put(wr[j], out->ridge.wv[j], NULL);
     if (rf->lead) {
         memcpy(rf->lead_v, wr + nj, (rf->n_lc - 1u) * nj * sizeof *wr);
@@ -315,7 +318,8 @@ emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgs
     if ((size_t)nq * c->nz > EMGSS_EST_RIDGE_QMAX) nq = (unsigned)(EMGSS_EST_RIDGE_QMAX / c->nz);
     emgss_status st = emgss__calib_fit_ridge(c->base, c->td, c->n_trials, nj, lags, step, 0, nq, rf->lead, rf->n_lc, wr,
                                              var, &c->rep->ridge_lambda, &nq, rf->fold_a);
-    if (st != EMGSS_OK) return emgss__calib_fail(c, EMGSS_ENUMERIC, "read-outs: the angle read-out fit", -1);
+    if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "read-outs: out of memory (angle read-out)", -1);
+    if (st != EMGSS_OK) return emgss__calib_fail(c, st, "read-outs: the angle read-out fit (no usable row, or singular)", -1);
     out->ridge.n_quad = (uint8_t)nq;
     for (unsigned j = 0; j < nj; j++) emgss__calib_ridge_put(wr[j], out->ridge.w[j], out->ridge.wq[j]);
     if (rf->lead) {

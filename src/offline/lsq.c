@@ -8,8 +8,6 @@
 
 #include "calib_internal.h"
 
-static size_t cap_p(const emgss_lsq *a) { return a->n; }
-
 emgss_status emgss__lsq_init(emgss_lsq *a, size_t p, size_t n_rhs)
 {
     memset(a, 0, sizeof *a);
@@ -19,7 +17,7 @@ emgss_status emgss__lsq_init(emgss_lsq *a, size_t p, size_t n_rhs)
     a->xtx = emgss__calib_calloc(p * p, sizeof *a->xtx);
     a->xty = emgss__calib_calloc(n_rhs * p, sizeof *a->xty);
     if (!a->xtx || !a->xty) { emgss__lsq_free(a); return EMGSS_ENOMEM; }
-    a->n = p; /* allocated capacity, kept in n until the first clear */
+    a->cap = p;
     return EMGSS_OK;
 }
 
@@ -27,12 +25,12 @@ void emgss__lsq_free(emgss_lsq *a)
 {
     free(a->xtx);
     free(a->xty);
+    free(a->work);
     memset(a, 0, sizeof *a);
 }
 
 void emgss__lsq_clear(emgss_lsq *a, size_t p)
 {
-    (void)cap_p;
     a->p = p;
     memset(a->xtx, 0, p * p * sizeof *a->xtx);
     memset(a->xty, 0, a->n_rhs * p * sizeof *a->xty);
@@ -85,14 +83,13 @@ static double dot4(const double *x, const double *y, size_t n)
     return (s0 + s2) + (s1 + s3);
 }
 
-static emgss_status solve_core(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w,
-                               int fast)
+static emgss_status solve_core(emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w, int fast)
 {
-    const size_t p = a->p, nr = a->n_rhs;
-    double *A = emgss__calib_malloc(p * p, sizeof *A), *b = emgss__calib_malloc(nr * p, sizeof *b);
-    double *sc = emgss__calib_malloc(p, sizeof *sc), *x = emgss__calib_malloc(p, sizeof *x);
+    const size_t p = a->p, nr = a->n_rhs, cap = a->cap;
+    /* the scratch, once per accumulator (sized for its capacity, so every p <= cap fits) */
+    if (!a->work && !(a->work = emgss__calib_malloc(cap * cap + (nr + 2u) * cap, sizeof *a->work))) return EMGSS_ENOMEM;
+    double *A = a->work, *b = A + p * p, *sc = b + nr * p, *x = sc + p;
     emgss_status rc = EMGSS_OK;
-    if (!A || !b || !sc || !x) { rc = EMGSS_ENOMEM; goto out; }
     /* equilibrate: scale column i by 1/sqrt(XtX_ii) so the ridge acts evenly */
     for (size_t i = 0; i < p; i++) {
         double d = a->xtx[i * p + i];
@@ -141,20 +138,16 @@ static emgss_status solve_core(const emgss_lsq *a, double lambda, size_t n_sub, 
         }
     }
 out:
-    free(A);
-    free(b);
-    free(sc);
-    free(x);
     return rc;
 }
 
-emgss_status emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
+emgss_status emgss__lsq_solve_nested(emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w)
 {
     for (size_t u = 0; u < n_sub; u++) if (p_sub[u] == 0 || p_sub[u] > a->p) return EMGSS_EINVAL;
     return solve_core(a, lambda, n_sub, p_sub, w, 1);
 }
 
-emgss_status emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss)
+emgss_status emgss__lsq_solve(emgss_lsq *a, double lambda, double *w, double *rss)
 {
     const size_t p = a->p, nr = a->n_rhs;
     emgss_status st = solve_core(a, lambda, 1, &a->p, w, 0);

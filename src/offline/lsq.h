@@ -14,9 +14,11 @@
  *  share X (e.g. one ridge read-out per joint). */
 typedef struct emgss_lsq {
     size_t p, n, n_rhs;
+    size_t cap;    /* allocated columns */
     double *xtx;   /* p*p, lower triangle accumulated */
     double *xty;   /* n_rhs*p */
     double yty[EMGSS_LSQ_MAX_RHS];
+    double *work;  /* the solver's scratch (cap*cap + (n_rhs + 2) cap), allocated by the first solve */
 } emgss_lsq;
 
 /** Allocate (emgss__calib_calloc) for up to p columns and n_rhs right-hand sides.
@@ -35,12 +37,12 @@ void emgss__lsq_train_of(const emgss_lsq *all, emgss_lsq *part, const emgss_lsq 
  *  scale-free); columns never excited get 0. w is [n_rhs][p]; rss (may be NULL) [n_rhs] gets
  *  the residual sums of squares on the accumulated data.
  *  @return EMGSS_OK; EMGSS_ENUMERIC (not positive definite: singular); EMGSS_ENOMEM. */
-emgss_status emgss__lsq_solve(const emgss_lsq *a, double lambda, double *w, double *rss);
+emgss_status emgss__lsq_solve(emgss_lsq *a, double lambda, double *w, double *rss);
 /** The same solve for the n_sub leading subsystems of p_sub[u] columns (1 <= p_sub[u] <= p):
  *  the models that use only the first p_sub[u] columns, at the cost of one factorisation
  *  (computed with interleaved partial sums: faster, not bit-identical to emgss__lsq_solve).
  *  w is [n_sub][n_rhs][p], zero beyond p_sub[u].
  *  @return EMGSS_OK; EMGSS_EINVAL (a p_sub[u] = 0 or > p); EMGSS_ENUMERIC (singular); EMGSS_ENOMEM. */
-emgss_status emgss__lsq_solve_nested(const emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w);
+emgss_status emgss__lsq_solve_nested(emgss_lsq *a, double lambda, size_t n_sub, const size_t *p_sub, double *w);
 
 #endif

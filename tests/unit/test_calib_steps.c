@@ -1,0 +1,168 @@
+/* SPDX-License-Identifier: MIT */
+/* test_calib_steps.c: the steps of emgss_calib_run (calib_internal.h) on constructed data with known answers. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "offline/calib_internal.h"
+#include "xt.h"
+XT_MAIN_DEFS
+
+static double *dalloc(size_t n) { double *p = calloc(n ? n : 1, sizeof *p); XT_REQUIRE(p != NULL); return p; }
+
+/* A trial of nf frames, one joint, n_ch channels, every frame usable. */
+static void td_make(emgss__calib_td *d, size_t nf, unsigned n_ch, size_t nz)
+{
+    memset(d, 0, sizeof *d);
+    d->nf = nf;
+    d->feat = calloc(nf, sizeof *d->feat);
+    d->th = dalloc(nf); d->thd = dalloc(nf); d->thdd = dalloc(nf);
+    d->use = malloc(nf);
+    d->z = dalloc(nf * nz); d->e = dalloc(nf * n_ch); d->a = dalloc(nf * n_ch); d->lz = dalloc(nf * nz);
+    XT_REQUIRE(d->feat && d->use);
+    memset(d->use, 1, nf);
+}
+
+static void td_free(emgss__calib_td *d)
+{
+    free(d->feat); free(d->th); free(d->thd); free(d->thdd); free(d->use);
+    free(d->z); free(d->e); free(d->a); free(d->lz);
+}
+
+/* The least squares of the dynamics recovers the coefficients that made the accelerations:
+ * thdd[k+1] = sum_pair (s0 a + s1 a th + s2 a th^2 + s3 exp(s4 th)) - s5 sin th - d thd. */
+static void test_fit_dynamics(void)
+{
+    const size_t nf = 600;
+    emgss_est_cfg base;
+    emgss_est_cfg_default(&base, 2, 1, 2000.0);
+    emgss__calib_pairs pm;
+    emgss__calib_make_pairs(&base, &pm);
+    XT_EQ_INT(pm.n, 2);
+    emgss__calib_td d;
+    td_make(&d, nf, 2, 2);
+    const double s4 = 3.0;
+    const double w[10] = {4.0, -1.5, 0.7, 0.2, -3.0, 2.0, -0.4, -0.1, 9.0, 1.3}; /* 2 pairs, s5, damping */
+    for (size_t k = 0; k < nf; k++) {
+        d.th[k] = 0.8 * sin(0.031 * (double)k) + 0.2 * sin(0.17 * (double)k);
+        d.thd[k] = cos(0.05 * (double)k);
+        d.a[k * 2] = 0.5 + 0.4 * sin(0.013 * (double)k + 1.0);
+        d.a[k * 2 + 1] = 0.5 + 0.4 * cos(0.021 * (double)k);
+    }
+    for (size_t k = 0; k + 1 < nf; k++) {
+        double th = d.th[k], y = 0.0;
+        for (unsigned i = 0; i < 2; i++) {
+            double a = d.a[k * 2 + i];
+            y += w[4 * i] * a + w[4 * i + 1] * a * th + w[4 * i + 2] * a * th * th + w[4 * i + 3] * exp(s4 * th);
+        }
+        d.thdd[k + 1] = y - w[8] * sin(th) - w[9] * d.thd[k];
+    }
+    emgss_lsq acc;
+    XT_REQUIRE(emgss__lsq_init(&acc, EMGSS_LSQ_MAX_P, 1) == EMGSS_OK);
+    emgss__calib_dyn_fit *fit = malloc(sizeof *fit);
+    XT_REQUIRE(fit != NULL);
+    XT_EQ_INT(emgss__calib_fit_dynamics(&pm, &d, 1, 2, 1, s4, 1, NULL, 0, -1, &acc, fit), EMGSS_OK);
+    XT_EQ_INT(fit->p[0], 10);
+    XT_EQ_INT(fit->n, nf - 1);
+    /* the pairs of one joint share the passive column exp(s4 th): only the sum of their s3
+     * is determined (the minimum-norm split: equal halves) */
+    for (int i = 0; i < 10; i++)
+        if (i != 3 && i != 7) XT_NEAR(fit->w[0][i], w[i], 1e-4, 1e-4);
+    XT_NEAR(fit->w[0][3] + fit->w[0][7], w[3] + w[7], 1e-4, 1e-4);
+    XT_NEAR(fit->w[0][3], fit->w[0][7], 1e-6, 0);
+    XT_CHECK(fit->rss[0] < 1e-6 * fit->tss[0]);
+    /* too few rows for the columns: refused as numeric, not solved */
+    memset(d.use + 15, 0, nf - 15);
+    XT_EQ_INT(emgss__calib_fit_dynamics(&pm, &d, 1, 2, 1, s4, 1, NULL, 0, -1, &acc, fit), EMGSS_ENUMERIC);
+    free(fit);
+    emgss__lsq_free(&acc);
+    td_free(&d);
+}
+
+/* Smoothing: a constant angle with missing frames stays constant with zero derivatives; a
+ * ramp keeps its slope away from the ends; a joint with no finite angle is refused. */
+static void test_smooth_angle(void)
+{
+    const size_t nf = 400;
+    double *ang = dalloc(nf), *th = dalloc(nf), *thd = dalloc(nf), *thdd = dalloc(nf);
+    for (size_t k = 0; k < nf; k++) ang[k] = (k % 7 == 3) ? (double)NAN : 0.5;
+    XT_EQ_INT(emgss__calib_smooth_angle(ang, nf, 1, 0.01, 8.0, th, thd, thdd), EMGSS_OK);
+    for (size_t k = 0; k < nf; k++) { XT_NEAR(th[k], 0.5, 1e-9, 0); XT_NEAR(thd[k], 0.0, 1e-6, 0); }
+    for (size_t k = 0; k < nf; k++) ang[k] = 0.1 + 0.02 * (double)k; /* 2 rad/s at 100 frames/s */
+    XT_EQ_INT(emgss__calib_smooth_angle(ang, nf, 1, 0.01, 8.0, th, thd, thdd), EMGSS_OK);
+    for (size_t k = 50; k < nf - 50; k++) {
+        XT_NEAR(th[k], ang[k], 1e-6, 0);
+        XT_NEAR(thd[k], 2.0, 1e-4, 0);
+        XT_NEAR(thdd[k], 0.0, 1e-2, 0);
+    }
+    for (size_t k = 0; k < nf; k++) ang[k] = (double)NAN;
+    XT_EQ_INT(emgss__calib_smooth_angle(ang, nf, 1, 0.01, 8.0, th, thd, thdd), EMGSS_ENUMERIC);
+    free(ang); free(th); free(thd); free(thdd);
+}
+
+/* The ridge read-out fit on a linear relation th = 0.3 + 0.5 lz0 - 0.2 lz1 (one lag): the
+ * weights come back, the CV error is near zero and the smallest lambda wins. */
+static void test_fit_ridge(void)
+{
+    const size_t nf = 800;
+    emgss_est_cfg b;
+    emgss_est_cfg_default(&b, 2, 1, 2000.0);
+    b.n_feat = 1;
+    emgss__calib_td d;
+    td_make(&d, nf, 2, 2);
+    for (size_t k = 0; k < nf; k++) {
+        d.lz[2 * k] = sin(0.037 * (double)k);
+        d.lz[2 * k + 1] = cos(0.011 * (double)k) + 0.3 * sin(0.2 * (double)k);
+        d.th[k] = 0.3 + 0.5 * d.lz[2 * k] - 0.2 * d.lz[2 * k + 1];
+    }
+    emgss__calib_wrow w[1];
+    double var[1], lambda = 0;
+    unsigned nq = 9;
+    XT_EQ_INT(emgss__calib_fit_ridge(&b, &d, 1, 1, 1, 1, 0, 0, 0, 1, w, var, &lambda, &nq, NULL), EMGSS_OK);
+    XT_NEAR(w[0][0], 0.3, 2e-3, 0);
+    XT_NEAR(w[0][1], 0.5, 2e-3, 0);
+    XT_NEAR(w[0][2], -0.2, 2e-3, 0);
+    XT_CHECK(var[0] < 1e-5);
+    XT_NEAR(lambda, 1e-4, 0, 1e-12);
+    XT_EQ_INT(nq, 0);
+    /* no usable row */
+    memset(d.use, 0, nf);
+    XT_EQ_INT(emgss__calib_fit_ridge(&b, &d, 1, 1, 1, 1, 0, 0, 0, 1, w, var, &lambda, &nq, NULL), EMGSS_ENUMERIC);
+    td_free(&d);
+}
+
+/* The CV selections pick the least error; ties keep scale 1 with the Hill model, and lead 0. */
+static void test_cv_picks(void)
+{
+    double err[2][EMGSS__CALIB_QSEL_N][EMGSS__CALIB_NJ];
+    for (unsigned h = 0; h < 2; h++)
+        for (unsigned q = 0; q < EMGSS__CALIB_QSEL_N; q++)
+            for (unsigned j = 0; j < EMGSS__CALIB_NJ; j++) err[h][q][j] = 10.0;
+    err[1][3][0] = 9.0;              /* joint 0: without Hill, scale index 3 */
+    err[0][0][1] = 9.5;              /* joint 1: with Hill, scale index 0 ... */
+    err[1][0][1] = 9.5;              /* ... not the tie without Hill */
+    unsigned hb[EMGSS__CALIB_NJ], qb[EMGSS__CALIB_NJ];
+    emgss__calib_pick_q((const double (*)[EMGSS__CALIB_QSEL_N][EMGSS__CALIB_NJ])err, 2, 3, hb, qb);
+    XT_EQ_INT(hb[0], 1); XT_EQ_INT(qb[0], 3);
+    XT_EQ_INT(hb[1], 0); XT_EQ_INT(qb[1], 0);
+    XT_EQ_INT(hb[2], 0); XT_EQ_INT(qb[2], 1);   /* all equal: scale 1.0, Hill on */
+    XT_NEAR(emgss__calib_qsel_grid[0][1], 1.0, 0, 0);
+    /* without hill_select only row 0 counts */
+    emgss__calib_pick_q((const double (*)[EMGSS__CALIB_QSEL_N][EMGSS__CALIB_NJ])err, 1, 1, hb, qb);
+    XT_EQ_INT(hb[0], 0); XT_EQ_INT(qb[0], 1);
+    double el[3][EMGSS__CALIB_NJ] = {{5, 5, 5, 5}, {4, 5, 6, 5}, {4.5, 5, 3, 5}};
+    unsigned lb[EMGSS__CALIB_NJ];
+    emgss__calib_pick_lead((const double (*)[EMGSS__CALIB_NJ])el, 3, 3, lb);
+    XT_EQ_INT(lb[0], 1); XT_EQ_INT(lb[1], 0); XT_EQ_INT(lb[2], 2);
+    emgss__calib_pick_lead((const double (*)[EMGSS__CALIB_NJ])el, 2, 3, lb);
+    XT_EQ_INT(lb[2], 0);
+}
+
+int main(void)
+{
+    test_fit_dynamics();
+    test_smooth_angle();
+    test_fit_ridge();
+    test_cv_picks();
+    return XT_DONE();
+}
