@@ -174,19 +174,19 @@ static void trial_peaks(emgss__calib_ctx *c, size_t maxnf, double *peaks, double
 }
 
 /* The reference of one channel and feature: the mean trial peak, and with irl the IRL
- * lambdas of eq. 22 fitted to (load, peak) when psi stays > 0 over the loads seen. */
+ * lambdas of eq. 22 fitted to (load, peak) when psi stays > 0 over the loads seen; every
+ * trial counts (pk: [n_trials] scratch). */
 static emgss_status feature_ref(emgss__calib_ctx *c, emgss_est_cfg *out, unsigned ch, unsigned f, int irl,
-                                const double *peaks, const double *loads)
+                                const double *peaks, const double *ld, double *pk)
 {
-    double mean = 0.0, pk[1024], ld[1024];
-    size_t np = 0;
-    for (size_t t = 0; t < c->n_trials && np < 1024; t++) {
+    double mean = 0.0;
+    const size_t np = c->n_trials;
+    for (size_t t = 0; t < np; t++) {
         double v = peaks[(t * c->n_ch + ch) * EMGSS_EST_NF + f];
         mean += v;
-        pk[np] = v;
-        ld[np++] = loads[t];
+        pk[t] = v;
     }
-    mean /= (double)c->n_trials;
+    mean /= (double)np;
     if (f == EMGSS_EST_F_WC && c->nfe < 2) mean = mean > 0 ? mean : 1.0;
     if (!(mean > 0.0))
         return emgss__calib_fail(c, EMGSS_EINVAL, "normalisation: a channel's feature is zero in every trial", (long)ch);
@@ -238,8 +238,9 @@ emgss_status emgss__calib_normalise(emgss__calib_ctx *c, emgss_est_cfg *out)
     c->tmp = emgss__calib_malloc(2 * maxnf + 1, sizeof *c->tmp);
     double *peaks = emgss__calib_malloc(c->n_trials * EMGSS_EST_NF * c->n_ch, sizeof *peaks);
     double *loads = emgss__calib_malloc(c->n_trials, sizeof *loads);
+    double *pk = emgss__calib_malloc(c->n_trials, sizeof *pk);
     emgss_status st = EMGSS_OK;
-    if (!c->tmp || !peaks || !loads) {
+    if (!c->tmp || !peaks || !loads || !pk) {
         st = emgss__calib_fail(c, EMGSS_ENOMEM, "normalisation: out of memory (peaks)", -1);
     } else {
         trial_peaks(c, maxnf, peaks, loads);
@@ -248,8 +249,9 @@ emgss_status emgss__calib_normalise(emgss__calib_ctx *c, emgss_est_cfg *out)
         c->rep->irl_used = irl != 0;
         for (unsigned ch = 0; ch < c->n_ch && st == EMGSS_OK; ch++)
             for (unsigned f = 0; f < EMGSS_EST_NF && st == EMGSS_OK; f++)
-                st = feature_ref(c, out, ch, f, irl, peaks, loads);
+                st = feature_ref(c, out, ch, f, irl, peaks, loads, pk);
     }
+    free(pk);
     free(peaks);
     free(loads);
     return st == EMGSS_OK ? normalised_features(c, out) : st;

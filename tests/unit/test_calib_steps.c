@@ -158,8 +158,97 @@ static void test_cv_picks(void)
     XT_EQ_INT(lb[2], 0);
 }
 
+/* Normalisation over more than 1,024 trials: the reference is the mean peak of every trial
+ * (it was the sum of the first 1,024 divided by all of them). */
+static void test_normalise_many_trials(void)
+{
+    const size_t n_trials = 1100, nf = 10;
+    emgss_est_cfg base, out;
+    emgss_est_cfg_default(&base, 1, 1, 2000.0);
+    emgss_calib_report rep;
+    memset(&rep, 0, sizeof rep);
+    emgss__calib_ctx c;
+    memset(&c, 0, sizeof c);
+    c.base = &base;
+    emgss_calib_opts_default(&c.opt, EMGSS_CALIB_PAPER);
+    c.opt.irl = 0;
+    c.n_trials = n_trials;
+    c.n_ch = 1; c.nj = 1; c.nfe = 2; c.nz = 2;
+    c.rep = &rep;
+    c.td = calloc(n_trials, sizeof *c.td);
+    XT_REQUIRE(c.td != NULL);
+    for (size_t t = 0; t < n_trials; t++) {
+        td_make(&c.td[t], nf, 1, 2);
+        free(c.td[t].lz);
+        c.td[t].lz = NULL;
+        for (size_t k = 0; k < nf; k++) {
+            c.td[t].feat[k].rms[0] = EMGSS_R(2.0);
+            c.td[t].feat[k].wc[0] = EMGSS_R(3.0);
+            c.td[t].feat[k].mav[0] = EMGSS_R(4.0);
+        }
+    }
+    out = base;
+    XT_EQ_INT(emgss__calib_normalise(&c, &out), EMGSS_OK);
+    XT_NEAR(out.feat_ref[0][EMGSS_EST_F_RMS], 2.0, 1e-12, 0);
+    XT_NEAR(out.feat_ref[0][EMGSS_EST_F_WC], 3.0, 1e-12, 0);
+    XT_NEAR(out.feat_ref[0][EMGSS_EST_F_MAV], 4.0, 1e-12, 0);
+    XT_NEAR(c.td[n_trials - 1].z[0], 1.0, 1e-12, 0);
+    XT_EQ_INT(c.n_loads, 1);
+    for (size_t t = 0; t < n_trials; t++) td_free(&c.td[t]);
+    free(c.td);
+    free(c.tmp);
+}
+
+/* A CV run that emgss_est_init refuses: the CV step returns that status (it returned EIO)
+ * and names itself. */
+static void test_cv_refused(void)
+{
+    const size_t nf = 300, fl = 20;
+    emgss_est_cfg out, probe;
+    emgss_est_cfg_default(&out, 1, 1, 2000.0);
+    out.n_feat = 1;
+    out.channels[0].n_feat = 1;
+    out.ridge.n_lags = 1;
+    out.ridge.lag_step = 1;
+    const size_t m = emgss_est_meas_len(&out);
+    for (size_t i = 0; i < m; i++) out.R[i * m + i] = EMGSS_R(0.01);
+    out.pairs[0].s0 = (emgss_real)NAN;   /* what init must refuse */
+    probe = out;
+    probe.ridge.pad = 0;
+    const size_t bl = emgss_est_buf_len(&probe);
+    emgss_real *buf = malloc((bl ? bl : 1) * sizeof *buf);
+    emgss_est *est = malloc(sizeof *est);
+    XT_REQUIRE(buf && est);
+    const emgss_status expect = emgss_est_init(est, &probe, buf, bl);
+    XT_CHECK(expect != EMGSS_OK && expect != EMGSS_EIO);
+    emgss_real *emg = calloc(nf * fl, sizeof *emg);
+    double *ang = dalloc(nf * fl);
+    XT_REQUIRE(emg != NULL);
+    emgss_calib_trial tr = {emg, nf * fl, ang, 0.0, NULL};
+    emgss__calib_td d;
+    td_make(&d, nf, 1, 1);
+    emgss_calib_report rep;
+    memset(&rep, 0, sizeof rep);
+    emgss__calib_ctx c;
+    memset(&c, 0, sizeof c);
+    c.base = &out;
+    emgss_calib_opts_default(&c.opt, EMGSS_CALIB_EMGSS);
+    c.trials = &tr; c.n_trials = 1; c.td = &d;
+    c.n_ch = 1; c.nj = 1; c.nfe = 1; c.nz = 1; c.fl = fl; c.frame_s = 0.01;
+    c.rep = &rep;
+    emgss__calib_readout_fits *rf = calloc(1, sizeof *rf);
+    XT_REQUIRE(rf != NULL);
+    rf->n_lc = 1;
+    XT_EQ_INT(emgss__calib_cv_select(&c, &out, rf), expect);
+    XT_CHECK(rep.why != NULL && strncmp(rep.why, "cv selection", 12) == 0);
+    free(rf); free(emg); free(ang); free(buf); free(est);
+    td_free(&d);
+}
+
 int main(void)
 {
+    test_normalise_many_trials();
+    test_cv_refused();
     test_fit_dynamics();
     test_smooth_angle();
     test_fit_ridge();
