@@ -123,9 +123,20 @@ void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);
  * wc_window, n_feat; ENVELOPE and ACTIVATION inputs: one row per frame, n_feat = 1, the row's
  * values are both the feature and the activation input, as in the estimator), n_joints and the channel-to-joint assignment
  * (base->channels[c].n_joints / joint[]); everything else of *out is computed.
- * @return EMGSS_OK; EMGSS_EINVAL (base invalid, no trial, a trial shorter than 2 s of frames,
- *         loads < 0, a channel whose features are all zero); EMGSS_ENUMERIC (no usable
- *         frames, a singular fit); EMGSS_EIO (out of memory).
+ * Any number of trials (no fixed cap; every trial counts in the references and IRL fit).
+ * @return EMGSS_OK;
+ *         EMGSS_EINVAL: base, trials or out NULL, no trial, frame-rate input with n_feat != 1, a
+ *           trial without emg or angle, a load not finite or < 0, a trial shorter than 2 s of
+ *           frames, a channel whose feature is zero in every trial (why_index: the channel);
+ *         EMGSS_ENUMERIC: fewer than 100 usable frames, a joint without a finite angle, no grid
+ *           point with a solvable dynamics fit, a singular eq. 18 or final fit, a read-out
+ *           without usable rows or finite CV error;
+ *         EMGSS_ENOMEM: out of memory (in any step);
+ *         the status of emgss_est_init: base refused (its front end), or a cfg of the CV
+ *           selection refused (EMGSS model with q_select);
+ *         the status of emgss_butter_design_f64 / emgss_sosfiltfilt (the angle low-pass).
+ *         On failure rep->why names the step and what failed, rep->why_index the trial,
+ *         channel or joint (-1: none); *out is then unspecified.
  */
 emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *opt,
                              const emgss_calib_trial *trials, size_t n_trials, emgss_est_cfg *out,
