@@ -627,7 +627,7 @@ static void test_cfg_check_fields(void)
     XT_CHECK(refused_as(&c, EMGSS_EINVAL, "feat_ref", 2, 1));
     emgss_est_cfg_default(&c, 4, 1, 2000.0);
     c.irl_enabled = 1;
-    c.irl_lambda[1][0][2] = NAN;
+    c.irl_lambda[1][0][2] = (double)NAN;
     XT_CHECK(refused_as(&c, EMGSS_ENUMERIC, "irl_lambda", 1, 0));
     emgss_est_cfg_default(&c, 4, 1, 2000.0);
     c.act_gain_per_kg[3] = (emgss_real)NAN;
