@@ -95,6 +95,8 @@ static size_t wc_window_of(const emgss_est_cfg *c, size_t frame_len)
     return c->wc_window ? c->wc_window : frame_len;
 }
 
+static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error *err);
+
 /* ---- layout of the caller buffer ---- */
 typedef struct buf_layout {
     size_t bp, notch, rms, wc, act, ridge, scratch, total;
@@ -139,7 +141,7 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg)
 {
     /* validate first: the layout converts fs_hz * frame_s to a size (fuzz finding F1) */
-    if (!cfg || emgss_est_cfg_check(cfg, NULL) != EMGSS_OK) return 0;
+    if (!cfg || check_structure(cfg, NULL) != EMGSS_OK) return 0;
     buf_layout L;
     layout_of(cfg, &L);
     return L.total;
@@ -403,7 +405,9 @@ EMGSS_COLD static emgss_status check_model(const emgss_est_cfg *c, emgss_est_cfg
     return EMGSS_OK;
 }
 
-EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+/* Stage 1, the structure: the fields that size the buffer and the counts (emgss_est_buf_len
+ * needs only this stage; the ridge weights' finiteness waits for stage 2). */
+EMGSS_COLD static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error *err)
 {
     (void)bad(err, EMGSS_OK, NULL, -1, -1, "ok");
     if (!c) return bad(err, EMGSS_EINVAL, "cfg", -1, -1, "NULL");
@@ -423,10 +427,20 @@ EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cf
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N)
         return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "3 n_joints exceeds EMGSS_UKF_MAX_N");
     emgss_ridge_error re;
-    if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
+    if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) == EMGSS_EINVAL)
         return bad(err, st, re.field, re.index, re.entry, "outside ridge.h's ranges");
     if (emgss_est_meas_len(c) > EMGSS_UKF_MAX_M)
         return bad(err, EMGSS_EINVAL, "n_ch", -1, -1, "the measurement length n_ch n_feat (+ read-outs) exceeds EMGSS_UKF_MAX_M");
+    return EMGSS_OK;
+}
+
+EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+{
+    emgss_status st = check_structure(c, err);
+    if (st != EMGSS_OK) return st;
+    emgss_ridge_error re;
+    if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
+        return bad(err, st, re.field, re.index, re.entry, "not finite");
     if ((st = check_model(c, err)) != EMGSS_OK) return st;
     return check_ukf(c, err);
 }

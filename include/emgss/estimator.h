@@ -253,7 +253,10 @@ typedef struct emgss_est_cfg_error {
  */
 emgss_status emgss_est_cfg_check(const emgss_est_cfg *cfg, emgss_est_cfg_error *err);
 
-/** Buffer length in elements that init needs for cfg (0 if cfg is invalid). */
+/** Buffer length in elements that init needs for cfg; 0 if cfg's structure is invalid (the
+ *  first stage of emgss_est_cfg_check: version, input, counts, fs_hz, frame_s, filters, the
+ *  read-outs' sizes, capacities). Numbers (matrices, weights, model coefficients) are not
+ *  checked here: init checks them. */
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg);
 
 /**
