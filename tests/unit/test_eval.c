@@ -138,7 +138,7 @@ static void test_score(void)
     XT_EQ_INT(s.n, 3);
     XT_NEAR(s.rmse_rad, 0.0, 1e-15, 0);
     XT_NEAR(s.cc, 1.0, 1e-12, 0);
-    const double pn[] = {NAN, 0, 1, 0, 2, 0, 4, 0};
+    const double pn[] = {(double)NAN, 0, 1, 0, 2, 0, 4, 0};
     s = emgss_eval_score_of(pn, r, all, 4, 2, 0);
     XT_EQ_INT(s.n, 3);
     XT_NEAR(s.rmse_rad, sqrt(1.0 / 3.0), 1e-15, 0);
@@ -155,7 +155,7 @@ static void test_score(void)
     s = emgss_eval_score_of(p, r, one, 4, 2, 0);
     XT_CHECK(isnan(s.rmse_rad) && isnan(s.cc) && s.n == 1);
     /* mean and sample SD over the finite values */
-    const double v[] = {1, NAN, 2, 3, INFINITY};
+    const double v[] = {1, (double)NAN, 2, 3, (double)INFINITY};
     double m, sd;
     emgss_eval_mean_sd(v, 5, &m, &sd);
     XT_NEAR(m, 2.0, 1e-15, 0);
