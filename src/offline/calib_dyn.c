@@ -57,25 +57,41 @@ void emgss__calib_make_pairs(const emgss_est_cfg *b, emgss__calib_pairs *pm)
     }
 }
 
-/* Acceleration regressor of joint j at frame k (predicting frame k+1):
- * per pair on j: a, a th, a th^2, exp(s4 th); then -sin(th); then -thd (emgss: damping);
- * with load terms (load_cols): then -L sin(th) and -L thd, L the trial's load. The
- * activation a of channel c is taken times 1 + gam[c] L (gam NULL: times 1). */
-static size_t dyn_row(const emgss__calib_pairs *pm, unsigned j, const emgss__calib_td *t, size_t k, unsigned n_ch,
-                      unsigned nj, double s4, int damping, const double *gam, int load_cols, double *row)
+/* The model whose regressor is fitted: the pairs of pm with exponent s4, every other
+ * coefficient zero (emgss_dyn_accel_regressor reads only the layout and s4). */
+typedef struct dyn_shape {
+    emgss_dyn_model m;
+    emgss_dyn_joint joints[EMGSS__CALIB_NJ];
+    emgss_dyn_pair pairs[EMGSS_DYN_MAX_PAIRS];
+} dyn_shape;
+
+static emgss_status dyn_shape_init(dyn_shape *s, const emgss__calib_pairs *pm, unsigned n_ch, unsigned nj, double s4)
+{
+    memset(s, 0, sizeof *s);
+    for (unsigned i = 0; i < pm->n; i++) {
+        s->pairs[i].muscle = (uint8_t)pm->ch[i];
+        s->pairs[i].joint = (uint8_t)pm->joint[i];
+        s->pairs[i].s4 = (emgss_real)s4;
+    }
+    emgss_dyn_cfg dc = {(uint8_t)nj, (uint8_t)n_ch, (uint8_t)pm->n, 0, s->joints, s->pairs, NULL, EMGSS_DYN_EULER_PAPER};
+    return emgss_dyn_init(&s->m, &dc);
+}
+
+/* Acceleration regressor of joint j at frame k (predicting frame k+1): the dynamics' own
+ * (emgss_dyn_accel_regressor: per pair on j a, a th, a th^2, exp(s4 th); then -sin(th));
+ * then -thd (emgss: damping); with load terms (load_cols): then -L sin(th) and -L thd, L the
+ * trial's load. The activation a of channel c is taken times 1 + gam[c] L (gam NULL: times 1). */
+static size_t dyn_row(const dyn_shape *s, unsigned j, const emgss__calib_td *t, size_t k, unsigned n_ch,
+                      unsigned nj, int damping, const double *gam, int load_cols, double *row)
 {
     size_t p = 0;
-    double th = t->th[k * nj + j];
-    for (unsigned i = 0; i < pm->n; i++) {
-        if (pm->joint[i] != j) continue;
-        double a = t->a[k * n_ch + pm->ch[i]];
-        if (gam) a *= 1.0 + gam[pm->ch[i]] * t->load;
-        row[p++] = a;
-        row[p++] = a * th;
-        row[p++] = a * th * th;
-        row[p++] = exp(s4 * th);
+    double a[EMGSS__CALIB_NCH];
+    const double th = t->th[k * nj + j];
+    for (unsigned ch = 0; ch < n_ch; ch++) {
+        a[ch] = t->a[k * n_ch + ch];
+        if (gam) a[ch] *= 1.0 + gam[ch] * t->load;
     }
-    row[p++] = -sin(th);
+    (void)emgss_dyn_accel_regressor(&s->m, j, t->th + k * nj, a, row, EMGSS_LSQ_MAX_P, &p);
     if (damping) row[p++] = -t->thd[k * nj + j];
     if (load_cols) {
         row[p++] = -t->load * sin(th);
@@ -89,6 +105,9 @@ emgss_status emgss__calib_fit_dynamics(const emgss__calib_pairs *pm, const emgss
                                        int load_cols, int only, emgss_lsq *acc, emgss__calib_dyn_fit *out)
 {
     double row[EMGSS_LSQ_MAX_P];
+    dyn_shape s;
+    emgss_status st = dyn_shape_init(&s, pm, n_ch, nj, s4);
+    if (st != EMGSS_OK) return st;
     out->score = 0.0;
     out->n = 0;
     for (unsigned j = 0; j < nj; j++) {
@@ -103,7 +122,7 @@ emgss_status emgss__calib_fit_dynamics(const emgss__calib_pairs *pm, const emgss
         for (size_t t = 0; t < n_trials; t++)
             for (size_t k = 0; k + 1 < td[t].nf; k++) {
                 if (!td[t].use[k] || !td[t].use[k + 1]) continue;
-                dyn_row(pm, j, &td[t], k, n_ch, nj, s4, damping, gam, load_cols, row);
+                dyn_row(&s, j, &td[t], k, n_ch, nj, damping, gam, load_cols, row);
                 double y = td[t].thdd[(k + 1) * nj + j];
                 emgss__lsq_add(&acc[j], row, &y, 1.0);
                 sy += y;
@@ -111,7 +130,7 @@ emgss_status emgss__calib_fit_dynamics(const emgss__calib_pairs *pm, const emgss
                 n++;
             }
         if (n < p + 10) return EMGSS_ENUMERIC;
-        emgss_status st = emgss__lsq_solve(&acc[j], 1e-6, out->w[j], &out->rss[j]);
+        st = emgss__lsq_solve(&acc[j], 1e-6, out->w[j], &out->rss[j]);
         if (st != EMGSS_OK) return st;
         out->p[j] = p;
         out->tss[j] = syy - sy * sy / (double)n;
