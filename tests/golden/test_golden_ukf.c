@@ -190,11 +190,13 @@ static double nw_block(const emgss_real *c, size_t c_stride, const xt_ref *r, si
     return mr > 0 ? md / mr : md;
 }
 
-static inline double tol_of(const xt_ref *r)
+#if !XT_IS_FLOAT /* the float build's XT_TOL() drops its double argument: tol_of unused */
+static double tol_of(const xt_ref *r)
 {
     const char *t = xt_ref_get(r, "tol");
     return t ? strtod(t, NULL) : 0.0;
 }
+#endif
 
 static int checked_in_this_build(double alpha) { return !XT_IS_FLOAT || alpha >= F32_MIN_ALPHA; }
 
