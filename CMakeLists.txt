@@ -33,6 +33,20 @@ if(EMGSS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# FP contraction off: no fused multiply-add unless the source writes one, so the golden
+# vectors (scipy, pywt, filterpy) are met bit for bit on every target (gcc defaults to
+# -ffp-contract=fast in GNU mode, clang >= 14 to "on"; the Cortex-M4F has VFMA). Public on
+# the libraries, so that the tests, the tools and an installed package's consumers (CMake
+# INTERFACE_COMPILE_OPTIONS; pkg-config Cflags) compile the headers' code the same way. The
+# generator expression is evaluated with the consumer's compiler.
+set(EMGSS_FP_FLAGS
+  "$<$<OR:$<COMPILE_LANG_AND_ID:C,GNU,Clang,AppleClang>,$<COMPILE_LANG_AND_ID:CXX,GNU,Clang,AppleClang>>:-ffp-contract=off>")
+
+# libm by name, not by absolute path, so the exported package is relocatable (on systems
+# where the maths are in libc, nothing is linked).
+include(CheckLibraryExists)
+check_library_exists(m sqrt "" EMGSS_HAVE_LIBM)
+
 set(EMGSS_REAL_IS_FLOAT ${EMGSS_REAL_FLOAT})
 configure_file(include/emgss/emgss_config.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/emgss/emgss_config.h @ONLY)
 
@@ -44,10 +58,9 @@ target_include_directories(emgss_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(emgss_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_options(emgss_core PRIVATE ${EMGSS_WARNINGS})
-find_library(EMGSS_LIBM m)
-if(EMGSS_LIBM)
-  target_link_libraries(emgss_core PUBLIC ${EMGSS_LIBM})
+target_compile_options(emgss_core PRIVATE ${EMGSS_WARNINGS} PUBLIC ${EMGSS_FP_FLAGS})
+if(EMGSS_HAVE_LIBM)
+  target_link_libraries(emgss_core PUBLIC m)
 endif()
 set_target_properties(emgss_core PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
   POSITION_INDEPENDENT_CODE ON EXPORT_NAME emgss_core)
@@ -61,9 +74,9 @@ if(NOT CMAKE_CROSSCOMPILING)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_include_directories(emgss_core_shared PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_compile_options(emgss_core_shared PRIVATE ${EMGSS_WARNINGS})
-  if(EMGSS_LIBM)
-    target_link_libraries(emgss_core_shared PUBLIC ${EMGSS_LIBM})
+  target_compile_options(emgss_core_shared PRIVATE ${EMGSS_WARNINGS} PUBLIC ${EMGSS_FP_FLAGS})
+  if(EMGSS_HAVE_LIBM)
+    target_link_libraries(emgss_core_shared PUBLIC m)
   endif()
   set_target_properties(emgss_core_shared PROPERTIES OUTPUT_NAME emgss_core
     VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME emgss_core_shared)
@@ -126,8 +139,30 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/emgssConfigVersion.
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgssConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/emgssConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgss)
-configure_file(cmake/emgss.pc.in ${CMAKE_CURRENT_BINARY_DIR}/emgss.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgss.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# pkg-config: one .pc per installed library, relocatable (prefix found from ${pcfiledir}).
+# -lm is in Libs, not Libs.private: the static libemgss_core.a needs it and a plain
+# `pkg-config --libs emgss` must link.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(EMGSS_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+else()
+  file(RELATIVE_PATH EMGSS_PC_UP "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
+  string(REGEX REPLACE "/$" "" EMGSS_PC_UP "${EMGSS_PC_UP}")
+  set(EMGSS_PC_PREFIX "\${pcfiledir}/${EMGSS_PC_UP}")
+endif()
+set(EMGSS_PC_LIBM "")
+if(EMGSS_HAVE_LIBM)
+  set(EMGSS_PC_LIBM " -lm")
+endif()
+set(EMGSS_PC_FILES emgss)
+foreach(t emgss_io emgss_offline)
+  if(TARGET ${t})
+    list(APPEND EMGSS_PC_FILES ${t})
+  endif()
+endforeach()
+foreach(pc ${EMGSS_PC_FILES})
+  configure_file(cmake/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()
 
 if(EMGSS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   enable_testing()
