@@ -19,6 +19,9 @@ PFX=${1:-build-budget}
 # Limits: issue 6 targets by default; CI may override RAM and stack to guard the measured
 # values against regression while the targets are not yet met (see .ci/run).
 FLASH_MAX=${EMGSS_BUDGET_FLASH_MAX:-$((32 * 1024))}
+# per optimisation level (a regression guard where the target is not met: see .ci/run)
+FLASH_MAX_Os=${EMGSS_BUDGET_FLASH_MAX_OS:-$FLASH_MAX}
+FLASH_MAX_O2=${EMGSS_BUDGET_FLASH_MAX_O2:-$FLASH_MAX}
 RAM_MAX=${EMGSS_BUDGET_RAM_MAX:-$((8 * 1024))}
 STACK_MAX=${EMGSS_BUDGET_STACK_MAX:-2048}
 NCH=8; NJ=2; FS=2000
@@ -93,7 +96,8 @@ EOF
   # address-taken code (the UKF's f and h callbacks): non-call relocations to code symbols
   arm-none-eabi-objdump -r "$dir/libemgss_core.a" "$dir/fw_main.o" |
     awk '$2 ~ /^R_ARM_/ && $2 !~ /THM_CALL|THM_JUMP|ARM_CALL|ARM_JUMP/ {print $3}' | sed 's/^\.text\.//' | sort -u >"$dir/fw.taken"
-  python3 - "$dir" "$BUF_LEN" "$FLASH_MAX" "$RAM_MAX" "$STACK_MAX" "$OPT" <<'PY' || fail=1
+  flash_lim=FLASH_MAX_$OPT
+  python3 - "$dir" "$BUF_LEN" "${!flash_lim}" "$RAM_MAX" "$STACK_MAX" "$OPT" <<'PY' || fail=1
 import re, sys, glob, os
 d, buf_len, flash_max, ram_max, stack_max, opt = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
 bad = 0
