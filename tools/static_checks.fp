@@ -2,7 +2,7 @@
 #   tool|check|file|a substring of the flagged source line|why it is a false positive
 # A finding is dropped only when tool, check, file and the line's text all match, so a real
 # finding on another line (or after the line changes) still fails the checks.
-cppcheck|uninitvar|src/irl.c|irl->psi[f] = psi[f]|psi[0..n_feat-1] is written by the loop above over the same range (cppcheck assumes that loop runs zero times but this one more)
+cppcheck|uninitvar|src/offline/irl.c|irl->psi[f] = psi[f]|psi[0..n_feat-1] is written by the loop above over the same range (cppcheck assumes that loop runs zero times but this one more)
 cppcheck|uninitvar|src/offline/sim.c|kj[jm].since_onset_s|kj[0..nj-1] is filled above; jm < nj because n_ch > 4 only for the two-joint motion
 clang-tidy|clang-analyzer-core.uninitialized.Assign|src/offline/sim.c|kj[jm].since_onset_s|as the cppcheck entry above
 clang-tidy|clang-analyzer-core.uninitialized.Assign|src/filter_design.c|sos[0] *= k|the loop above writes every section (np_ == nz == 0 on this path means all poles were paired into sections)
