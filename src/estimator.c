@@ -147,6 +147,12 @@ size_t emgss_est_buf_len(const emgss_est_cfg *cfg)
     return L.total;
 }
 
+size_t emgss_est_frame_len(const emgss_est_cfg *cfg)
+{
+    if (!cfg || check_structure(cfg, NULL) != EMGSS_OK) return 0;
+    return frame_len_of(cfg);
+}
+
 /* Scale factors 1/ref or 1/psi(load) (irl.c's emgss_irl_scale) per channel and feature; on
  * failure *bad_ch / *bad_f say which. */
 EMGSS_COLD static emgss_status compute_scales(const emgss_est_cfg *c, double load_kg,

@@ -259,6 +259,11 @@ emgss_status emgss_est_cfg_check(const emgss_est_cfg *cfg, emgss_est_cfg_error *
  *  checked here: init checks them. */
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg);
 
+/** Input rows per frame for cfg: round(fs_hz frame_s) samples for RAW input, 1 for frame-rate
+ *  input (the est.frame_len that init sets; the one implementation of the rule). 0 if the
+ *  structure is invalid (as emgss_est_buf_len). */
+size_t emgss_est_frame_len(const emgss_est_cfg *cfg);
+
 /**
  * Validate cfg (emgss_est_cfg_check: call it with an error struct to learn which field is
  * wrong), design the filters, and set up every stage over buf.

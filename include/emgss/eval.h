@@ -155,9 +155,9 @@ const char *emgss_eval_method_name(emgss_eval_method m);
 /** The guards for base (frame_len from emgss_eval_frame_len). */
 emgss_eval_guard emgss_eval_guard_of(const emgss_est_cfg *base, size_t frame_len);
 
-/** The estimator's samples per frame for cfg: est.frame_len after emgss_est_init (one rule).
- *  @return EMGSS_OK; the init's status (EMGSS_EINVAL: e.g. fs_hz frame_s not a whole number
- *          of samples); EMGSS_ENOMEM. */
+/** The estimator's samples per frame for cfg (emgss_est_frame_len, estimator.h: the one rule).
+ *  @return EMGSS_OK; EMGSS_EINVAL (frame_len NULL, or a structure emgss_est_buf_len refuses,
+ *          e.g. fs_hz frame_s not a whole number of samples). */
 emgss_status emgss_eval_frame_len(const emgss_est_cfg *cfg, size_t *frame_len);
 
 /** The test block [*lo, *hi) of trial `trial` (of n_frames frames) in fold `fold` (< n_folds);

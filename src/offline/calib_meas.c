@@ -97,11 +97,13 @@ emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out)
     double (*cw)[12] = emgss__calib_calloc(m_meas, sizeof *cw);
     emgss_lsq ma;
     memset(&ma, 0, sizeof ma);
-    emgss_status st = EMGSS_OK;
-    if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12, 1) != EMGSS_OK)
+    emgss_status st;
+    if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12, 1) != EMGSS_OK) {
         st = emgss__calib_fail(c, EMGSS_ENOMEM, "measurement: out of memory (eq. 18 sums)", -1);
-    if (st == EMGSS_OK) st = fit_eq18(c, out, &ma, cw);
-    if (st == EMGSS_OK) residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross);
+    } else {
+        st = fit_eq18(c, out, &ma, cw);
+        if (st == EMGSS_OK) residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross);
+    }
     if (ma.xtx) emgss__lsq_free(&ma);
     free(res_sum); free(res_cross); free(cw);
     return st;

@@ -28,34 +28,10 @@ typedef struct eval_ctx {
 
 emgss_status emgss_eval_frame_len(const emgss_est_cfg *cfg, size_t *frame_len)
 {
-    /* The frame length depends on the structure only (input, fs_hz, frame_s), and the
-     * estimator's init is its one implementation. An uncalibrated base may hold covariances
-     * sized for another measurement vector (emgss_est_cfg_default's R is for two features per
-     * channel; a frame-rate base then has one), which init refuses: the copy initialised here
-     * gets identity Q, R and P0 of its own sizes. */
-    if (!cfg || !frame_len || emgss_est_buf_len(cfg) == 0) return EMGSS_EINVAL;
-    const size_t n = emgss_est_state_len(cfg), m = emgss_est_meas_len(cfg);
-    if (n == 0 || n > EMGSS_UKF_MAX_N || m > EMGSS_UKF_MAX_M) return EMGSS_EINVAL;
-    emgss_est_cfg *c = malloc(sizeof *c);
-    emgss_est *est = malloc(sizeof *est);
-    emgss_real *buf = NULL;
-    emgss_status st = EMGSS_ENOMEM;
-    if (!c || !est) goto out;
-    *c = *cfg;
-    memset(c->Q, 0, sizeof c->Q);
-    memset(c->R, 0, sizeof c->R);
-    memset(c->P0, 0, sizeof c->P0);
-    for (size_t i = 0; i < n; i++) c->Q[i * n + i] = c->P0[i * n + i] = 1;
-    for (size_t i = 0; i < m; i++) c->R[i * m + i] = 1;
-    size_t bl = emgss_est_buf_len(c);
-    if (!(buf = malloc((bl ? bl : 1) * sizeof *buf))) goto out;
-    st = emgss_est_init(est, c, buf, bl);
-    if (st == EMGSS_OK) *frame_len = est->frame_len;
-out:
-    free(buf);
-    free(est);
-    free(c);
-    return st;
+    const size_t fl = emgss_est_frame_len(cfg);
+    if (!frame_len || fl == 0) return EMGSS_EINVAL;
+    *frame_len = fl;
+    return EMGSS_OK;
 }
 
 void emgss_eval_free(emgss_eval_result *res)

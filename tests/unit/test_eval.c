@@ -73,6 +73,25 @@ static void test_fold_bounds_trials(void)
  * after it must have its whole feature history (the read-out's span, the WC window, the
  * calibration's largest activation delay, 4 frames) and that history's smoothed angle clear of
  * it. And a frame of the block is never a training frame. */
+/* The frame-length rule (estimator.h's emgss_est_frame_len): samples for RAW input, 1 for
+ * frame-rate input, refused (0 / EINVAL) when fs_hz frame_s is not a whole number. An
+ * envelope base whose R is still cfg_default's (sized for two features) has a frame length. */
+static void test_frame_len(void)
+{
+    emgss_est_cfg c;
+    size_t fl = 99;
+    emgss_est_cfg_default(&c, 4, 1, 1000.0);
+    XT_EQ_INT((long)emgss_est_frame_len(&c), 10);
+    c.input = EMGSS_EST_ENVELOPE;
+    c.n_feat = 1;
+    XT_EQ_INT((long)emgss_est_frame_len(&c), 1);
+    XT_EQ_INT(emgss_eval_frame_len(&c, &fl), EMGSS_OK);
+    XT_EQ_INT((long)fl, 1);
+    emgss_est_cfg_default(&c, 4, 1, 1000.5);
+    XT_EQ_INT((long)emgss_est_frame_len(&c), 0);
+    XT_EQ_INT(emgss_eval_frame_len(&c, &fl), EMGSS_EINVAL);
+}
+
 static void test_guards(void)
 {
     emgss_est_cfg base;
@@ -83,7 +102,9 @@ static void test_guards(void)
         emgss_est_cfg_default(&base, 4, 1, 2000.0);
         base.wc_window = wcs[w];
         const size_t fl = 20;
-        XT_EQ_INT(emgss_eval_frame_len(&base, &(size_t){0}), EMGSS_OK);
+        size_t got_fl = 0;
+        XT_EQ_INT(emgss_eval_frame_len(&base, &got_fl), EMGSS_OK);
+        XT_EQ_INT((long)got_fl, (long)fl);
         const emgss_eval_guard g = emgss_eval_guard_of(&base, fl);
         const size_t history = (size_t)(dopt.ridge_lags - 1) * dopt.ridge_lag_step + (wcs[w] + fl - 1) / fl + 4u;
         XT_CHECK(g.before >= EMGSS_EVAL_SMOOTH_GUARD);
@@ -288,6 +309,7 @@ int main(void)
 {
     test_fold_bounds_blocks();
     test_fold_bounds_trials();
+    test_frame_len();
     test_guards();
     test_score();
     test_run();
