@@ -37,6 +37,13 @@ ln=$(grep -n '^fs_hz' m.model | head -1 | cut -d: -f1)
 sed "${ln}s/=.*/= notanumber/" m.model > broken.model
 expect 1 "broken.model:${ln}:" "$emgss" estimate --model broken.model good.csv -o o.csv
 expect 1 "broken.model:${ln}:" "$emgss" export-c broken.model -o x.h
+# a model the reader takes but the estimator refuses names the field (issue 13: a NaN Q or a
+# negative R diagonal passed the reader and init, then every frame failed)
+sed 's/^R\.0 = \([0-9]\)/R.0 = -\1/' m.model > negr.model
+expect 1 "negr.model: rejected by the estimator: R\[0\]\[0\]: diagonal <= 0" "$emgss" estimate --model negr.model good.csv -o o.csv
+expect 1 "negr.model: rejected by the estimator: R\[0\]\[0\]" "$emgss" export-c negr.model -o x.h
+expect 1 "negr.model: rejected by the estimator: R\[0\]\[0\]" "$emgss" features good.csv --model negr.model -o f.csv
+[ ! -e x.h ] || { echo "FAIL: export-c wrote x.h from a refused model" >&2; fails=$((fails + 1)); }
 # a failing run never replaces a good output
 echo "precious" > keep.csv
 expect 1 "badnum.csv:500:" "$emgss" estimate --model m.model badnum.csv -o keep.csv

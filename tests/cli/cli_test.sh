@@ -55,6 +55,12 @@ C
 
 "$emgss" features b.csv --model m.model -o feat.csv
 head -1 feat.csv | grep -q '^time_s,RF_mV_rms,RF_mV_wc,RF_mV_mav' || fail "features header"
+# --model adds the activation and the joint model's input per channel; --load is applied (the
+# bundled model is load-normalised: its activations at 3 kg differ from those at 0 kg)
+head -1 feat.csv | grep -q 'RF_mV_act,.*RF_mV_u,.*,flat,saturated,nonfinite$' || fail "features --model header"
+"$emgss" features "$src/data/sessions/knee_load3_s1.csv" --model "$src/data/models/knee.model" -o f0.csv
+"$emgss" features "$src/data/sessions/knee_load3_s1.csv" --model "$src/data/models/knee.model" --load 3 -o f3.csv
+cmp -s f0.csv f3.csv && fail "features ignores --load"
 
 # evaluate, JSON shape
 "$emgss" simulate --joint knee --seed 7 --load 3 --duration 10 -o c.csv

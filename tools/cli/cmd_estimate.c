@@ -80,6 +80,7 @@ static int run_setup(est_run *r)
     if (!(r->cfg = malloc(sizeof *r->cfg))) { cli_error("out of memory"); return 1; }
     if (emgss_model_read(r->a->model, r->cfg, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
     if (r->a->to.has_load) r->cfg->load_kg = r->a->to.load_kg;
+    if (cli_model_check(r->a->model, r->cfg)) return 1;
     size_t bl = emgss_est_buf_len(r->cfg);
     r->est = malloc(sizeof *r->est);
     r->buf = malloc((bl ? bl : 1) * sizeof *r->buf);

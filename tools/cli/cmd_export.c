@@ -3,7 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
+#include "fit.h"
 #include "emgss/model_file.h"
 
 static const char help[] =
@@ -33,6 +33,7 @@ int cmd_export_c(int argc, char **argv)
     int rc = 1;
     if (!cfg) return 1;
     if (emgss_model_read(model, cfg, &err) != EMGSS_OK) cli_print_err(&err);
+    else if (cli_model_check(model, cfg)) { /* printed */ }
     else if (emgss_model_export_c(out, cfg, name, &err) != EMGSS_OK) cli_print_err(&err);
     else rc = 0;
     free(cfg);

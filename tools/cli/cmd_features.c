@@ -10,8 +10,10 @@ static const char help_head[] =
     "usage: emgss features TRIAL [--model MODEL] [--wc-window N] [trial options] -o OUT.csv\n"
     "\n"
     "Writes, per frame: time_s, then per channel <ch>_rms, <ch>_wc, <ch>_mav (band-passed,\n"
-    "in the input's units), and with --model also <ch>_act (the activation the estimator\n"
-    "feeds its dynamics) and the fault flags (flat, saturated, nonfinite bit masks).\n\n";
+    "in the input's units), and with --model also <ch>_act (the activation: eq. 1 of the MAV\n"
+    "normalised at the model's load, or --load) and <ch>_u (the joint model's input while the\n"
+    "channel is in use: clip(act, 0, 1) (1 + act_gain_per_kg load); a masked channel drives it\n"
+    "with act_rest instead), then the fault flags (flat, saturated, nonfinite bit masks).\n\n";
 
 int cmd_features(int argc, char **argv)
 {
@@ -59,6 +61,8 @@ int cmd_features(int argc, char **argv)
         free(cfg);
         return 1;
     }
+    if (model && to.has_load) cfg->load_kg = to.load_kg;
+    if (model && cli_model_check(model, cfg)) { free(cfg); return 1; }
     if (cli_load_trials(files, 1, &to, &t, &n)) { free(cfg); return 1; }
     if (!model && cli_base_cfg(&t[0], NULL, wc_window, EMGSS_EST_RAW, cfg)) goto done;
     if (t[0].n_ch != cfg->n_ch || t[0].fs_hz != cfg->fs_hz) {
@@ -94,7 +98,7 @@ int cmd_features(int argc, char **argv)
             ok = act_state && a && emgss_act_init(&act, &ac, act_state, sl) == EMGSS_OK;
             for (size_t k = 0; ok && k < nf; k++) {
                 emgss_real e[EMGSS_EST_MAX_CH];
-                for (unsigned ch = 0; ch < cfg->n_ch; ch++) e[ch] = fr[k].mav[ch] * est->inv_scale[ch][EMGSS_EST_F_MAV];
+                for (unsigned ch = 0; ch < cfg->n_ch; ch++) e[ch] = fr[k].mav[ch] * emgss_est_feat_scale(est, ch, EMGSS_EST_F_MAV);
                 emgss_act_process(&act, e, a + k * cfg->n_ch, NULL, 1);
             }
         }
@@ -104,7 +108,12 @@ int cmd_features(int argc, char **argv)
             const char *suf[] = {"_rms", "_wc", "_mav"};
             for (unsigned ch = 0; ch < cfg->n_ch; ch++)
                 for (int s = 0; s < 3; s++) { emgss_io_writer_puts(&w, ","); emgss_io_writer_puts(&w, t[0].ch_name[ch]); emgss_io_writer_puts(&w, suf[s]); }
-            if (model) for (unsigned ch = 0; ch < cfg->n_ch; ch++) { emgss_io_writer_puts(&w, ","); emgss_io_writer_puts(&w, t[0].ch_name[ch]); emgss_io_writer_puts(&w, "_act"); }
+            for (int s = 0; model && s < 2; s++)
+                for (unsigned ch = 0; ch < cfg->n_ch; ch++) {
+                    emgss_io_writer_puts(&w, ",");
+                    emgss_io_writer_puts(&w, t[0].ch_name[ch]);
+                    emgss_io_writer_puts(&w, s ? "_u" : "_act");
+                }
             emgss_io_writer_puts(&w, ",flat,saturated,nonfinite\n");
             char line[8192];
             for (size_t k = 0; k < nf; k++) {
@@ -115,6 +124,12 @@ int cmd_features(int argc, char **argv)
                     for (int s = 0; s < 3; s++) { *p++ = ','; p += emgss_io_fmt_g(p, v[s], 7); }
                 }
                 if (model) for (unsigned ch = 0; ch < cfg->n_ch; ch++) { *p++ = ','; p += emgss_io_fmt_g(p, (double)a[k * cfg->n_ch + ch], 7); }
+                for (unsigned ch = 0; model && ch < cfg->n_ch; ch++) {
+                    const emgss_real ak = a[k * cfg->n_ch + ch];
+                    const emgss_real u = (ak < 0 ? EMGSS_R(0.0) : ak > 1 ? EMGSS_R(1.0) : ak) * emgss_est_act_gain(est, ch);
+                    *p++ = ',';
+                    p += emgss_io_fmt_g(p, (double)u, 7);
+                }
                 p += snprintf(p, 64, ",%lu,%lu,%lu\n", (unsigned long)fr[k].flat, (unsigned long)fr[k].saturated,
                               (unsigned long)fr[k].nonfinite);
                 emgss_io_writer_write(&w, line, (size_t)(p - line));

@@ -46,6 +46,18 @@ int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o)
     return 0;
 }
 
+int cli_model_check(const char *model, const emgss_est_cfg *cfg)
+{
+    emgss_est_cfg_error e;
+    if (emgss_est_cfg_check(cfg, &e) == EMGSS_OK) return 0;
+    char at[48] = "";
+    if (e.index >= 0 && e.col >= 0) snprintf(at, sizeof at, "[%d][%d]", e.index, e.col);
+    else if (e.index >= 0) snprintf(at, sizeof at, "[%d]", e.index);
+    cli_error("%s: rejected by the estimator: %s%s: %s (%s)", model, e.field ? e.field : "?", at,
+              e.msg ? e.msg : "invalid", emgss_status_str(e.status));
+    return 1;
+}
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base)
 {
     const unsigned nj = t->n_joints ? t->n_joints : 1u;

@@ -26,6 +26,10 @@ int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o);
  *  (RAW samples, or ENVELOPE / ACTIVATION rows at the frame rate, which is then the trial's
  *  row rate). The estimator must accept it (its frame-length rule: a whole number of samples
  *  per frame). 0 or 1 (error printed). */
+/** 0 if the estimator accepts cfg (emgss_est_cfg_check); else prints "MODEL: rejected by the
+ *  estimator: FIELD[i][j]: what" and returns 1. */
+int cli_model_check(const char *model, const emgss_est_cfg *cfg);
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base);
 /** A trial's EMG as emgss_real (malloc'd; NULL when out of memory). */
 emgss_real *cli_emg_real(const cli_trial *t);
