@@ -11,7 +11,13 @@
 #include "xt.h"
 XT_MAIN_DEFS
 
-enum { NM = 8, MM = 12 };
+/* The largest model drawn: 8 states, 12 measurements, or the build's capacity if smaller (the
+ * firmware capacities, EMGSS_UKF_MAX_N = 6, EMGSS_UKF_MAX_M = 16, cap n at 6). A larger n or m
+ * is refused by emgss_ukf_init: test_ukf.c, test_config_rejection. */
+enum {
+    NM = EMGSS_UKF_MAX_N < 8 ? EMGSS_UKF_MAX_N : 8,
+    MM = EMGSS_UKF_MAX_M < 12 ? EMGSS_UKF_MAX_M : 12
+};
 
 typedef struct lin {
     size_t n, m;
@@ -283,7 +289,9 @@ static void prop_nis(void)
 {
     for (uint64_t seed = 1; seed <= 4; seed++) {
         xt_rng g = {seed * 15485863u};
-        const size_t n = 3 + (size_t)seed % 3, m = 2 + (size_t)seed;
+        /* n 3..5, m 3..6, each capped by NM / MM */
+        const size_t n0 = 3 + (size_t)seed % 3, m0 = 2 + (size_t)seed;
+        const size_t n = n0 < NM ? n0 : NM, m = m0 < MM ? m0 : MM;
         lin L;
         double Q[NM * NM], R[MM * MM], LQ[NM * NM], LR[MM * MM];
         random_model(&g, &L, n, m, Q, R);

@@ -176,7 +176,35 @@ static void diag_R(emgss_est_cfg *c)
 {
     const size_t m = emgss_est_meas_len(c);
     memset(c->R, 0, sizeof c->R);
+    if (m > EMGSS_UKF_MAX_M) return;  /* no layout fits R[]: init refuses the cfg on "n_ch" */
     for (size_t i = 0; i < m; i++) c->R[i * m + i] = EMGSS_R(0.01);
+}
+
+/* The largest emgss_est_cfg_default (two features per channel) the capacities allow: 16 channels
+ * and 4 joints at the default ones, 8 and 2 at the firmware ones (EMGSS_UKF_MAX_N = 6,
+ * EMGSS_UKF_MAX_M = 16). */
+#define NCH_FIT (2u * EMGSS_EST_MAX_CH <= EMGSS_UKF_MAX_M ? EMGSS_EST_MAX_CH : EMGSS_UKF_MAX_M / 2u)
+#define NJ_FIT (3u * EMGSS_EST_MAX_JOINTS <= EMGSS_UKF_MAX_N ? EMGSS_EST_MAX_JOINTS : EMGSS_UKF_MAX_N / 3u)
+
+/* A cfg whose other fields are valid, judged by its sizes at this build's capacities: the state
+ * 3 n_joints past EMGSS_UKF_MAX_N is refused on "n_joints", else the measurement length
+ * n_ch n_feat (+ n_joints (1 + ridge.vel) with the read-out) past EMGSS_UKF_MAX_M on "n_ch",
+ * else init accepts it. init and emgss_est_cfg_check must both say so. */
+static void check_fits(const emgss_est_cfg *c, emgss_real *buf, size_t len, const char *what)
+{
+    static emgss_est est;
+    const size_t n = 3u * (size_t)c->n_joints;
+    const size_t m = (size_t)c->n_ch * c->n_feat + (c->ridge.n_lags ? (size_t)c->n_joints * (1u + c->ridge.vel) : 0u);
+    const char *field = n > EMGSS_UKF_MAX_N ? "n_joints" : m > EMGSS_UKF_MAX_M ? "n_ch" : NULL;
+    const emgss_status want = field ? EMGSS_EINVAL : EMGSS_OK;
+    emgss_est_cfg_error err;
+    const emgss_status st_init = emgss_est_init(&est, c, buf, len);
+    const emgss_status st_check = emgss_est_cfg_check(c, &err);
+    XT_CHECK_MSG(st_init == want && st_check == want, "%s (n %zu, m %zu): init %d, cfg_check %d, expected %d", what,
+                 n, m, (int)st_init, (int)st_check, (int)want);
+    if (field)
+        XT_CHECK_MSG(err.field && strcmp(err.field, field) == 0, "%s: refused on %s, expected %s", what,
+                     err.field ? err.field : "(null)", field);
 }
 
 static void test_rejection(void)
@@ -212,11 +240,22 @@ static void test_rejection(void)
     c.irl_enabled = 1;
     c.irl_lambda[0][0][0] = -1.0; /* psi(0) <= 0 */
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
-    emgss_est_cfg_default(&c, 16, 4, 2000.0); /* 12 states, 32 features: fits */
-    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
-    c.ridge.n_lags = 1; /* + 4 ridge measurements: 36 > EMGSS_UKF_MAX_M */
+    /* 16 channels, 4 joints: 12 states, 32 features fit the default capacities (refused on
+     * "n_joints" at the firmware ones); + 4 ridge measurements: 36 > 32, refused on "n_ch" */
+    emgss_est_cfg_default(&c, 16, 4, 2000.0);
+    check_fits(&c, buf, EMGSS_ARRAY_LEN(buf), "16 ch, 4 joints");
+    c.ridge.n_lags = 1;
     for (unsigned j = 0; j < 4; j++) c.ridge.var_rad2[j] = EMGSS_R(0.01);
-    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    diag_R(&c);
+    check_fits(&c, buf, EMGSS_ARRAY_LEN(buf), "16 ch, 4 joints, read-out");
+    /* the same at the largest default cfg that fits this build (the one above at the default
+     * capacities; 8 channels, 2 joints at the firmware ones: 16 + 2 read-out > 16) */
+    emgss_est_cfg_default(&c, (uint16_t)NCH_FIT, (uint8_t)NJ_FIT, 2000.0);
+    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
+    c.ridge.n_lags = 1;
+    for (unsigned j = 0; j < NJ_FIT; j++) c.ridge.var_rad2[j] = EMGSS_R(0.01);
+    diag_R(&c);
+    check_fits(&c, buf, EMGSS_ARRAY_LEN(buf), "largest fitting cfg, read-out");
     /* quadratic read-out terms: at most ridge_n_lags lags and EMGSS_EST_RIDGE_QMAX weights;
      * the gate >= 0 */
     emgss_est_cfg_default(&c, 4, 1, 2000.0);
@@ -232,11 +271,13 @@ static void test_rejection(void)
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
     c.ridge.gate = EMGSS_R(NAN);
     XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_EINVAL);
+    /* both read-out capacities need 16 features, so m = 16 + 1: accepted at the default
+     * capacities, refused on "n_ch" at the firmware ones (EMGSS_UKF_MAX_M = 16) */
     emgss_est_cfg_default(&c, 8, 1, 2000.0);
     c.ridge.n_lags = 16; /* 16 x 8 x 2 = 256 linear weights */
     c.ridge.n_quad = 16; /* and 256 quadratic ones: both capacities */
     diag_R(&c);
-    XT_EQ_INT(emgss_est_init(&est, &c, buf, EMGSS_ARRAY_LEN(buf)), EMGSS_OK);
+    check_fits(&c, buf, EMGSS_ARRAY_LEN(buf), "256 + 256 read-out weights");
 }
 
 /* Faults: a channel NaN, flat, saturated; the estimate stays finite and in range, the status

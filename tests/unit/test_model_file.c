@@ -148,6 +148,14 @@ static int fill_line(void *vctx, const emgss__mf_key *k, size_t i0, size_t i1)
     return 0;
 }
 
+/* The most joints a model can have at this build's capacity: EMGSS_EST_MAX_JOINTS, or fewer when
+ * the state 3 n_joints would exceed EMGSS_UKF_MAX_N (at the firmware capacity 6: 2 joints). A
+ * larger count is refused (test_write_checks). */
+#define MAX_JOINTS_FIT (3u * EMGSS_EST_MAX_JOINTS <= EMGSS_UKF_MAX_N ? EMGSS_EST_MAX_JOINTS : EMGSS_UKF_MAX_N / 3u)
+/* The most channels emgss_est_cfg_default's two features per channel allow: EMGSS_EST_MAX_CH, or
+ * EMGSS_UKF_MAX_M / 2 when smaller (8 at the firmware capacity 16). */
+#define MAX_CH_FIT (2u * EMGSS_EST_MAX_CH <= EMGSS_UKF_MAX_M ? EMGSS_EST_MAX_CH : EMGSS_UKF_MAX_M / 2u)
+
 /* A random cfg that passes emgss_model_check, with garbage in every part the file does not store. */
 static void random_cfg(xt_rng *r, emgss_est_cfg *c)
 {
@@ -157,7 +165,7 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
     c->version = EMGSS_EST_CFG_VERSION;
     c->input = (emgss_est_input)xt_rng_int(r, 0, 2);
     c->fs_hz = c->input == EMGSS_EST_RAW ? xt_rng_range(r, 500, 4000) : xt_rng_range(r, 0, 1e5);
-    c->n_joints = (uint8_t)xt_rng_int(r, 1, (int)EMGSS_EST_MAX_JOINTS);
+    c->n_joints = (uint8_t)xt_rng_int(r, 1, (int)MAX_JOINTS_FIT);
     c->n_ch = (uint16_t)xt_rng_int(r, 1, (int)EMGSS_EST_MAX_CH);
     c->n_feat = (uint8_t)xt_rng_int(r, 1, 2);
     c->n_pairs = (uint8_t)xt_rng_int(r, 1, (int)EMGSS_DYN_MAX_PAIRS);
@@ -539,6 +547,11 @@ static void test_write_checks(void)
     c.ridge.n_lags = 1;
     XT_EQ_INT(emgss_model_write(path, &c, NULL, &e), EMGSS_EINVAL);
     XT_CHECK(strstr(e.message, "exceeds EMGSS_UKF_MAX_M") != NULL);
+    if (MAX_JOINTS_FIT < EMGSS_EST_MAX_JOINTS) {   /* a joint count in range but past EMGSS_UKF_MAX_N */
+        emgss_est_cfg_default(&c, 2, (uint8_t)(MAX_JOINTS_FIT + 1u), 1000.0);
+        XT_EQ_INT(emgss_model_write(path, &c, NULL, &e), EMGSS_EINVAL);
+        XT_CHECK_MSG(strstr(e.message, "n_joints") && strstr(e.message, "exceeds EMGSS_UKF_MAX_N"), "%s", e.message);
+    }
     emgss_est_cfg_default(&c, 2, 1, 1000.0);
     c.input = (emgss_est_input)7;
     XT_EQ_INT(emgss_model_write(path, &c, NULL, &e), EMGSS_EINVAL);
@@ -577,8 +590,9 @@ static void test_atomic(void)
     c.n_joints = 9;
     XT_EQ_INT(emgss_model_write(path, &c, "second", &e), EMGSS_EINVAL);
     XT_EQ_INT(emgss_model_export_c(path, &c, "v", &e), EMGSS_EINVAL);
-    /* an I/O failure half-way (file size limit, as a full disk), in a child */
-    emgss_est_cfg_default(&c, 16, 4, 1000.0);
+    /* an I/O failure half-way (file size limit, as a full disk), in a child; the largest default
+     * cfg the capacities allow (16 channels, 4 joints at the default ones) */
+    emgss_est_cfg_default(&c, (uint16_t)MAX_CH_FIT, (uint8_t)MAX_JOINTS_FIT, 1000.0);
     {
         pid_t pid = fork();
         XT_REQUIRE(pid >= 0);

@@ -13,7 +13,13 @@
 #include "xt.h"
 XT_MAIN_DEFS
 
-enum { NMAX = 8, MMAX = 12 };
+/* The largest random model: 8 states, 12 measurements, or the build's capacity if smaller (at
+ * the firmware capacities, EMGSS_UKF_MAX_N = 6, n is capped at 6). A larger n or m is refused by
+ * emgss_ukf_init: test_ukf.c, test_config_rejection. */
+enum {
+    NMAX = EMGSS_UKF_MAX_N < 8 ? EMGSS_UKF_MAX_N : 8,
+    MMAX = EMGSS_UKF_MAX_M < 12 ? EMGSS_UKF_MAX_M : 12
+};
 
 /* Random model: output i of f reads only the states k <= fl[i], z[j] of h only k <= hl[j]:
  *   f_i(x) = x_i + dt (a_i0 sin x_0 + ... + a_ik sin x_k + b_i x_k^2)  (k up to fl[i])
