@@ -187,19 +187,26 @@ static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
     }
 }
 
+/* *p grown to n doubles (never a zero-size realloc, which may free); *p kept on failure. */
+static int grow(double **p, size_t n)
+{
+    double *q = realloc(*p, (n ? n : 1) * sizeof *q);
+    if (!q) return 1;
+    *p = q;
+    return 0;
+}
+
 /* --plot: keep the block's estimate, its SD and the frame-mean measured angle. 0 or 1. */
 static int plot_append(est_run *r, size_t got)
 {
     const unsigned nj = r->cfg->n_joints;
     if (r->nf + got > r->plot_cap) {
         r->plot_cap = 2 * (r->nf + got) + 1024;
-        double *pe = realloc(r->plot_est, r->plot_cap * nj * sizeof *pe);
-        if (pe) r->plot_est = pe;
-        double *pm = realloc(r->plot_meas, r->plot_cap * nj * sizeof *pm);
-        if (pm) r->plot_meas = pm;
-        double *ps = realloc(r->plot_sd, r->plot_cap * nj * sizeof *ps);
-        if (ps) r->plot_sd = ps;
-        if (!pe || !pm || !ps) { cli_error("out of memory"); return 1; }
+        const size_t n = r->plot_cap * nj;
+        if (grow(&r->plot_est, n) || grow(&r->plot_meas, n) || grow(&r->plot_sd, n)) {
+            cli_error("out of memory");
+            return 1;
+        }
     }
     for (size_t k = 0; k < got; k++)
         for (unsigned j = 0; j < nj; j++) {
