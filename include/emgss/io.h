@@ -102,6 +102,9 @@ typedef struct emgss_io_reader {
     long    sto_n_rows;         /**< STO `nRows=` (-1 absent); checked at the end */
     long    sto_n_cols;         /**< STO `nColumns=` (-1 absent); checked at open */
     size_t  n_header_lines;     /**< lines before the first data row (blank lines included) */
+    double  header_fs_hz;       /**< sampling rate the header states as "N samples per second"
+                                     (the UCI DataLOG header), in Hz; 0 when none, -1 when
+                                     header lines state different rates */
     size_t  line;               /**< line number of the row last returned */
     size_t  n_rows;             /**< rows returned so far */
     size_t  n_tail_held;        /**< values held from the previous row in the tail */

@@ -461,6 +461,29 @@ static int is_blank_line(const char *s, size_t n)
     return 1;
 }
 
+/* A header line's "N samples per second" (UCI DataLOG: "... extrapolated from 50 to 1000
+ * samples per second"): N, or 0 when the line states no rate. */
+static double header_line_rate(const char *s, size_t n)
+{
+    static const char key[] = "samples per second";
+    const size_t kl = sizeof key - 1;
+    for (size_t i = 0; i + kl <= n; i++) {
+        if (memcmp(s + i, key, kl) != 0) continue;
+        size_t e = i;
+        while (e > 0 && is_blank((unsigned char)s[e - 1])) e--;
+        size_t b = e;
+        while (b > 0 && (is_digit((unsigned char)s[b - 1]) || s[b - 1] == '.')) b--;
+        if (b == e) return 0;
+        char num[32];
+        size_t l = e - b < sizeof num - 1 ? e - b : sizeof num - 1;
+        memcpy(num, s + b, l);
+        num[l] = '\0';
+        double v = strtod(num, NULL);
+        return v > 0 ? v : 0;
+    }
+    return 0;
+}
+
 /* UCI DataLOG header: "Channel k: 'NAME', N values, ...". */
 static int parse_channel_line(const char *s, char **name, long *count)
 {
@@ -643,6 +666,9 @@ static emgss_status scan_line(emgss_io_reader *r, hdr_scan *h, const char *line,
     emgss_status st;
     *is_data = 0;
     if (is_blank_line(line, len)) return EMGSS_OK;
+    double rate = header_line_rate(line, len);
+    if (rate > 0 && r->header_fs_hz == 0) r->header_fs_hz = rate;
+    else if (rate > 0 && r->header_fs_hz != rate) r->header_fs_hz = -1;
     if (h->sto && !h->sto_end) {
         if (emgss__io_name_eq(line, len, "endheader")) h->sto_end = 1;
         else sto_keyval(r, line);

@@ -19,7 +19,9 @@ typedef struct cli_trial_opts {
     const char *emg_spec;     /**< --emg: columns (default: all but time and angle columns) */
     const char *angle_spec;   /**< --angle: columns (default: *_angle_deg/_rad, else the last) */
     const char *angles_file;  /**< --angles FILE: angles in another file, aligned on time */
-    double fs_hz;             /**< --fs (0: from the time column, the manifest, or the model) */
+    double fs_hz;             /**< --fs (0: the manifest's, else the time column, else the header) */
+    double model_fs_hz;       /**< the rate assumed when the file states none (estimate and
+                                   features with a model: the model's row rate; 0: an error) */
     double angle_fs_hz;       /**< --angle-fs: rate the angle was sampled at (held between) */
     int angle_unit;           /**< --angle-unit: 0 auto (column name; deg otherwise), 1 deg, 2 rad */
     const char *joints;       /**< --joint knee|ankle|knee,ankle (names of the angle columns) */
@@ -34,6 +36,7 @@ typedef struct cli_trial {
     size_t n_samples;
     unsigned n_ch, n_joints;
     double fs_hz;
+    const char *fs_from; /**< where fs_hz came from: "--fs", "the time column", ... (static) */
     double load_kg;
     double *emg;         /**< [n_samples * n_ch] */
     double *angle_rad;   /**< [n_samples * n_joints] (NaN where missing), NULL if no angle */
@@ -56,6 +59,9 @@ typedef struct cli_stream {
     size_t emg_idx[EMGSS_EST_MAX_CH + 1], n_emg;
     size_t ang_idx[CLI_MAX_JOINTS + 1], n_ang;
     size_t tcol;
+    double t_first, t_last;      /**< time column of the first and the last row read */
+    size_t n_read;               /**< rows read */
+    double fs_opt, fs_header;    /**< --fs (0: none); the header's stated rate (0 none, -1 several) */
     double angle_scale;          /**< to rad */
     char *path;
     char *ch_name[EMGSS_EST_MAX_CH];
@@ -65,6 +71,13 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s);
 /** 1 row read (emg[n_emg], angle_rad[n_ang]), 0 end, -1 error (printed as FILE:LINE:COL). */
 int cli_stream_next(cli_stream *s, double *emg, double *angle_rad);
 void cli_stream_close(cli_stream *s);
+/** The stream's sampling rate so far: --fs, else the time column over the rows read (two or
+ *  more), else the header's; 0 when none is known (*from: where it came from). */
+double cli_stream_fs(const cli_stream *s, const char **from);
+/** Check a trial's rate (fs_hz, from `from`) against the model's row rate: 0 when they agree
+ *  (within 0.5 %), else prints "FILE: sampled at A Hz (from ...) but MODEL is for B Hz" and
+ *  returns 1. */
+int cli_check_rate(const char *file, double fs_hz, const char *from, const char *model, double model_hz);
 int cli_is_manifest(const char *path);
 
 /** Print an emgss_io_err as "emgss: FILE:LINE:COL: message". */

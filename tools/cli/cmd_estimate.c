@@ -95,13 +95,14 @@ static int run_setup(est_run *r)
 }
 
 /* Rows stream from the file in blocks of 1 s: memory does not grow with the file (only --plot
- * keeps one value per frame). --angles and manifests load the trial first. The rate is the
- * model's unless --fs gives one. 0 or 1 (printed). */
+ * keeps one value per frame). --angles and manifests load the trial first. The rate is --fs,
+ * else the time column, else the header, else (the file states none) the model's; any other
+ * than the model's is an error. 0 or 1 (printed). */
 static int open_input(est_run *r)
 {
     cli_trial_opts to = r->a->to;
     const emgss_est_cfg *cfg = r->cfg;
-    if (!(to.fs_hz > 0)) to.fs_hz = cfg->fs_hz;
+    to.model_fs_hz = cli_model_row_hz(cfg);
     r->streaming = !to.angles_file && !cli_is_manifest(r->a->file);
     if (r->streaming) {
         if (cli_stream_open(r->a->file, &to, &r->st)) { r->streaming = 0; return 1; }
@@ -112,14 +113,23 @@ static int open_input(est_run *r)
     }
     char *files[1] = {(char *)r->a->file};
     if (cli_load_trials(files, 1, &to, &r->t, &r->nt)) return 1;
-    if (r->t[0].n_ch != cfg->n_ch || r->t[0].fs_hz != cfg->fs_hz) {
-        cli_error("%s: %u channels at %g Hz, the model wants %u at %g Hz", r->a->file, r->t[0].n_ch, r->t[0].fs_hz,
-                  cfg->n_ch, cfg->fs_hz);
+    if (r->t[0].n_ch != cfg->n_ch) {
+        cli_error("%s: %u EMG channels, the model %s wants %u", r->a->file, r->t[0].n_ch, r->a->model, cfg->n_ch);
         return 1;
     }
     r->n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
     r->jnames = (const char *const *)r->t[0].joint_name;
-    return 0;
+    return cli_check_rate(r->a->file, r->t[0].fs_hz, r->t[0].fs_from, r->a->model, to.model_fs_hz);
+}
+
+/* Streaming: the rate the rows read so far show (--fs, time column, header) against the
+ * model's. 0 or 1 (printed). */
+static int stream_rate_ok(const est_run *r)
+{
+    const char *from;
+    double fs = cli_stream_fs(&r->st, &from);
+    if (fs == 0) return 0; /* the file states none: the model's */
+    return cli_check_rate(r->a->file, fs, from, r->a->model, cli_model_row_hz(r->cfg));
 }
 
 static void write_header(const est_run *r, emgss_io_writer *w)
@@ -228,6 +238,7 @@ static int run_blocks(est_run *r, emgss_io_writer *w)
     for (int first = 1;; first = 0) {
         size_t rows;
         if (read_block(r, &rows)) return 1;
+        if (r->streaming && stream_rate_ok(r)) return 1;
         if (first && r->a->init_measured && r->n_ang && rows >= r->fl) init_measured(r);
         size_t got = emgss_est_process(r->est, r->blk, rows, r->o, BLOCK_FRAMES);
         write_rows(r, w, got);

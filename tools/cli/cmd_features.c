@@ -58,7 +58,7 @@ static int read_model(feat_args *g, emgss_est_cfg *cfg)
     emgss_io_err err;
     if (!g->model) return 0;
     if (emgss_model_read(g->model, cfg, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
-    if (!(g->to.fs_hz > 0)) g->to.fs_hz = cfg->fs_hz;
+    g->to.model_fs_hz = cfg->fs_hz;
     if (cfg->input != EMGSS_EST_RAW) {
         cli_error("features: %s reads envelopes or activations, one row per frame: features are computed from raw EMG",
                   g->model);
@@ -172,11 +172,11 @@ int cmd_features(int argc, char **argv)
     rc = 1;
     if (read_model(&g, cfg) || cli_load_trials(files, 1, &g.to, &t, &n)) goto done;
     if (!g.model && cli_base_cfg(&t[0], NULL, g.wc_window, EMGSS_EST_RAW, cfg)) goto done;
-    if (t[0].n_ch != cfg->n_ch || t[0].fs_hz != cfg->fs_hz) {
-        cli_error("%s: %u channels at %g Hz, the model wants %u at %g Hz", g.file, t[0].n_ch, t[0].fs_hz, cfg->n_ch,
-                  cfg->fs_hz);
+    if (t[0].n_ch != cfg->n_ch) {
+        cli_error("%s: %u EMG channels, the model %s wants %u", g.file, t[0].n_ch, g.model, cfg->n_ch);
         goto done;
     }
+    if (g.model && cli_check_rate(g.file, t[0].fs_hz, t[0].fs_from, g.model, cfg->fs_hz)) goto done;
     rc = run(&g, cfg, &t[0]);
 done:
     free(cfg);

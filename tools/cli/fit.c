@@ -58,6 +58,11 @@ int cli_model_check(const char *model, const emgss_est_cfg *cfg)
     return 1;
 }
 
+double cli_model_row_hz(const emgss_est_cfg *cfg)
+{
+    return cfg->input == EMGSS_EST_RAW ? cfg->fs_hz : 1.0 / cfg->frame_s;
+}
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base)
 {
     const unsigned nj = t->n_joints ? t->n_joints : 1u;

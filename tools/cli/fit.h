@@ -30,6 +30,10 @@ int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o);
  *  estimator: FIELD[i][j]: what" and returns 1. */
 int cli_model_check(const char *model, const emgss_est_cfg *cfg);
 
+/** The rate of a model's input rows in Hz: fs_hz for RAW input, 1 / frame_s otherwise (a row
+ *  per frame; the model's fs_hz is then ignored). */
+double cli_model_row_hz(const emgss_est_cfg *cfg);
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base);
 /** A trial's EMG as emgss_real (malloc'd; NULL when out of memory). */
 emgss_real *cli_emg_real(const cli_trial *t);

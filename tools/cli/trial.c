@@ -19,10 +19,11 @@ const char cli_trial_help[] =
     "  --angle COLS       angle columns (default: *_angle_deg / *_angle_rad, else the last)\n"
     "  --angles FILE      angles in another file (.sto/.mot/.csv with a time column),\n"
     "                     aligned on time by linear interpolation\n"
-    "  --fs HZ            EMG sampling rate, or the row rate of --input envelope|activation\n"
-    "                     (default: calibrate, evaluate and features without --model: the\n"
-    "                     manifest's fs_hz, else the time column; estimate and features\n"
-    "                     --model: the model's rate)\n"
+    "  --fs HZ            EMG sampling rate (500..4000), or the row rate of --input\n"
+    "                     envelope|activation (10..1000) (default: the manifest's fs_hz,\n"
+    "                     else the time column, else the header's 'N samples per second';\n"
+    "                     estimate and features --model: the model's rate when the file\n"
+    "                     states none; a rate other than the model's is an error)\n"
     "  --angle-fs HZ      rate the angle was recorded at (informative; held samples are fine)\n"
     "  --angle-unit U     deg or rad (default: from the column name, else deg)\n"
     "  --joint NAMES      joint names of the angle columns, e.g. knee or knee,ankle\n"
@@ -85,7 +86,7 @@ int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int
     else if (!strcmp(arg, "--angle")) o->angle_spec = val;
     else if (!strcmp(arg, "--angles")) o->angles_file = val;
     else if (!strcmp(arg, "--joint")) o->joints = val;
-    else if (!strcmp(arg, "--fs")) { if (cli_num(arg, val, 100, 100000, &o->fs_hz)) return 2; }
+    else if (!strcmp(arg, "--fs")) { if (cli_num(arg, val, 10, 4000, &o->fs_hz)) return 2; }
     else if (!strcmp(arg, "--angle-fs")) { if (cli_num(arg, val, 1, 100000, &o->angle_fs_hz)) return 2; }
     else if (!strcmp(arg, "--load")) { if (cli_num(arg, val, 0, 1000, &o->load_kg)) return 2; o->has_load = 1; }
     else if (!strcmp(arg, "--angle-unit")) {
@@ -390,15 +391,24 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     emgss_io_reader_require(&r, s.emg_idx, s.n_emg);
     if (read_rows(&r, &s)) goto out;
     t->n_samples = s.emg.n / s.n_emg; /* n_emg >= 1 (pick_columns) */
-    /* sampling rate: the option or manifest, else the time column */
+    /* sampling rate: the option or manifest, else the time column, else the header */
+    const char *from = o->fs_hz > 0 ? "--fs" : "the manifest's fs_hz";
     if (!(fs_hz > 0) && s.tim.n >= 2) {
         double dt = (s.tim.v[s.tim.n - 1] - s.tim.v[0]) / (double)(s.tim.n - 1);
-        if (dt > 0) fs_hz = floor(1.0 / dt + 0.5);
+        if (dt > 0) { fs_hz = floor(1.0 / dt + 0.5); from = "its time column"; }
     }
-    if (!(fs_hz > 0)) {
-        cli_error("%s: sampling rate unknown: give --fs HZ (no time column, no manifest fs_hz)", path);
+    if (!(fs_hz > 0) && r.header_fs_hz < 0) {
+        cli_error("%s: the header states different sampling rates: give --fs HZ", path);
         goto out;
     }
+    if (!(fs_hz > 0) && r.header_fs_hz > 0) { fs_hz = r.header_fs_hz; from = "its header"; }
+    if (!(fs_hz > 0) && o->model_fs_hz > 0) { fs_hz = o->model_fs_hz; from = "the model's: the file states none"; }
+    if (!(fs_hz > 0)) {
+        cli_error("%s: sampling rate unknown: give --fs HZ (no time column, no rate in the header, no manifest fs_hz)",
+                  path);
+        goto out;
+    }
+    t->fs_from = from;
     t->fs_hz = fs_hz;
     t->load_kg = load_kg;
     if (split_names(joint_names, s.jn, CLI_MAX_JOINTS, &s.n_jn)) goto out;
@@ -546,7 +556,31 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
     }
     if (!oom) oom = !(s->path = xstrdup(path));
     if (oom) { cli_stream_close(s); return 1; }
+    s->fs_opt = o->fs_hz;
+    s->fs_header = s->r.header_fs_hz;
     return 0;
+}
+
+double cli_stream_fs(const cli_stream *s, const char **from)
+{
+    *from = "--fs";
+    if (s->fs_opt > 0) return s->fs_opt;
+    if (s->tcol != EMGSS_IO_NO_COL && s->n_read >= 2) {
+        double dt = (s->t_last - s->t_first) / (double)(s->n_read - 1);
+        *from = "its time column";
+        if (dt > 0) return floor(1.0 / dt + 0.5);
+    }
+    *from = "its header";
+    return s->fs_header;
+}
+
+int cli_check_rate(const char *file, double fs_hz, const char *from, const char *model, double model_hz)
+{
+    if (fabs(fs_hz - model_hz) <= 0.005 * model_hz) return 0;
+    if (fs_hz < 0) cli_error("%s: the header states different sampling rates: give --fs HZ", file);
+    else cli_error("%s: sampled at %g Hz (from %s) but the model %s is for %g Hz: resample the trial or "
+                   "recalibrate at its rate", file, fs_hz, from, model, model_hz);
+    return 1;
 }
 
 int cli_stream_next(cli_stream *s, double *emg, double *angle_rad)
@@ -555,6 +589,11 @@ int cli_stream_next(cli_stream *s, double *emg, double *angle_rad)
     emgss_io_err err;
     if (emgss_io_reader_next(&s->r, &row, &err) != EMGSS_OK) { cli_print_err(&err); return -1; }
     if (!row) return 0;
+    if (s->tcol != EMGSS_IO_NO_COL) {
+        if (s->n_read == 0) s->t_first = row[s->tcol];
+        s->t_last = row[s->tcol];
+    }
+    s->n_read++;
     for (size_t i = 0; i < s->n_emg; i++) emg[i] = row[s->emg_idx[i]];
     for (size_t j = 0; j < s->n_ang; j++) angle_rad[j] = row[s->ang_idx[j]] * s->angle_scale;
     return 1;

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# cli_traps.sh EMGSS SRC: issue 14 point 1, no silent wrong results: each trap is refused with
+# a message naming what is wrong and a non-zero exit, or handled correctly.
+set -uo pipefail
+emgss=$1 src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fails=0
+fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+expect() { # expect CODE REGEX CMD...
+  local code=$1 re=$2; shift 2
+  "$@" > out.txt 2> err.txt
+  local rc=$?
+  if [ "$rc" -ne "$code" ] || ! grep -Eq -- "$re" err.txt; then
+    fail "'$*' gave exit $rc (want $code), stderr: $(head -3 err.txt)"
+  fi
+}
+knee=$src/data/models/knee.model
+
+# --- 1. sampling rate: the file's own rate, never the model's forced on it
+"$emgss" simulate --joint knee --seed 1 --duration 3 -o sim2k.csv || exit 1    # 2 kHz
+"$emgss" simulate --joint knee --seed 1 --duration 3 --fs 1000 -o sim1k.csv || exit 1
+# streaming estimate: the time column says 2000 Hz, the model 1000 Hz
+expect 1 "sim2k.csv: sampled at 2000 Hz \(from its time column\).*knee.model is for 1000 Hz" \
+  "$emgss" estimate --model "$knee" sim2k.csv -o e.csv
+[ -e e.csv ] && fail "estimate at the wrong rate left e.csv"
+ls -a | grep -q '\.tmp-' && fail "estimate at the wrong rate left a temporary file"
+# loaded (manifest) estimate and features: the same check
+printf 'emg_file,angle_file,load_kg\n%s,,0\n' "$work/sim2k.csv" > m2k.manifest.csv
+expect 1 "sampled at 2000 Hz.*is for 1000 Hz" "$emgss" estimate --model "$knee" m2k.manifest.csv -o e.csv
+expect 1 "sampled at 2000 Hz.*is for 1000 Hz" "$emgss" features --model "$knee" sim2k.csv -o f.csv
+# --fs is the trial's rate, not ignored
+expect 1 "sampled at 2000 Hz \(from --fs\)" "$emgss" estimate --model "$knee" sim1k.csv --fs 2000 -o e.csv
+# the right rate still runs, one row per 10 ms frame
+"$emgss" estimate --model "$knee" sim1k.csv -o e.csv 2> err.txt || fail "estimate at 1 kHz: $(cat err.txt)"
+[ "$(wc -l < e.csv)" -eq 301 ] || fail "estimate at 1 kHz: $(wc -l < e.csv) lines, want 301"
+# no time column: the header's "N samples per second" (the UCI DataLOG header)
+{ echo "Channel 1: 'RF', 3000 values, engineering units: mV, no filters."
+  echo "Channel 2: 'VM', 3000 values, engineering units: mV, no filters."
+  echo "Channel 3: 'BF', 3000 values, engineering units: mV, no filters."
+  echo "Channel 4: 'ST', 3000 values, engineering units: mV, no filters."
+  echo "Channel 5: 'FX', 150 values, engineering units: deg, extrapolated from 50 to 2000 samples per second."
+  echo
+  tail -n +3 sim2k.csv | cut -d, -f2-6 | tr , '\t'; } > uci2k.txt
+expect 1 "uci2k.txt: sampled at 2000 Hz \(from its header\).*is for 1000 Hz" \
+  "$emgss" estimate --model "$knee" uci2k.txt -o e.csv
+expect 1 "sampled at 2000 Hz \(from its header\)" "$emgss" features --model "$knee" uci2k.txt -o f.csv
+"$emgss" features uci2k.txt -o f.csv 2> err.txt || fail "features reads the header's rate: $(cat err.txt)"
+# --fs outside the estimator's range is refused when parsed
+expect 2 "--fs: '100000' is not a number in \[10, 4000\]" "$emgss" features sim1k.csv --fs 100000 -o f.csv
+
+[ "$fails" -eq 0 ] && echo "cli_traps: ok"
+exit $((fails > 0))
