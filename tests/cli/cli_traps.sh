@@ -51,5 +51,29 @@ expect 1 "sampled at 2000 Hz \(from its header\)" "$emgss" features --model "$kn
 # --fs outside the estimator's range is refused when parsed
 expect 2 "--fs: '100000' is not a number in \[10, 4000\]" "$emgss" features sim1k.csv --fs 100000 -o f.csv
 
+# --- 2. envelope models: rows are frames (1 / frame_s), the model's fs_hz is not their rate
+"$emgss" simulate --joint knee --seed 2 --duration 6 --fs 1000 -o s.csv || exit 1
+# 10-sample frame means of |EMG| and of the angle: a 100 Hz envelope trial
+awk -F, 'NR <= 2 { if (NR == 2) print "time_s,RF,VM,BF,ST,knee_angle_deg"; next }
+  { for (c = 2; c <= 5; c++) a[c] += ($c < 0 ? -$c : $c); g += $6; n++
+    if (n == 10) { printf "%.2f", k * 0.01; k++; for (c = 2; c <= 5; c++) { printf ",%.6g", a[c] / 10; a[c] = 0 }
+                   printf ",%.5g\n", g / 10; g = 0; n = 0 } }' s.csv > env.csv
+"$emgss" calibrate --input envelope env.csv -o env.model 2> err.txt || { fail "calibrate envelope: $(cat err.txt)"; }
+sed 's/^fs_hz = [0-9]*/fs_hz = 0/' env.model > env0.model
+sed 's/^fs_hz = [0-9]*/fs_hz = 200/' env.model > env200.model
+printf 'emg_file,angle_file,load_kg\n%s,,0\n' "$work/env.csv" > env.manifest.csv
+for m in env env0 env200; do
+  for in in env.csv env.manifest.csv; do
+    rm -f e.csv
+    timeout 60 "$emgss" estimate --model $m.model $in -o e.csv 2> err.txt || fail "estimate --model $m.model $in: $(head -2 err.txt)"
+    [ -f e.csv ] && [ "$(wc -l < e.csv)" -eq 601 ] || fail "estimate --model $m.model $in: $(wc -l < e.csv 2>/dev/null) lines, want 601"
+  done
+done
+ls -a | grep -q '\.tmp-' && fail "estimate on an envelope model left a temporary file"
+# a 200 Hz envelope trial (two rows per 10 ms frame) is refused, not read as twice the frames
+awk -F, -v OFS=, 'NR == 1 { print; next } { print; $1 = sprintf("%.3f", $1 + 0.005); print }' env.csv > env200.csv
+expect 1 "env200.csv: sampled at 200 Hz \(from its time column\).*env.model is for 100 Hz" \
+  "$emgss" estimate --model env.model env200.csv -o e.csv
+
 [ "$fails" -eq 0 ] && echo "cli_traps: ok"
 exit $((fails > 0))

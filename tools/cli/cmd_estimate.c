@@ -240,6 +240,12 @@ static int run_blocks(est_run *r, emgss_io_writer *w)
         if (read_block(r, &rows)) return 1;
         if (r->streaming && stream_rate_ok(r)) return 1;
         if (first && r->a->init_measured && r->n_ang && rows >= r->fl) init_measured(r);
+        /* the output holds every row the estimator will give (never dropped in Release) */
+        const size_t need = emgss_est_rows_for(r->est, rows);
+        if (need > BLOCK_FRAMES) {
+            cli_error("estimate: %zu rows would give %zu frames, more than the block's %d", rows, need, BLOCK_FRAMES);
+            return 1;
+        }
         size_t got = emgss_est_process(r->est, r->blk, rows, r->o, BLOCK_FRAMES);
         write_rows(r, w, got);
         if (r->a->plot && got && plot_append(r, got)) return 1;
