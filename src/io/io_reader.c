@@ -740,6 +740,21 @@ static emgss_status take_names(emgss_io_reader *r, hdr_scan *h, char d, emgss_io
     return EMGSS_OK;
 }
 
+/* Does the names line name nf columns, the last one non-empty? Then a first data row ending in
+ * a delimiter has an empty last column (a blank angle column), not a trailing delimiter. */
+static int names_last_column(const hdr_scan *h, char d, size_t nf)
+{
+    if (!h->last_hdr || h->n_ch == nf - 1) return 0;
+    const char *s = h->last_hdr;
+    size_t hl = h->last_hdr_len;
+    if (!h->sto && is_comment(s, hl))
+        while (hl && (is_blank((unsigned char)*s) || *s == '#' || *s == '%')) { s++; hl--; }
+    char **nm = split_names(s, hl, d, nf);
+    int yes = nm && nm[nf - 1][0] != '\0';
+    free_strv(nm, nm ? nf : 0);
+    return yes;
+}
+
 /* The first data line (delimiter d, nf fields): the column count, the per-column arrays, the
  * names, the format (STO: the time column and nColumns), then the row itself. */
 static emgss_status take_first_row(emgss_io_reader *r, hdr_scan *h, const char *line, size_t len, size_t lineno,
@@ -754,7 +769,7 @@ static emgss_status take_first_row(emgss_io_reader *r, hdr_scan *h, const char *
         /* A delimiter at the very end is not an extra (empty) column. */
         size_t t = len;
         while (t && is_blank((unsigned char)line[t - 1]) && line[t - 1] != d) t--;
-        if (t && line[t - 1] == d && nf > 1) r->n_cols = nf - 1;
+        if (t && line[t - 1] == d && nf > 1 && !names_last_column(h, d, nf)) r->n_cols = nf - 1;
     }
     r->n_header_lines = lineno - 1;
     r->row = calloc(r->n_cols, sizeof *r->row);
@@ -887,8 +902,10 @@ emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_
         if (!line) {
             r->done = 1;
             if (r->n_rows == 0) {
+                char lab[128];
                 tail_error(r, err);
-                if (err) snprintf(err->message, sizeof err->message, "no complete data row");
+                if (err) snprintf(err->message, sizeof err->message, "no complete data row: %s is empty from this line on",
+                                  col_label(r, r->tail_field - 1, lab, sizeof lab));
                 r->pending = -1;
                 return EMGSS_EPARSE;
             }

@@ -75,5 +75,15 @@ awk -F, -v OFS=, 'NR == 1 { print; next } { print; $1 = sprintf("%.3f", $1 + 0.0
 expect 1 "env200.csv: sampled at 200 Hz \(from its time column\).*env.model is for 100 Hz" \
   "$emgss" estimate --model env.model env200.csv -o e.csv
 
+# --- 3. columns: a blank, missing or constant angle column is named, never shifted
+awk -F, -v OFS=, 'NR == 1 { next } NR > 2 { $6 = "" } { NF = 6; print }' sim1k.csv > blank.csv  # header kept, cells empty
+expect 1 "blank.csv:2:[0-9]+: no complete data row: column 6 'knee_angle_deg' is empty" "$emgss" calibrate blank.csv -o b.model
+expect 1 "column 6 'knee_angle_deg' is empty" "$emgss" evaluate blank.csv --fs 1000 --folds 2
+expect 1 "column 6 'knee_angle_deg' is empty" "$emgss" estimate --model "$knee" blank.csv -o e.csv
+awk -F, -v OFS=, 'NR > 2 { $6 = "7" } { print }' sim1k.csv > const.csv
+expect 1 "const.csv: angle column 6 'knee_angle_deg' is constant \(7 in every row\)" "$emgss" calibrate const.csv -o b.model
+expect 1 "angle column 6 'knee_angle_deg' is constant" "$emgss" evaluate const.csv --folds 2
+expect 1 "--angle.*'hip_angle_deg'.*knee_angle_deg" "$emgss" calibrate sim1k.csv --angle hip_angle_deg -o b.model
+
 [ "$fails" -eq 0 ] && echo "cli_traps: ok"
 exit $((fails > 0))

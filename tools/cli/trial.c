@@ -371,6 +371,33 @@ static int fill_trial(const char *path, const char *const *names, int same_file_
     return 0;
 }
 
+/* An angle column with no finite value, or the same value in every row, is no recorded angle:
+ * 1 (printed, naming it), else 0. */
+static int angles_usable(const char *path, const char *const *names, int same_file, size_t n_samples,
+                         const load_state *s)
+{
+    for (size_t j = 0; j < s->n_ang; j++) {
+        double lo = CLI_INF, hi = -CLI_INF;
+        for (size_t i = 0; i < n_samples; i++) {
+            double v = s->ang.v[i * s->n_ang + j];
+            if (isfinite(v)) { lo = v < lo ? v : lo; hi = v > hi ? v : hi; }
+        }
+        char what[160];
+        if (same_file) snprintf(what, sizeof what, "angle column %zu '%s'", s->ang_idx[j] + 1, names[s->ang_idx[j]]);
+        else snprintf(what, sizeof what, "angle '%s' (from --angles)", s->jn[j] ? s->jn[j] : "?");
+        if (lo > hi) {
+            cli_error("%s: %s has no values (empty or NaN in every row): choose the angle with --angle", path, what);
+            return 1;
+        }
+        if (lo == hi) {
+            cli_error("%s: %s is constant (%g in every row): not a recorded angle; choose it with --angle", path, what,
+                      lo);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static void trial_free(cli_trial *t);
 
 /* One trial file (angles from it or from angles_path). 0, or 1 (printed; *t left empty). */
@@ -413,6 +440,7 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     t->load_kg = load_kg;
     if (split_names(joint_names, s.jn, CLI_MAX_JOINTS, &s.n_jn)) goto out;
     if (angles_path ? load_angles_file(angles_path, o, t->n_samples, fs_hz, &s) : joint_names_of(names, &s)) goto out;
+    if (o->need_angle && angles_usable(path, names, !angles_path, t->n_samples, &s)) goto out;
     rc = fill_trial(path, names, !angles_path, &s, t);
 out:
     if (rc) trial_free(t);
