@@ -131,8 +131,9 @@ typedef struct emgss_io_reader {
  * @param[in]  cfg  options, or NULL for defaults.
  * @param[out] err  filled on failure (may be NULL).
  * @return EMGSS_OK; EMGSS_EIO (cannot open or read: "cannot open: No such file or directory");
- *         EMGSS_EPARSE (empty file, no data rows, binary data, a line over the cap, a first data
- *         row that does not parse, a .sto without `endheader`/labels/time column, ...);
+ *         EMGSS_EPARSE (empty file, no data rows, binary data, "unsupported format (EDF):
+ *         convert to CSV or .sto" for EDF, BDF and C3D files by extension or, for regular
+ *         files, magic, a line over the cap, a first data row that does not parse, a .sto without `endheader`/labels/time column, ...);
  *         EMGSS_EINVAL (bad cfg, NULL argument); EMGSS_ENOMEM (out of memory).
  *         Cost: O(bytes of the header and first row).
  */

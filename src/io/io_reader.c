@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include "io_internal.h"
 
 /* ---------------------------------------------------------------- errors and small helpers */
@@ -812,6 +813,33 @@ static emgss_status take_first_row(emgss_io_reader *r, hdr_scan *h, const char *
     return EMGSS_OK;
 }
 
+/* A binary biosignal format by extension or magic (EDF, BDF, C3D): its name, else NULL. */
+static const char *binary_format(const char *path)
+{
+    static const char *const ext[][2] = {{".edf", "EDF"}, {".bdf", "BDF"}, {".c3d", "C3D"}};
+    size_t n = strlen(path);
+    for (size_t i = 0; i < sizeof ext / sizeof ext[0]; i++)
+        if (n >= 4 && emgss__io_name_eq(path + n - 4, 4, ext[i][0])) return ext[i][1];
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return NULL; /* a pipe's bytes are not peeked */
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    unsigned char h[256];
+    size_t got = fread(h, 1, sizeof h, f);
+    fclose(f);
+    if (got >= 8 && h[0] == 0xFF && memcmp(h + 1, "BIOSEMI", 7) == 0) return "BDF";
+    if (got >= 2 && h[0] >= 1 && h[0] < 0x20 && h[1] == 0x50) return "C3D";
+    if (got == 256 && memcmp(h, "0       ", 8) == 0) {
+        /* EDF: the header's byte count (at 184) is 256 (1 + the signal count at 252) */
+        char hb[9], ns[5];
+        memcpy(hb, h + 184, 8); hb[8] = '\0';
+        memcpy(ns, h + 252, 4); ns[4] = '\0';
+        long b = strtol(hb, NULL, 10), k = strtol(ns, NULL, 10);
+        if (k > 0 && b == 256 * (k + 1)) return "EDF";
+    }
+    return NULL;
+}
+
 emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
                                   const emgss_io_reader_cfg *cfg, emgss_io_err *err)
 {
@@ -825,6 +853,12 @@ emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
         memset(r, 0, sizeof *r);
         emgss__io_errf(err, path, 0, 0, "invalid reader configuration");
         return EMGSS_EINVAL;
+    }
+    const char *bin = path && strcmp(path, "-") != 0 ? binary_format(path) : NULL;
+    if (bin) {
+        memset(r, 0, sizeof *r);
+        emgss__io_errf(err, path, 0, 0, "unsupported format (%s): convert to CSV or .sto", bin);
+        return EMGSS_EPARSE;
     }
     st = emgss__io_lines_open(r, path, c.max_line_bytes, err);
     if (st != EMGSS_OK) return st;

@@ -85,5 +85,33 @@ expect 1 "const.csv: angle column 6 'knee_angle_deg' is constant \(7 in every ro
 expect 1 "angle column 6 'knee_angle_deg' is constant" "$emgss" evaluate const.csv --folds 2
 expect 1 "--angle.*'hip_angle_deg'.*knee_angle_deg" "$emgss" calibrate sim1k.csv --angle hip_angle_deg -o b.model
 
+# --- 4. options: whole numbers, --opt=value, outputs checked before the run, foreign formats
+sess=$src/data/sessions/knee_load0_s1.csv
+expect 2 "--folds: '2.5' is not a whole number" "$emgss" evaluate "$sess" --folds 2.5
+expect 2 "--wc-window: '7.5' is not a whole number" "$emgss" features sim1k.csv --wc-window 7.5 -o f.csv
+expect 2 "--seed: '1.5' is not a whole number" "$emgss" simulate --seed 1.5 -o x.csv
+"$emgss" estimate --model "$knee" sim1k.csv -o e1.csv --init measured || fail "estimate --opt value"
+"$emgss" estimate --model="$knee" sim1k.csv -o e2.csv --init=measured 2> err.txt || fail "estimate --opt=value: $(cat err.txt)"
+cmp -s e1.csv e2.csv || fail "estimate --model=M differs from --model M"
+"$emgss" evaluate "$sess" --folds 2 --format json > j1.json || fail "evaluate --folds 2"
+"$emgss" evaluate "$sess" --folds=2 --format=json > j2.json 2> err.txt || fail "evaluate --folds=2: $(cat err.txt)"
+cmp -s j1.json j2.json || fail "evaluate --folds=2 differs from --folds 2"
+expect 1 "-o nodir/e.csv: cannot write: No such file or directory" "$emgss" estimate --model "$knee" sim1k.csv -o nodir/e.csv
+expect 1 "--plot nodir/e.svg: cannot write: No such file or directory" \
+  "$emgss" estimate --model "$knee" sim1k.csv -o e.csv --plot nodir/e.svg
+expect 1 "--dump nodir/d.csv: cannot write: No such file or directory" "$emgss" evaluate "$sess" --folds 2 --dump=nodir/d.csv
+expect 1 "-o nodir/m.model: cannot write" "$emgss" calibrate sim1k.csv -o nodir/m.model
+expect 1 "-o .: cannot write: is a folder" "$emgss" simulate --duration 1 -o .
+expect 1 "-o nodir/x.h: cannot write" "$emgss" export-c "$knee" -o nodir/x.h
+expect 1 "-o nodir/f.csv: cannot write" "$emgss" features sim1k.csv -o nodir/f.csv
+printf '\377BIOSEMI\0\0\0\0' > rec.dat                                   # BDF magic
+expect 1 "rec.dat: unsupported format \(BDF\): convert to CSV or .sto" "$emgss" calibrate rec.dat -o m.model
+printf '\002\120\0\0\0\0' > walk.dat                                    # C3D magic
+expect 1 "unsupported format \(C3D\): convert to CSV or .sto" "$emgss" estimate --model "$knee" walk.dat -o e.csv
+{ printf '0       %176s768     %60s2   ' '' ''; printf '\0\1%.0s' $(seq 50); } > eeg.dat   # EDF header
+expect 1 "unsupported format \(EDF\): convert to CSV or .sto" "$emgss" features eeg.dat -o f.csv
+cp sim1k.csv rec.edf
+expect 1 "rec.edf: unsupported format \(EDF\)" "$emgss" evaluate rec.edf --folds 2
+
 [ "$fails" -eq 0 ] && echo "cli_traps: ok"
 exit $((fails > 0))

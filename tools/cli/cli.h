@@ -91,6 +91,15 @@ void cli_json_str(FILE *f, const char *s);
 
 /** Parse a double / unsigned option value; prints an error and returns -1 when invalid. */
 int cli_num(const char *opt, const char *val, double lo, double hi, double *out);
+/** As cli_num, for an option that counts: a whole number in [lo, hi] ("2.5" is refused). */
+int cli_count(const char *opt, const char *val, double lo, double hi, double *out);
+/** Check before a run that the output path of option opt can be written: its folder exists
+ *  and is writable, and it is not a folder. 0, or prints "OPT PATH: cannot write: why" and
+ *  returns 1. */
+int cli_check_out(const char *opt, const char *path);
+/** Split every "--opt=value" of argv[1..] into "--opt" "value" (a new argv, malloc'd with its
+ *  strings, NULL-terminated, in *out_argv; *out_argc its length). 0, or 1 out of memory. */
+int cli_split_eq(int argc, char **argv, int *out_argc, char ***out_argv);
 
 /* subcommands */
 int cmd_simulate(int argc, char **argv);

@@ -44,6 +44,7 @@ int cmd_calibrate(int argc, char **argv)
         files[n_files++] = argv[i];
     }
     if (!out || n_files == 0) { cli_error("calibrate: give TRIAL... and -o MODEL"); free(files); return 2; }
+    if (cli_check_out("-o", out)) { free(files); return 1; }
     cli_trial *t = NULL;
     size_t n = 0;
     if (cli_load_trials(files, n_files, &to, &t, &n)) { free(files); return 1; }

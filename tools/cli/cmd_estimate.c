@@ -27,7 +27,7 @@ typedef struct est_args {
     int init_measured;
 } est_args;
 
-/* 0 parsed, 1 --help printed, 2 usage error (printed). */
+/* 0 parsed, 1 --help printed, 2 usage error, 3 an output path cannot be written (printed). */
 static int parse_args(int argc, char **argv, est_args *a)
 {
     for (int i = 1; i < argc; i++) {
@@ -52,6 +52,7 @@ static int parse_args(int argc, char **argv, est_args *a)
         a->file = o;
     }
     if (!a->model || !a->file || !a->out) { cli_error("estimate: give --model MODEL TRIAL -o OUT.csv"); return 2; }
+    if (cli_check_out("-o", a->out) || (a->plot && cli_check_out("--plot", a->plot))) return 3;
     return 0;
 }
 
@@ -274,7 +275,7 @@ int cmd_estimate(int argc, char **argv)
     memset(&a, 0, sizeof a);
     memset(&r, 0, sizeof r);
     int rc = parse_args(argc, argv, &a);
-    if (rc) return rc == 1 ? 0 : 2;
+    if (rc) return rc == 1 ? 0 : rc == 3 ? 1 : 2; /* 3: an output cannot be written */
     r.a = &a;
     rc = 1;
     int w_open = 0;

@@ -55,7 +55,7 @@ static int parse_args(int argc, char **argv, eval_args *a)
         double folds;
         if (!strcmp(o, "--help") || !strcmp(o, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); return 1; }
         if (!strcmp(o, "--folds")) {
-            if (cli_num(o, val, 2, 100, &folds)) return 2;
+            if (cli_count(o, val, 2, 100, &folds)) return 2;
             a->eo.n_folds = (unsigned)folds;
             i++;
             continue;
@@ -373,6 +373,7 @@ int cmd_evaluate(int argc, char **argv)
     if (!a.files) { cli_error("out of memory"); return 1; }
     int rc = parse_args(argc, argv, &a);
     if (rc) { free(a.files); return rc == 1 ? 0 : 2; }
+    if (a.dump && cli_check_out("--dump", a.dump)) { free(a.files); return 1; }
     cli_trial *t = NULL;
     size_t n = 0;
     rc = cli_load_trials(a.files, a.n_files, &a.to, &t, &n);

@@ -28,6 +28,7 @@ int cmd_export_c(int argc, char **argv)
         else model = a;
     }
     if (!model || !out) { cli_error("export-c: give MODEL -o config.h"); return 2; }
+    if (cli_check_out("-o", out)) return 1;
     emgss_est_cfg *cfg = malloc(sizeof *cfg);
     emgss_io_err err;
     int rc = 1;

@@ -37,7 +37,7 @@ static int parse_args(int argc, char **argv, feat_args *g)
         }
         if (!strcmp(a, "--wc-window")) {
             double v;
-            if (cli_num(a, val, 0, 65536, &v)) return 2;
+            if (cli_count(a, val, 0, 65536, &v)) return 2;
             g->wc_window = (unsigned)v;
             i++;
             continue;
@@ -49,6 +49,7 @@ static int parse_args(int argc, char **argv, feat_args *g)
         g->file = a;
     }
     if (!g->file || !g->out) { cli_error("features: give TRIAL -o OUT.csv"); return 2; }
+    if (cli_check_out("-o", g->out)) return 1;
     return 0;
 }
 

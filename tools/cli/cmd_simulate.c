@@ -37,7 +37,7 @@ int cmd_simulate(int argc, char **argv)
             i++;
         }
         else if (!strcmp(a, "--load")) { if (cli_num(a, val, 0, 20, &set.load_kg)) return 2; i++; }
-        else if (!strcmp(a, "--seed")) { if (cli_num(a, val, 0, 1e15, &v)) return 2; set.seed = (uint64_t)v; i++; }
+        else if (!strcmp(a, "--seed")) { if (cli_count(a, val, 0, 1e15, &v)) return 2; set.seed = (uint64_t)v; i++; }
         else if (!strcmp(a, "--duration")) { if (cli_num(a, val, 1, 86400, &set.duration_s)) return 2; set_dur = 1; i++; }
         else if (!strcmp(a, "--fs")) { if (cli_num(a, val, 500, 4000, &set.fs_hz)) return 2; set_fs = 1; i++; }
         else if (!strcmp(a, "--mocap-fs")) { if (cli_num(a, val, 10, 4000, &set.mocap_fs_hz)) return 2; set_mocap = 1; i++; }
@@ -46,6 +46,7 @@ int cmd_simulate(int argc, char **argv)
         else { cli_error("simulate: unknown option '%s' (see emgss simulate --help)", a); return 2; }
     }
     if (!out) { cli_error("simulate: -o FILE.csv is required"); return 2; }
+    if (cli_check_out("-o", out)) return 1;
     emgss_sim_cfg_default(&c, motion);
     c.load_kg = set.load_kg;
     c.seed = set.seed;

@@ -37,7 +37,7 @@ int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o)
         o->map = val;
     } else if (!strcmp(a, "--wc-window")) {
         double v;
-        if (cli_num(a, val, 0, 65536, &v)) return 2;
+        if (cli_count(a, val, 0, 65536, &v)) return 2;
         o->wc_window = (unsigned)v;
     } else {
         return -1;

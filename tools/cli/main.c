@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /* main.c: the emgss command-line tool: subcommand dispatch, --help, --version. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -23,6 +24,7 @@ static const char usage[] =
     "  export-c    write a MODEL as a C header holding a const estimator configuration\n"
     "\n"
     "`emgss COMMAND --help` describes each; `emgss --version` prints the version.\n"
+    "Options take their value as `--opt value` or `--opt=value`.\n"
     "Exit status: 0 success; 1 bad input or a failed run (the message names FILE:LINE:COL), or\n"
     "out of memory (\"emgss: out of memory\"); 2 usage error. Outputs (-o, --dump, --plot) go\n"
     "to a temporary renamed over the destination when complete: a failure leaves no partial file.\n";
@@ -40,8 +42,17 @@ int main(int argc, char **argv)
         {"simulate", cmd_simulate}, {"calibrate", cmd_calibrate}, {"estimate", cmd_estimate},
         {"evaluate", cmd_evaluate}, {"features", cmd_features},   {"export-c", cmd_export_c},
     };
-    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-        if (!strcmp(cmd, cmds[i].name)) return cmds[i].fn(argc - 1, argv + 1);
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        if (strcmp(cmd, cmds[i].name)) continue;
+        /* --opt=value is --opt value, for every command */
+        int n;
+        char **v;
+        if (cli_split_eq(argc - 1, argv + 1, &n, &v)) { cli_error("out of memory"); return 1; }
+        int rc = cmds[i].fn(n, v);
+        for (int k = 0; k < n; k++) free(v[k]);
+        free(v);
+        return rc;
+    }
     fprintf(stderr, "emgss: unknown command '%s'\n\n%s", cmd, usage);
     return 2;
 }

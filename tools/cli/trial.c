@@ -2,6 +2,8 @@
 /* trial.c: reading recorded trials (delimited text, .sto, manifests) for the CLI. */
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
+#include <errno.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -76,6 +78,60 @@ int cli_num(const char *opt, const char *val, double lo, double hi, double *out)
         return -1;
     }
     *out = v;
+    return 0;
+}
+
+int cli_count(const char *opt, const char *val, double lo, double hi, double *out)
+{
+    double v;
+    if (cli_num(opt, val, lo, hi, &v)) return -1;
+    if (v != floor(v)) {
+        cli_error("%s: '%s' is not a whole number", opt, val);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_check_out(const char *opt, const char *path)
+{
+    struct stat st;
+    if (!path || !*path) { cli_error("%s: no file name given", opt); return 1; }
+    if (!strcmp(path, "-")) return 0;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) { cli_error("%s %s: cannot write: is a folder", opt, path); return 1; }
+    const char *slash = strrchr(path, '/');
+    char *dir = slash ? strndup(path, slash == path ? 1 : (size_t)(slash - path)) : strdup(".");
+    if (!dir) { cli_error("out of memory"); return 1; }
+    const char *why = NULL;
+    if (stat(dir, &st) != 0) why = strerror(errno);
+    else if (!S_ISDIR(st.st_mode)) why = "not a folder";
+    else if (access(dir, W_OK | X_OK) != 0) why = strerror(errno);
+    if (why) cli_error("%s %s: cannot write: %s (%s)", opt, path, why, dir);
+    free(dir);
+    return why != NULL;
+}
+
+int cli_split_eq(int argc, char **argv, int *out_argc, char ***out_argv)
+{
+    char **v = calloc((size_t)argc * 2 + 1, sizeof *v);
+    int n = 0;
+    if (!v) return 1;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i], *eq = i > 0 && a[0] == '-' && a[1] == '-' ? strchr(a, '=') : NULL;
+        if (eq && eq > a + 2) {
+            v[n++] = strndup(a, (size_t)(eq - a));
+            v[n++] = strdup(eq + 1);
+        } else {
+            v[n++] = strdup(a);
+        }
+        if (!v[n - 1] || (eq && eq > a + 2 && !v[n - 2])) {
+            for (int k = 0; k < n; k++) free(v[k]);
+            free(v);
+            return 1;
+        }
+    }
+    *out_argc = n;
+    *out_argv = v;
     return 0;
 }
 
