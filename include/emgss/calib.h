@@ -90,6 +90,9 @@ typedef struct emgss_calib_opts {
                                     run without it, on histories of real frames */
 } emgss_calib_opts;
 
+/** Room for the fallback notes of emgss_calib_report (further notes are dropped). */
+#define EMGSS_CALIB_MAX_FALLBACK 4u
+
 typedef struct emgss_calib_report {
     double act_shape, act_g;   /**< chosen A and g1 = g2 */
     unsigned act_delay_frames; /**< chosen d */
@@ -114,6 +117,14 @@ typedef struct emgss_calib_report {
                                     the step and what failed, e.g. "measurement: eq. 18 normal
                                     equations singular (channel why_index)" */
     long why_index;            /**< the trial, channel or joint that why names; -1 if none */
+    unsigned ridge_lags;       /**< lags of the read-outs fitted (0: none; fewer than the option's
+                                    after the "fewer lags" fallback) */
+    unsigned n_fallback;       /**< parts of the model that could not be identified as asked and
+                                    were regularised or simplified (0 on every trial that
+                                    calibrated before the fallbacks existed) */
+    const char *fallback[EMGSS_CALIB_MAX_FALLBACK]; /**< [n_fallback] static strings: what was
+                                    dropped and why, in the order applied (docs/calibration.md
+                                    2.12) */
 } emgss_calib_report;
 
 void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);

@@ -117,6 +117,20 @@ typedef struct emgss_eval_trial_result {
     emgss_eval_score score[EMGSS_EVAL_N_METHODS][EMGSS_EST_MAX_JOINTS];
 } emgss_eval_trial_result;
 
+/** What became of one method's calibration and run in one fold. */
+typedef struct emgss_eval_fold_info {
+    emgss_status status;       /**< EMGSS_OK: calibrated and run; else why the method has no
+                                    estimate in this fold's test blocks (they stay NaN) */
+    const char *why;           /**< on failure: the calibration report's why (calib.h: the step
+                                    and what failed), or a static string of the protocol's own
+                                    ("no trial with 2 s of training frames", "the run of the
+                                    calibrated cfg failed", "hmm: ukf's calibration failed"); NULL
+                                    when it ran */
+    long why_index;            /**< the report's why_index (-1: none) */
+    unsigned n_fallback;       /**< the calibration's fallbacks (calib.h emgss_calib_report) */
+    const char *fallback[EMGSS_CALIB_MAX_FALLBACK];
+} emgss_eval_fold_info;
+
 typedef struct emgss_eval_result {
     size_t n_trials;
     unsigned n_joints;
@@ -130,8 +144,12 @@ typedef struct emgss_eval_result {
     double *train_range_rad;   /**< [n_folds * n_joints * 2]: per fold and joint the min and max
                                     of the angle of the frames its mean baseline trained on */
     emgss_eval_trial_result *trial; /**< [n_trials] */
-    unsigned failed_fold;      /**< on a failed run: the fold (1-based), else 0 */
+    unsigned failed_fold;      /**< the first fold (1-based) in which a method failed (on EMGSS_OK
+                                    too: that fold's blocks are then not scored for it), else 0 */
     emgss_eval_method failed_method; /**< ... and the method whose calibration or run failed */
+    unsigned n_failed;         /**< (fold, method) pairs that failed (fold_info status != OK) */
+    emgss_eval_fold_info *fold_info; /**< [n_folds * EMGSS_EVAL_N_METHODS], [f * N_METHODS + m]:
+                                    per fold and method run (ran[m]) its status, why, fallbacks */
 } emgss_eval_result;
 
 /** --blocks: emgss's error in one test block [first, first + len) of a trial in one fold. */
@@ -183,12 +201,17 @@ void emgss_eval_mean_sd(const double *v, size_t n, double *mean, double *sd);
  * (emgss_calib_run: the paper's model for ukf and hmm, with IRL for ukf_irl, the linear ridge
  * for ridge, the EMGSS defaults for emgss) and the estimator over every tested trial; then the
  * scores. base as for emgss_calib_run (preprocessing, n_joints, channel-to-joint map).
- * @param[out] res  filled on EMGSS_OK (free with emgss_eval_free); on failure holds
- *                  failed_fold / failed_method when a fold failed, and nothing to free.
- * @return EMGSS_OK; EMGSS_EINVAL (no trial, a NULL emg or angle_rad, n_folds outside 2..100,
- *         split trials with fewer than 2 trials, base rejected by the estimator); EMGSS_ENOMEM;
- *         a fold's calibration status (EMGSS_EINVAL, EMGSS_ENUMERIC, ...), or EMGSS_ENUMERIC
- *         when a fold has no trial with 2 s of training frames.
+ * A method whose calibration or run fails in a fold (or a fold without any trial with 2 s of
+ * training frames) loses only that fold: its estimates there stay NaN, the failure is in
+ * fold_info (with the calibration's why), n_failed and failed_fold / failed_method, and the
+ * other folds and methods are scored as usual.
+ * @param[out] res  filled on EMGSS_OK (free with emgss_eval_free); on failure nothing to free
+ *                  (failed_fold / failed_method set when every fold failed).
+ * @return EMGSS_OK (some fold of some calibrated method ran); EMGSS_EINVAL (no trial, a NULL
+ *         emg or angle_rad, n_folds outside 2..100, split trials with fewer than 2 trials, base
+ *         rejected by the estimator); EMGSS_ENOMEM (anywhere, calibrations included); the first
+ *         fold's failure status (EMGSS_EINVAL, EMGSS_ENUMERIC, ...) when every calibrated
+ *         method failed in every fold.
  */
 emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *opt, const emgss_eval_trial *trials,
                             size_t n_trials, emgss_eval_result *res);

@@ -51,6 +51,17 @@ emgss_status emgss__calib_fail(emgss__calib_ctx *c, emgss_status st, const char 
     return st;
 }
 
+void emgss__calib_unfail(emgss__calib_ctx *c)
+{
+    c->rep->why = NULL;
+    c->rep->why_index = -1;
+}
+
+void emgss__calib_note(emgss__calib_ctx *c, const char *note)
+{
+    if (c->rep->n_fallback < EMGSS_CALIB_MAX_FALLBACK) c->rep->fallback[c->rep->n_fallback++] = note;
+}
+
 static void free_td(emgss__calib_td *t, size_t n)
 {
     if (!t) return;
@@ -94,8 +105,19 @@ static emgss_status fit_all(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__cali
         *rf = emgss__calib_malloc(1, sizeof **rf);
         if (!*rf) return emgss__calib_fail(c, EMGSS_ENOMEM, "read-outs: out of memory (fold read-outs)", -1);
         st = emgss__calib_readouts(c, out, *rf);
+        if (st == EMGSS_ENUMERIC) {
+            /* the last fallback: the model without read-outs (R re-laid without their rows) */
+            emgss__calib_unfail(c);
+            out->ridge.n_lags = 0;
+            out->ridge.vel = 0;
+            out->ridge.n_quad = 0;
+            c->rep->ridge_lags = 0;
+            st = emgss__calib_meas(c, out);
+            if (st == EMGSS_OK) emgss__calib_note(c, "read-outs: not identifiable at any number of lags: dropped");
+        }
         if (st != EMGSS_OK) return st;
     }
+    rep->ridge_lags = out->ridge.n_lags;
     emgss__calib_init_state(c, out);
     out->open_loop = 0;
     out->load_kg = c->trials[0].load_kg;

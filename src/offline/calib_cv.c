@@ -55,6 +55,7 @@ emgss_status emgss__calib_cv_open(emgss__calib_cv *x, const emgss__calib_ctx *c,
 emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[EMGSS__CALIB_NJ],
                                  emgss__calib_wrow (*fw_v)[EMGSS__CALIB_NJ], unsigned col, double *err)
 {
+    const uint8_t *skip = x->skip;
     emgss_est_cfg *c = x->c;
     const unsigned nj = c->n_joints;
     /* every quarter is scored on a history of real frames: the other quarters have their
@@ -63,6 +64,7 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
      * into the choice of Q, Hill model and lead */
     c->ridge.pad = 0;
     for (unsigned f = 0; f < 4; f++) {
+        if (skip && skip[f]) continue;   /* a quarter without training rows (fallback) */
         for (unsigned j = 0; j < nj; j++) {
             emgss__calib_ridge_put(fw_a[f][col * nj + j], c->ridge.w[j], c->ridge.wq[j]);
             if (c->ridge.vel) emgss__calib_ridge_put(fw_v[f][col * nj + j], c->ridge.wv[j], NULL);
@@ -188,6 +190,7 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
     emgss_calib_report *rep = c->rep;
     emgss_status st = emgss__calib_cv_open(&cx, c, out);
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "cv selection: out of memory (estimator runs)", -1);
+    cx.skip = rf->skip;
     st = emgss__calib_select_q(&cx, out, rf, c->opt.hill_select, rep->q_scale, rep->hill);
     if (st != EMGSS_OK) {
         emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a Q-scale candidate cfg", -1);

@@ -68,6 +68,7 @@ typedef struct emgss__calib_readout_fits {
     emgss__calib_wrow lead_a[EMGSS__CALIB_NJ], lead_v[EMGSS__CALIB_NJ];
     double lead_var_a[EMGSS__CALIB_NJ], lead_var_v[EMGSS__CALIB_NJ];
     unsigned lead, n_lc;    /* lead frames (0: none), lead candidates 1..3 */
+    uint8_t skip[4];        /* 1: quarter f left out of the CV (fallback: no training rows) */
 } emgss__calib_readout_fits;
 
 /* The whole calibration's state (emgss_calib_run fills it step by step). */
@@ -90,6 +91,10 @@ typedef struct emgss__calib_ctx {
 
 /* A step's failure: sets rep->why / why_index (the first failure only) and returns st. */
 emgss_status emgss__calib_fail(emgss__calib_ctx *c, emgss_status st, const char *why, long index);
+/* Before a fallback retries a failed step: clears rep->why / why_index. */
+void emgss__calib_unfail(emgss__calib_ctx *c);
+/* A fallback that succeeded: appends note (a static string) to rep->fallback. */
+void emgss__calib_note(emgss__calib_ctx *c, const char *note);
 
 /* The least-squares fit of the dynamics: every joint's regressor weights, residual and total
  * sums of squares over n frame pairs; score the sum of rss / tss over the joints fitted. */
@@ -164,6 +169,14 @@ emgss_status emgss__calib_fit_ridge(const emgss_est_cfg *b, const emgss__calib_t
                                     unsigned lags, unsigned step, int vel, unsigned nq, unsigned lead, unsigned nc,
                                     emgss__calib_wrow *w_out, double *var_out, double *lambda_out, unsigned *nq_out,
                                     emgss__calib_wrow (*fold_w)[EMGSS__CALIB_NJ]);
+/* The same with relax (the fallback): CV quarters whose training sums hold no row are left out
+ * of the lambda and nq choice and their fold read-outs are the full one; skip_out[4] (may be
+ * NULL) gets those quarters OR-ed in. relax = 0 is emgss__calib_fit_ridge. */
+emgss_status emgss__calib_fit_ridge_ex(const emgss_est_cfg *b, const emgss__calib_td *td, size_t n_trials,
+                                       unsigned nt, unsigned lags, unsigned step, int vel, unsigned nq, unsigned lead,
+                                       unsigned nc, int relax, emgss__calib_wrow *w_out, double *var_out,
+                                       double *lambda_out, unsigned *nq_out,
+                                       emgss__calib_wrow (*fold_w)[EMGSS__CALIB_NJ], uint8_t *skip_out);
 /* The read-out step (EMGSS model): the angle and velocity read-outs into out (and R's
  * read-out diagonal), the fold and lead read-outs into rf. */
 emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf);
@@ -189,6 +202,7 @@ typedef struct emgss__calib_cv {
     emgss_est *est;
     emgss_real *buf;
     emgss_est_out *o;
+    const uint8_t *skip;    /* [4] quarters not scored (readout_fits.skip), NULL: none */
 } emgss__calib_cv;
 
 emgss_status emgss__calib_cv_open(emgss__calib_cv *x, const emgss__calib_ctx *c, const emgss_est_cfg *out);

@@ -69,6 +69,9 @@ typedef struct ridge_prob {
     int vel;
     size_t n_sub, psub[NQ_GRID];  /* candidate models: the leading psub[u] columns */
     unsigned nqc[NQ_GRID];        /* their number of squared lags */
+    int relax;                    /* the fallback: CV quarters without training rows left out */
+    uint8_t skip[N_FOLD];         /* relax: quarter f left out of the CV (no training row) */
+    size_t q_rows[N_FOLD];        /* rows in each quarter */
 } ridge_prob;
 
 /* The regression row (after the constant) of frame k of trial t, 0 when k has no row: the
@@ -95,7 +98,7 @@ static int ridge_row_at(const ridge_prob *r, size_t t, size_t k, double *row, do
  * history could overlap it) also go into that quarter's margin sums (mrg[f]). The training
  * sums of fold f are then full - quarter f - margin f: two rank-1 updates per frame instead
  * of one per fold. All joints share X. Returns the rows used. */
-static size_t ridge_accumulate(const ridge_prob *r, double *row, emgss_lsq *acc, emgss_lsq *mrg)
+static size_t ridge_accumulate(ridge_prob *r, double *row, emgss_lsq *acc, emgss_lsq *mrg)
 {
     size_t n_used = 0;
     for (size_t t = 0; t < r->n_trials; t++) {
@@ -112,10 +115,17 @@ static size_t ridge_accumulate(const ridge_prob *r, double *row, emgss_lsq *acc,
                 if (k + r->span >= lo && k < hi + r->span) emgss__lsq_add(&mrg[f], row, y, 1.0);
             }
             emgss__lsq_add(&acc[N_FOLD], row, y, 1.0);
+            r->q_rows[fk]++;
             n_used++;
         }
     }
-    for (unsigned f = 0; f < N_FOLD; f++) emgss__lsq_train_of(&acc[N_FOLD], &acc[f], &mrg[f]);
+    for (unsigned f = 0; f < N_FOLD; f++) {
+        emgss__lsq_train_of(&acc[N_FOLD], &acc[f], &mrg[f]);
+        /* relax: a quarter whose training sums hold no row (on a short trial every row may
+         * lie in the quarter or its margin) cannot be cross-validated; it is left out */
+        r->skip[f] = (uint8_t)(r->relax && acc[f].n == 0);
+        if (r->skip[f]) n_used -= r->q_rows[f];
+    }
     return n_used;
 }
 
@@ -165,6 +175,7 @@ static emgss_status ridge_cv(const ridge_prob *r, emgss_lsq *acc, double *wall, 
     for (unsigned li = 0; li < N_LAMBDA; li++)
         for (unsigned f = 0; f < N_FOLD; f++) {
             double *w = wall + (li * N_FOLD + f) * wsz;
+            if (r->skip[f]) continue;
             emgss_status st = emgss__lsq_solve_nested(&acc[f], lambdas[li], r->n_sub, r->psub, w);
             if (st == EMGSS_ENOMEM) return st;   /* a singular lambda only drops out */
             if (st != EMGSS_OK) {
@@ -178,7 +189,7 @@ static emgss_status ridge_cv(const ridge_prob *r, emgss_lsq *acc, double *wall, 
 }
 
 /* The fit with the problem's accumulators (allocated by the caller). */
-static emgss_status ridge_solve(const ridge_prob *r, emgss_lsq *acc, emgss_lsq *mrg, double *row, double *wall,
+static emgss_status ridge_solve(ridge_prob *r, emgss_lsq *acc, emgss_lsq *mrg, double *row, double *wall,
                                 emgss__calib_wrow *w_out, double *var_out, double *lambda_out, unsigned *nq_out,
                                 emgss__calib_wrow (*fold_w)[EMGSS__CALIB_NJ])
 {
@@ -204,7 +215,9 @@ static emgss_status ridge_solve(const ridge_prob *r, emgss_lsq *acc, emgss_lsq *
     /* the read-outs of the CV folds at the chosen lambda and nq' (for the Q selection) */
     if (fold_w)
         for (unsigned f = 0; f < N_FOLD; f++) {
-            w = wall + (best * N_FOLD + f) * wsz + (size_t)bu * r->nj * p1;
+            /* a quarter left out of the CV: the full read-out stands in (its scoring is
+             * skipped by the estimator CV, emgss__calib_readout_fits.skip) */
+            w = r->skip[f] ? wall + N_LAMBDA * N_FOLD * wsz : wall + (best * N_FOLD + f) * wsz + (size_t)bu * r->nj * p1;
             for (unsigned j = 0; j < r->nj; j++) ridge_store(w + j * p1, r->vel, r->lags, r->nqc[bu], r->nz, fold_w[f][j]);
         }
     return EMGSS_OK;
@@ -224,8 +237,19 @@ emgss_status emgss__calib_fit_ridge(const emgss_est_cfg *b, const emgss__calib_t
                                     emgss__calib_wrow *w_out, double *var_out, double *lambda_out, unsigned *nq_out,
                                     emgss__calib_wrow (*fold_w)[EMGSS__CALIB_NJ])
 {
+    return emgss__calib_fit_ridge_ex(b, td, n_trials, nt, lags, step, vel, nq, lead, nc, 0, w_out, var_out, lambda_out,
+                                     nq_out, fold_w, NULL);
+}
+
+emgss_status emgss__calib_fit_ridge_ex(const emgss_est_cfg *b, const emgss__calib_td *td, size_t n_trials,
+                                       unsigned nt, unsigned lags, unsigned step, int vel, unsigned nq, unsigned lead,
+                                       unsigned nc, int relax, emgss__calib_wrow *w_out, double *var_out,
+                                       double *lambda_out, unsigned *nq_out,
+                                       emgss__calib_wrow (*fold_w)[EMGSS__CALIB_NJ], uint8_t *skip_out)
+{
     ridge_prob r;
     memset(&r, 0, sizeof r);
+    r.relax = relax;
     if (nc < 1 || lead == 0) nc = 1;
     r.td = td; r.n_trials = n_trials; r.nt = nt; r.lags = lags; r.step = step; r.vel = vel; r.lead = lead;
     r.nj = nc * nt;                                /* right-hand sides */
@@ -261,6 +285,8 @@ emgss_status emgss__calib_fit_ridge(const emgss_est_cfg *b, const emgss__calib_t
         if (st == EMGSS_OK && f < N_FOLD) emgss__lsq_clear(&mrg[f], r.p1);
     }
     if (st == EMGSS_OK) st = ridge_solve(&r, acc, mrg, row, wall, w_out, var_out, lambda_out, nq_out, fold_w);
+    if (st == EMGSS_OK && skip_out)
+        for (unsigned f = 0; f < N_FOLD; f++) skip_out[f] = (uint8_t)(skip_out[f] | r.skip[f]);
     for (unsigned f = 0; f <= N_FOLD; f++) {
         if (acc[f].xtx) emgss__lsq_free(&acc[f]);
         if (f < N_FOLD && mrg[f].xtx) emgss__lsq_free(&mrg[f]);
@@ -285,12 +311,13 @@ void emgss__calib_readout_layout(emgss__calib_ctx *c, emgss_est_cfg *out)
 
 /* The velocity read-outs (and their lead candidates) into out and rf. */
 static emgss_status velocity_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
-                                      emgss__calib_wrow *wr, double *var)
+                                      emgss__calib_wrow *wr, double *var, int relax)
 {
     const unsigned nj = c->nj, step = out->ridge.lag_step;
     unsigned nq_v = 0;
-    emgss_status st = emgss__calib_fit_ridge(c->base, c->td, c->n_trials, nj, c->opt.ridge_lags, step, 1, 0, rf->lead,
-                                             rf->n_lc, wr, var, &c->rep->ridge_vel_lambda, &nq_v, rf->fold_v);
+    emgss_status st = emgss__calib_fit_ridge_ex(c->base, c->td, c->n_trials, nj, c->opt.ridge_lags, step, 1, 0,
+                                                rf->lead, rf->n_lc, relax, wr, var, &c->rep->ridge_vel_lambda, &nq_v,
+                                                rf->fold_v, rf->skip);
     if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "read-outs: out of memory (velocity read-out)", -1);
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "read-outs: the velocity read-out fit (no usable row, or singular)", -1);
     for (unsigned j = 0; j < nj; j++) emgss__calib_ridge_put(wr[j], out->ridge.wv[j], NULL);
@@ -305,7 +332,8 @@ static emgss_status velocity_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, e
     return EMGSS_OK;
 }
 
-emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf)
+/* The read-outs with c->opt.ridge_lags lags; relax: CV quarters without training rows left out. */
+static emgss_status readouts_with(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf, int relax)
 {
     const unsigned nj = c->nj, lags = c->opt.ridge_lags, step = out->ridge.lag_step;
     double var[EMGSS__CALIB_NJ];
@@ -316,8 +344,9 @@ emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgs
     /* quadratic terms on at most the lags that fit the estimator's capacity */
     unsigned nq = c->opt.ridge_quad < lags ? c->opt.ridge_quad : lags;
     if ((size_t)nq * c->nz > EMGSS_EST_RIDGE_QMAX) nq = (unsigned)(EMGSS_EST_RIDGE_QMAX / c->nz);
-    emgss_status st = emgss__calib_fit_ridge(c->base, c->td, c->n_trials, nj, lags, step, 0, nq, rf->lead, rf->n_lc, wr,
-                                             var, &c->rep->ridge_lambda, &nq, rf->fold_a);
+    memset(rf->skip, 0, sizeof rf->skip);
+    emgss_status st = emgss__calib_fit_ridge_ex(c->base, c->td, c->n_trials, nj, lags, step, 0, nq, rf->lead, rf->n_lc,
+                                                relax, wr, var, &c->rep->ridge_lambda, &nq, rf->fold_a, rf->skip);
     if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "read-outs: out of memory (angle read-out)", -1);
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "read-outs: the angle read-out fit (no usable row, or singular)", -1);
     out->ridge.n_quad = (uint8_t)nq;
@@ -330,7 +359,7 @@ emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgs
         out->ridge.var_rad2[j] = (emgss_real)(var[j] > 1e-8 ? var[j] : 1e-8);
         c->rep->ridge_cv_rmse_rad[j] = sqrt(var[j]);
     }
-    if (out->ridge.vel && (st = velocity_readouts(c, out, rf, wr, var)) != EMGSS_OK) return st;
+    if (out->ridge.vel && (st = velocity_readouts(c, out, rf, wr, var, relax)) != EMGSS_OK) return st;
     const size_t m = emgss_est_meas_len(out);
     for (unsigned j = 0; j < nj; j++) {
         size_t i = c->nz + j;
@@ -341,4 +370,28 @@ emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgs
         }
     }
     return EMGSS_OK;
+}
+
+emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf)
+{
+    emgss_status st = readouts_with(c, out, rf, 0);
+    if (st != EMGSS_ENUMERIC) return st;
+    /* the fallbacks, only where the fit above failed (docs/calibration.md 2.12): first the
+     * CV quarters that have no training row (a short trial: every row lies in the quarter or
+     * within a read-out span of it) are left out of the CV; then half the lags, down to 2 */
+    emgss__calib_unfail(c);
+    st = readouts_with(c, out, rf, 1);
+    if (st == EMGSS_OK) {
+        emgss__calib_note(c, "read-outs: CV quarters without training rows left out of the lambda choice");
+        return st;
+    }
+    while (st == EMGSS_ENUMERIC && c->opt.ridge_lags > 2) {
+        emgss__calib_unfail(c);
+        c->opt.ridge_lags /= 2;
+        out->ridge.n_lags = (uint8_t)c->opt.ridge_lags;
+        st = readouts_with(c, out, rf, 1);
+        if (st == EMGSS_OK)
+            emgss__calib_note(c, "read-outs: too few rows for the read-out's lags: fewer lags (report ridge_lags)");
+    }
+    return st;
 }

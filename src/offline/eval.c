@@ -46,8 +46,10 @@ void emgss_eval_free(emgss_eval_result *res)
     }
     free(res->trial);
     free(res->train_range_rad);
+    free(res->fold_info);
     res->trial = NULL;
     res->train_range_rad = NULL;
+    res->fold_info = NULL;
     res->n_trials = 0;
 }
 
@@ -64,7 +66,9 @@ static emgss_status alloc_trials(eval_ctx *c)
     emgss_eval_result *res = c->res;
     res->trial = calloc(c->n, sizeof *res->trial);
     res->train_range_rad = malloc((size_t)c->K * c->nj * 2 * sizeof *res->train_range_rad);
-    if (!res->trial || !res->train_range_rad) return EMGSS_ENOMEM;
+    res->fold_info = calloc((size_t)c->K * EMGSS_EVAL_N_METHODS, sizeof *res->fold_info);
+    if (!res->trial || !res->train_range_rad || !res->fold_info) return EMGSS_ENOMEM;
+    for (size_t i = 0; i < (size_t)c->K * EMGSS_EVAL_N_METHODS; i++) res->fold_info[i].why_index = -1;
     res->n_trials = c->n;
     for (size_t i = 0; i < c->n; i++) {
         emgss_eval_trial_result *tr = &res->trial[i];
@@ -169,7 +173,7 @@ static void fold_mean(eval_ctx *c, unsigned f)
 
 /* The calibration of a method on this fold's training trials into c->cfg (hmm runs the
  * paper's model calibrated for ukf, so it calibrates nothing). */
-static emgss_status calibrate(eval_ctx *c, emgss_eval_method m)
+static emgss_status calibrate(eval_ctx *c, emgss_eval_method m, emgss_eval_fold_info *info)
 {
     emgss_calib_opts o;
     if (m == EMGSS_EVAL_HMM) return EMGSS_OK;
@@ -183,7 +187,23 @@ static emgss_status calibrate(eval_ctx *c, emgss_eval_method m)
         o.ridge_lead = 0;
     }
     emgss_calib_report rep;
-    return emgss_calib_run(c->base, &o, c->trn, c->n_trn, c->cfg, &rep);
+    emgss_status st = emgss_calib_run(c->base, &o, c->trn, c->n_trn, c->cfg, &rep);
+    info->why = rep.why;
+    info->why_index = rep.why_index;
+    info->n_fallback = rep.n_fallback;
+    memcpy(info->fallback, rep.fallback, sizeof info->fallback);
+    return st;
+}
+
+/* Method m's estimates in this fold's test blocks back to NaN (after a failed run). */
+static void clear_method(eval_ctx *c, emgss_eval_method m)
+{
+    for (size_t i = 0; i < c->n; i++)
+        for (size_t k = c->lo[i]; k < c->hi[i]; k++)
+            for (unsigned j = 0; j < c->nj; j++) {
+                c->res->trial[i].pred_rad[m][k * c->nj + j] = EVAL_NAN;
+                if (m == EMGSS_EVAL_EMGSS) c->res->trial[i].sensor_rad[k * c->nj + j] = EVAL_NAN;
+            }
 }
 
 /* Trial i through the estimator, causally, the state restarting at frame `start`; frames
@@ -253,21 +273,44 @@ static emgss_status run_method(eval_ctx *c, emgss_eval_method m)
 }
 
 /* One fold: masks, mean, then every calibrated method in order (ukf before hmm, which runs
- * ukf's model open loop). */
-static emgss_status run_fold(eval_ctx *c, unsigned f)
+ * ukf's model open loop). A method that fails is recorded in fold_info and loses only this
+ * fold (its estimates here NaN); out of memory ends the run. *n_ok counts the methods run. */
+static emgss_status run_fold(eval_ctx *c, unsigned f, size_t *n_ok, emgss_status *first)
 {
     static const emgss_eval_method order[] = {EMGSS_EVAL_UKF, EMGSS_EVAL_HMM, EMGSS_EVAL_UKF_IRL, EMGSS_EVAL_RIDGE,
                                               EMGSS_EVAL_EMGSS};
+    emgss_status st_ukf = EMGSS_OK;
     fold_setup(c, f);
     fold_mean(c, f);
     for (size_t r = 0; r < sizeof order / sizeof order[0]; r++) {
         const emgss_eval_method m = order[r];
         if (!c->res->ran[m]) continue;
-        c->res->failed_method = m;
-        if (c->n_trn == 0) return EMGSS_ENUMERIC;
-        emgss_status st = calibrate(c, m);
-        if (st == EMGSS_OK) st = run_method(c, m);
-        if (st != EMGSS_OK) return st;
+        emgss_eval_fold_info *info = &c->res->fold_info[(size_t)f * EMGSS_EVAL_N_METHODS + m];
+        emgss_status st;
+        if (c->n_trn == 0) {
+            st = EMGSS_ENUMERIC;
+            info->why = "no trial with 2 s of training frames";
+        } else if (m == EMGSS_EVAL_HMM && st_ukf != EMGSS_OK) {
+            st = st_ukf;
+            info->why = "hmm: ukf's calibration failed";
+        } else {
+            st = calibrate(c, m, info);
+            if (m == EMGSS_EVAL_UKF) st_ukf = st;
+            if (st == EMGSS_OK) {
+                st = run_method(c, m);
+                if (st != EMGSS_OK && st != EMGSS_ENOMEM) info->why = "the run of the calibrated cfg failed";
+            }
+        }
+        info->status = st;
+        if (st == EMGSS_ENOMEM) return st;
+        if (st == EMGSS_OK) { (*n_ok)++; continue; }
+        clear_method(c, m);
+        if (!c->res->failed_fold) {
+            c->res->failed_fold = f + 1;
+            c->res->failed_method = m;
+            *first = st;
+        }
+        c->res->n_failed++;
     }
     return EMGSS_OK;
 }
@@ -315,16 +358,15 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
     for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) res->ran[m] = m != EMGSS_EVAL_UKF_IRL || res->loads_differ;
     st = alloc_trials(&c);
     if (st == EMGSS_OK) st = alloc_work(&c);
-    for (unsigned f = 0; f < c.K && st == EMGSS_OK; f++) {
-        st = run_fold(&c, f);
-        if (st != EMGSS_OK) res->failed_fold = f + 1;
-    }
+    size_t n_ok = 0;
+    emgss_status first = EMGSS_OK;
+    for (unsigned f = 0; f < c.K && st == EMGSS_OK; f++) st = run_fold(&c, f, &n_ok, &first);
     free_work(&c);
+    if (st == EMGSS_OK && n_ok == 0) st = first;   /* every calibrated method failed in every fold */
     if (st != EMGSS_OK) {
         emgss_eval_free(res);
         return st;
     }
-    res->failed_method = EMGSS_EVAL_MEAN;
     for (size_t i = 0; i < n_trials; i++) {
         emgss_eval_trial_result *tr = &res->trial[i];
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)

@@ -305,6 +305,51 @@ static void test_run(void)
     for (int i = 0; i < 2; i++) { free(s[i].emg); free(s[i].angle); }
 }
 
+/* A fold whose calibration fails loses only that fold: 3 trials held out in turn, channel 0
+ * silent in trials 1 and 2, so fold 1 (training on trials 1 and 2) is refused ("a channel's
+ * feature is zero in every trial"); folds 2 and 3 are scored, the failure reported. Before
+ * issue 15 emgss_eval_run returned EMGSS_EINVAL and no trial was scored. */
+static void test_fold_failure(void)
+{
+    emgss_est_cfg base;
+    sim_trial s[3] = {simulate(21, 0, &base), simulate(22, 0, &base), simulate(23, 0, &base)};
+    emgss_eval_trial tr[3];
+    for (int i = 0; i < 3; i++) {
+        if (i > 0)
+            for (size_t k = 0; k < s[i].n; k++) s[i].emg[k * base.n_ch] = 0;
+        tr[i].emg = s[i].emg;
+        tr[i].n_samples = s[i].n;
+        tr[i].angle_rad = s[i].angle;
+        tr[i].load_kg = 0.0;
+    }
+    emgss_eval_opts o;
+    emgss_eval_opts_default(&o);
+    o.split = EMGSS_EVAL_SPLIT_TRIALS;
+    o.n_folds = 3;
+    emgss_eval_result res;
+    XT_REQUIRE(emgss_eval_run(&base, &o, tr, 3, &res) == EMGSS_OK);
+    XT_EQ_INT(res.failed_fold, 1);
+    XT_EQ_INT(res.failed_method, EMGSS_EVAL_UKF);
+    XT_EQ_INT(res.n_failed, 4); /* ukf, hmm, ridge, emgss (no ukf_irl: one load) */
+    for (int m = EMGSS_EVAL_HMM; m < EMGSS_EVAL_N_METHODS; m++) {
+        if (!res.ran[m]) continue;
+        const emgss_eval_fold_info *f0 = &res.fold_info[m], *f1 = &res.fold_info[EMGSS_EVAL_N_METHODS + m];
+        XT_CHECK(f0->status != EMGSS_OK && f0->why != NULL);
+        XT_CHECK(f1->status == EMGSS_OK && f1->why == NULL);
+        /* trial 0 (fold 1) has no estimate of the method, trials 1 and 2 are scored */
+        XT_EQ_INT(res.trial[0].score[m][0].n, 0);
+        XT_CHECK(res.trial[1].score[m][0].n > 100 && isfinite(res.trial[1].score[m][0].rmse_rad));
+        XT_CHECK(res.trial[2].score[m][0].n > 100 && isfinite(res.trial[2].score[m][0].rmse_rad));
+    }
+    XT_EQ_INT(res.fold_info[EMGSS_EVAL_UKF].status, EMGSS_EINVAL);
+    XT_CHECK(strstr(res.fold_info[EMGSS_EVAL_EMGSS].why, "zero in every trial") != NULL);
+    XT_EQ_INT(res.fold_info[EMGSS_EVAL_EMGSS].why_index, 0);
+    /* the mean baseline does not calibrate: scored everywhere */
+    XT_CHECK(res.trial[0].score[EMGSS_EVAL_MEAN][0].n > 100);
+    emgss_eval_free(&res);
+    for (int i = 0; i < 3; i++) { free(s[i].emg); free(s[i].angle); }
+}
+
 int main(void)
 {
     test_fold_bounds_blocks();
@@ -313,5 +358,6 @@ int main(void)
     test_guards();
     test_score();
     test_run();
+    test_fold_failure();
     return XT_DONE();
 }

@@ -1,0 +1,84 @@
+/* SPDX-License-Identifier: MIT */
+/* test_calib_walk.c: calibration on a short walking-like segment never gives up (issue 15). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgss/calib.h"
+#include "emgss/sim.h"
+#include "xt.h"
+
+XT_MAIN_DEFS
+
+/* 10 s of simulated knee motion at a stride of 1.1 s (about 20 to 65 deg), of which only the 4 s
+ * segment of frames [first, first + 400) is a training segment: the angle elsewhere is missing
+ * and its frames are not usable, as in one fold of `emgss evaluate` on a short walking trial.
+ * The segment lies within one of the read-out CV's quarters (250 frames) and a read-out span
+ * (91 frames) either side of it, so that quarter has no training row: before issue 15 the
+ * angle read-out fit failed ("read-outs: the angle read-out fit (no usable row, or
+ * singular)", EMGSS_ENUMERIC) and the whole trial was lost. */
+static void test_walk_segment(void)
+{
+    emgss_sim_cfg sc;
+    emgss_sim_layout lay;
+    emgss_sim_cfg_default(&sc, EMGSS_SIM_KNEE);
+    sc.fs_hz = 1000;
+    sc.duration_s = 10;
+    sc.cycle_s = 1.1;
+    sc.knee_lo_deg = 20;
+    sc.knee_hi_deg = 65;
+    sc.seed = 15;
+    XT_REQUIRE(emgss_sim_layout_of(&sc, &lay) == EMGSS_OK);
+    const size_t ns = lay.n_samples, nch = lay.n_ch, fl = 10, nf = ns / fl, first = 170, len = 400;
+    double *emg = malloc(ns * nch * sizeof *emg), *ang = malloc(ns * sizeof *ang);
+    emgss_real *emg_r = malloc(ns * nch * sizeof *emg_r);
+    uint8_t *use = calloc(nf, 1);
+    XT_REQUIRE(emg && ang && emg_r && use);
+    emgss_sim_out so = {emg, ang, NULL, NULL, NULL};
+    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
+    for (size_t i = 0; i < ns * nch; i++) emg_r[i] = (emgss_real)emg[i];
+    for (size_t i = 0; i < ns; i++)
+        if (i / fl < first || i / fl >= first + len) ang[i] = (double)NAN;
+    memset(use + first, 1, len);
+    emgss_est_cfg base, out;
+    emgss_est_cfg_default(&base, (uint16_t)nch, 1, sc.fs_hz);
+    emgss_calib_trial t = {emg_r, ns, ang, 0.0, use};
+    emgss_calib_opts o;
+    emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
+    emgss_calib_report rep;
+    emgss_status st = emgss_calib_run(&base, &o, &t, 1, &out, &rep);
+    XT_CHECK_MSG(st == EMGSS_OK, "status %d: %s", (int)st, rep.why ? rep.why : "-");
+    XT_CHECK(rep.why == NULL && rep.why_index == -1);
+    /* the read-outs are kept (all 16 lags): only the empty CV quarter is left out, and said */
+    XT_EQ_INT(rep.ridge_lags, 16);
+    XT_EQ_INT(out.ridge.n_lags, 16);
+    XT_EQ_INT(rep.n_fallback, 1);
+    XT_CHECK(rep.n_fallback >= 1 && strstr(rep.fallback[0], "CV quarters") != NULL);
+    XT_CHECK(isfinite(rep.ridge_cv_rmse_rad[0]) && rep.ridge_cv_rmse_rad[0] > 0.0);
+    /* the model runs: a finite estimate on every frame of the trial */
+    size_t bl = emgss_est_buf_len(&out);
+    emgss_real *buf = malloc(bl * sizeof *buf);
+    emgss_est *est = malloc(sizeof *est);
+    emgss_est_out *eo = malloc(nf * sizeof *eo);
+    XT_REQUIRE(buf && est && eo);
+    XT_REQUIRE(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
+    size_t got = emgss_est_process(est, emg_r, ns, eo, nf);
+    XT_EQ_INT(got, nf);
+    int finite = 1;
+    for (size_t k = 0; k < got; k++) finite &= isfinite((double)eo[k].angle_rad[0]);
+    XT_CHECK(finite);
+    free(buf); free(est); free(eo);
+    /* a trial that calibrates without a fallback reports none */
+    memset(use, 1, nf);
+    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
+    XT_REQUIRE(emgss_calib_run(&base, &o, &t, 1, &out, &rep) == EMGSS_OK);
+    XT_EQ_INT(rep.n_fallback, 0);
+    XT_EQ_INT(rep.ridge_lags, 16);
+    free(emg); free(ang); free(emg_r); free(use);
+}
+
+int main(void)
+{
+    test_walk_segment();
+    return XT_DONE();
+}
