@@ -89,6 +89,46 @@ static void residual_cov(const emgss__calib_ctx *c, emgss_est_cfg *out, const do
         }
 }
 
+/* 1 when the leading m x m block of R (stride ld) is positive definite with every pivot at
+ * least 1e-6 of its diagonal (a margin for the estimator's check in emgss_real); work[m m]. */
+static int r_block_pd(const emgss_real *R, size_t m, size_t ld, double *work)
+{
+    for (size_t i = 0; i < m; i++)
+        for (size_t j = 0; j <= i; j++) {
+            double v = (double)R[i * ld + j];
+            for (size_t k = 0; k < j; k++) v -= work[i * m + k] * work[j * m + k];
+            if (i == j) {
+                if (!(v >= 1e-6 * (double)R[i * ld + i]) || !(v > 0)) return 0;
+                work[i * m + i] = sqrt(v);
+            } else {
+                work[i * m + j] = v / work[j * m + j];
+            }
+        }
+    return 1;
+}
+
+/* R's eq. 18 block not positive definite (collinear features, e.g. two channels recording the
+ * same muscle): its off-diagonal kept at 1/2, then 1/5, then 0: the diagonal (always
+ * positive definite: its floor is 1e-8). Only where the check fails (docs/calibration.md 2.12). */
+static emgss_status shrink_r(emgss__calib_ctx *c, emgss_est_cfg *out, double *work)
+{
+    static const double keep[] = {0.5, 0.2, 0.0};   /* of the original off-diagonal */
+    const size_t mz = c->nz, m = emgss_est_meas_len(out);
+    if (r_block_pd(out->R, mz, m, work)) return EMGSS_OK;
+    for (size_t s = 0; s < sizeof keep / sizeof *keep; s++) {
+        const double f = s ? keep[s] / keep[s - 1] : keep[0];
+        for (size_t i = 0; i < mz; i++)
+            for (size_t j = 0; j < mz; j++)
+                if (i != j) out->R[i * m + j] = (emgss_real)((double)out->R[i * m + j] * f);
+        if (keep[s] == 0.0 || r_block_pd(out->R, mz, m, work)) {
+            emgss__calib_note(c, keep[s] == 0.0 ? "measurement: R not positive definite (collinear features): diagonal"
+                                                : "measurement: R not positive definite (collinear features): shrunk");
+            return EMGSS_OK;
+        }
+    }
+    return emgss__calib_fail(c, EMGSS_ENUMERIC, "measurement: R not positive definite after shrinking", -1);
+}
+
 emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out)
 {
     const size_t m_meas = c->nz;
@@ -102,7 +142,10 @@ emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out)
         st = emgss__calib_fail(c, EMGSS_ENOMEM, "measurement: out of memory (eq. 18 sums)", -1);
     } else {
         st = fit_eq18(c, out, &ma, cw);
-        if (st == EMGSS_OK) residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross);
+        if (st == EMGSS_OK) {
+            residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross);
+            st = shrink_r(c, out, res_cross);   /* res_cross: m_meas^2 scratch now */
+        }
     }
     if (ma.xtx) emgss__lsq_free(&ma);
     free(res_sum); free(res_cross); free(cw);

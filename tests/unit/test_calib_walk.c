@@ -77,8 +77,48 @@ static void test_walk_segment(void)
     free(emg); free(ang); free(emg_r); free(use);
 }
 
+/* Two channels with the same EMG: their eq. 18 residuals are the same, so R's block of them
+ * is singular; calibration shrinks R towards its diagonal and says so. */
+static void test_duplicate_channel(void)
+{
+    emgss_sim_cfg sc;
+    emgss_sim_layout lay;
+    emgss_sim_cfg_default(&sc, EMGSS_SIM_KNEE);
+    sc.fs_hz = 1000;
+    sc.duration_s = 8;
+    sc.seed = 16;
+    XT_REQUIRE(emgss_sim_layout_of(&sc, &lay) == EMGSS_OK);
+    const size_t ns = lay.n_samples, nch = lay.n_ch;
+    double *emg = malloc(ns * nch * sizeof *emg), *ang = malloc(ns * sizeof *ang);
+    emgss_real *emg_r = malloc(ns * nch * sizeof *emg_r);
+    XT_REQUIRE(emg && ang && emg_r);
+    emgss_sim_out so = {emg, ang, NULL, NULL, NULL};
+    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
+    for (size_t i = 0; i < ns; i++)
+        for (size_t ch = 0; ch < nch; ch++) emg_r[i * nch + ch] = (emgss_real)emg[i * nch + (ch == 1 ? 0 : ch)];
+    emgss_est_cfg base, out;
+    emgss_est_cfg_default(&base, (uint16_t)nch, 1, sc.fs_hz);
+    emgss_calib_trial t = {emg_r, ns, ang, 0.0, NULL};
+    for (int model = 0; model < 2; model++) {
+        emgss_calib_opts o;
+        emgss_calib_opts_default(&o, model ? EMGSS_CALIB_EMGSS : EMGSS_CALIB_PAPER);
+        emgss_calib_report rep;
+        emgss_status st = emgss_calib_run(&base, &o, &t, 1, &out, &rep);
+        XT_CHECK_MSG(st == EMGSS_OK, "model %d status %d: %s", model, (int)st, rep.why ? rep.why : "-");
+        XT_CHECK(rep.n_fallback >= 1 && strstr(rep.fallback[0], "R not positive definite") != NULL);
+        size_t bl = emgss_est_buf_len(&out);
+        emgss_real *buf = malloc(bl * sizeof *buf);
+        emgss_est *est = malloc(sizeof *est);
+        XT_REQUIRE(buf && est);
+        XT_CHECK(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
+        free(buf); free(est);
+    }
+    free(emg); free(ang); free(emg_r);
+}
+
 int main(void)
 {
     test_walk_segment();
+    test_duplicate_channel();
     return XT_DONE();
 }
