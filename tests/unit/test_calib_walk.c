@@ -116,9 +116,67 @@ static void test_duplicate_channel(void)
     free(emg); free(ang); free(emg_r);
 }
 
+/* Calibrate (EMGSS defaults) a simulated 8 s trial of which only frames [first, first + len)
+ * are usable (the angle elsewhere missing); rep and the cfg's read-out lags out. */
+static emgss_status calib_segment(size_t first, size_t len, emgss_calib_report *rep, unsigned *n_lags)
+{
+    emgss_sim_cfg sc;
+    emgss_sim_layout lay;
+    emgss_sim_cfg_default(&sc, EMGSS_SIM_KNEE);
+    sc.fs_hz = 1000;
+    sc.duration_s = 8;
+    sc.cycle_s = 1.1;
+    sc.seed = 17;
+    XT_REQUIRE(emgss_sim_layout_of(&sc, &lay) == EMGSS_OK);
+    const size_t ns = lay.n_samples, nch = lay.n_ch, fl = 10, nf = ns / fl;
+    double *emg = malloc(ns * nch * sizeof *emg), *ang = malloc(ns * sizeof *ang);
+    emgss_real *emg_r = malloc(ns * nch * sizeof *emg_r);
+    uint8_t *use = calloc(nf, 1);
+    XT_REQUIRE(emg && ang && emg_r && use);
+    emgss_sim_out so = {emg, ang, NULL, NULL, NULL};
+    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
+    for (size_t i = 0; i < ns * nch; i++) emg_r[i] = (emgss_real)emg[i];
+    for (size_t i = 0; i < ns; i++)
+        if (i / fl < first || i / fl >= first + len) ang[i] = (double)NAN;
+    memset(use + first, 1, len);
+    emgss_est_cfg base, out;
+    emgss_est_cfg_default(&base, (uint16_t)nch, 1, sc.fs_hz);
+    emgss_calib_trial t = {emg_r, ns, ang, 0.0, use};
+    emgss_calib_opts o;
+    emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
+    emgss_status st = emgss_calib_run(&base, &o, &t, 1, &out, rep);
+    *n_lags = st == EMGSS_OK ? out.ridge.n_lags : 99u;
+    if (st == EMGSS_OK) {
+        size_t bl = emgss_est_buf_len(&out);
+        emgss_real *buf = malloc(bl * sizeof *buf);
+        emgss_est *est = malloc(sizeof *est);
+        XT_REQUIRE(buf && est);
+        XT_CHECK(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
+        free(buf); free(est);
+    }
+    free(emg); free(ang); free(emg_r); free(use);
+    return st;
+}
+
+/* A shorter segment than the contract's 3 s still calibrates, with fewer lags: 1.8 s across
+ * the boundary of two CV quarters (200 frames each) leaves both quarters' training sums
+ * empty at 16 lags (span 91 frames) but not at 8 (span 43). Before issue 15 it failed in the
+ * angle read-out fit. */
+static void test_simpler_readouts(void)
+{
+    emgss_calib_report rep;
+    unsigned n_lags = 0;
+    emgss_status st = calib_segment(310, 180, &rep, &n_lags);
+    XT_CHECK_MSG(st == EMGSS_OK, "status %d: %s", (int)st, rep.why ? rep.why : "-");
+    XT_EQ_INT(n_lags, 8);
+    XT_EQ_INT(rep.ridge_lags, 8);
+    XT_CHECK(rep.n_fallback >= 1 && strstr(rep.fallback[rep.n_fallback - 1], "fewer lags") != NULL);
+}
+
 int main(void)
 {
     test_walk_segment();
     test_duplicate_channel();
+    test_simpler_readouts();
     return XT_DONE();
 }
