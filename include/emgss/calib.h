@@ -140,8 +140,10 @@ void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);
  *           trial without emg or angle, a load not finite or < 0, a trial shorter than 2 s of
  *           frames, a channel whose feature is zero in every trial (why_index: the channel);
  *         EMGSS_ENUMERIC: fewer than 100 usable frames, a joint without a finite angle, no grid
- *           point with a solvable dynamics fit, a singular eq. 18 or final fit, a read-out
- *           without usable rows or finite CV error;
+ *           point with a solvable dynamics fit, a singular eq. 18 or final fit (a read-out
+ *           that cannot be fitted, or an R not positive definite, falls back instead and is
+ *           reported in rep->fallback: fewer CV quarters, fewer lags, no read-outs, a shrunk R;
+ *           docs/calibration.md 2.12), R not positive definite even as its diagonal;
  *         EMGSS_ENOMEM: out of memory (in any step);
  *         the status of emgss_est_init: base refused (its front end), or a cfg of the CV
  *           selection refused (EMGSS model with q_select);
