@@ -90,6 +90,9 @@ typedef struct emgss_calib_opts {
                                     run without it, on histories of real frames */
 } emgss_calib_opts;
 
+/** Room for the fallback notes of emgss_calib_report (further notes are dropped). */
+#define EMGSS_CALIB_MAX_FALLBACK 4u
+
 typedef struct emgss_calib_report {
     double act_shape, act_g;   /**< chosen A and g1 = g2 */
     unsigned act_delay_frames; /**< chosen d */
@@ -114,6 +117,14 @@ typedef struct emgss_calib_report {
                                     the step and what failed, e.g. "measurement: eq. 18 normal
                                     equations singular (channel why_index)" */
     long why_index;            /**< the trial, channel or joint that why names; -1 if none */
+    unsigned ridge_lags;       /**< lags of the read-outs fitted (0: none; fewer than the option's
+                                    after the "fewer lags" fallback) */
+    unsigned n_fallback;       /**< parts of the model that could not be identified as asked and
+                                    were regularised or simplified (0 on every trial that
+                                    calibrated before the fallbacks existed) */
+    const char *fallback[EMGSS_CALIB_MAX_FALLBACK]; /**< [n_fallback] static strings: what was
+                                    dropped and why, in the order applied (docs/calibration.md
+                                    2.12) */
 } emgss_calib_report;
 
 void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);
@@ -129,8 +140,10 @@ void emgss_calib_opts_default(emgss_calib_opts *opt, emgss_calib_model model);
  *           trial without emg or angle, a load not finite or < 0, a trial shorter than 2 s of
  *           frames, a channel whose feature is zero in every trial (why_index: the channel);
  *         EMGSS_ENUMERIC: fewer than 100 usable frames, a joint without a finite angle, no grid
- *           point with a solvable dynamics fit, a singular eq. 18 or final fit, a read-out
- *           without usable rows or finite CV error;
+ *           point with a solvable dynamics fit, a singular eq. 18 or final fit (a read-out
+ *           that cannot be fitted, or an R not positive definite, falls back instead and is
+ *           reported in rep->fallback: fewer CV quarters, fewer lags, no read-outs, a shrunk R;
+ *           docs/calibration.md 2.12), R not positive definite even as its diagonal;
  *         EMGSS_ENOMEM: out of memory (in any step);
  *         the status of emgss_est_init: base refused (its front end), or a cfg of the CV
  *           selection refused (EMGSS model with q_select);
