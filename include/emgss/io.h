@@ -109,6 +109,7 @@ typedef struct emgss_io_reader {
     size_t  n_rows;             /**< rows returned so far */
     size_t  n_tail_held;        /**< values held from the previous row in the tail */
     size_t  n_tail_dropped;     /**< tail rows dropped */
+    size_t  n_gaps;             /**< gap cells (emgss_io_reader_gaps) in the rows returned */
     /* private */
     FILE   *fp;
     int     own_fp;
@@ -118,6 +119,7 @@ typedef struct emgss_io_reader {
     size_t  next_line_no;
     double *row, *prev;
     unsigned char *req;         /**< [n_cols] 1: required in the tail */
+    unsigned char *gap;         /**< [n_cols] 1: empty cells are gaps (NULL: none) */
     size_t  tail_line, tail_col, tail_field; /**< first empty field seen in the tail (0: none) */
     int     tail_drop;          /**< a tail row missed a required column: drop the rest */
     int     done;
@@ -147,6 +149,15 @@ emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
  * @return EMGSS_OK; EMGSS_EINVAL (index out of range, or rows already read).
  */
 emgss_status emgss_io_reader_require(emgss_io_reader *r, const size_t *cols, size_t n);
+
+/**
+ * Marks columns whose empty cells are gaps (e.g. an angle track with dropouts): anywhere in the
+ * file they read as NaN, are not held from the previous row and do not make a row incomplete;
+ * they are counted in `n_gaps`. Call after open, before the first emgss_io_reader_next().
+ * @param cols  [n] column indices (< n_cols).
+ * @return EMGSS_OK; EMGSS_EINVAL (index out of range, or rows already read); EMGSS_ENOMEM.
+ */
+emgss_status emgss_io_reader_gaps(emgss_io_reader *r, const size_t *cols, size_t n);
 
 /**
  * Reads the next data row.

@@ -302,6 +302,7 @@ typedef struct rowinfo {
     size_t n_empty;
     size_t first_empty_field;  /* 0-based */
     size_t first_empty_col;    /* 1-based byte column */
+    size_t n_gap;              /* empty cells in gap columns (not counted in n_empty) */
     int    blank;              /* line has no field content at all */
 } rowinfo;
 
@@ -394,7 +395,10 @@ static emgss_status parse_row(emgss_io_reader *r, const char *s, size_t n, size_
             }
             return EMGSS_EPARSE;
         }
-        if (p == end || *p == d) {
+        if ((p == end || *p == d) && r->gap && r->gap[j]) {
+            ri->n_gap++; /* a gap */
+            r->row[j] = (double)NAN;
+        } else if (p == end || *p == d) {
             /* empty field */
             if (ri->n_empty == 0) {
                 ri->first_empty_field = j;
@@ -902,6 +906,30 @@ emgss_status emgss_io_reader_require(emgss_io_reader *r, const size_t *cols, siz
     return EMGSS_OK;
 }
 
+emgss_status emgss_io_reader_gaps(emgss_io_reader *r, const size_t *cols, size_t n)
+{
+    if (!r || !r->req || r->n_rows > 0) return EMGSS_EINVAL;
+    for (size_t i = 0; i < n; i++) if (cols[i] >= r->n_cols) return EMGSS_EINVAL;
+    if (n == 0) return EMGSS_OK;
+    if (!r->gap && !(r->gap = calloc(r->n_cols, 1))) return EMGSS_ENOMEM;
+    for (size_t i = 0; i < n; i++) r->gap[cols[i]] = 1;
+    /* the first row, parsed at open: empty only in gap columns, it is a row with gaps */
+    if (r->pending == 0 && r->tail_line && r->n_tail_dropped == 1) {
+        size_t gaps = 0, other = 0;
+        for (size_t j = 0; j < r->n_cols; j++)
+            if (isnan(r->row[j])) { if (r->gap[j]) gaps++; else other++; }
+        if (other == 0) {
+            r->line = r->tail_line;
+            r->tail_line = r->tail_col = r->tail_field = 0;
+            r->tail_drop = 0;
+            r->n_tail_dropped = 0;
+            r->pending = 1;
+            r->n_gaps = gaps;
+        }
+    }
+    return EMGSS_OK;
+}
+
 static void tail_error(emgss_io_reader *r, emgss_io_err *err)
 {
     char lab[128];
@@ -964,6 +992,7 @@ emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_
             }
             memcpy(r->prev, r->row, r->n_cols * sizeof *r->row);
             r->line = lineno;
+            r->n_gaps += ri.n_gap;
             r->n_rows++;
             *row = r->row;
             return EMGSS_OK;
@@ -981,8 +1010,9 @@ emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_
             r->n_tail_dropped++;
             continue;
         }
+        r->n_gaps += ri.n_gap;
         for (size_t j = 0; j < r->n_cols; j++) {
-            if (isnan(r->row[j])) { r->row[j] = r->prev[j]; r->n_tail_held++; }
+            if (isnan(r->row[j]) && !(r->gap && r->gap[j])) { r->row[j] = r->prev[j]; r->n_tail_held++; }
         }
         memcpy(r->prev, r->row, r->n_cols * sizeof *r->row);
         r->line = lineno;
@@ -1015,6 +1045,8 @@ void emgss_io_reader_close(emgss_io_reader *r)
     free(r->row);
     free(r->prev);
     free(r->req);
+    free(r->gap);
+    r->gap = NULL;
     r->row = r->prev = NULL;
     r->req = NULL;
     r->done = 1;

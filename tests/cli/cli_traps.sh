@@ -77,9 +77,17 @@ expect 1 "env200.csv: sampled at 200 Hz \(from its time column\).*env.model is f
 
 # --- 3. columns: a blank, missing or constant angle column is named, never shifted
 awk -F, -v OFS=, 'NR == 1 { next } NR > 2 { $6 = "" } { NF = 6; print }' sim1k.csv > blank.csv  # header kept, cells empty
-expect 1 "blank.csv:2:[0-9]+: no complete data row: column 6 'knee_angle_deg' is empty" "$emgss" calibrate blank.csv -o b.model
-expect 1 "column 6 'knee_angle_deg' is empty" "$emgss" evaluate blank.csv --fs 1000 --folds 2
-expect 1 "column 6 'knee_angle_deg' is empty" "$emgss" estimate --model "$knee" blank.csv -o e.csv
+expect 1 "blank.csv: angle column 6 'knee_angle_deg' has no values \(empty or NaN in every row\)" "$emgss" calibrate blank.csv -o b.model
+expect 1 "angle column 6 'knee_angle_deg' has no values" "$emgss" evaluate blank.csv --fs 1000 --folds 2
+grep -q "no data rows" err.txt && fail "an all-empty angle column said 'no data rows'"
+# estimate needs no angle: the 4 EMG channels at 1 kHz, exactly as without the blank column
+"$emgss" estimate --model "$knee" blank.csv --fs 1000 -o e.csv 2> err.txt || fail "estimate with a blank angle column: $(cat err.txt)"
+cut -d, -f2-5 sim1k.csv | tail -n +2 > noang.csv
+"$emgss" estimate --model "$knee" noang.csv --fs 1000 --emg 1-4 -o e0.csv || fail "estimate without an angle column"
+cmp -s e.csv e0.csv || fail "a blank angle column changed the estimate (columns shifted)"
+# an empty EMG column is named
+awk -F, -v OFS=, 'NR > 2 { $3 = "" } { print }' sim1k.csv > blankemg.csv
+expect 1 "no complete data row: column 3 'VM_mV' is empty" "$emgss" estimate --model "$knee" blankemg.csv -o e.csv
 awk -F, -v OFS=, 'NR > 2 { $6 = "7" } { print }' sim1k.csv > const.csv
 expect 1 "const.csv: angle column 6 'knee_angle_deg' is constant \(7 in every row\)" "$emgss" calibrate const.csv -o b.model
 expect 1 "angle column 6 'knee_angle_deg' is constant" "$emgss" evaluate const.csv --folds 2
@@ -112,6 +120,20 @@ expect 1 "unsupported format \(C3D\): convert to CSV or .sto" "$emgss" estimate 
 expect 1 "unsupported format \(EDF\): convert to CSV or .sto" "$emgss" features eeg.dat -o f.csv
 cp sim1k.csv rec.edf
 expect 1 "rec.edf: unsupported format \(EDF\)" "$emgss" evaluate rec.edf --folds 2
+
+# --- 5. gaps: empty angle cells inside the data are gaps, skipped and counted, not an error
+awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = "" } { print }' "$sess" > gaps.csv
+"$emgss" evaluate gaps.csv --folds 2 --format json > g.json 2> err.txt || fail "evaluate with angle gaps: $(head -2 err.txt)"
+grep -q "gaps.csv: 898 angle cells are empty: gaps, skipped in fitting and scoring" err.txt || fail "gaps not counted: $(head -2 err.txt)"
+grep -q '"rmse_deg":[0-9]' g.json || grep -q '"rmse' g.json || fail "evaluate with gaps: no RMSE"
+grep -qi 'nan' g.json && fail "evaluate with gaps: NaN in the results"
+"$emgss" calibrate gaps.csv -o g.model 2> err.txt || fail "calibrate with angle gaps: $(head -2 err.txt)"
+"$emgss" estimate --model g.model gaps.csv --init measured -o e.csv 2> err.txt || fail "estimate with angle gaps: $(head -2 err.txt)"
+grep -qi 'nan' e.csv && fail "estimate with gaps: NaN in the output"
+# the first row's angle empty too (a gap from the start)
+awk -F, -v OFS=, 'NR > 2 && NR < 200 { $6 = "" } { print }' "$sess" > gap0.csv
+"$emgss" estimate --model "$knee" gap0.csv --init measured -o e.csv 2> err.txt || fail "estimate, gap at the start: $(head -2 err.txt)"
+grep -qi 'nan' e.csv && fail "estimate, gap at the start: NaN in the output"
 
 [ "$fails" -eq 0 ] && echo "cli_traps: ok"
 exit $((fails > 0))

@@ -175,8 +175,12 @@ static void init_measured(est_run *r)
     memcpy(x, r->cfg->x0, sizeof x);
     for (unsigned j = 0; j < r->cfg->n_joints && j < r->n_ang; j++) {
         double m = 0;
-        for (size_t i = 0; i < r->fl; i++) m += r->ang_blk[i * CLI_MAX_JOINTS + j];
-        x[3 * j + 2] = (emgss_real)(m / (double)r->fl);
+        size_t n = 0;
+        for (size_t i = 0; i < r->fl; i++) {
+            const double v = r->ang_blk[i * CLI_MAX_JOINTS + j];
+            if (isfinite(v)) { m += v; n++; }
+        }
+        if (n) x[3 * j + 2] = (emgss_real)(m / (double)n); /* a gap: the prior's angle */
     }
     (void)emgss_est_set_state(r->est, x, NULL);
 }

@@ -472,7 +472,11 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     const char *const *names = (const char *const *)r.names;
     if (pick_columns(&r, path, angles_path, o, s.emg_idx, &s.n_emg, s.ang_idx, &s.n_ang, &s.tcol)) goto out;
     emgss_io_reader_require(&r, s.emg_idx, s.n_emg);
+    if (!angles_path && emgss_io_reader_gaps(&r, s.ang_idx, s.n_ang) != EMGSS_OK) { cli_error("out of memory"); goto out; }
     if (read_rows(&r, &s)) goto out;
+    if (r.n_gaps && o->need_angle)
+        fprintf(stderr, "emgss: note: %s: %zu angle cells are empty: gaps, skipped in fitting and scoring\n", path,
+                r.n_gaps);
     t->n_samples = s.emg.n / s.n_emg; /* n_emg >= 1 (pick_columns) */
     /* sampling rate: the option or manifest, else the time column, else the header */
     const char *from = o->fs_hz > 0 ? "--fs" : "the manifest's fs_hz";
@@ -621,6 +625,11 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
         return 1;
     }
     emgss_io_reader_require(&s->r, s->emg_idx, s->n_emg);
+    if (emgss_io_reader_gaps(&s->r, s->ang_idx, s->n_ang) != EMGSS_OK) {
+        cli_error("out of memory");
+        emgss_io_reader_close(&s->r);
+        return 1;
+    }
     const char *const *names = (const char *const *)s->r.names;
     int unit = o->angle_unit;
     if (unit == 0 && s->n_ang && names[s->ang_idx[0]] && ends_with_ci(names[s->ang_idx[0]], "_rad")) unit = 2;
