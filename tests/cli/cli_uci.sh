@@ -25,3 +25,12 @@ tot() { awk -v a="$(get "$work/a.json" "$1")" -v b="$(get "$work/b.json" "$1")" 
 e=$(tot emgss) u=$(tot ukf) r=$(tot ridge)
 echo "mean RMSE over 3 UCI trials: emgss $e, ukf $u, ridge $r deg"
 awk -v e="$e" -v u="$u" -v r="$r" 'BEGIN { exit !(e < u && e < r) }'
+# a short walking trial (5.4 s): every fold is scored (issue 15: calibration falls back instead
+# of giving up, and says so), and the fallbacks are reported on stderr and in the JSON
+if [ -f "$data/1Nmar.txt" ]; then
+  "$emgss" evaluate "$data/1Nmar.txt" --fs 1000 --format json > "$work/m.json" 2> "$work/m.err" ||
+    { echo "FAIL: 1Nmar evaluate: $(cat "$work/m.err")"; exit 1; }
+  grep -q 'calibration fallback' "$work/m.err" || { echo "FAIL: 1Nmar: no fallback note on stderr"; exit 1; }
+  grep -q '"fold_notes":\[{"fold":' "$work/m.json" || { echo "FAIL: 1Nmar: no fold_notes in the JSON"; exit 1; }
+  grep -q '"emgss":{"rmse_deg":{"mean":[0-9]' "$work/m.json" || { echo "FAIL: 1Nmar: emgss not scored"; exit 1; }
+fi

@@ -195,6 +195,50 @@ static void print_json_blocks(const emgss_eval_result *r, const emgss_eval_block
     fputs("]", stdout);
 }
 
+/* Folds a method lost (not scored there) and the calibrations' fallbacks, on stderr: a fold
+ * left out of a method's score is never silent. */
+static void print_fold_notes(const emgss_eval_result *r)
+{
+    for (unsigned f = 0; r->fold_info && f < r->n_folds; f++)
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            const emgss_eval_fold_info *fi = &r->fold_info[f * EMGSS_EVAL_N_METHODS + m];
+            if (!r->ran[m]) continue;
+            const char *name = emgss_eval_method_name((emgss_eval_method)m);
+            if (fi->status != EMGSS_OK)
+                fprintf(stderr, "emgss: warning: evaluate: fold %u, %s: %s (%s); that fold's test blocks are not "
+                        "scored for %s\n", f + 1, name, fi->why ? fi->why : "failed", emgss_status_str(fi->status),
+                        name);
+            for (unsigned k = 0; k < fi->n_fallback && k < EMGSS_CALIB_MAX_FALLBACK; k++)
+                fprintf(stderr, "emgss: note: evaluate: fold %u, %s: calibration fallback: %s\n", f + 1, name,
+                        fi->fallback[k]);
+        }
+}
+
+/* The same in the JSON: "fold_notes":[{"fold":F,"method":"M","status":"...","why":...,"fallbacks":[...]}]
+ * for every (fold, method) that failed or fell back. */
+static void print_json_fold_notes(const emgss_eval_result *r)
+{
+    int first = 1;
+    fputs(",\n\"fold_notes\":[", stdout);
+    for (unsigned f = 0; r->fold_info && f < r->n_folds; f++)
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            const emgss_eval_fold_info *fi = &r->fold_info[f * EMGSS_EVAL_N_METHODS + m];
+            if (!r->ran[m] || (fi->status == EMGSS_OK && fi->n_fallback == 0)) continue;
+            printf("%s{\"fold\":%u,\"method\":\"%s\",\"scored\":%s,\"why\":", first ? "" : ",", f + 1,
+                   emgss_eval_method_name((emgss_eval_method)m), fi->status == EMGSS_OK ? "true" : "false");
+            if (fi->status != EMGSS_OK && fi->why) cli_json_str(stdout, fi->why);
+            else fputs("null", stdout);
+            fputs(",\"fallbacks\":[", stdout);
+            for (unsigned k = 0; k < fi->n_fallback && k < EMGSS_CALIB_MAX_FALLBACK; k++) {
+                if (k) putchar(',');
+                cli_json_str(stdout, fi->fallback[k]);
+            }
+            fputs("]}", stdout);
+            first = 0;
+        }
+    putchar(']');
+}
+
 static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
                        const emgss_eval_block *bs, const char *const *jname, double *tmp)
 {
@@ -248,7 +292,9 @@ static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, co
         }
         fputs("}", stdout);
     }
-    fputs("}}\n", stdout);
+    fputs("}", stdout);
+    print_json_fold_notes(r);
+    fputs("}\n", stdout);
 }
 
 static void print_text_blocks(const emgss_eval_result *r, const cli_trial *t, const emgss_eval_block *bs,
@@ -343,6 +389,7 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
     emgss_status st = emgss_eval_run(base, &eo, et, n, &res);
+    print_fold_notes(&res);
     if (st != EMGSS_OK) {
         if (st == EMGSS_ENOMEM) cli_error("out of memory");
         else if (res.failed_fold)
