@@ -43,7 +43,7 @@ int main(int argc, char **argv)
         {"evaluate", cmd_evaluate}, {"features", cmd_features},   {"export-c", cmd_export_c},
     };
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
-        if (strcmp(cmd, cmds[i].name)) continue;
+        if (strcmp(cmd, cmds[i].name) != 0) continue;
         /* --opt=value is --opt value, for every command */
         int n;
         char **v;
