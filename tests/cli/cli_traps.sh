@@ -37,10 +37,10 @@ expect 1 "sampled at 2000 Hz \(from --fs\)" "$emgss" estimate --model "$knee" si
 "$emgss" estimate --model "$knee" sim1k.csv -o e.csv 2> err.txt || fail "estimate at 1 kHz: $(cat err.txt)"
 [ "$(wc -l < e.csv)" -eq 301 ] || fail "estimate at 1 kHz: $(wc -l < e.csv) lines, want 301"
 # no time column: the header's "N samples per second" (the UCI DataLOG header)
-{ echo "Channel 1: 'RF', 3000 values, engineering units: mV, no filters."
-  echo "Channel 2: 'VM', 3000 values, engineering units: mV, no filters."
-  echo "Channel 3: 'BF', 3000 values, engineering units: mV, no filters."
-  echo "Channel 4: 'ST', 3000 values, engineering units: mV, no filters."
+{ echo "Channel 1: 'RF', 3000 values, units mV, no filters (a header in the UCI DataLOG style)."
+  echo "Channel 2: 'VM', 3000 values, units mV, no filters (a header in the UCI DataLOG style)."
+  echo "Channel 3: 'BF', 3000 values, units mV, no filters (a header in the UCI DataLOG style)."
+  echo "Channel 4: 'ST', 3000 values, units mV, no filters (a header in the UCI DataLOG style)."
   echo "Channel 5: 'FX', 150 values, engineering units: deg, extrapolated from 50 to 2000 samples per second."
   echo
   tail -n +3 sim2k.csv | cut -d, -f2-6 | tr , '\t'; } > uci2k.txt
