@@ -113,6 +113,10 @@ typedef struct emgss_eval_trial_result {
     double *angle_rad;                        /**< the reference: frame-mean measured angle */
     uint8_t *scored;                          /**< [n_frames] 1 = at or after skip_start */
     double *pred_rad[EMGSS_EVAL_N_METHODS];   /**< every method's estimate in its test frames */
+    double *var_rad2[EMGSS_EVAL_N_METHODS];   /**< the estimator's angle variance (est_out
+                                                   angle_var, rad^2) in the test frames of hmm,
+                                                   ukf, ukf_irl and emgss; NULL for mean and
+                                                   ridge (no variance) */
     double *sensor_rad;                       /**< emgss's own fused ridge read-out */
     emgss_eval_score score[EMGSS_EVAL_N_METHODS][EMGSS_EST_MAX_JOINTS];
 } emgss_eval_trial_result;

@@ -42,7 +42,10 @@ void emgss_eval_free(emgss_eval_result *res)
         free(tr->angle_rad);
         free(tr->scored);
         free(tr->sensor_rad);
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) free(tr->pred_rad[m]);
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            free(tr->pred_rad[m]);
+            free(tr->var_rad2[m]);
+        }
     }
     free(res->trial);
     free(res->train_range_rad);
@@ -58,6 +61,12 @@ static double *nan_array(size_t n)
     double *v = malloc((n ? n : 1) * sizeof *v);
     if (v) for (size_t k = 0; k < n; k++) v[k] = EVAL_NAN;
     return v;
+}
+
+/* The methods run through the estimator, which gives an angle variance. */
+static int has_var(emgss_eval_method m)
+{
+    return m != EMGSS_EVAL_MEAN && m != EMGSS_EVAL_RIDGE;
 }
 
 /* The per-trial arrays: the reference angle, the scored frames, NaN estimates. */
@@ -78,8 +87,10 @@ static emgss_status alloc_trials(eval_ctx *c)
         tr->scored = malloc(nf ? nf : 1);
         tr->sensor_rad = nan_array(len);
         if (!tr->angle_rad || !tr->scored || !tr->sensor_rad) return EMGSS_ENOMEM;
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!(tr->pred_rad[m] = nan_array(len))) return EMGSS_ENOMEM;
+            if (has_var((emgss_eval_method)m) && !(tr->var_rad2[m] = nan_array(len))) return EMGSS_ENOMEM;
+        }
         emgss_calib_frame_angle(c->t[i].angle_rad, nf * c->fl, c->nj, c->fl, tr->angle_rad);
         for (size_t k = 0; k < nf; k++) tr->scored[k] = k >= res->guard.skip_start;
     }
@@ -202,6 +213,7 @@ static void clear_method(eval_ctx *c, emgss_eval_method m)
         for (size_t k = c->lo[i]; k < c->hi[i]; k++)
             for (unsigned j = 0; j < c->nj; j++) {
                 c->res->trial[i].pred_rad[m][k * c->nj + j] = EVAL_NAN;
+                if (c->res->trial[i].var_rad2[m]) c->res->trial[i].var_rad2[m][k * c->nj + j] = EVAL_NAN;
                 if (m == EMGSS_EVAL_EMGSS) c->res->trial[i].sensor_rad[k * c->nj + j] = EVAL_NAN;
             }
 }
@@ -265,6 +277,7 @@ static emgss_status run_method(eval_ctx *c, emgss_eval_method m)
                     tr->pred_rad[m][k * nj + j] = ridge_ok ? (double)o->ridge_angle_rad[j] : EVAL_NAN;
                 else
                     tr->pred_rad[m][k * nj + j] = (double)o->angle_rad[j];
+                if (tr->var_rad2[m]) tr->var_rad2[m][k * nj + j] = (double)o->angle_var[j];
                 if (m == EMGSS_EVAL_EMGSS && ridge_ok) tr->sensor_rad[k * nj + j] = (double)o->ridge_angle_rad[j];
             }
         }

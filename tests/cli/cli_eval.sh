@@ -55,7 +55,7 @@ fi
 echo old > dump.csv
 ln dump.csv dump_link.csv
 "$emgss" evaluate env.csv --input envelope --folds 2 --dump dump.csv > /dev/null 2> dump.err || fail "evaluate --dump: $(head -2 dump.err)"
-head -1 dump.csv | grep -q '^trial,frame,joint,scored,measured_deg,mean_deg,' || fail "--dump header"
+head -1 dump.csv | grep -q '^file,trial,frame,time_s,joint,scored,measured_deg,mean_deg,' || fail "--dump header"
 grep -qx old dump_link.csv || fail "--dump was written in place, not renamed over"
 # a failing run leaves the destination and no temporary
 "$emgss" evaluate env.csv --input envelope --folds 2 --dump nodir/dump.csv > /dev/null 2>&1 && fail "--dump into a missing folder succeeded"

@@ -27,8 +27,10 @@ static const char help_head[] =
     "  ridge    ridge regression over the last 200 ms of log-features (lambda chosen by\n"
     "           blocked CV inside the training folds)\n"
     "  emgss    emgss's model: the paper's + damping + the ridge read-out fused as a sensor\n"
-    "--dump FILE.csv writes every frame's measured angle and every method's estimate (deg), plus\n"
-    "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n"
+    "--dump FILE.csv writes per frame (file, trial, frame, time_s, joint) the measured angle and\n"
+    "every method's estimate (deg), emgss's own ridge read-out (emgss_sensor), and the SD (deg)\n"
+    "of the methods that give one (hmm, ukf, ukf_irl, emgss), for plotting; scored frames\n"
+    "have scored=1.\n"
     "--blocks adds, per trial and test block, emgss's RMSE, bias (mean error), the measured\n"
     "angle's range, the training frames' range and the share of scored frames outside it, and\n"
     "the RMSE of emgss's own read-out; per trial the angle's SD and RMSE / SD (where the error\n"
@@ -95,31 +97,50 @@ static int parse_args(int argc, char **argv, eval_args *a)
     return 0;
 }
 
-/* --dump: every frame of every trial, through the atomic writer (temporary + rename). */
-static int write_dump(const char *path, const emgss_eval_result *r)
+/* The file name as a CSV field: always double-quoted, a quote doubled (RFC 4180). */
+static void put_csv_quoted(emgss_io_writer *w, const char *s)
+{
+    emgss_io_writer_puts(w, "\"");
+    for (; *s; s++) emgss_io_writer_write(w, s, 1 + (*s == '"')); /* a quote twice */
+    emgss_io_writer_puts(w, "\"");
+}
+
+/* --dump: every frame of every trial, through the atomic writer (temporary + rename): the
+ * trial's file and index, the frame and its end time, then the measured angle and every
+ * method's estimate (deg), emgss's read-out, and the SD (deg) of the methods that have one. */
+static int write_dump(const char *path, const emgss_eval_result *r, const cli_trial *t, double frame_s)
 {
     emgss_io_writer w;
     emgss_io_err err;
-    char line[64 * (EMGSS_EVAL_N_METHODS + 6)];
+    char line[64 * (2 * EMGSS_EVAL_N_METHODS + 6)];
     if (emgss_io_writer_open(&w, path, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
-    emgss_io_writer_puts(&w, "trial,frame,joint,scored,measured_deg");
-    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
-        emgss_io_writer_puts(&w, ",");
-        emgss_io_writer_puts(&w, emgss_eval_method_name((emgss_eval_method)m));
-        emgss_io_writer_puts(&w, "_deg");
+    emgss_io_writer_puts(&w, "file,trial,frame,time_s,joint,scored,measured_deg");
+    for (int sd = 0; sd < 2; sd++) {
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            if (sd && !r->trial[0].var_rad2[m]) continue;
+            emgss_io_writer_puts(&w, ",");
+            emgss_io_writer_puts(&w, emgss_eval_method_name((emgss_eval_method)m));
+            emgss_io_writer_puts(&w, sd ? "_sd_deg" : "_deg");
+        }
+        if (!sd) emgss_io_writer_puts(&w, ",emgss_sensor_deg");
     }
-    emgss_io_writer_puts(&w, ",emgss_sensor_deg\n");
+    emgss_io_writer_puts(&w, "\n");
     const unsigned nj = r->n_joints;
     for (size_t i = 0; i < r->n_trials; i++) {
         const emgss_eval_trial_result *tr = &r->trial[i];
         for (size_t k = 0; k < tr->n_frames; k++)
             for (unsigned j = 0; j < nj; j++) {
                 size_t at = k * nj + j;
-                int len = snprintf(line, sizeof line, "%zu,%zu,%u,%d,%.4f", i, k, j, tr->scored[k] ? 1 : 0,
-                                   tr->angle_rad[at] * R2D);
+                put_csv_quoted(&w, t[i].path);
+                int len = snprintf(line, sizeof line, ",%zu,%zu,%.6g,%u,%d,%.4f", i, k, (double)(k + 1) * frame_s, j,
+                                   tr->scored[k] ? 1 : 0, tr->angle_rad[at] * R2D);
                 for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
                     len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f", tr->pred_rad[m][at] * R2D);
-                len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f\n", tr->sensor_rad[at] * R2D);
+                len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f", tr->sensor_rad[at] * R2D);
+                for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+                    if (tr->var_rad2[m])
+                        len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f", sqrt(tr->var_rad2[m][at]) * R2D);
+                line[len++] = '\n';
                 emgss_io_writer_write(&w, line, (size_t)len);
             }
     }
@@ -398,7 +419,7 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
         else cli_error("evaluate: %s", emgss_status_str(st));
         goto done;
     }
-    if (a->dump && write_dump(a->dump, &res)) goto done;
+    if (a->dump && write_dump(a->dump, &res, t, base->frame_s)) goto done;
     rc = print_result(a, &res, base, t);
 done:
     emgss_eval_free(&res);
