@@ -84,7 +84,9 @@ grep -q "no data rows" err.txt && fail "an all-empty angle column said 'no data 
 "$emgss" estimate --model "$knee" blank.csv --fs 1000 -o e.csv 2> err.txt || fail "estimate with a blank angle column: $(cat err.txt)"
 cut -d, -f2-5 sim1k.csv | tail -n +2 > noang.csv
 "$emgss" estimate --model "$knee" noang.csv --fs 1000 --emg 1-4 -o e0.csv || fail "estimate without an angle column"
-cmp -s e.csv e0.csv || fail "a blank angle column changed the estimate (columns shifted)"
+# (e.csv has the measured angle's column too, knee_measured_deg, all empty: compare the estimate)
+cmp -s <(cut -d, -f1-7 e.csv) e0.csv || fail "a blank angle column changed the estimate (columns shifted)"
+[ "$(cut -d, -f8 e.csv | sort -u | tr '\n' ' ')" = " knee_measured_deg " ] || fail "blank angle column: measured column not empty"
 # an empty EMG column is named
 awk -F, -v OFS=, 'NR > 2 { $3 = "" } { print }' sim1k.csv > blankemg.csv
 expect 1 "no complete data row: column 3 'VM_mV' is empty" "$emgss" estimate --model "$knee" blankemg.csv -o e.csv

@@ -14,6 +14,8 @@ if(TARGET emgss)
   add_test(NAME cli_sto COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_sto.sh $<TARGET_FILE:emgss>)
   add_test(NAME cli_uci COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_uci.sh $<TARGET_FILE:emgss> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_uci PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  add_test(NAME cli_plot COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_plot.sh $<TARGET_FILE:emgss>)
+  set_tests_properties(cli_plot PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 if(TARGET emgss)
   add_test(NAME cli_eval COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_eval.sh $<TARGET_FILE:emgss> ${CMAKE_C_COMPILER}

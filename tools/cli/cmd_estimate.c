@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "emgss/calib.h"
+#include "emgss/eval.h"
 #include "emgss/model_file.h"
 #include "fit.h"
 #include "plot.h"
@@ -15,8 +17,10 @@ static const char help_head[] =
     "Runs TRIAL through the streaming estimator exactly as firmware would (causal, frame by\n"
     "frame) and writes per frame: time_s, then per joint <j>_angle_deg, <j>_vel_deg_s,\n"
     "<j>_angle_sd_deg, <j>_vel_sd_deg_s, then ch_in_use (bit mask) and flags (see\n"
-    "docs/estimator.md). --plot draws the estimate (and the measured angle, when the trial\n"
-    "has one) as SVG.\n\n";
+    "docs/estimator.md), then, when the trial has a measured angle, per joint\n"
+    "<j>_measured_deg (its mean over the frame) and a summary on stderr: RMSE and CC per\n"
+    "joint over the frames evaluate scores (the first ones, while the read-out's history\n"
+    "fills, are not). --plot draws it all as SVG, one panel per joint.\n\n";
 
 #define R2D 57.29577951308232
 enum { BLOCK_FRAMES = 100 };
@@ -62,7 +66,8 @@ typedef struct est_run {
     emgss_est_cfg *cfg;
     emgss_est *est;
     emgss_real *buf, *blk;     /* estimator buffer; one block of rows [BLOCK_FRAMES fl n_ch] */
-    double *ang_blk;           /* the block's angles [BLOCK_FRAMES fl CLI_MAX_JOINTS] */
+    double *ang_blk;           /* the block's angles [BLOCK_FRAMES fl CLI_MAX_JOINTS] (NaN: none) */
+    double *meas_blk;          /* their frame means [BLOCK_FRAMES CLI_MAX_JOINTS] */
     emgss_est_out *o;          /* [BLOCK_FRAMES] */
     size_t fl, n_ang, row_total, nf;
     int streaming;
@@ -70,8 +75,8 @@ typedef struct est_run {
     cli_trial *t;
     size_t nt;
     const char *const *jnames;
-    double *plot_est, *plot_meas, *plot_sd;
-    size_t plot_cap;
+    double *keep_est, *keep_meas, *keep_sd; /* per frame [nf n_joints], deg: --plot, the scores */
+    size_t keep_cap;
 } est_run;
 
 /* Model, estimator and block buffers; the frame length is the estimator's. 0 or 1 (printed). */
@@ -90,13 +95,15 @@ static int run_setup(est_run *r)
     r->fl = r->est->frame_len;
     r->blk = malloc(BLOCK_FRAMES * r->fl * r->cfg->n_ch * sizeof *r->blk);
     r->ang_blk = malloc(BLOCK_FRAMES * r->fl * CLI_MAX_JOINTS * sizeof *r->ang_blk);
+    r->meas_blk = malloc(BLOCK_FRAMES * CLI_MAX_JOINTS * sizeof *r->meas_blk);
     r->o = malloc(BLOCK_FRAMES * sizeof *r->o);
-    if (!r->blk || !r->ang_blk || !r->o) { cli_error("out of memory"); return 1; }
+    if (!r->blk || !r->ang_blk || !r->meas_blk || !r->o) { cli_error("out of memory"); return 1; }
+    for (size_t i = 0; i < BLOCK_FRAMES * r->fl * CLI_MAX_JOINTS; i++) r->ang_blk[i] = CLI_NAN;
     return 0;
 }
 
 /* Rows stream from the file in blocks of 1 s: memory does not grow with the file (only --plot
- * keeps one value per frame). --angles and manifests load the trial first. The rate is --fs,
+ * and the scores of a trial with a measured angle keep three values per frame and joint). --angles and manifests load the trial first. The rate is --fs,
  * else the time column, else the header, else (the file states none) the model's; any other
  * than the model's is an error. 0 or 1 (printed). */
 static int open_input(est_run *r)
@@ -133,15 +140,35 @@ static int stream_rate_ok(const est_run *r)
     return cli_check_rate(r->a->file, fs, from, r->a->model, cli_model_row_hz(r->cfg));
 }
 
+static const char *joint_name(const est_run *r, unsigned j)
+{
+    return j < r->n_ang && r->jnames[j] ? r->jnames[j] : (j == 0 ? "knee" : "ankle");
+}
+
+/* Joints with a measured angle in the trial (the first n_meas of the model's). */
+static unsigned n_meas(const est_run *r)
+{
+    return r->n_ang < r->cfg->n_joints ? (unsigned)r->n_ang : r->cfg->n_joints;
+}
+
 static void write_header(const est_run *r, emgss_io_writer *w)
 {
     emgss_io_writer_puts(w, "time_s");
     for (unsigned j = 0; j < r->cfg->n_joints; j++) {
-        const char *jn = j < r->n_ang && r->jnames[j] ? r->jnames[j] : (j == 0 ? "knee" : "ankle");
         const char *suf[] = {"_angle_deg", "_vel_deg_s", "_angle_sd_deg", "_vel_sd_deg_s"};
-        for (int sfx = 0; sfx < 4; sfx++) { emgss_io_writer_puts(w, ","); emgss_io_writer_puts(w, jn); emgss_io_writer_puts(w, suf[sfx]); }
+        for (int sfx = 0; sfx < 4; sfx++) {
+            emgss_io_writer_puts(w, ",");
+            emgss_io_writer_puts(w, joint_name(r, j));
+            emgss_io_writer_puts(w, suf[sfx]);
+        }
     }
-    emgss_io_writer_puts(w, ",ch_in_use,flags\n");
+    emgss_io_writer_puts(w, ",ch_in_use,flags");
+    for (unsigned j = 0; j < n_meas(r); j++) {
+        emgss_io_writer_puts(w, ",");
+        emgss_io_writer_puts(w, joint_name(r, j));
+        emgss_io_writer_puts(w, "_measured_deg");
+    }
+    emgss_io_writer_puts(w, "\n");
 }
 
 /* Fill one block of up to BLOCK_FRAMES frames of rows; *rows gets their number. 0 or 1. */
@@ -197,7 +224,13 @@ static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
                            sqrt((double)o->vel_var[j]) * R2D};
             for (int sfx = 0; sfx < 4; sfx++) { *p++ = ','; p += emgss_io_fmt_g(p, v[sfx], 7); }
         }
-        p += snprintf(p, 64, ",%lu,%u\n", (unsigned long)o->ch_in_use, (unsigned)o->flags);
+        p += snprintf(p, 64, ",%lu,%u", (unsigned long)o->ch_in_use, (unsigned)o->flags);
+        for (unsigned j = 0; j < n_meas(r); j++) {
+            const double m = r->meas_blk[k * CLI_MAX_JOINTS + j];
+            *p++ = ',';
+            if (isfinite(m)) p += emgss_io_fmt_g(p, m * R2D, 7); /* a gap: empty, as read */
+        }
+        *p++ = '\n';
         emgss_io_writer_write(w, line, (size_t)(p - line));
     }
 }
@@ -211,14 +244,15 @@ static int grow(double **p, size_t n)
     return 0;
 }
 
-/* --plot: keep the block's estimate, its SD and the frame-mean measured angle. 0 or 1. */
-static int plot_append(est_run *r, size_t got)
+/* --plot and the scores: keep the block's estimate, its SD and the frame-mean measured angle
+ * (deg). 0 or 1. */
+static int keep_append(est_run *r, size_t got)
 {
     const unsigned nj = r->cfg->n_joints;
-    if (r->nf + got > r->plot_cap) {
-        r->plot_cap = 2 * (r->nf + got) + 1024;
-        const size_t n = r->plot_cap * nj;
-        if (grow(&r->plot_est, n) || grow(&r->plot_meas, n) || grow(&r->plot_sd, n)) {
+    if (r->nf + got > r->keep_cap) {
+        r->keep_cap = 2 * (r->nf + got) + 1024;
+        const size_t n = r->keep_cap * nj;
+        if (grow(&r->keep_est, n) || grow(&r->keep_meas, n) || grow(&r->keep_sd, n)) {
             cli_error("out of memory");
             return 1;
         }
@@ -226,11 +260,9 @@ static int plot_append(est_run *r, size_t got)
     for (size_t k = 0; k < got; k++)
         for (unsigned j = 0; j < nj; j++) {
             size_t at = (r->nf + k) * nj + j;
-            r->plot_est[at] = (double)r->o[k].angle_rad[j] * R2D;
-            r->plot_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
-            double m = 0;
-            for (size_t i = 0; i < r->fl && j < r->n_ang; i++) m += r->ang_blk[(k * r->fl + i) * CLI_MAX_JOINTS + j];
-            r->plot_meas[at] = j < r->n_ang ? m / (double)r->fl * R2D : CLI_NAN;
+            r->keep_est[at] = (double)r->o[k].angle_rad[j] * R2D;
+            r->keep_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
+            r->keep_meas[at] = j < n_meas(r) ? r->meas_blk[k * CLI_MAX_JOINTS + j] * R2D : CLI_NAN;
         }
     return 0;
 }
@@ -252,8 +284,10 @@ static int run_blocks(est_run *r, emgss_io_writer *w)
             return 1;
         }
         size_t got = emgss_est_process(r->est, r->blk, rows, r->o, BLOCK_FRAMES);
+        /* frame k of the block is rows [k fl, (k + 1) fl): blocks are whole frames */
+        emgss_calib_frame_angle(r->ang_blk, got * r->fl, CLI_MAX_JOINTS, r->fl, r->meas_blk);
         write_rows(r, w, got);
-        if (r->a->plot && got && plot_append(r, got)) return 1;
+        if ((r->a->plot || n_meas(r)) && got && keep_append(r, got)) return 1;
         r->nf += got;
         cli_progress(&prog, "estimate", r->nf, (double)r->nf * r->cfg->frame_s);
         if (rows < BLOCK_FRAMES * r->fl) break;
@@ -262,12 +296,56 @@ static int run_blocks(est_run *r, emgss_io_writer *w)
     return 0;
 }
 
+/* The in-sample warning: the model file does not say which trials it was calibrated on. */
+static const char in_sample_note[] = "in-sample if this trial was used to calibrate the model";
+
+/* RMSE (deg) and CC per joint with a measured angle over the frames evaluate scores (from
+ * skip on), on stderr: "emgss: estimate: FILE: knee: RMSE 3.10 deg, CC 0.950 over N frames".
+ * 0 or 1 (out of memory). */
+static int print_scores(const est_run *r, size_t skip, double *rmse, double *cc)
+{
+    uint8_t *scored = malloc(r->nf ? r->nf : 1);
+    if (!scored) { cli_error("out of memory"); return 1; }
+    for (size_t k = 0; k < r->nf; k++) scored[k] = k >= skip;
+    for (unsigned j = 0; j < n_meas(r); j++) {
+        emgss_eval_score s = emgss_eval_score_of(r->keep_est, r->keep_meas, scored, r->nf, r->cfg->n_joints, j);
+        rmse[j] = s.rmse_rad; /* the arrays are in degrees */
+        cc[j] = s.cc;
+        if (s.n < 2)
+            fprintf(stderr, "emgss: estimate: %s: %s: not scored: %zu scored frames with a measured angle\n",
+                    r->a->file, joint_name(r, j), s.n);
+        else
+            fprintf(stderr, "emgss: estimate: %s: %s: RMSE %.2f deg, CC %.3f over %zu frames\n", r->a->file,
+                    joint_name(r, j), rmse[j], cc[j], s.n);
+    }
+    fprintf(stderr, "emgss: estimate: scored as evaluate scores: the frame-mean measured angle, from frame %zu "
+            "(%.2f s; the read-out's history fills before); %s\n", skip + 1, (double)skip * r->cfg->frame_s,
+            in_sample_note);
+    free(scored);
+    return 0;
+}
+
+/* --plot: the kept frames; the measured angle and scores when every joint has one. 0 or 1. */
+static int write_plot(const est_run *r, size_t skip, const double *rmse, const double *cc)
+{
+    char sub[512];
+    const char *slash = strrchr(r->a->model, '/');
+    const int meas = n_meas(r) == r->cfg->n_joints;
+    snprintf(sub, sizeof sub, "estimated by %s, causal (streaming), init %s%s%s", slash ? slash + 1 : r->a->model,
+             r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? in_sample_note : "");
+    const char *jn[CLI_MAX_JOINTS];
+    for (unsigned j = 0; j < r->cfg->n_joints; j++) jn[j] = joint_name(r, j);
+    cli_plot p = {r->a->file, sub, r->cfg->frame_s, r->nf, r->cfg->n_joints, jn, r->keep_est, r->keep_sd,
+                  meas ? r->keep_meas : NULL, skip, meas ? rmse : NULL, meas ? cc : NULL};
+    return cli_plot_svg(r->a->plot, &p);
+}
+
 static void run_free(est_run *r)
 {
     if (r->streaming) cli_stream_close(&r->st);
     cli_free_trials(r->t, r->nt);
-    free(r->plot_est); free(r->plot_meas); free(r->plot_sd);
-    free(r->o); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg);
+    free(r->keep_est); free(r->keep_meas); free(r->keep_sd);
+    free(r->o); free(r->meas_blk); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg);
 }
 
 int cmd_estimate(int argc, char **argv)
@@ -290,8 +368,10 @@ int cmd_estimate(int argc, char **argv)
     if (run_blocks(&r, &w)) goto done;
     w_open = 0;
     if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
-    if (a.plot && cli_plot_svg(a.plot, a.file, r.cfg->frame_s, r.nf, r.cfg->n_joints, r.jnames, r.plot_est, r.plot_sd,
-                               r.n_ang == r.cfg->n_joints ? r.plot_meas : NULL)) goto done;
+    double rmse[CLI_MAX_JOINTS], cc[CLI_MAX_JOINTS];
+    const size_t skip = emgss_eval_guard_of(r.cfg, r.fl).skip_start;
+    if (n_meas(&r) && print_scores(&r, skip, rmse, cc)) goto done;
+    if (a.plot && write_plot(&r, skip, rmse, cc)) goto done;
     rc = 0;
 done:
     if (w_open) emgss_io_writer_abort(&w);
