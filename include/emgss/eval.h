@@ -205,8 +205,9 @@ void emgss_eval_mean_sd(const double *v, size_t n, double *mean, double *sd);
  * training frames) loses only that fold: its estimates there stay NaN, the failure is in
  * fold_info (with the calibration's why), n_failed and failed_fold / failed_method, and the
  * other folds and methods are scored as usual.
- * @param[out] res  filled on EMGSS_OK (free with emgss_eval_free); on failure nothing to free
- *                  (failed_fold / failed_method set when every fold failed).
+ * @param[out] res  filled on EMGSS_OK; when every calibrated method failed in every fold, its
+ *                  fold_info, failed_fold and failed_method say why (no scores); always free
+ *                  with emgss_eval_free (safe after any return).
  * @return EMGSS_OK (some fold of some calibrated method ran); EMGSS_EINVAL (no trial, a NULL
  *         emg or angle_rad, n_folds outside 2..100, split trials with fewer than 2 trials, base
  *         rejected by the estimator); EMGSS_ENOMEM (anywhere, calibrations included); the first

@@ -288,7 +288,7 @@ static emgss_status run_fold(eval_ctx *c, unsigned f, size_t *n_ok, emgss_status
         emgss_eval_fold_info *info = &c->res->fold_info[(size_t)f * EMGSS_EVAL_N_METHODS + m];
         emgss_status st;
         if (c->n_trn == 0) {
-            st = EMGSS_ENUMERIC;
+            st = EMGSS_ESIZE;
             info->why = "no trial with 2 s of training frames";
         } else if (m == EMGSS_EVAL_HMM && st_ukf != EMGSS_OK) {
             st = st_ukf;
@@ -362,11 +362,11 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
     emgss_status first = EMGSS_OK;
     for (unsigned f = 0; f < c.K && st == EMGSS_OK; f++) st = run_fold(&c, f, &n_ok, &first);
     free_work(&c);
-    if (st == EMGSS_OK && n_ok == 0) st = first;   /* every calibrated method failed in every fold */
     if (st != EMGSS_OK) {
         emgss_eval_free(res);
         return st;
     }
+    if (n_ok == 0) return first;   /* every calibrated method failed in every fold: fold_info says why */
     for (size_t i = 0; i < n_trials; i++) {
         emgss_eval_trial_result *tr = &res->trial[i];
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)

@@ -102,5 +102,15 @@ C
   fi
 fi
 
+# A trial too short for any fold to train on: refused, and the error says why (the fold's
+# reason, not a bare status), never a score.
+"$emgss" simulate --joint knee --seed 1 --duration 4 -o short4.csv || exit 1
+if "$emgss" evaluate short4.csv --folds 2 > short4.out 2> short4.err; then
+  fail "evaluate of a 4 s trial in 2 folds exited 0"
+fi
+grep -q 'no method could be calibrated in any fold.*no trial with 2 s of training frames' short4.err \
+  || fail "short trial: the error does not say why: $(tail -1 short4.err)"
+[ -s short4.out ] && fail "short trial: a table was printed"
+
 [ "$fails" -eq 0 ] && echo "cli_eval: ok"
 exit $((fails > 0))

@@ -392,9 +392,13 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
     print_fold_notes(&res);
     if (st != EMGSS_OK) {
         if (st == EMGSS_ENOMEM) cli_error("out of memory");
-        else if (res.failed_fold)
-            cli_error("evaluate: fold %u failed (%s: %s)", res.failed_fold, emgss_eval_method_name(res.failed_method),
+        else if (res.failed_fold) {
+            const emgss_eval_fold_info *fi =
+                &res.fold_info[(res.failed_fold - 1) * EMGSS_EVAL_N_METHODS + res.failed_method];
+            cli_error("evaluate: no method could be calibrated in any fold (first: fold %u, %s: %s: %s)",
+                      res.failed_fold, emgss_eval_method_name(res.failed_method), fi->why ? fi->why : "failed",
                       emgss_status_str(st));
+        }
         else cli_error("evaluate: %s", emgss_status_str(st));
         goto done;
     }
