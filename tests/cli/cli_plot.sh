@@ -26,7 +26,17 @@ awk -F, 'NR == FNR { if ($1 ~ /^[0-9]/) { s[int(n / 10)] += $10; n++ } next }
          END { exit !(m == 1200 && bad == 0) }' b.csv est.csv || fail "knee_measured_deg is not the frame-mean angle"
 
 # --- 2. the summary: RMSE and CC per joint over the frames from the stated one, recomputed
-grep -q "in-sample if this trial was used to calibrate" est.err || fail "no in-sample note: $(cat est.err)"
+grep -q "not one of the 1 trial(s) m.model was calibrated on" est.err || fail "no out-of-sample note: $(cat est.err)"
+grep -q "not one of the 1 trial(s) m.model was calibrated on" est.svg || fail "no out-of-sample note in the plot"
+# in-sample: estimate on the calibration trial itself (read as a manifest: loaded, not streamed)
+grep -q '^# calibration trial: emg-fnv1a64 [0-9a-f]\{16\}, 20000 rows, a.csv$' m.model || fail "no trial id in m.model"
+printf 'emg_file,angle_file,load_kg\na.csv,,0\n' > a.manifest.csv
+"$emgss" estimate --model m.model a.manifest.csv -o ea.csv 2> ea.err || fail "estimate a: $(cat ea.err)"
+grep -q "IN-SAMPLE: m.model was calibrated on this trial's EMG (a.csv)" ea.err || fail "in-sample not detected: $(cat ea.err)"
+# a model without the ids (older emgss): the reader is told to judge
+grep -v '^# calibration trial:' m.model > old.model
+"$emgss" estimate --model old.model b.csv -o eo.csv 2> eo.err || fail "estimate old.model: $(cat eo.err)"
+grep -q "in-sample if this trial was used to calibrate old.model" eo.err || fail "no in-sample caveat: $(cat eo.err)"
 first=$(sed -n 's/.*from frame \([0-9]*\) .*/\1/p' est.err)
 [ -n "$first" ] && [ "$first" -gt 1 ] || fail "the unscored start is not stated: $(cat est.err)"
 for jc in "knee 2 12" "ankle 6 13"; do

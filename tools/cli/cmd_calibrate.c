@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: MIT */
 /* cmd_calibrate.c: `emgss calibrate TRIAL... -o MODEL`. */
+#include <inttypes.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "emgss/model_file.h"
 #include "fit.h"
+#include "trial_id.h"
 
 static const char help_head[] =
     "usage: emgss calibrate TRIAL... [--model emgss|paper] [--irl auto|on|off] [--map J,J,..]\n"
@@ -18,6 +20,30 @@ static const char help_head[] =
     "(default: the frame, as the paper). --input envelope|activation: the EMG columns hold\n"
     "normalised envelopes or activations, one row per frame (e.g. OpenSim .sto files; the frame\n"
     "rate is the file's row rate), instead of raw samples.\n\n";
+
+/* Append to prov (NUL-terminated, size cap) one CLI_TRIAL_ID_TAG line per trial, so that
+ * estimate can tell when it runs on a calibration trial (in-sample); the lines that do not fit
+ * are counted instead. */
+static void add_trial_ids(const cli_trial *t, size_t n, char *prov, size_t cap)
+{
+    size_t len = strlen(prov), left_out = 0;
+    for (size_t i = 0; i < n; i++) {
+        cli_trial_id id;
+        cli_trial_id_init(&id);
+        for (size_t k = 0; k < t[i].n_samples; k++) cli_trial_id_row(&id, t[i].emg + k * t[i].n_ch, t[i].n_ch);
+        const char *slash = strrchr(t[i].path, '/');
+        char line[512];
+        int l = snprintf(line, sizeof line, CLI_TRIAL_ID_TAG "%016" PRIx64 ", %zu rows, %s\n", id.h, id.n_rows,
+                         slash ? slash + 1 : t[i].path);
+        if (l > 0 && (size_t)l < sizeof line && len + (size_t)l + 64 < cap) {
+            memcpy(prov + len, line, (size_t)l + 1);
+            len += (size_t)l;
+        } else {
+            left_out++;
+        }
+    }
+    if (left_out) snprintf(prov + len, cap - len, "calibration trials: %zu more, not listed\n", left_out);
+}
 
 int cmd_calibrate(int argc, char **argv)
 {
@@ -55,7 +81,7 @@ int cmd_calibrate(int argc, char **argv)
     if (!base || !cfg) { cli_error("out of memory"); goto done; }
     if (cli_base_cfg(&t[0], mo.map, mo.wc_window, mo.input, base)) goto done;
     if (cli_calibrate(t, n, base, mo.model, mo.irl, cfg, &rep)) goto done;
-    char prov[4096];
+    char prov[16384]; /* the fit report, then the trials' ids */
     int len = snprintf(prov, sizeof prov,
                        "calibrated by emgss %s from %zu trial(s), %zu frames; model %s; IRL %s\n"
                        "fit: activation A %g, g1 = g2 = %g, delay %u frames; passive exponent s4 %g\n",
@@ -75,8 +101,10 @@ int cmd_calibrate(int argc, char **argv)
         len += snprintf(prov + len, sizeof prov - (size_t)len, "fit: channel %u (%s): eq. 18 R^2 RMS %.3f WC %.3f\n", ch,
                         t[0].ch_name[ch], rep.meas_r2[ch][0], rep.meas_r2[ch][1]);
     emgss_io_err err;
+    size_t shown = (size_t)len < sizeof prov ? (size_t)len : sizeof prov - 1;
+    add_trial_ids(t, n, prov, sizeof prov);
     if (emgss_model_write(out, cfg, prov, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
-    fputs(prov, stderr);
+    fwrite(prov, 1, shown, stderr); /* the fit report, not the trials' ids */
     rc = 0;
 done:
     free(base);

@@ -9,6 +9,7 @@
 #include "emgss/model_file.h"
 #include "fit.h"
 #include "plot.h"
+#include "trial_id.h"
 
 static const char help_head[] =
     "usage: emgss estimate --model MODEL TRIAL [trial options] [--init prior|measured]\n"
@@ -77,6 +78,8 @@ typedef struct est_run {
     const char *const *jnames;
     double *keep_est, *keep_meas, *keep_sd; /* per frame [nf n_joints], deg: --plot, the scores */
     size_t keep_cap;
+    cli_trial_id id;           /* of the EMG rows read: in-sample when the model lists it */
+    char sample_note[384];     /* in-sample or not, for the summary and the plot */
 } est_run;
 
 /* Model, estimator and block buffers; the frame length is the estimator's. 0 or 1 (printed). */
@@ -187,6 +190,7 @@ static int read_block(est_run *r, size_t *rows)
             for (size_t j = 0; j < r->n_ang; j++) a[j] = r->t[0].angle_rad[k * r->n_ang + j];
         }
         if (!got) break;
+        cli_trial_id_row(&r->id, e, nch);
         for (unsigned c = 0; c < nch; c++) r->blk[*rows * nch + c] = (emgss_real)e[c];
         for (size_t j = 0; j < r->n_ang; j++) r->ang_blk[*rows * CLI_MAX_JOINTS + j] = a[j];
         (*rows)++;
@@ -296,8 +300,24 @@ static int run_blocks(est_run *r, emgss_io_writer *w)
     return 0;
 }
 
-/* The in-sample warning: the model file does not say which trials it was calibrated on. */
-static const char in_sample_note[] = "in-sample if this trial was used to calibrate the model";
+/* In-sample or not: the model's provenance lists its calibration trials' ids (calibrate);
+ * an older model does not. */
+static void sample_note(est_run *r)
+{
+    char name[256];
+    size_t n_ids;
+    const char *slash = strrchr(r->a->model, '/');
+    const char *model = slash ? slash + 1 : r->a->model;
+    if (cli_trial_id_find(r->a->model, &r->id, &n_ids, name, sizeof name))
+        snprintf(r->sample_note, sizeof r->sample_note, "IN-SAMPLE: %s was calibrated on this trial's EMG (%s): "
+                 "a fit, not a prediction", model, name);
+    else if (n_ids)
+        snprintf(r->sample_note, sizeof r->sample_note, "not one of the %zu trial(s) %s was calibrated on (by their "
+                 "EMG samples; a part or a resampled copy of one is not recognised)", n_ids, model);
+    else
+        snprintf(r->sample_note, sizeof r->sample_note, "in-sample if this trial was used to calibrate %s (it does "
+                 "not list its calibration trials)", model);
+}
 
 /* RMSE (deg) and CC per joint with a measured angle over the frames evaluate scores (from
  * skip on), on stderr: "emgss: estimate: FILE: knee: RMSE 3.10 deg, CC 0.950 over N frames".
@@ -320,7 +340,7 @@ static int print_scores(const est_run *r, size_t skip, double *rmse, double *cc)
     }
     fprintf(stderr, "emgss: estimate: scored as evaluate scores: the frame-mean measured angle, from frame %zu "
             "(%.2f s; the read-out's history fills before); %s\n", skip + 1, (double)skip * r->cfg->frame_s,
-            in_sample_note);
+            r->sample_note);
     free(scored);
     return 0;
 }
@@ -332,7 +352,7 @@ static int write_plot(const est_run *r, size_t skip, const double *rmse, const d
     const char *slash = strrchr(r->a->model, '/');
     const int meas = n_meas(r) == r->cfg->n_joints;
     snprintf(sub, sizeof sub, "estimated by %s, causal (streaming), init %s%s%s", slash ? slash + 1 : r->a->model,
-             r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? in_sample_note : "");
+             r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? r->sample_note : "");
     const char *jn[CLI_MAX_JOINTS];
     for (unsigned j = 0; j < r->cfg->n_joints; j++) jn[j] = joint_name(r, j);
     cli_plot p = {r->a->file, sub, r->cfg->frame_s, r->nf, r->cfg->n_joints, jn, r->keep_est, r->keep_sd,
@@ -359,6 +379,7 @@ int cmd_estimate(int argc, char **argv)
     int rc = parse_args(argc, argv, &a);
     if (rc) return rc == 1 ? 0 : rc == 3 ? 1 : 2; /* 3: an output cannot be written */
     r.a = &a;
+    cli_trial_id_init(&r.id);
     rc = 1;
     int w_open = 0;
     if (run_setup(&r) || open_input(&r)) goto done;
@@ -369,6 +390,7 @@ int cmd_estimate(int argc, char **argv)
     w_open = 0;
     if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
     double rmse[CLI_MAX_JOINTS], cc[CLI_MAX_JOINTS];
+    sample_note(&r);
     const size_t skip = emgss_eval_guard_of(r.cfg, r.fl).skip_start;
     if (n_meas(&r) && print_scores(&r, skip, rmse, cc)) goto done;
     if (a.plot && write_plot(&r, skip, rmse, cc)) goto done;
