@@ -27,7 +27,8 @@ awk -F, 'NR == FNR { if ($1 ~ /^[0-9]/) { s[int(n / 10)] += $10; n++ } next }
 
 # --- 2. the summary: RMSE and CC per joint over the frames from the stated one, recomputed
 grep -q "not one of the 1 trial(s) m.model was calibrated on" est.err || fail "no out-of-sample note: $(cat est.err)"
-grep -q "not one of the 1 trial(s) m.model was calibrated on" est.svg || fail "no out-of-sample note in the plot"
+grep -q "estimated by m.model (causal, streaming; init prior); not one of its 1 calibration trial(s)" est.svg ||
+    fail "no out-of-sample note in the plot"
 # in-sample: estimate on the calibration trial itself (read as a manifest: loaded, not streamed)
 grep -q '^# calibration trial: emg-fnv1a64 [0-9a-f]\{16\}, 20000 rows, a.csv$' m.model || fail "no trial id in m.model"
 printf 'emg_file,angle_file,load_kg\na.csv,,0\n' > a.manifest.csv

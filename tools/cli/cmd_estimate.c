@@ -79,7 +79,8 @@ typedef struct est_run {
     double *keep_est, *keep_meas, *keep_sd; /* per frame [nf n_joints], deg: --plot, the scores */
     size_t keep_cap;
     cli_trial_id id;           /* of the EMG rows read: in-sample when the model lists it */
-    char sample_note[384];     /* in-sample or not, for the summary and the plot */
+    char sample_note[384];     /* in-sample or not, for the summary */
+    char sample_short[128];    /* ... and its short form, for the plot */
 } est_run;
 
 /* Model, estimator and block buffers; the frame length is the estimator's. 0 or 1 (printed). */
@@ -308,15 +309,20 @@ static void sample_note(est_run *r)
     size_t n_ids;
     const char *slash = strrchr(r->a->model, '/');
     const char *model = slash ? slash + 1 : r->a->model;
-    if (cli_trial_id_find(r->a->model, &r->id, &n_ids, name, sizeof name))
+    if (cli_trial_id_find(r->a->model, &r->id, &n_ids, name, sizeof name)) {
         snprintf(r->sample_note, sizeof r->sample_note, "IN-SAMPLE: %s was calibrated on this trial's EMG (%s): "
                  "a fit, not a prediction", model, name);
-    else if (n_ids)
+        snprintf(r->sample_short, sizeof r->sample_short, "IN-SAMPLE: one of its calibration trials (a fit, not a "
+                 "prediction)");
+    } else if (n_ids) {
         snprintf(r->sample_note, sizeof r->sample_note, "not one of the %zu trial(s) %s was calibrated on (by their "
                  "EMG samples; a part or a resampled copy of one is not recognised)", n_ids, model);
-    else
+        snprintf(r->sample_short, sizeof r->sample_short, "not one of its %zu calibration trial(s)", n_ids);
+    } else {
         snprintf(r->sample_note, sizeof r->sample_note, "in-sample if this trial was used to calibrate %s (it does "
                  "not list its calibration trials)", model);
+        snprintf(r->sample_short, sizeof r->sample_short, "in-sample if used to calibrate it (it lists no trials)");
+    }
 }
 
 /* RMSE (deg) and CC per joint with a measured angle over the frames evaluate scores (from
@@ -351,8 +357,8 @@ static int write_plot(const est_run *r, size_t skip, const double *rmse, const d
     char sub[512];
     const char *slash = strrchr(r->a->model, '/');
     const int meas = n_meas(r) == r->cfg->n_joints;
-    snprintf(sub, sizeof sub, "estimated by %s, causal (streaming), init %s%s%s", slash ? slash + 1 : r->a->model,
-             r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? r->sample_note : "");
+    snprintf(sub, sizeof sub, "estimated by %s (causal, streaming; init %s)%s%s", slash ? slash + 1 : r->a->model,
+             r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? r->sample_short : "");
     const char *jn[CLI_MAX_JOINTS];
     for (unsigned j = 0; j < r->cfg->n_joints; j++) jn[j] = joint_name(r, j);
     cli_plot p = {r->a->file, sub, r->cfg->frame_s, r->nf, r->cfg->n_joints, jn, r->keep_est, r->keep_sd,
