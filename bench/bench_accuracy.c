@@ -3,7 +3,10 @@
  * For each motion (knee, ankle, both) and seed s: calibrate on two 20 s trials (0 and 3 kg,
  * seeds s and s+1000) and test on two unseen 20 s trials (0 and 3 kg, seeds s+2000, s+3000),
  * started from the training prior. Prints one CSV row per (motion, seed, method, joint) with
- * RMSE (deg) and CC, and a summary per (motion, method, joint). Not a ctest test: run it as
+ * RMSE (deg) and CC, and for the methods with a variance (ukf, ukf_irl, emgss) the sd's scores
+ * against the ground truth (eval.h emgss_eval_var_score_of: the share of scored frames inside
+ * +-1 sd and +-2 sd, the RMS sd in deg, the mean NLL per frame; empty for hmm), and a summary
+ * per (motion, method, joint). Not a ctest test: run it as
  *     build/bench/bench_accuracy [n_seeds [dump_prefix]]      (default 10)
  * With dump_prefix, each emgss test run also writes PREFIX_motion_sSEED_jJOINT_LOADkg.csv
  * (frame, truth, estimate, ridge read-out, deg) for plotting. A `split` line per motion and
@@ -15,6 +18,7 @@
 
 #include "emgss/calib.h"
 #include "emgss/estimator.h"
+#include "emgss/eval.h"
 #include "emgss/sim.h"
 #include "simdata.h"
 
@@ -42,7 +46,29 @@ static int make(sess *s, emgss_sim_motion mo, double load, unsigned seed)
 static const char *dump_prefix;
 static char dump_name[512];
 
-static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc, int split)
+/* The sd's scores of one test run's joint j (frames from SKIP_FRAMES) into *vs. */
+static void var_scores(const emgss_est_out *o, size_t got, const sess *s, unsigned j, emgss_eval_score *vs)
+{
+    const size_t nj = s->x.lay.n_joints;
+    double *p = malloc((got ? got : 1) * sizeof *p), *v = malloc((got ? got : 1) * sizeof *v);
+    double *r = malloc((got ? got : 1) * sizeof *r);
+    uint8_t *sc = malloc(got ? got : 1);
+    vs->n_var = 0;
+    vs->coverage_1sd = vs->coverage_2sd = vs->rms_sd_rad = vs->nll = (double)NAN;
+    if (p && v && r && sc) {
+        for (size_t k = 0; k < got; k++) {
+            p[k] = (double)o[k].angle_rad[j];
+            v[k] = (double)o[k].angle_var[j];
+            r[k] = s->x.frame_angle[k * nj + j];
+            sc[k] = k >= SKIP_FRAMES;
+        }
+        emgss_eval_var_score_of(p, v, r, sc, got, 1, 0, vs);
+    }
+    free(p); free(v); free(r); free(sc);
+}
+
+static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rmse, double *cc, int split,
+                emgss_eval_score *vs)
 {
     static emgss_est est;
     size_t bl = emgss_est_buf_len(cfg), nf = s->x.lay.n_frames, nj = s->x.lay.n_joints;
@@ -63,6 +89,7 @@ static void run(const emgss_est_cfg *cfg, const sess *s, unsigned j, double *rms
         *rmse = sqrt(se / (double)m) * R2D;
         double vp = spp - sp * sp / (double)m, vr = srr - sr * sr / (double)m;
         *cc = vp > 0 && vr > 0 ? (spr - sp * sr / (double)m) / sqrt(vp * vr) : (double)NAN; /* undefined for a constant */
+        var_scores(o, got, s, j, vs);
         FILE *df = dump_prefix && dump_name[0] ? fopen(dump_name, "w") : NULL;
         if (df) {
             fputs("frame,truth_deg,est_deg,sensor_deg\n", df);
@@ -84,9 +111,10 @@ int main(int argc, char **argv)
     static const char *mname[] = {"knee", "ankle", "both"};
     enum { HMM, UKF, UKF_IRL, EMG, NM };
     static const char *meth[NM] = {"hmm", "ukf", "ukf_irl", "emgss"};
-    printf("motion,seed,method,joint,rmse_deg,cc\n");
+    printf("motion,seed,method,joint,rmse_deg,cc,coverage_1sd,coverage_2sd,rms_sd_deg,nll\n");
     for (unsigned mi = 0; mi < 3; mi++) {
         double sum_r[NM][2] = {{0}}, sum_c[NM][2] = {{0}}, worst[NM][2] = {{0}};
+        double sum_v[NM][2][4] = {{{0}}}; /* coverage 1 sd, 2 sd, RMS sd (deg), NLL */
         unsigned n_cc[NM][2] = {{0}}; /* seeds with a defined CC (a constant estimate has none) */
         unsigned nj = 0;
         memset(split_se, 0, sizeof split_se);
@@ -121,15 +149,21 @@ int main(int argc, char **argv)
             for (int m = 0; m < NM; m++)
                 for (unsigned j = 0; j < nj; j++) {
                     double r0, c0, r1, c1;
+                    emgss_eval_score v0, v1;
                     dump_name[0] = 0;
                     if (dump_prefix && m == EMG)
                         snprintf(dump_name, sizeof dump_name, "%s_%s_s%u_j%u_0kg.csv", dump_prefix, mname[mi], sd, j);
-                    run(&cfg[m], &te[0], j, &r0, &c0, m == EMG);
+                    run(&cfg[m], &te[0], j, &r0, &c0, m == EMG, &v0);
                     if (dump_prefix && m == EMG)
                         snprintf(dump_name, sizeof dump_name, "%s_%s_s%u_j%u_3kg.csv", dump_prefix, mname[mi], sd, j);
-                    run(&cfg[m], &te[1], j, &r1, &c1, m == EMG);
+                    run(&cfg[m], &te[1], j, &r1, &c1, m == EMG, &v1);
                     double r = 0.5 * (r0 + r1), c = 0.5 * (c0 + c1);
-                    printf("%s,%u,%s,%u,%.3f,%.4f\n", mname[mi], sd, meth[m], j, r, c);
+                    const double v[4] = {0.5 * (v0.coverage_1sd + v1.coverage_1sd), 0.5 * (v0.coverage_2sd + v1.coverage_2sd),
+                                         0.5 * (v0.rms_sd_rad + v1.rms_sd_rad) * R2D, 0.5 * (v0.nll + v1.nll)};
+                    printf("%s,%u,%s,%u,%.3f,%.4f", mname[mi], sd, meth[m], j, r, c);
+                    if (m == HMM) printf(",,,,\n");
+                    else printf(",%.4f,%.4f,%.3f,%.3f\n", v[0], v[1], v[2], v[3]);
+                    for (int q = 0; q < 4; q++) sum_v[m][j][q] += v[q];
                     sum_r[m][j] += r;
                     if (isfinite(c)) { sum_c[m][j] += c; n_cc[m][j]++; }
                     if (r > worst[m][j]) worst[m][j] = r;
@@ -142,6 +176,12 @@ int main(int argc, char **argv)
                         mname[mi], meth[m], j, sum_r[m][j] / n_seeds, worst[m][j],
                         n_cc[m][j] ? sum_c[m][j] / n_cc[m][j] : (double)NAN, n_seeds,
                         n_cc[m][j] < n_seeds ? " (CC undefined on some seeds: a constant estimate)" : "");
+        for (int m = UKF; m < NM; m++)
+            for (unsigned j = 0; j < nj; j++)
+                fprintf(stderr, "sd      %s %-8s joint %u: mean share inside +-1 sd %.0f %%, +-2 sd %.0f %%, RMS sd %.2f deg "
+                                "(%.2f x the RMSE), NLL %.2f\n",
+                        mname[mi], meth[m], j, 100.0 * sum_v[m][j][0] / n_seeds, 100.0 * sum_v[m][j][1] / n_seeds,
+                        sum_v[m][j][2] / n_seeds, sum_v[m][j][2] / sum_r[m][j], sum_v[m][j][3] / n_seeds);
         /* where emgss's error is: the first cycle (its first movement after the rest, the
          * read-out's history just full) against the later cycles, pooled over every run */
         for (unsigned j = 0; j < nj; j++) {

@@ -101,10 +101,18 @@ typedef struct emgss_eval_guard {
     size_t skip_start; /**< frames not scored at the start of each trial */
 } emgss_eval_guard;
 
-/** RMSE (rad) and Pearson CC over n scored frames (NaN when n < 2; CC NaN for a constant). */
+/** RMSE (rad) and Pearson CC over n scored frames (NaN when n < 2; CC NaN for a constant);
+ *  for a method with a per-frame variance (emgss_eval_var_score_of) the calibration of its sd
+ *  over the n_var scored frames that have one (all NaN, n_var 0, for the others). */
 typedef struct emgss_eval_score {
     double rmse_rad, cc;
     size_t n;
+    double coverage_1sd;       /**< share (0..1) of frames with |estimate - measured| <= sd */
+    double coverage_2sd;       /**< ... <= 2 sd */
+    double rms_sd_rad;         /**< sqrt(mean variance), rad */
+    double nll;                /**< mean Gaussian negative log-likelihood per frame, of the
+                                    measured angle in rad: 0.5 ln(2 pi var) + 0.5 e^2 / var */
+    size_t n_var;              /**< frames of the four above */
 } emgss_eval_score;
 
 /** Per trial. Arrays are [n_frames * n_joints] unless said; NaN where there is nothing. */
@@ -114,6 +122,10 @@ typedef struct emgss_eval_trial_result {
     uint8_t *scored;                          /**< [n_frames] 1 = at or after skip_start */
     double *pred_rad[EMGSS_EVAL_N_METHODS];   /**< every method's estimate in its test frames */
     double *sensor_rad;                       /**< emgss's own fused ridge read-out */
+    double *var_rad2[EMGSS_EVAL_N_METHODS];   /**< the estimate's per-frame angle variance
+                                                   (emgss_est_out.angle_var, rad^2) of the
+                                                   methods that have one (ukf, ukf_irl, emgss;
+                                                   emgss_eval_has_var), else NULL */
     emgss_eval_score score[EMGSS_EVAL_N_METHODS][EMGSS_EST_MAX_JOINTS];
 } emgss_eval_trial_result;
 
@@ -192,6 +204,16 @@ void emgss_eval_train_mask(size_t n_frames, size_t lo, size_t hi, const emgss_ev
  *  == 0 or a non-finite pred or ref are skipped. */
 emgss_eval_score emgss_eval_score_of(const double *pred, const double *ref, const uint8_t *scored, size_t n_frames,
                                      unsigned n_joints, unsigned joint);
+
+/** Add the variance scores of one joint to *s (its coverage_1sd .. n_var): over the frames
+ *  emgss_eval_score_of scores that also have a finite variance var[k * n_joints + joint] >= 0
+ *  (rad^2; var NULL: none); a frame of variance 0 is inside only when its error is 0 and makes
+ *  nll infinite. All four NaN and n_var 0 when no frame has a variance. */
+void emgss_eval_var_score_of(const double *pred, const double *var, const double *ref, const uint8_t *scored,
+                             size_t n_frames, unsigned n_joints, unsigned joint, emgss_eval_score *s);
+
+/** 1 when method m reports a per-frame variance (ukf, ukf_irl, emgss), else 0. */
+int emgss_eval_has_var(emgss_eval_method m);
 
 /** Mean and sample SD of the finite values of v[n] (mean NaN when none; SD 0 for fewer than 2). */
 void emgss_eval_mean_sd(const double *v, size_t n, double *mean, double *sd);

@@ -42,7 +42,7 @@ void emgss_eval_free(emgss_eval_result *res)
         free(tr->angle_rad);
         free(tr->scored);
         free(tr->sensor_rad);
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) free(tr->pred_rad[m]);
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) { free(tr->pred_rad[m]); free(tr->var_rad2[m]); }
     }
     free(res->trial);
     free(res->train_range_rad);
@@ -78,8 +78,10 @@ static emgss_status alloc_trials(eval_ctx *c)
         tr->scored = malloc(nf ? nf : 1);
         tr->sensor_rad = nan_array(len);
         if (!tr->angle_rad || !tr->scored || !tr->sensor_rad) return EMGSS_ENOMEM;
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!(tr->pred_rad[m] = nan_array(len))) return EMGSS_ENOMEM;
+            if (emgss_eval_has_var((emgss_eval_method)m) && !(tr->var_rad2[m] = nan_array(len))) return EMGSS_ENOMEM;
+        }
         emgss_calib_frame_angle(c->t[i].angle_rad, nf * c->fl, c->nj, c->fl, tr->angle_rad);
         for (size_t k = 0; k < nf; k++) tr->scored[k] = k >= res->guard.skip_start;
     }
@@ -202,6 +204,7 @@ static void clear_method(eval_ctx *c, emgss_eval_method m)
         for (size_t k = c->lo[i]; k < c->hi[i]; k++)
             for (unsigned j = 0; j < c->nj; j++) {
                 c->res->trial[i].pred_rad[m][k * c->nj + j] = EVAL_NAN;
+                if (c->res->trial[i].var_rad2[m]) c->res->trial[i].var_rad2[m][k * c->nj + j] = EVAL_NAN;
                 if (m == EMGSS_EVAL_EMGSS) c->res->trial[i].sensor_rad[k * c->nj + j] = EVAL_NAN;
             }
 }
@@ -265,6 +268,7 @@ static emgss_status run_method(eval_ctx *c, emgss_eval_method m)
                     tr->pred_rad[m][k * nj + j] = ridge_ok ? (double)o->ridge_angle_rad[j] : EVAL_NAN;
                 else
                     tr->pred_rad[m][k * nj + j] = (double)o->angle_rad[j];
+                if (tr->var_rad2[m]) tr->var_rad2[m][k * nj + j] = (double)o->angle_var[j];
                 if (m == EMGSS_EVAL_EMGSS && ridge_ok) tr->sensor_rad[k * nj + j] = (double)o->ridge_angle_rad[j];
             }
         }
@@ -370,8 +374,11 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
     for (size_t i = 0; i < n_trials; i++) {
         emgss_eval_trial_result *tr = &res->trial[i];
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
-            for (unsigned j = 0; j < c.nj; j++)
+            for (unsigned j = 0; j < c.nj; j++) {
                 tr->score[m][j] = emgss_eval_score_of(tr->pred_rad[m], tr->angle_rad, tr->scored, tr->n_frames, c.nj, j);
+                emgss_eval_var_score_of(tr->pred_rad[m], tr->var_rad2[m], tr->angle_rad, tr->scored, tr->n_frames, c.nj,
+                                        j, &tr->score[m][j]);
+            }
     }
     return EMGSS_OK;
 }

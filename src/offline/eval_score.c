@@ -68,13 +68,46 @@ emgss_eval_score emgss_eval_score_of(const double *pred, const double *ref, cons
         sp += p; sr += r; spp += p * p; srr += r * r; spr += p * r;
         m++;
     }
-    emgss_eval_score out = {EVAL_NAN, EVAL_NAN, m};
+    emgss_eval_score out = {EVAL_NAN, EVAL_NAN, m, EVAL_NAN, EVAL_NAN, EVAL_NAN, EVAL_NAN, 0};
     if (m < 2) return out;
     out.rmse_rad = sqrt(se / (double)m);
     /* Pearson CC from the centred sums */
     double cp = spp - sp * sp / (double)m, cr = srr - sr * sr / (double)m, c = spr - sp * sr / (double)m;
     out.cc = (cp > 0 && cr > 0) ? c / sqrt(cp * cr) : EVAL_NAN;
     return out;
+}
+
+int emgss_eval_has_var(emgss_eval_method m)
+{
+    return m == EMGSS_EVAL_UKF || m == EMGSS_EVAL_UKF_IRL || m == EMGSS_EVAL_EMGSS;
+}
+
+void emgss_eval_var_score_of(const double *pred, const double *var, const double *ref, const uint8_t *scored,
+                             size_t n_frames, unsigned n_joints, unsigned joint, emgss_eval_score *s)
+{
+    const double ln_2pi = 1.8378770664093453;
+    double in1 = 0, in2 = 0, sv = 0, snll = 0;
+    size_t m = 0;
+    s->coverage_1sd = s->coverage_2sd = s->rms_sd_rad = s->nll = EVAL_NAN;
+    s->n_var = 0;
+    if (!var) return;
+    for (size_t k = 0; k < n_frames; k++) {
+        const size_t at = k * n_joints + joint;
+        const double p = pred[at], r = ref[at], v = var[at];
+        if (!scored[k] || !isfinite(p) || !isfinite(r) || !isfinite(v) || v < 0) continue;
+        const double e2 = (p - r) * (p - r);
+        in1 += e2 <= v;
+        in2 += e2 <= 4.0 * v;
+        sv += v;
+        snll += v > 0 ? 0.5 * (ln_2pi + log(v) + e2 / v) : HUGE_VAL;
+        m++;
+    }
+    if (!m) return;
+    s->coverage_1sd = in1 / (double)m;
+    s->coverage_2sd = in2 / (double)m;
+    s->rms_sd_rad = sqrt(sv / (double)m);
+    s->nll = snll / (double)m;
+    s->n_var = m;
 }
 
 void emgss_eval_mean_sd(const double *v, size_t n, double *mean, double *sd)

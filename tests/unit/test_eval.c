@@ -188,6 +188,67 @@ static void test_score(void)
     XT_CHECK(strcmp(emgss_eval_method_name(EMGSS_EVAL_N_METHODS), "?") == 0);
 }
 
+/* A deterministic N(0, 1) draw (Box-Muller of a 64-bit LCG). */
+static double gauss(uint64_t *st)
+{
+    *st = *st * 6364136223846793005ull + 1442695040888963407ull;
+    const double u1 = ((double)(*st >> 11) + 0.5) / 9007199254740992.0;
+    *st = *st * 6364136223846793005ull + 1442695040888963407ull;
+    const double u2 = (double)(*st >> 11) / 9007199254740992.0;
+    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
+}
+
+/* The sd's scores on constructed errors: a Gaussian error of the stated sd is inside +-1 sd in
+ * about 68 % and +-2 sd in about 95 % of the frames, with the RMS sd the stated one and the NLL
+ * the Gaussian entropy; a stated sd half the true one covers far less; exact counts on a small
+ * case; no variance gives NaN. */
+static void test_var_score(void)
+{
+    enum { N = 20000 };
+    double *p = malloc(N * sizeof *p), *r = malloc(N * sizeof *r), *v = malloc(N * sizeof *v);
+    uint8_t *sc = malloc(N);
+    XT_REQUIRE(p && r && v && sc);
+    uint64_t st = 12345;
+    for (size_t k = 0; k < N; k++) {
+        const double sd = 0.02 + 0.08 * (double)(k % 7) / 6.0; /* the sd varies frame to frame */
+        r[k] = 0.3 * sin(0.01 * (double)k);
+        p[k] = r[k] + sd * gauss(&st);
+        v[k] = sd * sd;
+        sc[k] = 1;
+    }
+    emgss_eval_score s = emgss_eval_score_of(p, r, sc, N, 1, 0);
+    emgss_eval_var_score_of(p, v, r, sc, N, 1, 0, &s);
+    XT_EQ_INT(s.n_var, N);
+    XT_NEAR(s.coverage_1sd, 0.6827, 0.01, 0);
+    XT_NEAR(s.coverage_2sd, 0.9545, 0.005, 0);
+    double sv = 0, slog = 0;
+    for (size_t k = 0; k < N; k++) { sv += v[k]; slog += 0.5 * log(6.283185307179586 * v[k]); }
+    XT_NEAR(s.rms_sd_rad, sqrt(sv / N), 1e-12, 0);
+    XT_NEAR(s.nll, slog / N + 0.5, 0.02, 0);   /* E[e^2 / var] = 1 */
+    /* an sd half the truth: P(|x| < 0.5) = 38 %, P(|x| < 1) = 68 %, a larger NLL */
+    const double nll_true = s.nll;
+    for (size_t k = 0; k < N; k++) v[k] *= 0.25;
+    emgss_eval_var_score_of(p, v, r, sc, N, 1, 0, &s);
+    XT_NEAR(s.coverage_1sd, 0.383, 0.01, 0);
+    XT_NEAR(s.coverage_2sd, 0.6827, 0.01, 0);
+    XT_CHECK(s.nll > nll_true + 0.5);
+    /* exact: errors 0, 1, 1.5, 3, an unscored frame, a NaN variance; sd 1 everywhere */
+    const double pe[] = {0, 1, 1.5, 3, 0, 0}, re[] = {0, 0, 0, 0, 5, 0}, ve[] = {1, 1, 1, 1, 1, (double)NAN};
+    const uint8_t se[] = {1, 1, 1, 1, 0, 1};
+    emgss_eval_var_score_of(pe, ve, re, se, 6, 1, 0, &s);
+    XT_EQ_INT(s.n_var, 4);
+    XT_NEAR(s.coverage_1sd, 0.5, 0, 0);
+    XT_NEAR(s.coverage_2sd, 0.75, 0, 0);
+    XT_NEAR(s.rms_sd_rad, 1.0, 1e-15, 0);
+    XT_NEAR(s.nll, 0.5 * log(6.283185307179586) + 0.5 * (0 + 1 + 2.25 + 9) / 4.0, 1e-12, 0);
+    /* no variance at all */
+    emgss_eval_var_score_of(pe, NULL, re, se, 6, 1, 0, &s);
+    XT_CHECK(s.n_var == 0 && isnan(s.coverage_1sd) && isnan(s.coverage_2sd) && isnan(s.rms_sd_rad) && isnan(s.nll));
+    XT_CHECK(emgss_eval_has_var(EMGSS_EVAL_EMGSS) && emgss_eval_has_var(EMGSS_EVAL_UKF) &&
+             !emgss_eval_has_var(EMGSS_EVAL_RIDGE) && !emgss_eval_has_var(EMGSS_EVAL_MEAN));
+    free(p); free(r); free(v); free(sc);
+}
+
 typedef struct sim_trial { emgss_real *emg; double *angle; size_t n; } sim_trial;
 
 static sim_trial simulate(uint64_t seed, double load_kg, emgss_est_cfg *base)
@@ -281,6 +342,19 @@ static void test_run(void)
         XT_CHECK(t->score[EMGSS_EVAL_EMGSS][0].rmse_rad < t->score[EMGSS_EVAL_MEAN][0].rmse_rad);
         XT_CHECK(t->score[EMGSS_EVAL_EMGSS][0].rmse_rad < t->score[EMGSS_EVAL_UKF][0].rmse_rad);
         XT_CHECK(t->score[EMGSS_EVAL_EMGSS][0].cc > 0.8);
+        /* the variance scores: the methods with a variance over every scored frame, the
+         * others none; the stored variance is the estimator's angle_var */
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            const emgss_eval_score *sc = &t->score[m][0];
+            if (emgss_eval_has_var((emgss_eval_method)m)) {
+                XT_CHECK(t->var_rad2[m] != NULL);
+                XT_EQ_INT(sc->n_var, n_scored);
+                XT_CHECK(sc->coverage_1sd >= 0 && sc->coverage_1sd <= sc->coverage_2sd && sc->coverage_2sd <= 1);
+                XT_CHECK(sc->rms_sd_rad > 0 && isfinite(sc->nll));
+            } else {
+                XT_CHECK(t->var_rad2[m] == NULL && sc->n_var == 0 && isnan(sc->coverage_2sd));
+            }
+        }
         /* init modes: open loop, the first frame of a block starts near the measured angle
          * only with INIT_MEASURED; the blocks of --blocks tile the trial */
         size_t covered = 0;
@@ -357,6 +431,7 @@ int main(void)
     test_frame_len();
     test_guards();
     test_score();
+    test_var_score();
     test_run();
     test_fold_failure();
     return XT_DONE();

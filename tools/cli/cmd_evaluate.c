@@ -133,6 +133,15 @@ static void json_num(double v)
     else fputs("null", stdout);
 }
 
+/* The sd's scores of a method with a variance (eval.h emgss_eval_var_score_of). */
+static void json_var(const emgss_eval_score *s)
+{
+    fputs(",\"coverage_1sd\":", stdout); json_num(s->coverage_1sd);
+    fputs(",\"coverage_2sd\":", stdout); json_num(s->coverage_2sd);
+    fputs(",\"rms_sd_deg\":", stdout); json_num(s->rms_sd_rad * R2D);
+    fputs(",\"nll\":", stdout); json_num(s->nll);
+}
+
 /* The --blocks table: bs[(i K + f) nj + j], in degrees. */
 static emgss_eval_block *block_table(const emgss_eval_result *r)
 {
@@ -159,6 +168,23 @@ static const char *base_name(const char *path)
 {
     const char *s = strrchr(path, '/');
     return s ? s + 1 : path;
+}
+
+/* the mean over trials of a method's sd scores (NaN where a trial has none) */
+static emgss_eval_score var_summary_of(const emgss_eval_result *r, int m, unsigned j, double *tmp)
+{
+    emgss_eval_score out;
+    double sd;
+    memset(&out, 0, sizeof out);
+    for (int q = 0; q < 4; q++) {
+        for (size_t i = 0; i < r->n_trials; i++) {
+            const emgss_eval_score *s = &r->trial[i].score[m][j];
+            tmp[i] = q == 0 ? s->coverage_1sd : q == 1 ? s->coverage_2sd : q == 2 ? s->rms_sd_rad : s->nll;
+        }
+        emgss_eval_mean_sd(tmp, r->n_trials, q == 0 ? &out.coverage_1sd : q == 1 ? &out.coverage_2sd
+                                             : q == 2 ? &out.rms_sd_rad : &out.nll, &sd);
+    }
+    return out;
 }
 
 /* mean and sd over trials of a method's RMSE (deg, what = 0) or CC (what = 1) */
@@ -264,6 +290,7 @@ static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, co
                 json_num(r->trial[i].score[m][j].rmse_rad * R2D);
                 fputs(",\"cc\":", stdout);
                 json_num(r->trial[i].score[m][j].cc);
+                if (emgss_eval_has_var((emgss_eval_method)m)) json_var(&r->trial[i].score[m][j]);
                 fputs("}", stdout);
                 first = 0;
             }
@@ -287,7 +314,12 @@ static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, co
             json_num(a); fputs(",\"sd\":", stdout); json_num(b);
             fputs("},\"cc\":{\"mean\":", stdout);
             json_num(c2); fputs(",\"sd\":", stdout); json_num(d);
-            fputs("}}", stdout);
+            fputs("}", stdout);
+            if (emgss_eval_has_var((emgss_eval_method)m)) {
+                const emgss_eval_score vs = var_summary_of(r, m, j, tmp);
+                json_var(&vs);
+            }
+            fputs("}", stdout);
             first = 0;
         }
         fputs("}", stdout);
@@ -320,6 +352,27 @@ static void print_text_blocks(const emgss_eval_result *r, const cli_trial *t, co
     }
 }
 
+/* The sd's table of one joint: per trial and method with a variance the share of scored
+ * frames inside +-1 sd and +-2 sd, the RMS sd and the mean NLL per frame; then their means. */
+static void print_text_var(const emgss_eval_result *r, const cli_trial *t, const char *jname, unsigned j, double *tmp)
+{
+    printf("\n%s: the sd per trial (share inside +-1 sd / +-2 sd, RMS sd deg, mean NLL per frame)\n%-28s", jname,
+           "trial");
+    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+        if (r->ran[m] && emgss_eval_has_var((emgss_eval_method)m)) printf(" %26s", emgss_eval_method_name((emgss_eval_method)m));
+    putchar('\n');
+    for (size_t i = 0; i <= r->n_trials; i++) {
+        printf("%-28.28s", i < r->n_trials ? base_name(t[i].path) : "mean");
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            if (!r->ran[m] || !emgss_eval_has_var((emgss_eval_method)m)) continue;
+            const emgss_eval_score s = i < r->n_trials ? r->trial[i].score[m][j] : var_summary_of(r, m, j, tmp);
+            printf("   %4.0f%% / %3.0f%% %6.2f %7.2f", 100.0 * s.coverage_1sd, 100.0 * s.coverage_2sd,
+                   s.rms_sd_rad * R2D, s.nll);
+        }
+        putchar('\n');
+    }
+}
+
 static void print_text(const emgss_eval_result *r, const cli_trial *t, const emgss_eval_block *bs,
                        const char *const *jname, double *tmp)
 {
@@ -346,6 +399,7 @@ static void print_text(const emgss_eval_result *r, const cli_trial *t, const emg
             }
         }
         putchar('\n');
+        print_text_var(r, t, jname[j], j, tmp);
         if (bs) print_text_blocks(r, t, bs, jname[j], j);
     }
 }
