@@ -42,10 +42,7 @@ void emgss_eval_free(emgss_eval_result *res)
         free(tr->angle_rad);
         free(tr->scored);
         free(tr->sensor_rad);
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
-            free(tr->pred_rad[m]);
-            free(tr->var_rad2[m]);
-        }
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) { free(tr->pred_rad[m]); free(tr->var_rad2[m]); }
     }
     free(res->trial);
     free(res->train_range_rad);
@@ -61,12 +58,6 @@ static double *nan_array(size_t n)
     double *v = malloc((n ? n : 1) * sizeof *v);
     if (v) for (size_t k = 0; k < n; k++) v[k] = EVAL_NAN;
     return v;
-}
-
-/* The methods run through the estimator, which gives an angle variance. */
-static int has_var(emgss_eval_method m)
-{
-    return m != EMGSS_EVAL_MEAN && m != EMGSS_EVAL_RIDGE;
 }
 
 /* The per-trial arrays: the reference angle, the scored frames, NaN estimates. */
@@ -89,7 +80,7 @@ static emgss_status alloc_trials(eval_ctx *c)
         if (!tr->angle_rad || !tr->scored || !tr->sensor_rad) return EMGSS_ENOMEM;
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!(tr->pred_rad[m] = nan_array(len))) return EMGSS_ENOMEM;
-            if (has_var((emgss_eval_method)m) && !(tr->var_rad2[m] = nan_array(len))) return EMGSS_ENOMEM;
+            if (emgss_eval_has_var((emgss_eval_method)m) && !(tr->var_rad2[m] = nan_array(len))) return EMGSS_ENOMEM;
         }
         emgss_calib_frame_angle(c->t[i].angle_rad, nf * c->fl, c->nj, c->fl, tr->angle_rad);
         for (size_t k = 0; k < nf; k++) tr->scored[k] = k >= res->guard.skip_start;
@@ -383,8 +374,11 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
     for (size_t i = 0; i < n_trials; i++) {
         emgss_eval_trial_result *tr = &res->trial[i];
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
-            for (unsigned j = 0; j < c.nj; j++)
+            for (unsigned j = 0; j < c.nj; j++) {
                 tr->score[m][j] = emgss_eval_score_of(tr->pred_rad[m], tr->angle_rad, tr->scored, tr->n_frames, c.nj, j);
+                emgss_eval_var_score_of(tr->pred_rad[m], tr->var_rad2[m], tr->angle_rad, tr->scored, tr->n_frames, c.nj,
+                                        j, &tr->score[m][j]);
+            }
     }
     return EMGSS_OK;
 }

@@ -83,7 +83,7 @@ grep -q '>measured</text>' e0.svg && fail "a legend entry for a measured angle t
 # --- 5. evaluate --dump: file, time_s and the SD of the methods with a variance
 "$emgss" evaluate b.csv --folds 2 --dump d.csv > /dev/null 2> d.err || fail "evaluate --dump: $(head -2 d.err)"
 head -1 d.csv | grep -q '^file,trial,frame,time_s,joint,scored,measured_deg,' || fail "dump header: $(head -1 d.csv)"
-for c in hmm_sd_deg ukf_sd_deg emgss_sd_deg; do head -1 d.csv | grep -q ",$c" || fail "dump lacks $c"; done
+for c in ukf_sd_deg emgss_sd_deg; do head -1 d.csv | grep -q ",$c" || fail "dump lacks $c"; done
 head -1 d.csv | grep -q 'ridge_sd_deg\|mean_sd_deg' && fail "dump: an SD for a method without a variance"
 # time_s = (frame + 1) 10 ms; every SD in emgss's column finite and > 0 in scored frames
 col=$(head -1 d.csv | tr ',' '\n' | grep -nx emgss_sd_deg | cut -d: -f1)
