@@ -151,6 +151,27 @@ emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src)
 emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, const char *var_name,
                                   emgss_io_err *err);
 
+/** The real type an exported header is written for. */
+typedef enum emgss_model_real {
+    EMGSS_MODEL_REAL_BUILD = -1,  /**< this build's emgss_real (emgss_model_export_c) */
+    EMGSS_MODEL_REAL_DOUBLE = 0,  /**< emgss_real = double (EMGSS_REAL_IS_FLOAT 0) */
+    EMGSS_MODEL_REAL_FLOAT = 1    /**< emgss_real = float (EMGSS_REAL_IS_FLOAT 1, the firmware build) */
+} emgss_model_real;
+
+/**
+ * As emgss_model_export_c(), for a build with the given real type, from any build: the
+ * emgss_real values are rounded to it (round to nearest, as a build of that type reads the
+ * model file) and the rounded cfg is checked again (emgss_model_check), so a double build can
+ * export a float firmware's header. The header's checks name the type, EMGSS_EST_CFG_VERSION
+ * and the capacities the model needs (EMGSS_UKF_MAX_N >= n, EMGSS_UKF_MAX_M >= m, and the
+ * channel, joint and read-out capacities), and it defines <VAR>_BUF_LEN (emgss_est_buf_len),
+ * <VAR>_FRAME_LEN, <VAR>_N_CH, <VAR>_N_JOINTS, <VAR>_N_STATE, <VAR>_N_MEAS (VAR upper case).
+ * @return as emgss_model_export_c(); also EMGSS_EINVAL for a bad `real` or an emgss_real value
+ *         beyond the float range when exporting for float.
+ */
+emgss_status emgss_model_export_c_real(const char *path, const emgss_est_cfg *cfg, const char *var_name,
+                                       emgss_model_real real, emgss_io_err *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -764,6 +764,7 @@ static int test_export_c(void)
     /* The header refuses a build with the other real type. */
     if (ran) {
         char fake[320], cfgh[400], *real_cfg = NULL, *p;
+        int rc_other;
         /* find this build's emgss_config.h via the compiler's include path: compile a probe */
         snprintf(fake, sizeof fake, "%s/fake/emgss", dir);
         snprintf(cmd, sizeof cmd, "mkdir -p '%s'", fake);
@@ -786,7 +787,40 @@ static int test_export_c(void)
                      src, exe, log);
             XT_CHECK(system(cmd) != 0);
             p = slurp(log, NULL);
-            XT_CHECK_MSG(p && strstr(p, "was exported with emgss_real"), "%s", p ? p : "");
+            XT_CHECK_MSG(p && strstr(p, "was exported for emgss_real"), "%s", p ? p : "");
+            free(p);
+            /* exported for the other type (export-c --real), it compiles warning-free there ...
+             * (a model of sensible values: the random ones span the double range) */
+            emgss_est_cfg_default(a, 8, 2, 2000.0);
+            a->ridge.n_lags = 2;
+            a->ridge.w[1][3] = EMGSS_R(0.1);
+            rc_other = emgss_model_export_c_real(hdr, a, "the_model", EMGSS_REAL_IS_FLOAT ? EMGSS_MODEL_REAL_DOUBLE
+                                                 : EMGSS_MODEL_REAL_FLOAT, &e);
+            XT_CHECK_MSG(rc_other == EMGSS_OK, "export for the other type: %s", e.message);
+            snprintf(cmd, sizeof cmd, "'%s' -std=c99 " WARN_FLAGS " -I'%s/fake'%s -I'%s' -c '%s' -o '%s.o' > '%s' 2>&1",
+                     cc, dir, inc, dir, src, exe, log);
+            rc_other = system(cmd);
+            p = slurp(log, NULL);
+            XT_CHECK_MSG(rc_other == 0, "header for the other type: %s", p ? p : "");
+            free(p);
+            /* ... and not in this build's, nor in one whose capacities are smaller than it needs */
+            snprintf(cmd, sizeof cmd, "'%s' -std=c99%s -I'%s' -c '%s' -o '%s.o' > '%s' 2>&1", cc, inc, dir, src, exe, log);
+            XT_CHECK(system(cmd) != 0);
+            p = strstr(real_cfg, "#define EMGSS_UKF_MAX_M ");
+            XT_REQUIRE(p);
+            {   /* "#define EMGSS_UKF_MAX_M 32" -> "... 0": no model fits */
+                char *digits = p + strlen("#define EMGSS_UKF_MAX_M "), *eol = strchr(digits, '\n');
+                XT_REQUIRE(eol && eol > digits);
+                digits[0] = '0';
+                memmove(digits + 1, eol, strlen(eol) + 1);
+            }
+            f = fopen(cfgh, "w");
+            XT_REQUIRE(f && fputs(real_cfg, f) >= 0 && fclose(f) == 0);
+            snprintf(cmd, sizeof cmd, "'%s' -std=c99 -I'%s/fake'%s -I'%s' -c '%s' -o '%s.o' > '%s' 2>&1", cc, dir, inc,
+                     dir, src, exe, log);
+            XT_CHECK(system(cmd) != 0);
+            p = slurp(log, NULL);
+            XT_CHECK_MSG(p && strstr(p, "needs EMGSS_UKF_MAX_N >= "), "%s", p ? p : "");
             free(p);
             unlink(cfgh);
             snprintf(cmd, sizeof cmd, "rm -rf '%s/fake' '%s.o'", dir, exe);
@@ -811,7 +845,35 @@ static int test_export_c(void)
         XT_CHECK(strstr(h, "    .input = EMGSS_EST_RAW,\n"));
         XT_CHECK(strstr(h, "    .pairs[1].muscle = 1,\n"));
         XT_CHECK(strstr(h, "emgss " EMGSS_VERSION));
+        XT_CHECK(strstr(h, "#define KNEE_MODEL_N_CH 2u\n"));
+        {
+            char want[64];
+            snprintf(want, sizeof want, "#define KNEE_MODEL_BUF_LEN %zuu\n", emgss_est_buf_len(a));
+            XT_CHECK_MSG(strstr(h, want), "no '%s'", want);
+        }
         free(h);
+        /* --real float: the values a float build holds (0.1 rounded to float), from any build */
+        a->act_rest[0] = EMGSS_R(0.1);
+        XT_REQUIRE(emgss_model_export_c_real(hdr, a, "knee_model", EMGSS_MODEL_REAL_FLOAT, &e) == EMGSS_OK);
+        h = slurp(hdr, NULL);
+        XT_REQUIRE(h);
+        XT_CHECK(strstr(h, "#if EMGSS_REAL_IS_FLOAT != 1\n#error"));
+        XT_CHECK_MSG(strstr(h, ".act_rest[0] = EMGSS_R(0x1.99999ap-4),"), "%s", h);
+        free(h);
+        XT_EQ_INT(emgss_model_export_c_real(hdr, a, "knee_model", (emgss_model_real)7, &e), EMGSS_EINVAL);
+#if !EMGSS_REAL_IS_FLOAT
+        XT_REQUIRE(emgss_model_export_c_real(hdr, a, "knee_model", EMGSS_MODEL_REAL_DOUBLE, &e) == EMGSS_OK);
+        h = slurp(hdr, NULL);
+        XT_REQUIRE(h);
+        XT_CHECK(strstr(h, ".act_rest[0] = EMGSS_R(0x1.999999999999ap-4),"));
+        free(h);
+        /* a value beyond the float range is refused, and nothing is written */
+        unlink(hdr);
+        a->theta_max_rad[0] = 1e39;
+        XT_EQ_INT(emgss_model_export_c_real(hdr, a, "knee_model", EMGSS_MODEL_REAL_FLOAT, &e), EMGSS_EINVAL);
+        XT_CHECK_MSG(strstr(e.message, "theta_max_rad[0] does not fit a float"), "%s", e.message);
+        XT_CHECK(access(hdr, F_OK) != 0);
+#endif
     }
     unlink(hdr);
     unlink(src);
