@@ -1,75 +1,102 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Firmware budget of the streaming estimator on a Cortex-M4F (float build), checked in CI
-# (issue 6, docs/performance.md). For -Os and -O2 with arm-none-eabi-gcc:
-#   1. flash: .text + .data of the emgss_core code a firmware that calls the estimator links
-#      (a tiny firmware main linked with --gc-sections; libc/libm counted apart) <= 32 KB
-#   2. RAM:   sizeof(emgss_est) + emgss_est_buf_len() elements for 8 channels / 2 joints at
-#      2 kHz, capacities EMGSS_UKF_MAX_N=6, EMGSS_UKF_MAX_M=16 <= 8 KB
-#   3. stack: worst depth of every public emgss_ call of the firmware, from -fstack-usage
-#      (.su files) along the call graph of the linked image (indirect calls: every function
-#      whose address is taken; library functions: their prologue) <= 2 KB
+# (issues 6 and 17, docs/performance.md, docs/firmware.md), for the models a user deploys:
+# `emgss calibrate` with its defaults on a simulated 8-channel 2-joint 2 kHz session
+# (`simulate --joint both`) and on a 4-channel 1-joint 1 kHz one (`--joint knee --fs 1000`),
+# exported by `emgss export-c --real float` and linked, with arm-none-eabi-gcc at -Os and -O2
+# (-ffunction-sections -fdata-sections, --gc-sections, newlib-nano), into a firmware image built
+# at the capacities the header asks for. Per model:
+#   1. flash: .text + .rodata + .data of the emgss_core code the image links, plus the model
+#      constant (libc/libm counted apart)                   <= 32 KB (8 ch) / 24 KB (4 ch)
+#   2. RAM:   sizeof(emgss_est) + <VAR>_BUF_LEN elements    <= 8 KB / 4 KB
+#   3. stack: worst depth of every public emgss_ call of the image, from -fstack-usage (.su
+#      files) along the call graph of the linked image (indirect calls: every function whose
+#      address is taken; library functions: their prologue) <= 2 KB
 #   4. no double precision: no __aeabi_d* (soft double) routine reachable from
-#      emgss_est_process in the linked image.
+#      emgss_est_process in the linked image;
+#   5. host instructions per frame: callgrind, inside emgss_est_process, of a host float build
+#      running the same exported model over a simulated 5 s trial (tests/firmware/qemu/
+#      qemu_main.c)                                          <= 60,000 / 20,000.
 # Usage: tools/check_budget.sh [build-dir-prefix]   (default build-budget; needs cmake, a host
-# C compiler, arm-none-eabi-gcc/objdump/nm/size). Exit status 1 if a limit is exceeded.
+# C compiler, arm-none-eabi-gcc/objdump/nm/size, valgrind). EMGSS_BUDGET_HOST: a host float
+# build with the CLI to reuse (default <prefix>-host, configured if missing). Limits can be
+# overridden (a regression guard while a target is not met: see .ci/run):
+# EMGSS_BUDGET_{FLASH,RAM,INSTR}_MAX_{8CH,4CH}, EMGSS_BUDGET_FLASH_MAX_{8CH,4CH}_{OS,O2},
+# EMGSS_BUDGET_STACK_MAX.
+# Exit status 1 if a limit is exceeded.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PFX=${1:-build-budget}
-# Limits: issue 6 targets by default; CI may override RAM and stack to guard the measured
-# values against regression while the targets are not yet met (see .ci/run).
-FLASH_MAX=${EMGSS_BUDGET_FLASH_MAX:-$((32 * 1024))}
-# per optimisation level (a regression guard where the target is not met: see .ci/run)
-FLASH_MAX_Os=${EMGSS_BUDGET_FLASH_MAX_OS:-$FLASH_MAX}
-FLASH_MAX_O2=${EMGSS_BUDGET_FLASH_MAX_O2:-$FLASH_MAX}
-RAM_MAX=${EMGSS_BUDGET_RAM_MAX:-$((8 * 1024))}
 STACK_MAX=${EMGSS_BUDGET_STACK_MAX:-2048}
-NCH=8; NJ=2; FS=2000
-CAPS="-DEMGSS_UKF_MAX_N=6 -DEMGSS_UKF_MAX_M=16"
 fail=0
 t0=$(date +%s)
+summary=""
 
-# ---- the buffer length: a pure function of the configuration, counted in elements ----
-# (the same on every target; computed by a host float build with the firmware capacities)
-host=$PFX-host
-cmake -S . -B "$host" -DCMAKE_BUILD_TYPE=Release -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_BUILD_CLI=OFF \
-  -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF -DEMGSS_WERROR=OFF >/dev/null
-cmake --build "$host" -j2 --target emgss_core >/dev/null
-cat >"$host/buflen.c" <<EOF
-#include <stdio.h>
-#include "emgss/estimator.h"
-int main(void) {
-    static emgss_est_cfg c;
-    emgss_est_cfg_default(&c, $NCH, $NJ, $FS);
-    printf("%zu %zu %zu\n", emgss_est_buf_len(&c), emgss_est_state_len(&c), emgss_est_meas_len(&c));
-    return 0;
-}
-EOF
-cc -std=c11 -Iinclude -I"$host/include" "$host/buflen.c" "$host/libemgss_core.a" -lm -o "$host/buflen"
-read -r BUF_LEN NSTATE NMEAS < <("$host/buflen")
+# ---- the host float build: the CLI that makes the models, the reference for instructions ----
+host=${EMGSS_BUDGET_HOST:-$PFX-host}
+if [ ! -f "$host/CMakeCache.txt" ]; then
+  cmake -S . -B "$host" -DCMAKE_BUILD_TYPE=Release -DEMGSS_REAL_FLOAT=ON -DEMGSS_BUILD_TESTS=OFF \
+    -DEMGSS_BUILD_BENCH=OFF >/dev/null
+fi
+cmake --build "$host" -j2 --target emgss emgss_core >/dev/null
+grep -q '#define EMGSS_REAL_IS_FLOAT 1' "$host/include/emgss/emgss_config.h" ||
+  { echo "check_budget: $host is not a float build" >&2; exit 2; }
+Q=tests/firmware/qemu
+mkdir -p "$PFX-tools"
+cc -std=c11 -O2 -Wall -Wextra -Werror "$Q/csv2c.c" -o "$PFX-tools/csv2c"
 
-report() { printf '%-44s %10s  (limit %s)  %s\n' "$1" "$2" "$3" "$4"; }
-
-for OPT in Os O2; do
-  dir=$PFX-m4-$OPT
-  echo "== Cortex-M4F, float, -$OPT ($dir) =="
+# model name, simulate options, limits (flash, RAM, instructions per frame)
+for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_RAM_MAX_8CH:-8192} ${EMGSS_BUDGET_INSTR_MAX_8CH:-60000}" \
+            "4ch knee 1000 ${EMGSS_BUDGET_FLASH_MAX_4CH:-24576} ${EMGSS_BUDGET_RAM_MAX_4CH:-4096} ${EMGSS_BUDGET_INSTR_MAX_4CH:-20000}"; do
+  read -r NAME JOINT FS FLASH_MAX RAM_MAX INSTR_MAX <<<"$spec"
+  md=$PFX-$NAME
+  mkdir -p "$md"
+  echo "== model $NAME: emgss simulate --joint $JOINT --fs $FS --duration 20 --seed 3; calibrate (defaults); export-c --real float =="
+  "$host/emgss" simulate --joint "$JOINT" --fs "$FS" --duration 20 --seed 3 -o "$md/cal.csv"
+  "$host/emgss" calibrate "$md/cal.csv" -o "$md/fw.model" 2>"$md/calibrate.log"
+  "$host/emgss" export-c "$md/fw.model" --real float --name fw_model -o "$md/fw_model.h"
+  hv() { sed -n "s/^#define FW_MODEL_$1 \([0-9]*\)u\$/\1/p" "$md/fw_model.h"; }
+  BUF_LEN=$(hv BUF_LEN); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS); NCH=$(hv N_CH)
+  echo "  n = $NSTATE states, m = $NMEAS measurements, buf_len = $BUF_LEN elements"
+  # ---- 5. host instructions per frame (callgrind) ----
+  "$host/emgss" simulate --joint "$JOINT" --fs "$FS" --duration 5 --seed 4 -o "$md/trial.csv"
+  "$PFX-tools/csv2c" "$md/trial.csv" 1 "$NCH" 1000000 "$md/fw_trial.c" "$md/fw_trial.h"
+  cc -std=c11 -O2 -ffp-contract=off -I"$Q" -I"$md" -Iinclude -I"$host/include" "$Q/qemu_main.c" "$md/fw_trial.c" \
+    "$host/libemgss_core.a" -lm -o "$md/fw_host"
+  valgrind --tool=callgrind --toggle-collect=emgss_est_process --callgrind-out-file="$md/callgrind.out" \
+    "$md/fw_host" >"$md/host.out" 2>"$md/callgrind.log"
+  frames=$(grep -c '^F ' "$md/host.out")
+  ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$md/callgrind.out")
+  ipf=$(( ir / frames ))
+  st=OK; [ "$ipf" -le "$INSTR_MAX" ] || { st=FAIL; fail=1; }
+  printf '  %-40s %8d    (limit %d)  %s\n' "host instructions per frame (callgrind)" "$ipf" "$INSTR_MAX" "$st"
+  summary+="$NAME: host instructions per frame $ipf (limit $INSTR_MAX) $st"$'\n'
+  CAPS="-DEMGSS_UKF_MAX_N=$NSTATE -DEMGSS_UKF_MAX_M=$NMEAS"
+  for OPT in Os O2; do
+  dir=$md-m4-$OPT
+  # a per-level flash limit (EMGSS_BUDGET_FLASH_MAX_8CH_OS, ..._O2) overrides the model's
+  lim_var=EMGSS_BUDGET_FLASH_MAX_${NAME^^}_${OPT^^}
+  FLASH_LIM=${!lim_var:-$FLASH_MAX}
+  echo "  -- Cortex-M4F, float, -$OPT, capacities n $NSTATE m $NMEAS ($dir) --"
+  # shellcheck disable=SC2086
   cmake -S . -B "$dir" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DCMAKE_C_FLAGS="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections -fdata-sections -fstack-usage" \
     -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
     -DEMGSS_WERROR=OFF >/dev/null
   cmake --build "$dir" -j2 --target emgss_core >/dev/null
   # A firmware-like main: the estimator object, its buffer and one frame of samples in RAM,
-  # the configuration const (flash). Every public call a device makes is referenced.
+  # the exported model const (flash). Every public call a device makes is referenced.
   cat >"$dir/fw_main.c" <<EOF
 #include "emgss/estimator.h"
-extern const emgss_est_cfg fw_cfg;
+extern const emgss_est_cfg *const fw_cfg;
 emgss_est fw_est;
 emgss_real fw_buf[$BUF_LEN];
 emgss_real fw_in[20 * $NCH];
 emgss_est_out fw_out;
 volatile emgss_real fw_sink;
 int main(void) {
-    if (emgss_est_init(&fw_est, &fw_cfg, fw_buf, $BUF_LEN) != EMGSS_OK) return 1;
+    if (emgss_est_init(&fw_est, fw_cfg, fw_buf, $BUF_LEN) != EMGSS_OK) return 1;
     for (;;) {
         emgss_est_process(&fw_est, fw_in, 20, &fw_out, 1);
         fw_sink = fw_out.angle_rad[0];
@@ -78,15 +105,19 @@ int main(void) {
     }
 }
 EOF
-  # The cfg lives in another translation unit so the compiler cannot fold it into main.
-  printf '#include "emgss/estimator.h"\nconst emgss_est_cfg fw_cfg = {EMGSS_EST_CFG_VERSION};\n' >"$dir/fw_cfg.c"
+  # The model lives in another translation unit so the compiler cannot fold it into main.
+  printf '#include "fw_model.h"\nconst emgss_est_cfg *const fw_cfg = &fw_model;\n' >"$dir/fw_cfg.c"
   AFL="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -$OPT -std=c11 -ffunction-sections -fdata-sections"
+  # shellcheck disable=SC2086
   arm-none-eabi-gcc $AFL -Iinclude -I"$dir/include" -c "$dir/fw_main.c" -o "$dir/fw_main.o"
-  arm-none-eabi-gcc $AFL -Iinclude -I"$dir/include" -c "$dir/fw_cfg.c" -o "$dir/fw_cfg.o"
+  # shellcheck disable=SC2086
+  arm-none-eabi-gcc $AFL -Iinclude -I"$dir/include" -I"$md" -c "$dir/fw_cfg.c" -o "$dir/fw_cfg.o"
+  # shellcheck disable=SC2086
   arm-none-eabi-gcc $AFL --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections \
     -Wl,-Map="$dir/fw.map" "$dir/fw_main.o" "$dir/fw_cfg.o" "$dir/libemgss_core.a" -lm -o "$dir/fw.elf"
   # sizes of the parts of the estimator object, as the target lays them out
   printf '#include "emgss/estimator.h"\nchar sz_est[sizeof(emgss_est)], sz_ukf[sizeof(emgss_ukf)], sz_dyn[sizeof(emgss_dyn_model)], sz_cfg[sizeof(emgss_est_cfg)];\n' >"$dir/fw_probe.c"
+  # shellcheck disable=SC2086
   arm-none-eabi-gcc $AFL -fcommon -Iinclude -I"$dir/include" -c "$dir/fw_probe.c" -o "$dir/fw_probe.o"
   arm-none-eabi-nm -S "$dir/fw_probe.o" | while read -r _ sz _ name; do
     printf '  sizeof %-33s %8d B\n' "$name" $((16#$sz)); done |
@@ -96,8 +127,8 @@ EOF
   # address-taken code (the UKF's f and h callbacks): non-call relocations to code symbols
   arm-none-eabi-objdump -r "$dir/libemgss_core.a" "$dir/fw_main.o" |
     awk '$2 ~ /^R_ARM_/ && $2 !~ /THM_CALL|THM_JUMP|ARM_CALL|ARM_JUMP/ {print $3}' | sed 's/^\.text\.//' | sort -u >"$dir/fw.taken"
-  flash_lim=FLASH_MAX_$OPT
-  python3 - "$dir" "$BUF_LEN" "${!flash_lim}" "$RAM_MAX" "$STACK_MAX" "$OPT" <<'PY' || fail=1
+  rc=0
+  out=$(python3 - "$dir" "$BUF_LEN" "$FLASH_LIM" "$RAM_MAX" "$STACK_MAX" "$OPT" <<'PY'
 import re, sys, glob, os
 d, buf_len, flash_max, ram_max, stack_max, opt = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
 bad = 0
@@ -105,6 +136,7 @@ bad = 0
 core = {"text": 0, "data": 0, "rodata": 0, "bss": 0}
 lib = {"text": 0, "data": 0}
 per_obj = {}
+model = 0
 cur = None
 for line in open(os.path.join(d, "fw.map")):
     if line.startswith("Discarded input sections"):
@@ -128,10 +160,13 @@ for line in open(os.path.join(d, "fw.map")):
         per_obj[o] = per_obj.get(o, 0) + (size if kind in ("text", "rodata", "data") else 0)
     elif ("libm" in src or "libc" in src or "libgcc" in src) and kind in ("text", "rodata", "data"):
         lib["text" if kind != "data" else "data"] += size
-flash = core["text"] + core["rodata"] + core["data"]
+    elif src.endswith("fw_cfg.o") and kind in ("rodata", "data"):
+        model += size
+code = core["text"] + core["rodata"] + core["data"]
+flash = code + model
 print("  emgss_core objects linked: " + ", ".join("%s %d" % (k.replace(".c.obj", ""), v) for k, v in sorted(per_obj.items(), key=lambda kv: -kv[1])))
-print("  %-40s %8d B  (limit %d)  %s" % ("flash: emgss_core .text+.rodata+.data", flash, flash_max, "OK" if flash <= flash_max else "FAIL"))
-print("  %-40s %8d B  (.text %d, .rodata %d, .data %d; .bss %d)" % ("", flash, core["text"], core["rodata"], core["data"], core["bss"]))
+print("  %-40s %8d B  (limit %d)  %s" % ("flash: emgss_core + model constant", flash, flash_max, "OK" if flash <= flash_max else "FAIL"))
+print("  %-40s %8d B  (code: .text %d, .rodata %d, .data %d; .bss %d) + model constant %d B" % ("", flash, core["text"], core["rodata"], core["data"], core["bss"], model))
 print("  %-40s %8d B  (not counted in the limit)" % ("flash: libc/libm/libgcc pulled in", lib["text"] + lib["data"]))
 if flash > flash_max: bad = 1
 # --- 2. RAM: the object and its buffer ---
@@ -237,7 +272,14 @@ else:
     print("  %-40s %8d  OK" % ("double: __aeabi_d* reachable", 0))
 sys.exit(bad)
 PY
+) || rc=1
+  [ $rc = 0 ] || fail=1
+  echo "$out"
+  summary+=$(printf '%s\n' "$out" | grep -E '^  (flash: emgss_core|RAM: sizeof|stack: worst|double: __aeabi)' |
+    awk -v p="$NAME -$OPT:" '{ sub(/^ +/, ""); print p, $0 }')$'\n'
+  done
 done
-echo "estimator 8 ch / 2 joints @ $FS Hz: n = $NSTATE states, m = $NMEAS measurements, buf_len = $BUF_LEN elements"
+echo "== summary =="
+printf '%s' "$summary"
 echo "check_budget: $(( $(date +%s) - t0 )) s, $([ $fail = 0 ] && echo 'all limits met' || echo 'LIMIT EXCEEDED')"
 exit $fail
