@@ -27,6 +27,13 @@
  * prior x0 (EMGSS_EVAL_INIT_PRIOR) or with the angle set to the measured frame angle and the
  * velocity and acceleration to 0 (EMGSS_EVAL_INIT_MEASURED).
  *
+ * The Table IV baselines (baselines.h: grnn, bpnn, narx) train on the same trials and frames
+ * as the calibrations (the training mask, and no frame the front end flags flat, saturated or
+ * non-finite), on the front end's per-frame log RMS, WC and MAV (raw input; the log of |row|
+ * for frame-rate input), standardised with the fold's training statistics; their seed is
+ * 1 + fold. NARX runs closed loop through each test block from the prior (the training mean
+ * angle, as x0) or the measured angle of its first frame (EMGSS_EVAL_INIT_MEASURED).
+ *
  * Scoring (emgss_eval_score_of): the estimate of every frame against the frame-mean measured
  * angle (emgss_calib_frame_angle); the first skip_start frames of a trial (the read-out's
  * history not yet full) and frames without a finite estimate or angle are not scored. RMSE
@@ -76,6 +83,9 @@ typedef enum emgss_eval_method {
     EMGSS_EVAL_UKF_IRL,   /**< the same with IRL (only when the trials' loads differ) */
     EMGSS_EVAL_RIDGE,     /**< ridge regression of the last 200 ms of log-features */
     EMGSS_EVAL_EMGSS,     /**< emgss's model (calib.h EMGSS defaults) */
+    EMGSS_EVAL_GRNN,      /**< Table IV baseline: GRNN (baselines.h), when opts.baselines */
+    EMGSS_EVAL_BPNN,      /**< Table IV baseline: BPNN, when opts.baselines */
+    EMGSS_EVAL_NARX,      /**< Table IV baseline: NARX-MLP run closed loop, when opts.baselines */
     EMGSS_EVAL_N_METHODS
 } emgss_eval_method;
 
@@ -92,6 +102,8 @@ typedef struct emgss_eval_opts {
     emgss_eval_split split;    /**< default EMGSS_EVAL_SPLIT_BLOCKS */
     emgss_eval_init init;      /**< default EMGSS_EVAL_INIT_PRIOR */
     int irl;                   /**< IRL of the ridge and emgss methods: -1 auto, 0 off, 1 on */
+    int baselines;             /**< 1 (default): also the Table IV baselines grnn, bpnn, narx;
+                                    0: not run (ran[] 0, no estimate) */
 } emgss_eval_opts;
 
 /** The guard and start-skip lengths of a protocol, in frames. */
@@ -163,11 +175,11 @@ typedef struct emgss_eval_block {
     double sensor_rmse_rad;    /**< RMSE of emgss's ridge read-out (sensor_rad) */
 } emgss_eval_block;
 
-/** Defaults: 5 folds, blocks, prior, IRL auto. */
+/** Defaults: 5 folds, blocks, prior, IRL auto, baselines on. */
 void emgss_eval_opts_default(emgss_eval_opts *opt);
 
-/** The method's name as printed ("mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss"); "?" when
- *  m is out of range. */
+/** The method's name as printed ("mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss", "grnn",
+ *  "bpnn", "narx"); "?" when m is out of range. */
 const char *emgss_eval_method_name(emgss_eval_method m);
 
 /** The guards for base (frame_len from emgss_eval_frame_len). */

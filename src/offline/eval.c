@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "emgss/baselines.h"
 #include "emgss/eval.h"
 
 #define EVAL_NAN ((double)NAN)
@@ -24,6 +25,12 @@ typedef struct eval_ctx {
     size_t n_trn;
     emgss_est_cfg *cfg;        /* the current calibration */
     emgss_est_out *out;        /* [max n_frames] one run's output */
+    uint8_t *trains;           /* [n] 1: the trial is among this fold's training trials */
+    unsigned n_x;              /* the baselines' features per frame */
+    double **feat;             /* [n][n_frames * n_x] the baselines' features (NULL: not run) */
+    uint8_t **clean;           /* [n][n_frames] 1: the front end flagged nothing */
+    uint8_t **buse;            /* [n][n_frames] the baselines' training frames in this fold */
+    double **yb;               /* [n][n_frames * nj] this fold's masked frame angle */
 } eval_ctx;
 
 emgss_status emgss_eval_frame_len(const emgss_est_cfg *cfg, size_t *frame_len)
@@ -96,7 +103,8 @@ static emgss_status alloc_work(eval_ctx *c)
     c->masked = calloc(c->n, sizeof *c->masked);
     c->trn = calloc(c->n, sizeof *c->trn);
     c->cfg = malloc(sizeof *c->cfg);
-    if (!c->lo || !c->hi || !c->use || !c->masked || !c->trn || !c->cfg) return EMGSS_ENOMEM;
+    c->trains = calloc(c->n, 1);
+    if (!c->lo || !c->hi || !c->use || !c->masked || !c->trn || !c->cfg || !c->trains) return EMGSS_ENOMEM;
     for (size_t i = 0; i < c->n; i++) {
         const size_t nf = c->res->trial[i].n_frames, ns = c->t[i].n_samples * c->nj;
         if (nf > max_nf) max_nf = nf;
@@ -113,8 +121,13 @@ static void free_work(eval_ctx *c)
     for (size_t i = 0; i < c->n; i++) {
         if (c->use) free(c->use[i]);
         if (c->masked) free(c->masked[i]);
+        if (c->feat) free(c->feat[i]);
+        if (c->clean) free(c->clean[i]);
+        if (c->buse) free(c->buse[i]);
+        if (c->yb) free(c->yb[i]);
     }
     free(c->lo); free(c->hi); free(c->use); free(c->masked); free(c->trn); free(c->cfg); free(c->out);
+    free(c->trains); free(c->feat); free(c->clean); free(c->buse); free(c->yb);
 }
 
 /* Fold f: the test blocks, the training masks, the masked angles and the trials that train
@@ -131,7 +144,8 @@ static void fold_setup(eval_ctx *c, unsigned f)
         emgss_eval_train_mask(nf, c->lo[i], c->hi[i], &c->res->guard, c->use[i]);
         size_t cnt = 0;
         for (size_t k = 0; k < nf; k++) cnt += c->use[i][k];
-        if ((double)cnt * c->base->frame_s < 2.0) continue;
+        c->trains[i] = (double)cnt * c->base->frame_s >= 2.0;
+        if (!c->trains[i]) continue;
         emgss_calib_trial *ct = &c->trn[c->n_trn++];
         ct->emg = c->t[i].emg;
         ct->n_samples = ns;
@@ -272,16 +286,136 @@ static emgss_status run_method(eval_ctx *c, emgss_eval_method m)
     return EMGSS_OK;
 }
 
+/* The baselines' features (baselines.h) of every trial, once per run: the front end's log
+ * RMS, WC (n_feat 2) and MAV per channel (raw input), or the log of |row| (frame-rate input);
+ * clean[i][k] = 0 where the front end flagged the frame. */
+static emgss_status bl_features(eval_ctx *c)
+{
+    const emgss_est_cfg *b = c->base;
+    const int raw = b->input == EMGSS_EST_RAW;
+    const unsigned per = raw ? (b->n_feat > 1 ? 3u : 2u) : 1u;
+    c->n_x = b->n_ch * per;
+    c->feat = calloc(c->n, sizeof *c->feat);
+    c->clean = calloc(c->n, sizeof *c->clean);
+    c->buse = calloc(c->n, sizeof *c->buse);
+    c->yb = calloc(c->n, sizeof *c->yb);
+    emgss_est_cfg *fc = malloc(sizeof *fc);
+    emgss_est *fe = malloc(sizeof *fe);
+    emgss_est_feat *ft = NULL;
+    emgss_real *buf = NULL;
+    emgss_status st = EMGSS_ENOMEM;
+    size_t max_nf = 1;
+    for (size_t i = 0; i < c->n; i++) if (c->res->trial[i].n_frames > max_nf) max_nf = c->res->trial[i].n_frames;
+    if (!c->feat || !c->clean || !c->buse || !c->yb || !fc || !fe) goto out;
+    *fc = *b;   /* a model-free, open-loop front end, as calibration's */
+    fc->ridge.n_lags = 0;
+    fc->open_loop = 1;
+    const size_t bl = emgss_est_buf_len(fc);
+    buf = malloc((bl ? bl : 1) * sizeof *buf);
+    ft = malloc(max_nf * sizeof *ft);
+    if (!buf || !ft) goto out;
+    if ((st = emgss_est_init(fe, fc, buf, bl)) != EMGSS_OK) goto out;
+    for (size_t i = 0; i < c->n && st == EMGSS_OK; i++) {
+        const size_t nf = c->res->trial[i].n_frames;
+        c->feat[i] = malloc((nf ? nf : 1) * c->n_x * sizeof *c->feat[i]);
+        c->clean[i] = malloc(nf ? nf : 1);
+        c->buse[i] = malloc(nf ? nf : 1);
+        c->yb[i] = malloc((nf ? nf : 1) * c->nj * sizeof *c->yb[i]);
+        if (!c->feat[i] || !c->clean[i] || !c->buse[i] || !c->yb[i]) { st = EMGSS_ENOMEM; break; }
+        size_t got = nf;
+        if (raw) {
+            emgss_est_reset(fe);
+            got = emgss_est_features(fe, c->t[i].emg, nf * c->fl, ft, nf);
+        }
+        for (size_t k = 0; k < nf; k++) {
+            double *x = c->feat[i] + k * c->n_x;
+            c->clean[i][k] = (uint8_t)(k < got && (!raw || !(ft[k].flat | ft[k].saturated | ft[k].nonfinite)));
+            for (unsigned ch = 0; ch < b->n_ch; ch++) {
+                double v[3];
+                if (raw && k < got) {
+                    v[0] = (double)ft[k].rms[ch];
+                    v[1] = per == 3 ? (double)ft[k].wc[ch] : (double)ft[k].mav[ch];
+                    v[2] = (double)ft[k].mav[ch];
+                } else {
+                    v[0] = raw ? EVAL_NAN : fabs((double)c->t[i].emg[k * b->n_ch + ch]);
+                }
+                for (unsigned f = 0; f < per; f++) x[ch * per + f] = log(v[f] > 1e-6 ? v[f] : 1e-6);
+                if (!isfinite(v[0])) c->clean[i][k] = 0;
+            }
+        }
+    }
+out:
+    free(ft);
+    free(buf);
+    free(fe);
+    free(fc);
+    return st;
+}
+
+/* This fold's baseline data: the masked frame angle and the training frames (the mask and
+ * clean). */
+static void bl_fold(eval_ctx *c)
+{
+    for (size_t i = 0; i < c->n; i++) {
+        const size_t nf = c->res->trial[i].n_frames;
+        emgss_calib_frame_angle(c->masked[i], nf * c->fl, c->nj, c->fl, c->yb[i]);
+        for (size_t k = 0; k < nf; k++) c->buse[i][k] = (uint8_t)(c->use[i][k] && c->clean[i][k]);
+    }
+}
+
+/* A Table IV baseline in fold f: trained on the fold's training trials, run on its test
+ * blocks (NARX closed loop from the prior or the measured first angle). */
+static emgss_status run_baseline(eval_ctx *c, emgss_eval_method m, unsigned f, emgss_eval_fold_info *info)
+{
+    const emgss_bl_kind kind = m == EMGSS_EVAL_GRNN ? EMGSS_BL_GRNN : m == EMGSS_EVAL_BPNN ? EMGSS_BL_BPNN : EMGSS_BL_NARX;
+    const unsigned nj = c->nj;
+    emgss_bl_cfg cfg;
+    emgss_bl_cfg_default(&cfg, kind);
+    cfg.seed = 1u + f;
+    emgss_bl_seq *sq = malloc(c->n * sizeof *sq);
+    if (!sq) return EMGSS_ENOMEM;
+    size_t ns = 0;
+    for (size_t i = 0; i < c->n; i++) {
+        if (!c->trains[i]) continue;
+        sq[ns].x = c->feat[i];
+        sq[ns].y = c->yb[i];
+        sq[ns].use = c->buse[i];
+        sq[ns++].n_frames = c->res->trial[i].n_frames;
+    }
+    emgss_bl_model mod;
+    emgss_status st = emgss_bl_fit(&cfg, sq, ns, c->n_x, nj, &mod);
+    if (st != EMGSS_OK && st != EMGSS_ENOMEM)
+        info->why = kind == EMGSS_BL_GRNN ? "grnn: fewer than 20 training rows, or no inner CV block with references"
+                                          : "bpnn/narx: fewer than 20 training rows, or non-finite weights";
+    for (size_t i = 0; i < c->n && st == EMGSS_OK; i++) {
+        if (c->lo[i] == c->hi[i]) continue;
+        emgss_eval_trial_result *tr = &c->res->trial[i];
+        double y0[EMGSS_EST_MAX_JOINTS];
+        for (unsigned j = 0; j < nj; j++) {
+            const double a = tr->angle_rad[c->lo[i] * nj + j];
+            y0[j] = tr->pred_rad[EMGSS_EVAL_MEAN][c->lo[i] * nj + j];   /* the training prior */
+            if (c->opt->init == EMGSS_EVAL_INIT_MEASURED && isfinite(a)) y0[j] = a;
+        }
+        emgss_bl_seq s = {c->feat[i], NULL, NULL, tr->n_frames};
+        st = emgss_bl_predict(&mod, &s, c->lo[i], c->hi[i], y0, tr->pred_rad[m] + c->lo[i] * nj);
+    }
+    if (st == EMGSS_OK || st == EMGSS_ENOMEM) emgss_bl_free(&mod);
+    free(sq);
+    return st;
+}
+
 /* One fold: masks, mean, then every calibrated method in order (ukf before hmm, which runs
  * ukf's model open loop). A method that fails is recorded in fold_info and loses only this
  * fold (its estimates here NaN); out of memory ends the run. *n_ok counts the methods run. */
 static emgss_status run_fold(eval_ctx *c, unsigned f, size_t *n_ok, emgss_status *first)
 {
-    static const emgss_eval_method order[] = {EMGSS_EVAL_UKF, EMGSS_EVAL_HMM, EMGSS_EVAL_UKF_IRL, EMGSS_EVAL_RIDGE,
-                                              EMGSS_EVAL_EMGSS};
+    static const emgss_eval_method order[] = {EMGSS_EVAL_UKF,   EMGSS_EVAL_HMM,  EMGSS_EVAL_UKF_IRL,
+                                              EMGSS_EVAL_RIDGE, EMGSS_EVAL_EMGSS, EMGSS_EVAL_GRNN,
+                                              EMGSS_EVAL_BPNN,  EMGSS_EVAL_NARX};
     emgss_status st_ukf = EMGSS_OK;
     fold_setup(c, f);
     fold_mean(c, f);
+    if (c->feat) bl_fold(c);
     for (size_t r = 0; r < sizeof order / sizeof order[0]; r++) {
         const emgss_eval_method m = order[r];
         if (!c->res->ran[m]) continue;
@@ -293,6 +427,8 @@ static emgss_status run_fold(eval_ctx *c, unsigned f, size_t *n_ok, emgss_status
         } else if (m == EMGSS_EVAL_HMM && st_ukf != EMGSS_OK) {
             st = st_ukf;
             info->why = "hmm: ukf's calibration failed";
+        } else if (m >= EMGSS_EVAL_GRNN) {
+            st = run_baseline(c, m, f, info);
         } else {
             st = calibrate(c, m, info);
             if (m == EMGSS_EVAL_UKF) st_ukf = st;
@@ -356,8 +492,10 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
     for (size_t i = 1; i < n_trials; i++)
         if (fabs(trials[i].load_kg - trials[0].load_kg) > 1e-9) res->loads_differ = 1;
     for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) res->ran[m] = m != EMGSS_EVAL_UKF_IRL || res->loads_differ;
+    for (int m = EMGSS_EVAL_GRNN; m < EMGSS_EVAL_N_METHODS; m++) res->ran[m] = opt->baselines != 0;
     st = alloc_trials(&c);
     if (st == EMGSS_OK) st = alloc_work(&c);
+    if (st == EMGSS_OK && opt->baselines) st = bl_features(&c);
     size_t n_ok = 0;
     emgss_status first = EMGSS_OK;
     for (unsigned f = 0; f < c.K && st == EMGSS_OK; f++) st = run_fold(&c, f, &n_ok, &first);

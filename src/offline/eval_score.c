@@ -13,11 +13,13 @@ void emgss_eval_opts_default(emgss_eval_opts *opt)
     opt->split = EMGSS_EVAL_SPLIT_BLOCKS;
     opt->init = EMGSS_EVAL_INIT_PRIOR;
     opt->irl = -1;
+    opt->baselines = 1;
 }
 
 const char *emgss_eval_method_name(emgss_eval_method m)
 {
-    static const char *const name[EMGSS_EVAL_N_METHODS] = {"mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss"};
+    static const char *const name[EMGSS_EVAL_N_METHODS] = {"mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss",
+                                                                  "grnn", "bpnn", "narx"};
     return (unsigned)m < EMGSS_EVAL_N_METHODS ? name[m] : "?";
 }
 

@@ -331,7 +331,7 @@ static void test_fold_failure(void)
     XT_EQ_INT(res.failed_fold, 1);
     XT_EQ_INT(res.failed_method, EMGSS_EVAL_UKF);
     XT_EQ_INT(res.n_failed, 4); /* ukf, hmm, ridge, emgss (no ukf_irl: one load) */
-    for (int m = EMGSS_EVAL_HMM; m < EMGSS_EVAL_N_METHODS; m++) {
+    for (int m = EMGSS_EVAL_HMM; m <= EMGSS_EVAL_EMGSS; m++) {   /* the calibrated methods */
         if (!res.ran[m]) continue;
         const emgss_eval_fold_info *f0 = &res.fold_info[m], *f1 = &res.fold_info[EMGSS_EVAL_N_METHODS + m];
         XT_CHECK(f0->status != EMGSS_OK && f0->why != NULL);
@@ -344,8 +344,13 @@ static void test_fold_failure(void)
     XT_EQ_INT(res.fold_info[EMGSS_EVAL_UKF].status, EMGSS_EINVAL);
     XT_CHECK(strstr(res.fold_info[EMGSS_EVAL_EMGSS].why, "zero in every trial") != NULL);
     XT_EQ_INT(res.fold_info[EMGSS_EVAL_EMGSS].why_index, 0);
-    /* the mean baseline does not calibrate: scored everywhere */
+    /* the mean baseline does not calibrate: scored everywhere; nor do the Table IV baselines
+     * (a silent channel is a constant feature, standardised away) */
     XT_CHECK(res.trial[0].score[EMGSS_EVAL_MEAN][0].n > 100);
+    for (int m = EMGSS_EVAL_GRNN; m < EMGSS_EVAL_N_METHODS; m++) {
+        XT_CHECK(res.ran[m] && res.fold_info[m].status == EMGSS_OK);
+        XT_CHECK(res.trial[0].score[m][0].n > 100 && isfinite(res.trial[0].score[m][0].rmse_rad));
+    }
     emgss_eval_free(&res);
     for (int i = 0; i < 3; i++) { free(s[i].emg); free(s[i].angle); }
 }
