@@ -65,7 +65,7 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   cc -std=c11 -O2 -ffp-contract=off -I"$Q" -I"$md" -Iinclude -I"$host/include" "$Q/qemu_main.c" "$md/fw_trial.c" \
     "$host/libemgss_core.a" -lm -o "$md/fw_host"
   valgrind --tool=callgrind --toggle-collect=emgss_est_process --callgrind-out-file="$md/callgrind.out" \
-    "$md/fw_host" >"$md/host.out" 2>"$md/callgrind.log"
+    "$md/fw_host" --clean >"$md/host.out" 2>"$md/callgrind.log"
   frames=$(grep -c '^F ' "$md/host.out")
   ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$md/callgrind.out")
   ipf=$(( ir / frames ))

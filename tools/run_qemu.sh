@@ -98,7 +98,7 @@ awk -v f="$frames" -v s="$sum" -v m="$mx" -v ct="$cal_ticks" -v ci="$cal_insn" -
 echo "target stack below main (high-water mark of a fill pattern): emgss_est_init $st_init B, the frame loop (emgss_est_process + output) $st_run B"
 if command -v valgrind >/dev/null; then
   valgrind --tool=callgrind --toggle-collect=emgss_est_process --callgrind-out-file="$W/callgrind.out" \
-    "$W/fw_host" >/dev/null 2>"$W/callgrind.log"
+    "$W/fw_host" --clean >/dev/null 2>"$W/callgrind.log"
   ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$W/callgrind.out")
   awk -v ir="$ir" -v f="$frames" 'BEGIN { printf "host x86-64 (callgrind, float, -O2 library): %.0f instructions per frame inside emgss_est_process\n", ir / f }'
 else

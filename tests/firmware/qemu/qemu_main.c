@@ -3,10 +3,13 @@
  * Cortex-M4F (mps2-an386 under QEMU, -DFW_TARGET: output through semihosting, SysTick counts
  * per frame) and for the host against the float build (same model header, same trial; given
  * the target's output file it compares frame by frame). Output, one line per frame:
- *   F <frame> <angle_rad of each joint as the 8 hex digits of its float bits>
+ *   F <frame> <flags> <ch_in_use> <angle_rad, vel_rad_s of each joint: the 8 hex digits of
+ *     their float bits>    (the trial as recorded; timed on the target)
+ *   G ...                  (the same with channel health on and faults injected: fault_frame)
  * then (target) "T <frames> <sum of SysTick ticks> <max ticks> <calibration ticks> <calibration
  * instructions>" and "S <stack bytes below main's frame in emgss_est_init> <the same in the
  * frame loop: emgss_est_process and the output>". */
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 #include "emgss/estimator.h"
@@ -49,12 +52,12 @@ static uint32_t float_bits(emgss_real x)
     return b;
 }
 
-/* "F <frame> <flags> <ch_in_use> <angle_rad...> <vel_rad_s...>" (hex: the flag words, then
- * the floats' bits) into line (>= 40 + 18 joints bytes), NUL-terminated. */
-static void frame_line(char *line, const emgss_est_out *o)
+/* "<pass> <frame> <flags> <ch_in_use> <angle_rad...> <vel_rad_s...>" (hex: the flag words,
+ * then the floats' bits) into line (>= 40 + 18 joints bytes), NUL-terminated. */
+static void frame_line(char *line, char pass, const emgss_est_out *o)
 {
     char *p = line;
-    *p++ = 'F'; *p++ = ' ';
+    *p++ = pass; *p++ = ' ';
     p = put_u(p, (unsigned long)o->frame);
     p = put_hex(p, o->flags);
     p = put_hex(p, o->ch_in_use);
@@ -63,6 +66,35 @@ static void frame_line(char *line, const emgss_est_out *o)
     *p++ = '\n';
     *p = '\0';
 }
+
+/* The second pass ('G' lines): the model with channel health on (flat_rms 0.002 mV, sat_abs
+ * 1 mV: the trial's larger channels reach it) over the trial with faults injected: NaN on
+ * channel 0 in frames 100-104, channel 1 at 0 (flat) in frames 200-259, +Inf on channel 3
+ * once in frame 300. The fault paths run on both sides and must agree. */
+static emgss_est_cfg fault_cfg;
+static emgss_real frame_in[FW_MODEL_FRAME_LEN * FW_TRIAL_CH];
+
+static int fault_init(void)
+{
+    fault_cfg = fw_model;
+    fault_cfg.flat_rms = EMGSS_R(0.002);
+    fault_cfg.sat_abs = EMGSS_R(1.0);
+    return emgss_est_init(&est, &fault_cfg, est_buf, FW_MODEL_BUF_LEN) == EMGSS_OK ? 0 : -1;
+}
+
+static const emgss_real *fault_frame(size_t f)
+{
+    memcpy(frame_in, fw_trial + f * FW_MODEL_FRAME_LEN * FW_TRIAL_CH, sizeof frame_in);
+    for (size_t i = 0; i < FW_MODEL_FRAME_LEN; i++) {
+        emgss_real *row = frame_in + i * FW_TRIAL_CH;
+        if (f >= 100 && f < 105) row[0] = (emgss_real)NAN;
+        if (f >= 200 && f < 260 && FW_TRIAL_CH > 1) row[1] = EMGSS_R(0.0);
+        if (f == 300 && i == 3 && FW_TRIAL_CH > 3) row[3] = (emgss_real)INFINITY;
+    }
+    return frame_in;
+}
+
+#define N_FRAMES (FW_TRIAL_ROWS / FW_MODEL_FRAME_LEN)
 
 #ifdef FW_TARGET
 #include "semihost.h"
@@ -111,7 +143,7 @@ int main(void)
         size_t n = emgss_est_process(&est, fw_trial + r * FW_TRIAL_CH, FW_MODEL_FRAME_LEN, out, 2);
         uint32_t dt = ticks(t0, SYST_CVR);
         for (size_t k = 0; k < n; k++) {
-            frame_line(line, &out[k]);
+            frame_line(line, 'F', &out[k]);
             semi_puts(line);
         }
         frames += n;
@@ -119,6 +151,17 @@ int main(void)
         if (dt > mx) mx = dt;
     }
     run_stack = stack_used_bytes() - base;
+    if (fault_init() != 0) {
+        semi_puts("init refused the model with channel health on\n");
+        return 2;
+    }
+    for (size_t fr = 0; fr < N_FRAMES; fr++) {
+        size_t n = emgss_est_process(&est, fault_frame(fr), FW_MODEL_FRAME_LEN, out, 2);
+        for (size_t k = 0; k < n; k++) {
+            frame_line(line, 'G', &out[k]);
+            semi_puts(line);
+        }
+    }
     p = line;
     *p++ = 'T'; *p++ = ' ';
     p = put_u(p, frames); *p++ = ' ';
@@ -174,8 +217,8 @@ static int compare_line(const char *h, const char *t, double tol, double *worst,
     return bad;
 }
 
-/* Without arguments: prints the frames. With the target's output file and a tolerance in rad:
- * compares every frame's angles, prints the largest difference, fails beyond the tolerance
+/* Without arguments: prints the frames of both passes; with --clean, of the first only. With the target's output file and a
+ * tolerance in rad: compares every frame's angles, prints the largest difference, fails beyond the tolerance
  * or when the frame counts differ. */
 int main(int argc, char **argv)
 {
@@ -184,29 +227,36 @@ int main(int argc, char **argv)
     unsigned long frames = 0, same = 0;
     double tol = argc > 2 ? strtod(argv[2], NULL) : 0.0, worst = 0.0, worst_vel = 0.0;
     emgss_est_out out[2];
-    int bad = 0;
-    if (argc > 1 && !(f = fopen(argv[1], "r"))) { perror(argv[1]); return 2; }
+    int bad = 0, passes = 2;
+    if (argc > 1 && !strcmp(argv[1], "--clean")) passes = 1; /* the first pass only (callgrind) */
+    else if (argc > 1 && !(f = fopen(argv[1], "r"))) { perror(argv[1]); return 2; }
     if (emgss_est_init(&est, &fw_model, est_buf, FW_MODEL_BUF_LEN) != EMGSS_OK) {
         fputs("init refused the model\n", stderr);
         return 2;
     }
-    for (size_t r = 0; r + FW_MODEL_FRAME_LEN <= FW_TRIAL_ROWS; r += FW_MODEL_FRAME_LEN) {
-        size_t n = emgss_est_process(&est, fw_trial + r * FW_TRIAL_CH, FW_MODEL_FRAME_LEN, out, 2);
-        for (size_t k = 0; k < n; k++, frames++) {
-            frame_line(line, &out[k]);
-            if (!f) { fputs(line, stdout); continue; }
-            do {
-                if (!fgets(tl, sizeof tl, f)) { fprintf(stderr, "target output ends at frame %lu\n", frames); return 1; }
-            } while (tl[0] != 'F');
-            if (!strcmp(tl, line)) { same++; continue; }
-            if (compare_line(line, tl, tol, &worst, &worst_vel)) {
-                if (!bad) fprintf(stderr, "first difference beyond the tolerance:\n host   %s target %s", line, tl);
-                bad = 1;
+    for (int pass = 0; pass < passes; pass++) {
+        char want = pass ? 'G' : 'F';
+        if (pass && fault_init() != 0) { fputs("init refused the model with channel health on\n", stderr); return 2; }
+        for (size_t fr = 0; fr < N_FRAMES; fr++) {
+            const emgss_real *in = pass ? fault_frame(fr) : fw_trial + fr * FW_MODEL_FRAME_LEN * FW_TRIAL_CH;
+            size_t n = emgss_est_process(&est, in, FW_MODEL_FRAME_LEN, out, 2);
+            for (size_t k = 0; k < n; k++, frames++) {
+                frame_line(line, want, &out[k]);
+                if (!f) { fputs(line, stdout); continue; }
+                do {
+                    if (!fgets(tl, sizeof tl, f)) { fprintf(stderr, "target output ends at %c frame %lu\n", want, frames); return 1; }
+                } while (tl[0] != want);
+                if (!strcmp(tl, line)) { same++; continue; }
+                if (compare_line(line, tl, tol, &worst, &worst_vel)) {
+                    if (!bad) fprintf(stderr, "first difference beyond the tolerance:\n host   %s target %s", line, tl);
+                    bad = 1;
+                }
             }
         }
     }
     if (!f) return 0;
-    while (fgets(tl, sizeof tl, f)) if (tl[0] == 'F') { fputs("target output has extra frames\n", stderr); bad = 1; }
+    while (fgets(tl, sizeof tl, f))
+        if (tl[0] == 'F' || tl[0] == 'G') { fputs("target output has extra frames\n", stderr); bad = 1; }
     fclose(f);
     printf("compare: %lu frames, %lu bit-identical, max |angle difference| %.3g rad (tolerance %.3g rad), "
            "max |velocity difference| %.3g rad/s (tolerance %.3g rad/s), flags and channels in use equal: %s\n",
