@@ -27,6 +27,13 @@
  * prior x0 (EMGSS_EVAL_INIT_PRIOR) or with the angle set to the measured frame angle and the
  * velocity and acceleration to 0 (EMGSS_EVAL_INIT_MEASURED).
  *
+ * The Table IV baselines (baselines.h: grnn, bpnn, narx) train on the same trials and frames
+ * as the calibrations (the training mask, and no frame the front end flags flat, saturated or
+ * non-finite), on the front end's per-frame log RMS, WC and MAV (raw input; the log of |row|
+ * for frame-rate input), standardised with the fold's training statistics; their seed is
+ * 1 + fold. NARX runs closed loop through each test block from the prior (the training mean
+ * angle, as x0) or the measured angle of its first frame (EMGSS_EVAL_INIT_MEASURED).
+ *
  * Scoring (emgss_eval_score_of): the estimate of every frame against the frame-mean measured
  * angle (emgss_calib_frame_angle); the first skip_start frames of a trial (the read-out's
  * history not yet full) and frames without a finite estimate or angle are not scored. RMSE
@@ -76,6 +83,9 @@ typedef enum emgss_eval_method {
     EMGSS_EVAL_UKF_IRL,   /**< the same with IRL (only when the trials' loads differ) */
     EMGSS_EVAL_RIDGE,     /**< ridge regression of the last 200 ms of log-features */
     EMGSS_EVAL_EMGSS,     /**< emgss's model (calib.h EMGSS defaults) */
+    EMGSS_EVAL_GRNN,      /**< Table IV baseline: GRNN (baselines.h), when opts.baselines */
+    EMGSS_EVAL_BPNN,      /**< Table IV baseline: BPNN, when opts.baselines */
+    EMGSS_EVAL_NARX,      /**< Table IV baseline: NARX-MLP run closed loop, when opts.baselines */
     EMGSS_EVAL_N_METHODS
 } emgss_eval_method;
 
@@ -92,6 +102,8 @@ typedef struct emgss_eval_opts {
     emgss_eval_split split;    /**< default EMGSS_EVAL_SPLIT_BLOCKS */
     emgss_eval_init init;      /**< default EMGSS_EVAL_INIT_PRIOR */
     int irl;                   /**< IRL of the ridge and emgss methods: -1 auto, 0 off, 1 on */
+    int baselines;             /**< 1 (default): also the Table IV baselines grnn, bpnn, narx;
+                                    0: not run (ran[] 0, no estimate) */
 } emgss_eval_opts;
 
 /** The guard and start-skip lengths of a protocol, in frames. */
@@ -101,10 +113,18 @@ typedef struct emgss_eval_guard {
     size_t skip_start; /**< frames not scored at the start of each trial */
 } emgss_eval_guard;
 
-/** RMSE (rad) and Pearson CC over n scored frames (NaN when n < 2; CC NaN for a constant). */
+/** RMSE (rad) and Pearson CC over n scored frames (NaN when n < 2; CC NaN for a constant);
+ *  for a method with a per-frame variance (emgss_eval_var_score_of) the calibration of its sd
+ *  over the n_var scored frames that have one (all NaN, n_var 0, for the others). */
 typedef struct emgss_eval_score {
     double rmse_rad, cc;
     size_t n;
+    double coverage_1sd;       /**< share (0..1) of frames with |estimate - measured| <= sd */
+    double coverage_2sd;       /**< ... <= 2 sd */
+    double rms_sd_rad;         /**< sqrt(mean variance), rad */
+    double nll;                /**< mean Gaussian negative log-likelihood per frame, of the
+                                    measured angle in rad: 0.5 ln(2 pi var) + 0.5 e^2 / var */
+    size_t n_var;              /**< frames of the four above */
 } emgss_eval_score;
 
 /** Per trial. Arrays are [n_frames * n_joints] unless said; NaN where there is nothing. */
@@ -113,11 +133,11 @@ typedef struct emgss_eval_trial_result {
     double *angle_rad;                        /**< the reference: frame-mean measured angle */
     uint8_t *scored;                          /**< [n_frames] 1 = at or after skip_start */
     double *pred_rad[EMGSS_EVAL_N_METHODS];   /**< every method's estimate in its test frames */
-    double *var_rad2[EMGSS_EVAL_N_METHODS];   /**< the estimator's angle variance (est_out
-                                                   angle_var, rad^2) in the test frames of hmm,
-                                                   ukf, ukf_irl and emgss; NULL for mean and
-                                                   ridge (no variance) */
     double *sensor_rad;                       /**< emgss's own fused ridge read-out */
+    double *var_rad2[EMGSS_EVAL_N_METHODS];   /**< the estimate's per-frame angle variance
+                                                   (emgss_est_out.angle_var, rad^2) of the
+                                                   methods that have one (ukf, ukf_irl, emgss;
+                                                   emgss_eval_has_var), else NULL */
     emgss_eval_score score[EMGSS_EVAL_N_METHODS][EMGSS_EST_MAX_JOINTS];
 } emgss_eval_trial_result;
 
@@ -167,11 +187,11 @@ typedef struct emgss_eval_block {
     double sensor_rmse_rad;    /**< RMSE of emgss's ridge read-out (sensor_rad) */
 } emgss_eval_block;
 
-/** Defaults: 5 folds, blocks, prior, IRL auto. */
+/** Defaults: 5 folds, blocks, prior, IRL auto, baselines on. */
 void emgss_eval_opts_default(emgss_eval_opts *opt);
 
-/** The method's name as printed ("mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss"); "?" when
- *  m is out of range. */
+/** The method's name as printed ("mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss", "grnn",
+ *  "bpnn", "narx"); "?" when m is out of range. */
 const char *emgss_eval_method_name(emgss_eval_method m);
 
 /** The guards for base (frame_len from emgss_eval_frame_len). */
@@ -196,6 +216,16 @@ void emgss_eval_train_mask(size_t n_frames, size_t lo, size_t hi, const emgss_ev
  *  == 0 or a non-finite pred or ref are skipped. */
 emgss_eval_score emgss_eval_score_of(const double *pred, const double *ref, const uint8_t *scored, size_t n_frames,
                                      unsigned n_joints, unsigned joint);
+
+/** Add the variance scores of one joint to *s (its coverage_1sd .. n_var): over the frames
+ *  emgss_eval_score_of scores that also have a finite variance var[k * n_joints + joint] >= 0
+ *  (rad^2; var NULL: none); a frame of variance 0 is inside only when its error is 0 and makes
+ *  nll infinite. All four NaN and n_var 0 when no frame has a variance. */
+void emgss_eval_var_score_of(const double *pred, const double *var, const double *ref, const uint8_t *scored,
+                             size_t n_frames, unsigned n_joints, unsigned joint, emgss_eval_score *s);
+
+/** 1 when method m reports a per-frame variance (ukf, ukf_irl, emgss), else 0. */
+int emgss_eval_has_var(emgss_eval_method m);
 
 /** Mean and sample SD of the finite values of v[n] (mean NaN when none; SD 0 for fewer than 2). */
 void emgss_eval_mean_sd(const double *v, size_t n, double *mean, double *sd);
