@@ -50,15 +50,16 @@ E=$HOST/emgss
 "$E" export-c "$W/fw.model" --real float --name fw_model -o "$W/fw_model.h"
 # the recorded trial: another simulated session (seed 4), its EMG columns in flash
 "$E" simulate --joint "$JOINT" --fs "$FS" --duration "$TRIAL_S" --seed 4 -o "$W/trial.csv"
-NCH=$(sed -n 's/^#define FW_MODEL_N_CH \([0-9]*\)u$/\1/p' "$W/fw_model.h")
+hv() { sed -n "s/^#define FW_MODEL_$1 \([0-9]*\)u\$/\1/p" "$W/fw_model.h"; }
+NCH=$(hv N_CH); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS)
 cc -std=c11 -O2 -Wall -Wextra -Werror "$Q/csv2c.c" -o "$W/csv2c"
 "$W/csv2c" "$W/trial.csv" 1 "$NCH" 1000000 "$W/fw_trial.c" "$W/fw_trial.h"
 
-# ---- the firmware image ----
+# ---- the firmware image (the library at the capacities the header asks for) ----
 M4=$W/m4-$OPT
 cmake -S . -B "$M4" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF \
-  -DEMGSS_BUILD_BENCH=OFF >/dev/null
+  -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DEMGSS_UKF_MAX_N="$NSTATE" -DEMGSS_UKF_MAX_M="$NMEAS" \
+  -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF >/dev/null
 cmake --build "$M4" -j2 --target emgss_core >/dev/null
 AFL="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -$OPT -std=c11 -ffp-contract=off -ffunction-sections -fdata-sections -Wall -Wextra -Werror"
 INC="-I$Q -I$W -Iinclude -I$M4/include"
@@ -100,7 +101,7 @@ if command -v valgrind >/dev/null; then
   valgrind --tool=callgrind --toggle-collect=emgss_est_process --callgrind-out-file="$W/callgrind.out" \
     "$W/fw_host" --clean >/dev/null 2>"$W/callgrind.log"
   ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$W/callgrind.out")
-  awk -v ir="$ir" -v f="$frames" 'BEGIN { printf "host x86-64 (callgrind, float, -O2 library): %.0f instructions per frame inside emgss_est_process\n", ir / f }'
+  awk -v ir="$ir" -v f="$frames" 'BEGIN { printf "host x86-64 (callgrind, float build, Release): %.0f instructions per frame inside emgss_est_process\n", ir / f }'
 else
   echo "host instructions: valgrind missing, skipped"
 fi
