@@ -79,7 +79,7 @@ static void setup(stage_ctx *c, const bench_session *train, const bench_session 
     c->est_buf = malloc(bl * sizeof *c->est_buf);
     if (!c->est_buf || emgss_est_init(&c->est, &c->cfg, c->est_buf, bl) != EMGSS_OK) exit(1);
     c->fl = c->est.frame_len;
-    emgss_sos_cfg sc = {c->est.bp_coef, c->est.bp.n_sec, (uint16_t)c->nch};
+    emgss_sos_cfg sc = {c->est.bp.coef, c->est.bp.n_sec, (uint16_t)c->nch};
     if (emgss_sos_init(&c->sos, &sc, c->sos_state, EMGSS_ARRAY_LEN(c->sos_state)) != EMGSS_OK) exit(1);
     emgss_rms_cfg rc;
     emgss_rms_cfg_default(&rc);

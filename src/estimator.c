@@ -307,6 +307,16 @@ EMGSS_COLD static emgss_status check_raw(const emgss_est_cfg *c, emgss_est_cfg_e
         if (!(isfinite(c->bp_hi_hz) && hi > c->bp_lo_hz))
             return bad(err, EMGSS_EINVAL, "bp_hi_hz", -1, -1, "not above bp_lo_hz (after the pull to 0.45 fs_hz)");
     }
+    if (c->bp_n_sec && c->bp_n_sec != EMGSS_BUTTER_N_SEC(c->bp_order, EMGSS_BAND_PASS))
+        return bad(err, EMGSS_EINVAL, "bp_n_sec", -1, -1, "not 0 or the sections of bp_order (EMGSS_BUTTER_N_SEC)");
+    if (c->notch_designed > 1 || (c->notch_designed && !(c->notch_hz > 0.0)))
+        return bad(err, EMGSS_EINVAL, "notch_designed", -1, -1, "not 0 or 1 (1 needs notch_hz > 0)");
+#if !EMGSS_FILTER_DESIGN
+    if ((c->bp_order && !c->bp_n_sec) || (c->notch_hz > 0.0 && !c->notch_designed))
+        return bad(err, EMGSS_EINVAL, "bp_n_sec", -1, -1,
+                   "filters not designed and this build has no design code (EMGSS_FILTER_DESIGN OFF): "
+                   "export the model with emgss export-c");
+#endif
     if (c->notch_hz < 0.0 || !isfinite(c->notch_hz)) return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "negative or not finite");
     if (c->notch_hz > 0.0 && !(c->notch_hz < c->fs_hz / 2))
         return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "not below fs_hz / 2");
@@ -368,7 +378,8 @@ EMGSS_COLD static emgss_status check_ukf(const emgss_est_cfg *c, emgss_est_cfg_e
 }
 
 /* Normalisation, load terms, activation, limits, channels. */
-EMGSS_COLD static emgss_status check_model(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+/* not inlined: its scales (per channel) would add to the frame above check_cov's */
+EMGSS_COLD EMGSS_NOINLINE static emgss_status check_model(const emgss_est_cfg *c, emgss_est_cfg_error *err)
 {
     for (unsigned j = 0; j < c->n_joints; j++) {
         if (!(c->theta_min_rad[j] < c->theta_max_rad[j]))
@@ -413,7 +424,7 @@ EMGSS_COLD static emgss_status check_model(const emgss_est_cfg *c, emgss_est_cfg
 
 /* Stage 1, the structure: the fields that size the buffer and the counts (emgss_est_buf_len
  * needs only this stage; the ridge weights' finiteness waits for stage 2). */
-EMGSS_COLD static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error *err)
 {
     (void)bad(err, EMGSS_OK, NULL, -1, -1, "ok");
     if (!c) return bad(err, EMGSS_EINVAL, "cfg", -1, -1, "NULL");
@@ -451,27 +462,79 @@ EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cf
     return check_ukf(c, err);
 }
 
+#if EMGSS_FILTER_DESIGN
+/* 1 when the cfg's designed sections a equal this build's design d up to rounding: relative
+ * 1e-5 of each section's largest |coefficient| (a model exported elsewhere, e.g. a float
+ * header from a double build, or another libm, may differ in the last bits; other band edges
+ * differ by far more). */
+EMGSS_COLD static emgss_status design_bp(const emgss_est_cfg *c, emgss_real *coef, uint16_t *n_sec)
+{
+    double hi = c->bp_hi_hz, lim = 0.45 * c->fs_hz;
+    if (hi > lim) hi = lim;  /* the upper edge pulled below Nyquist (estimator.h) */
+    return emgss_butter_design(c->bp_order, EMGSS_BAND_PASS, c->bp_lo_hz, hi, c->fs_hz, coef,
+                               EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC), n_sec);
+}
+
+EMGSS_COLD emgss_status emgss_est_cfg_design_filters(emgss_est_cfg *c)
+{
+    emgss_status st = check_structure(c, NULL);
+    if (st != EMGSS_OK) return st;
+    c->bp_n_sec = 0;   /* designed from scratch (and nothing for frame-rate inputs) */
+    c->notch_designed = 0;
+    if (c->input != EMGSS_EST_RAW) return EMGSS_OK;
+    if (c->bp_order) {
+        uint16_t n_sec = 0;
+        if ((st = design_bp(c, c->bp_sos, &n_sec)) != EMGSS_OK) return st;
+        c->bp_n_sec = (uint8_t)n_sec;
+    }
+    if (c->notch_hz > 0.0) {
+        st = emgss_notch_design(c->notch_hz, c->notch_q, c->fs_hz, c->notch_sos, EMGSS_SOS_COEF_LEN(1));
+        if (st != EMGSS_OK) return st;
+        c->notch_designed = 1;
+    }
+    return EMGSS_OK;
+}
+
+EMGSS_COLD static int same_design(const emgss_real *a, const emgss_real *d, size_t n_sec)
+{
+    for (size_t k = 0; k < n_sec; k++) {
+        emgss_real big = EMGSS_R(0.0);
+        for (size_t i = 0; i < 6; i++)
+            if (emgss_fabs(d[6 * k + i]) > big) big = emgss_fabs(d[6 * k + i]);
+        for (size_t i = 0; i < 6; i++)
+            if (!(emgss_fabs(a[6 * k + i] - d[6 * k + i]) <= EMGSS_R(1e-5) * big)) return 0;
+    }
+    return 1;
+}
+#endif
+
 /* The RAW front end: band-pass, notch, RMS and WC over buf. */
 EMGSS_COLD static emgss_status init_frontend(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf,
                                              const buf_layout *L)
 {
     emgss_status st;
-    uint16_t n_sec = 0;
     if (c->bp_order) {
-        double hi = c->bp_hi_hz, lim = 0.45 * c->fs_hz;
-        if (hi > lim) hi = lim;  /* the upper edge pulled below Nyquist (estimator.h) */
-        st = emgss_butter_design(c->bp_order, EMGSS_BAND_PASS, c->bp_lo_hz, hi, c->fs_hz,
-                                 est->bp_coef, EMGSS_ARRAY_LEN(est->bp_coef), &n_sec);
-        if (st != EMGSS_OK) return st;
-        emgss_sos_cfg sc = {est->bp_coef, n_sec, c->n_ch};
+        const emgss_real *coef = c->bp_sos;
+        uint16_t n_sec = c->bp_n_sec;
+#if EMGSS_FILTER_DESIGN
+        if ((st = design_bp(c, est->bp_coef, &n_sec)) != EMGSS_OK) return st;
+        if (!c->bp_n_sec) coef = est->bp_coef;
+        else if (!same_design(c->bp_sos, est->bp_coef, n_sec)) return EMGSS_EINVAL;
+#endif
+        emgss_sos_cfg sc = {coef, n_sec, c->n_ch};
         st = emgss_sos_init(&est->bp, &sc, buf + L->bp, EMGSS_SOS_STATE_LEN(n_sec, c->n_ch));
         if (st != EMGSS_OK) return st;
     }
     if (c->notch_hz > 0.0) {
+        const emgss_real *coef = c->notch_sos;
+#if EMGSS_FILTER_DESIGN
         st = emgss_notch_design(c->notch_hz, c->notch_q, c->fs_hz, est->notch_coef,
                                 EMGSS_ARRAY_LEN(est->notch_coef));
         if (st != EMGSS_OK) return st;
-        emgss_sos_cfg sc = {est->notch_coef, 1, c->n_ch};
+        if (!c->notch_designed) coef = est->notch_coef;
+        else if (!same_design(c->notch_sos, est->notch_coef, 1)) return EMGSS_EINVAL;
+#endif
+        emgss_sos_cfg sc = {coef, 1, c->n_ch};
         st = emgss_sos_init(&est->notch, &sc, buf + L->notch, EMGSS_SOS_STATE_LEN(1, c->n_ch));
         if (st != EMGSS_OK) return st;
     }

@@ -72,17 +72,19 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   st=OK; [ "$ipf" -le "$INSTR_MAX" ] || { st=FAIL; fail=1; }
   printf '  %-40s %8d    (limit %d)  %s\n' "host instructions per frame (callgrind)" "$ipf" "$INSTR_MAX" "$st"
   summary+="$NAME: host instructions per frame $ipf (limit $INSTR_MAX) $st"$'\n'
-  CAPS="-DEMGSS_UKF_MAX_N=$NSTATE -DEMGSS_UKF_MAX_M=$NMEAS"
+  # the capacities the header asks for (UKF n, m; channels, joints, ridge weights): no padding
+  CAPS=$(sed -n 's/^#define FW_MODEL_CAPS "\(.*\)"$/\1/p' "$md/fw_model.h")
+  [ -n "$CAPS" ] || { echo "check_budget: $md/fw_model.h states no capacities" >&2; exit 2; }
   for OPT in Os O2; do
   dir=$md-m4-$OPT
   # a per-level flash limit (EMGSS_BUDGET_FLASH_MAX_8CH_OS, ..._O2) overrides the model's
   lim_var=EMGSS_BUDGET_FLASH_MAX_${NAME^^}_${OPT^^}
   FLASH_LIM=${!lim_var:-$FLASH_MAX}
-  echo "  -- Cortex-M4F, float, -$OPT, capacities n $NSTATE m $NMEAS ($dir) --"
+  echo "  -- Cortex-M4F, float, -$OPT, $CAPS ($dir) --"
   # shellcheck disable=SC2086
   cmake -S . -B "$dir" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DCMAKE_C_FLAGS="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections -fdata-sections -fstack-usage" \
-    -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
+    -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_FILTER_DESIGN=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
     -DEMGSS_WERROR=OFF >/dev/null
   cmake --build "$dir" -j2 --target emgss_core >/dev/null
   # A firmware-like main: the estimator object, its buffer and one frame of samples in RAM,

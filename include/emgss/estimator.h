@@ -69,8 +69,9 @@ extern "C" {
 #endif
 
 #define EMGSS_EST_CFG_VERSION 1u
-#define EMGSS_EST_MAX_CH 16u
-#define EMGSS_EST_MAX_JOINTS 4u
+/** Channels and joints: the build's capacities (emgss_config.h; host default 16 and 4). */
+#define EMGSS_EST_MAX_CH EMGSS_MAX_CH
+#define EMGSS_EST_MAX_JOINTS EMGSS_MAX_JOINTS
 /** Ridge read-out: at most this many weights per joint (lags x channels x features). */
 #define EMGSS_EST_RIDGE_MAX EMGSS_RIDGE_MAX
 /** Ridge read-out: at most this many quadratic weights per joint (ridge_n_quad x channels x
@@ -102,6 +103,17 @@ typedef struct emgss_est_cfg {
     uint32_t wc_window;        /**< WC trailing window in samples, 0 = the frame (the paper) */
     uint8_t n_feat;            /**< measurement features per channel: 1 (RMS) or 2 (RMS, WC);
                                     ENVELOPE/ACTIVATION: 1 */
+    /* the filters designed ahead of init (`emgss export-c` writes them; a model file never
+     * holds them): init then uses these coefficients instead of designing the band-pass and
+     * notch above, so a firmware build needs no design code (EMGSS_FILTER_DESIGN OFF). A build
+     * with the design code designs anyway and refuses coefficients that differ from its own
+     * design by more than rounding (relative 1e-5 of each section's largest coefficient). */
+    uint8_t bp_n_sec;          /**< sections in bp_sos: 0 = design at init, else
+                                    EMGSS_BUTTER_N_SEC(bp_order, EMGSS_BAND_PASS) */
+    emgss_real bp_sos[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)]; /**< bp_n_sec rows
+                                    {b0 b1 b2 1 a1 a2} (emgss_butter_design) */
+    uint8_t notch_designed;    /**< 1: notch_sos holds the notch (notch_hz > 0); 0 = design */
+    emgss_real notch_sos[EMGSS_SOS_COEF_LEN(1)]; /**< {b0 b1 b2 1 a1 a2} (emgss_notch_design) */
     /* normalisation */
     emgss_real feat_ref[EMGSS_EST_MAX_CH][EMGSS_EST_NF]; /**< feature / ref (> 0), used when
                                     irl_enabled == 0 */
@@ -150,6 +162,17 @@ typedef struct emgss_est_cfg {
                                     baseline, "HMM" in the paper's Fig. 6) */
 } emgss_est_cfg;
 
+#if EMGSS_FILTER_DESIGN
+/** Design the cfg's band-pass and notch now (bp_n_sec / bp_sos, notch_designed / notch_sos,
+ *  emgss_butter_design and emgss_notch_design in this build's emgss_real), as init would:
+ *  init then uses them, so a firmware build given this cfg needs no design code. Only in
+ *  builds with EMGSS_FILTER_DESIGN (`emgss export-c` calls it).
+ *  @return EMGSS_OK (nothing to design for ENVELOPE / ACTIVATION input); the codes of
+ *          emgss_est_cfg_check's first stage (structure, sampling and filter fields); the
+ *          design's codes (EMGSS_EUNSTABLE, ...). c is changed only in these fields. */
+emgss_status emgss_est_cfg_design_filters(emgss_est_cfg *c);
+#endif
+
 /** Measurement and input dimensions of a cfg. */
 size_t emgss_est_state_len(const emgss_est_cfg *cfg);
 size_t emgss_est_meas_len(const emgss_est_cfg *cfg);
@@ -194,8 +217,10 @@ typedef struct emgss_est {
     emgss_rms_win rms;
     emgss_wc wc;
     emgss_act act;
-    emgss_real bp_coef[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)];
+#if EMGSS_FILTER_DESIGN
+    emgss_real bp_coef[EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC)]; /* the designs (cfg->bp_sos when given) */
     emgss_real notch_coef[EMGSS_SOS_COEF_LEN(1)];
+#endif
     emgss_real inv_scale[EMGSS_EST_MAX_CH][EMGSS_EST_NF];
     emgss_real mav_acc[EMGSS_EST_MAX_CH];
     emgss_real a_prev[EMGSS_EST_MAX_CH];

@@ -35,12 +35,11 @@
 extern "C" {
 #endif
 
-/** At most this many joints. */
-#define EMGSS_RIDGE_MAX_JOINTS 4u
-/** At most this many linear weights per joint (lags x channels x features). */
-#define EMGSS_RIDGE_MAX 256u
-/** At most this many quadratic weights per joint (n_quad x channels x features). */
-#define EMGSS_RIDGE_QMAX 256u
+/** At most this many joints (the build's EMGSS_MAX_JOINTS, emgss_config.h). */
+#define EMGSS_RIDGE_MAX_JOINTS EMGSS_MAX_JOINTS
+/* EMGSS_RIDGE_MAX: at most this many linear weights per joint (lags x channels x features);
+ * EMGSS_RIDGE_QMAX: at most this many quadratic weights per joint (n_quad x channels x
+ * features). Build capacities (emgss_config.h; host default 256 each). */
 
 /** The read-outs' parameters. Plain data: it can be written as a C initialiser. */
 typedef struct emgss_ridge_cfg {

@@ -13,4 +13,12 @@
 #define EMGSS_COLD
 #endif
 
+/* EMGSS_NOINLINE keeps a function's locals out of its callers' frames: for init-time steps
+ * whose stack would otherwise add up along the deepest path (estimator.c's checks). */
+#if defined(__GNUC__)
+#define EMGSS_NOINLINE __attribute__((noinline))
+#else
+#define EMGSS_NOINLINE
+#endif
+
 #endif
