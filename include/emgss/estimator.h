@@ -148,6 +148,16 @@ typedef struct emgss_est_cfg {
                                     0..60000 */
     uint8_t open_loop;         /**< 1: predict only, never update (the open-loop Hill-model
                                     baseline, "HMM" in the paper's Fig. 6) */
+    /* the calibrated angle variance (docs/estimator.md "The angle sd"; calibration's EMGSS model
+     * fits it by its blocked inner CV, calib_var.c): emgss_est_out.angle_var of joint j is
+     *     var_scale[j] P_jj + var_floor_rad2[j]
+     * with P_jj the UKF's own posterior angle variance; var_scale 0 is read as 1, so a cfg with
+     * all three 0 (the paper, files before model-file version 6) reports the UKF's own. The
+     * state and the estimate do not depend on these. */
+    emgss_real var_scale[EMGSS_EST_MAX_JOINTS];      /**< >= 0, dimensionless (0: 1) */
+    emgss_real var_floor_rad2[EMGSS_EST_MAX_JOINTS]; /**< >= 0, rad^2 */
+    emgss_real unsure_sd_rad;  /**< >= 0: EMGSS_EST_FLAG_UNSURE when some joint's reported sd
+                                    (sqrt angle_var) exceeds it; 0 = off */
 } emgss_est_cfg;
 
 /** Measurement and input dimensions of a cfg. */
@@ -160,7 +170,8 @@ typedef struct emgss_est_out {
     emgss_real angle_rad[EMGSS_EST_MAX_JOINTS];
     emgss_real vel_rad_s[EMGSS_EST_MAX_JOINTS];
     emgss_real acc_rad_s2[EMGSS_EST_MAX_JOINTS];
-    emgss_real angle_var[EMGSS_EST_MAX_JOINTS];  /**< rad^2 */
+    emgss_real angle_var[EMGSS_EST_MAX_JOINTS];  /**< rad^2: the calibrated variance of the
+                                                   angle (cfg var_scale, var_floor_rad2) */
     emgss_real vel_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s)^2 */
     emgss_real acc_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s^2)^2 */
     emgss_real ridge_angle_rad[EMGSS_EST_MAX_JOINTS]; /**< the ridge sensor's own read-out
@@ -183,6 +194,8 @@ typedef struct emgss_est_out {
                                                  joint, after the ridge_gate) */
 #define EMGSS_EST_FLAG_RIDGE_VALID    0x20u /**< ridge_angle_rad holds a read-out of a history
                                                  of real frames (not the ridge_pad fill) */
+#define EMGSS_EST_FLAG_UNSURE         0x40u /**< some joint's sd sqrt(angle_var) is above the
+                                                 cfg's unsure_sd_rad (> 0): too unsure to use */
 
 /** The estimator (fields private unless marked). */
 typedef struct emgss_est {

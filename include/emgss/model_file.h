@@ -52,8 +52,9 @@ extern "C" {
 #endif
 
 /** The model-file format version this emgss writes (and the newest it reads). */
-#define EMGSS_MODEL_FILE_VERSION 5u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
-                                       4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad */
+#define EMGSS_MODEL_FILE_VERSION 6u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
+                                       4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad;
+                                       6: var_scale, var_floor_rad2, unsure_sd_rad */
 
 /** Largest model file the reader accepts, in bytes. Far above any model: `emgss calibrate` writes
  *  about 20 kB for 4 channels and 1 joint, 53 kB for 8 channels and 2 joints (`wc -c` of the

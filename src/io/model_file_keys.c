@@ -202,6 +202,18 @@ const emgss__mf_key emgss__mf_keys[] = {
     SCALAR(sat_abs, T(REAL), 0, BIG, 0u, NULL, "input units: |raw| at or above this = saturated; 0 = off"),
     SCALAR(fault_hold_frames, T(U16), 0, 65535, 0u, NULL, "frames a channel stays masked after a fault"),
     SCALAR(open_loop, T(U8), 0, 1, 0u, NULL, "1: predict only (the open-loop HMM baseline)"),
+    /* ---- the calibrated angle sd (model-file version 6) ---- */
+    {"var_scale", "var_scale", NOIDX, OFF(var_scale), {0, 0}, NULL, 0,
+     {"var_scale", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(JOINT), 2, 6, "the calibrated angle sd",
+     "n_joints values >= 0: angle_var_j = var_scale_j P_jj + var_floor_rad2_j (P_jj the UKF's posterior "
+     "angle variance); 0 is read as 1 (files before version 6: 0, the UKF's own variance)"},
+    {"var_floor_rad2", "var_floor_rad2", NOIDX, OFF(var_floor_rad2), {0, 0}, NULL, 0,
+     {"var_floor_rad2", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(JOINT), 2, 6, NULL,
+     "rad^2, n_joints values >= 0: the floor of the reported angle variance (files before version 6: 0)"},
+    {"unsure_sd_rad", "unsure_sd_rad", NOIDX, OFF(unsure_sd_rad), {0, 0}, NULL, 0,
+     {"unsure_sd_rad", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(NONE), 2, 6, NULL,
+     "rad, >= 0: the flag EMGSS_EST_FLAG_UNSURE is set in a frame whose sd sqrt(angle_var) of some joint "
+     "exceeds it; 0 = off (files before version 6: 0)"},
 };
 const size_t emgss__mf_n_keys = EMGSS_ARRAY_LEN(emgss__mf_keys);
 

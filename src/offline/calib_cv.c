@@ -66,8 +66,9 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
     for (unsigned f = 0; f < 4; f++) {
         if (skip && skip[f]) continue;   /* a quarter without training rows (fallback) */
         for (unsigned j = 0; j < nj; j++) {
-            emgss__calib_ridge_put(fw_a[f][col * nj + j], c->ridge.w[j], c->ridge.wq[j]);
-            if (c->ridge.vel) emgss__calib_ridge_put(fw_v[f][col * nj + j], c->ridge.wv[j], NULL);
+            const unsigned cj = x->jcol ? x->jcol[j] : col;
+            emgss__calib_ridge_put(fw_a[f][cj * nj + j], c->ridge.w[j], c->ridge.wq[j]);
+            if (c->ridge.vel) emgss__calib_ridge_put(fw_v[f][cj * nj + j], c->ridge.wv[j], NULL);
         }
         for (size_t t = 0; t < x->n_trials; t++) {
             const emgss__calib_td *d = &x->td[t];
@@ -83,10 +84,16 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
             for (size_t k = lo; k < hi && k - k0 < got; k++) {
                 const emgss_est_out *ok = &x->o[k - k0];
                 if (!d->use[k] || !(ok->flags & EMGSS_EST_FLAG_RIDGE_VALID)) continue;
+                const int rec = x->rec && x->rec_n < x->rec_cap;
                 for (unsigned j = 0; j < nj; j++) {
                     double e = (double)ok->angle_rad[j] - d->th[k * nj + j];
                     err[j] += e * e;
+                    if (rec) {
+                        x->rec[(x->rec_n * nj + j) * 2] = e * e;
+                        x->rec[(x->rec_n * nj + j) * 2 + 1] = (double)ok->angle_var[j];
+                    }
                 }
+                x->rec_n += (size_t)rec;
             }
         }
     }
@@ -197,6 +204,14 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
     } else if (rf->lead) {
         st = emgss__calib_select_lead(&cx, out, rf, rep->ridge_lead);
         emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a read-out lead candidate cfg", -1);
+    }
+    if (st == EMGSS_OK) {
+        /* step 9: the angle sd from the errors of the final cfg's CV runs (calib_var.c) */
+        unsigned jcol[EMGSS__CALIB_NJ];
+        for (unsigned j = 0; j < out->n_joints; j++) jcol[j] = rf->lead ? rep->ridge_lead[j] / rf->lead : 0u;
+        st = emgss__calib_var_fit(&cx, out, rf, jcol, c);
+        emgss__calib_fail(c, st, st == EMGSS_ENOMEM ? "angle sd: out of memory (CV errors)"
+                                                    : "angle sd: emgss_est_init refused the calibrated cfg", -1);
     }
     emgss__calib_cv_free(&cx);
     return st;

@@ -203,6 +203,10 @@ typedef struct emgss__calib_cv {
     emgss_real *buf;
     emgss_est_out *o;
     const uint8_t *skip;    /* [4] quarters not scored (readout_fits.skip), NULL: none */
+    const unsigned *jcol;   /* [nj] per joint the column of the fold read-outs (NULL: col) */
+    double *rec;            /* non-NULL: (e^2, angle_var) per joint of every scored frame,
+                               [rec_n][nj][2] (calib_var.c), at most rec_cap frames */
+    size_t rec_n, rec_cap;
 } emgss__calib_cv;
 
 emgss_status emgss__calib_cv_open(emgss__calib_cv *x, const emgss__calib_ctx *c, const emgss_est_cfg *out);
@@ -215,6 +219,18 @@ emgss_status emgss__calib_select_q(emgss__calib_cv *x, emgss_est_cfg *out, emgss
                                    int hill_select, double *scale_out, int *hill_out);
 emgss_status emgss__calib_select_lead(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
                                       unsigned *lead_out);
+/* ---- the angle sd (calib_var.c) ---- */
+/* The (a, b) of v = a P + b minimising the mean Gaussian NLL of the n pairs (e^2, P) at
+ * rec[i stride], rec[i stride + 1]. */
+void emgss__calib_var_model(const double *rec, size_t n, size_t stride, double *a_out, double *b_out);
+/* The c^2 by which (a, b) must be scaled for 95.45 % of the n pairs' errors to lie inside
+ * +-2 sqrt(a P + b) (1 when undefined); tmp [n] scratch. */
+double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, double a, double b, double *tmp);
+/* Step 9: out's var_scale and var_floor_rad2 from one more blocked-CV run of out, joint j with
+ * the fold read-outs of column jcol[j]. @return EMGSS_OK, EMGSS_ENOMEM or emgss_est_init's. */
+emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
+                                  const unsigned *jcol, emgss__calib_ctx *c);
+
 /* The CV step: select_q then select_lead (EMGSS model with read-outs and q_select). */
 emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf);
 

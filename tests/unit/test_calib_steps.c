@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "offline/calib_internal.h"
+#include "rng.h"
 #include "xt.h"
 XT_MAIN_DEFS
 
@@ -245,8 +246,36 @@ static void test_cv_refused(void)
     td_free(&d);
 }
 
+/* The angle sd's model (calib_var.c): errors drawn with variance a P + b for a known (a, b)
+ * and P varying frame to frame are fitted back to about (a, b); a constant-variance error
+ * gives a floor near it; the pairs are read with the caller's stride (joint 1 of 2). */
+static void test_var_model(void)
+{
+    enum { N = 20000 };
+    double *rec = malloc(N * 4 * sizeof *rec);
+    XT_REQUIRE(rec);
+    xt_rng r = {77};
+    for (size_t i = 0; i < N; i++) {
+        const double p = 1e-4 * (1.0 + 20.0 * (double)(i % 50) / 49.0); /* rad^2 */
+        const double v1 = 6.0 * p + 4e-3, v0 = 2.5e-3;
+        const double e1 = sqrt(v1) * xt_rng_normal(&r), e0 = sqrt(v0) * xt_rng_normal(&r);
+        rec[4 * i] = e0 * e0;
+        rec[4 * i + 1] = p;
+        rec[4 * i + 2] = e1 * e1;
+        rec[4 * i + 3] = p;
+    }
+    double a, b;
+    emgss__calib_var_model(rec + 2, N, 4, &a, &b);
+    XT_CHECK_MSG(fabs(a / 6.0 - 1.0) < 0.15 && fabs(b / 4e-3 - 1.0) < 0.25, "a %g b %g (drawn 6, 4e-3)", a, b);
+    emgss__calib_var_model(rec, N, 4, &a, &b);
+    const double pm = 1e-4 * 11.0; /* mean P */
+    XT_CHECK_MSG(fabs((a * pm + b) / 2.5e-3 - 1.0) < 0.05, "a %g b %g: mean variance %g (drawn 2.5e-3)", a, b, a * pm + b);
+    free(rec);
+}
+
 int main(void)
 {
+    test_var_model();
     test_normalise_many_trials();
     test_cv_refused();
     test_fit_dynamics();

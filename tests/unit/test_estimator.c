@@ -623,6 +623,78 @@ static int refused_as(const emgss_est_cfg *c, emgss_status st, const char *field
     return ok;
 }
 
+/* The calibrated angle sd: the EMGSS calibration fits var_scale > 1 (the UKF's own variance is
+ * too small for the correlated read-out error); angle_var = var_scale P + var_floor_rad2 with
+ * the estimate bit for bit that of the uncalibrated cfg; UNSURE set exactly where the sd exceeds
+ * unsure_sd_rad; negative or NaN terms refused by name. */
+static void test_angle_sd(void)
+{
+    xt_session s[2];
+    XT_REQUIRE(xt_session_make(&s[0], EMGSS_SIM_KNEE, 0.0, 1, 20.0) == 0);
+    XT_REQUIRE(xt_session_make(&s[1], EMGSS_SIM_KNEE, 0.0, 2, 20.0) == 0);
+    static emgss_est_cfg ours, raw, paper;
+    XT_REQUIRE(xt_calibrate(&s[0], 1, EMGSS_CALIB_EMGSS, &ours, NULL) == EMGSS_OK);
+    XT_REQUIRE(xt_calibrate(&s[0], 1, EMGSS_CALIB_PAPER, &paper, NULL) == EMGSS_OK);
+    XT_CHECK_MSG(ours.var_scale[0] > EMGSS_R(1.0) && ours.var_floor_rad2[0] >= 0, "var_scale %g floor %g",
+                 (double)ours.var_scale[0], (double)ours.var_floor_rad2[0]);
+    XT_CHECK(paper.var_scale[0] == 0 && paper.var_floor_rad2[0] == 0 && ours.unsure_sd_rad == 0);
+    raw = ours;
+    raw.var_scale[0] = 0;
+    raw.var_floor_rad2[0] = 0;
+    const size_t nf = s[1].lay.n_frames;
+    emgss_est_out *a = malloc(nf * sizeof *a), *b = malloc(nf * sizeof *b);
+    XT_REQUIRE(a && b);
+    size_t ga = run(&ours, &s[1], a, 0), gb = run(&raw, &s[1], b, 0);
+    XT_EQ_INT(ga, gb);
+    int same = 1, affine = 1;
+    double sv = 0, se = 0;
+    for (size_t k = 0; k < ga; k++) {
+        same &= memcmp(a[k].angle_rad, b[k].angle_rad, sizeof a[k].angle_rad) == 0 && a[k].flags == b[k].flags;
+        const double want = (double)ours.var_scale[0] * (double)b[k].angle_var[0] + (double)ours.var_floor_rad2[0];
+        affine &= fabs((double)a[k].angle_var[0] - want) <= 1e-5 * want;
+        if (k >= 110) {
+            const double e = (double)a[k].angle_rad[0] - s[1].frame_angle[k];
+            se += e * e;
+            sv += (double)a[k].angle_var[0];
+        }
+    }
+    XT_CHECK(same);
+    XT_CHECK(affine);
+    /* on an unseen session the RMS sd is of the order of the error (measured 1.2x) */
+    const double ratio = sqrt(sv / se);
+    printf("angle sd: var_scale %.3g, floor %.3g rad^2, RMS sd / RMSE %.2f\n", (double)ours.var_scale[0],
+           (double)ours.var_floor_rad2[0], ratio);
+    XT_CHECK_MSG(ratio > 0.6 && ratio < 2.0, "RMS sd / RMSE %.2f", ratio);
+    /* the unsure flag at the median sd */
+    raw = ours;
+    raw.unsure_sd_rad = (emgss_real)sqrt((double)a[ga / 2].angle_var[0]);
+    run(&raw, &s[1], b, 0);
+    size_t n_unsure = 0;
+    int flag_ok = 1;
+    for (size_t k = 0; k < ga; k++) {
+        const int over = b[k].angle_var[0] > raw.unsure_sd_rad * raw.unsure_sd_rad;
+        flag_ok &= over == ((b[k].flags & EMGSS_EST_FLAG_UNSURE) != 0);
+        flag_ok &= (b[k].flags & (uint16_t)~EMGSS_EST_FLAG_UNSURE) == a[k].flags;
+        n_unsure += (size_t)over;
+    }
+    XT_CHECK(flag_ok && n_unsure > 0 && n_unsure < ga);
+    /* refused terms */
+    emgss_est_cfg_error err;
+    raw = ours;
+    raw.var_scale[0] = EMGSS_R(-1.0);
+    XT_CHECK(emgss_est_cfg_check(&raw, &err) == EMGSS_EINVAL && strcmp(err.field, "var_scale") == 0);
+    raw = ours;
+    raw.var_floor_rad2[0] = (emgss_real)NAN;
+    XT_CHECK(emgss_est_cfg_check(&raw, &err) == EMGSS_EINVAL && strcmp(err.field, "var_floor_rad2") == 0);
+    raw = ours;
+    raw.unsure_sd_rad = EMGSS_R(-0.1);
+    XT_CHECK(emgss_est_cfg_check(&raw, &err) == EMGSS_EINVAL && strcmp(err.field, "unsure_sd_rad") == 0);
+    free(a);
+    free(b);
+    xt_session_free(&s[0]);
+    xt_session_free(&s[1]);
+}
+
 static void test_cfg_check_fields(void)
 {
     static emgss_est_cfg c;
@@ -730,6 +802,7 @@ int main(void)
 {
     test_cfg_default_capacity();
     test_cfg_check_fields();
+    test_angle_sd();
     test_self_and_accessors();
     test_ridge_pad();
     test_load_terms();

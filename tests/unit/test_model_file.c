@@ -233,7 +233,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 5\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 6\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -335,7 +335,7 @@ typedef struct bad_case { const char *file; size_t line, col; const char *msg; }
 
 static const bad_case bad_cases[] = {
     {"bad_magic.model", 1, 1, "not an emgss model file"},
-    {"bad_version.model", 1, 13, "unsupported model-file version 6"},
+    {"bad_version.model", 1, 13, "unsupported model-file version 99"},
     {"empty.model", 0, 0, "empty file"},
     {"unknown_key.model", 13, 1, "unknown key 'frame_ms'"},
     {"duplicate_key.model", 20, 1, "duplicate key 'notch_q' (first given on line 19)"},
@@ -396,7 +396,7 @@ static void test_rejections(void)
     /* a truncated one-line file after a BOM: the position just past the last byte counts the BOM's
      * three bytes, as every other line-1 column does (it used to say 1:14, the BOM left out) */
     {
-        static const char t[] = "\xEF\xBB\xBF" "emgss-model 5";
+        static const char t[] = "\xEF\xBB\xBF" "emgss-model 6";
         XT_EQ_INT(emgss_model_parse(t, sizeof t - 1, "bom", &c, &e), EMGSS_EPARSE);
         XT_CHECK_MSG(e.line == 1 && e.column == 17 && strstr(e.message, "truncated file"), "%zu:%zu: %s", e.line,
                      e.column, e.message);
