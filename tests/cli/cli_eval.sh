@@ -55,7 +55,7 @@ fi
 echo old > dump.csv
 ln dump.csv dump_link.csv
 "$emgss" evaluate env.csv --input envelope --folds 2 --dump dump.csv > /dev/null 2> dump.err || fail "evaluate --dump: $(head -2 dump.err)"
-head -1 dump.csv | grep -q '^trial,frame,joint,scored,measured_deg,mean_deg,' || fail "--dump header"
+head -1 dump.csv | grep -q '^file,trial,frame,time_s,joint,scored,measured_deg,mean_deg,' || fail "--dump header"
 grep -qx old dump_link.csv || fail "--dump was written in place, not renamed over"
 # a failing run leaves the destination and no temporary
 "$emgss" evaluate env.csv --input envelope --folds 2 --dump nodir/dump.csv > /dev/null 2>&1 && fail "--dump into a missing folder succeeded"
@@ -101,6 +101,16 @@ C
     echo "note: no shared-library compiler: out-of-memory checks skipped"
   fi
 fi
+
+# A trial too short for any fold to train on: refused, and the error says why (the fold's
+# reason, not a bare status), never a score.
+"$emgss" simulate --joint knee --seed 1 --duration 4 -o short4.csv || exit 1
+if "$emgss" evaluate short4.csv --folds 2 > short4.out 2> short4.err; then
+  fail "evaluate of a 4 s trial in 2 folds exited 0"
+fi
+grep -q 'no method could be calibrated in any fold.*no trial with 2 s of training frames' short4.err \
+  || fail "short trial: the error does not say why: $(tail -1 short4.err)"
+[ -s short4.out ] && fail "short trial: a table was printed"
 
 [ "$fails" -eq 0 ] && echo "cli_eval: ok"
 exit $((fails > 0))
