@@ -27,7 +27,7 @@ void emgss_bl_cfg_default(emgss_bl_cfg *cfg, emgss_bl_kind kind)
 {
     memset(cfg, 0, sizeof *cfg);
     cfg->kind = kind;
-    cfg->n_lags = 4;
+    cfg->n_lags = 10;
     cfg->lag_step = 10;
     cfg->n_hidden = 12;
     cfg->n_fb = kind == EMGSS_BL_NARX ? 3 : 0;
@@ -36,7 +36,7 @@ void emgss_bl_cfg_default(emgss_bl_cfg *cfg, emgss_bl_kind kind)
     cfg->patience = 15;
     cfg->batch = 32;
     cfg->lr = 3e-3;
-    cfg->l2 = 1e-4;
+    cfg->l2 = 1e-2;
     cfg->n_dagger = kind == EMGSS_BL_NARX ? 2 : 0;
     cfg->max_rows = 1500;
     cfg->sigma = 0.0;
@@ -187,7 +187,7 @@ static emgss_status build_rows(emgss_bl_model *m, const emgss_bl_seq *seq, size_
     const double zero[EMGSS_BL_MAX_Y] = {0};
     for (size_t i = 0; i < r->n; i++) {
         const emgss_bl_seq *s = &seq[r->seq[i]];
-        double hist[8 * EMGSS_BL_MAX_Y];
+        double hist[8 * EMGSS_BL_MAX_Y] = {0};
         /* the measured targets of the delays, standardised, gathered into a short history */
         for (unsigned d = 1; d <= m->cfg.n_fb; d++) {
             const size_t back = (size_t)d * m->cfg.fb_step, k = r->frame[i];

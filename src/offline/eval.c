@@ -335,16 +335,18 @@ static emgss_status bl_features(eval_ctx *c)
             double *x = c->feat[i] + k * c->n_x;
             c->clean[i][k] = (uint8_t)(k < got && (!raw || !(ft[k].flat | ft[k].saturated | ft[k].nonfinite)));
             for (unsigned ch = 0; ch < b->n_ch; ch++) {
-                double v[3];
+                double v[3] = {EVAL_NAN, EVAL_NAN, EVAL_NAN};   /* a frame the front end did not give */
                 if (raw && k < got) {
                     v[0] = (double)ft[k].rms[ch];
                     v[1] = per == 3 ? (double)ft[k].wc[ch] : (double)ft[k].mav[ch];
                     v[2] = (double)ft[k].mav[ch];
-                } else {
-                    v[0] = raw ? EVAL_NAN : fabs((double)c->t[i].emg[k * b->n_ch + ch]);
+                } else if (!raw) {
+                    v[0] = fabs((double)c->t[i].emg[k * b->n_ch + ch]);
                 }
-                for (unsigned f = 0; f < per; f++) x[ch * per + f] = log(v[f] > 1e-6 ? v[f] : 1e-6);
-                if (!isfinite(v[0])) c->clean[i][k] = 0;
+                for (unsigned f = 0; f < per; f++) {
+                    x[ch * per + f] = isfinite(v[f]) ? log(v[f] > 1e-6 ? v[f] : 1e-6) : EVAL_NAN;
+                    if (!isfinite(v[f])) c->clean[i][k] = 0;
+                }
             }
         }
     }

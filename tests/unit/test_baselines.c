@@ -143,6 +143,7 @@ static void test_narx_closed_loop(void)
     emgss_bl_cfg cfg;
     emgss_bl_cfg_default(&cfg, EMGSS_BL_NARX);
     cfg.max_epochs = 40;
+    cfg.n_lags = 1;   /* the target needs the current frame and the feedback only */
     emgss_bl_seq tr = {x, y, NULL, NF / 2};
     emgss_bl_model m;
     XT_REQUIRE(emgss_bl_fit(&cfg, &tr, 1, 2, 1, &m) == EMGSS_OK);
