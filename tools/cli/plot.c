@@ -132,15 +132,18 @@ static void series(emgss_io_writer *w, const cli_plot *p, const panel *g, unsign
 static void axes(emgss_io_writer *w, const cli_plot *p, const panel *g, unsigned j)
 {
     const int yd = tick_decimals(g->step);
-    for (double v = g->lo; v <= g->hi + 0.5 * g->step; v += g->step) {
+    const long n_y = lround((g->hi - g->lo) / g->step);
+    for (long i = 0; i <= n_y; i++) {
+        const double v = g->lo + (double)i * g->step;
         const double y = px_y(g, v), shown = fabs(v) < 1e-9 * g->step ? 0.0 : v;
         pf(w, "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"" C_GRID "\"/>\n", g->x0, g->x0 + g->w, y, y);
         pf(w, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%.*f</text>\n", g->x0 - 7, y + 4, yd, shown);
     }
     const double ts = nice_step(g->t_end, 10.0);
     const int td = tick_decimals(ts);
-    for (double t = 0; t <= g->t_end * (1 + 1e-9); t += ts) {
-        const double x = px_x(g, t);
+    const long n_t = (long)floor(g->t_end / ts + 1e-9);
+    for (long i = 0; i <= n_t; i++) {
+        const double t = (double)i * ts, x = px_x(g, t);
         pf(w, "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"" C_GRID "\"/>\n", x, x, g->y0, g->y0 + g->h);
         pf(w, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%.*f</text>\n", x, g->y0 + g->h + 17, td, t);
     }
