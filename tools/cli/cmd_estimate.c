@@ -180,6 +180,7 @@ static int read_block(est_run *r, size_t *rows)
 {
     const unsigned nch = r->cfg->n_ch;
     double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) a[j] = CLI_NAN; /* what no row gave */
     *rows = 0;
     while (*rows < BLOCK_FRAMES * r->fl) {
         int got;

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /* trial_id.c: FNV-1a fingerprint of a trial's EMG samples, and its look-up in a model file. */
-#include <inttypes.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "trial_id.h"
@@ -35,14 +35,18 @@ int cli_trial_id_find(const char *path, const cli_trial_id *id, size_t *n_ids, c
         if (*p++ != '#') continue;
         while (*p == ' ') p++;
         if (strncmp(p, CLI_TRIAL_ID_TAG, strlen(CLI_TRIAL_ID_TAG)) != 0) continue;
-        uint64_t h;
-        size_t rows;
-        int used = 0;
-        if (sscanf(p + strlen(CLI_TRIAL_ID_TAG), "%" SCNx64 ", %zu rows, %n", &h, &rows, &used) != 2 || !used) continue;
+        /* "HASH16, ROWS rows, NAME" */
+        char *end;
+        const char *q = p + strlen(CLI_TRIAL_ID_TAG);
+        const unsigned long long h = strtoull(q, &end, 16);
+        if (end != q + 16 || strncmp(end, ", ", 2) != 0) continue;
+        q = end + 2;
+        const unsigned long long rows = strtoull(q, &end, 10);
+        if (end == q || strncmp(end, " rows, ", 7) != 0) continue;
         (*n_ids)++;
         if (found || h != id->h || rows != id->n_rows) continue;
         found = 1;
-        snprintf(match, match_len, "%s", p + strlen(CLI_TRIAL_ID_TAG) + used);
+        snprintf(match, match_len, "%s", end + 7);
         match[strcspn(match, "\r\n")] = '\0';
     }
     fclose(f);
