@@ -42,6 +42,7 @@ typedef struct cli_trial {
     double *angle_rad;   /**< [n_samples * n_joints] (NaN where missing), NULL if no angle */
     char *ch_name[EMGSS_EST_MAX_CH];
     char *joint_name[CLI_MAX_JOINTS];
+    char *subject;       /**< the manifest's subject column (NULL: none or empty) */
 } cli_trial;
 
 /** Parse the trial options in argv (removing them); returns 0, or prints an error and returns 2. */

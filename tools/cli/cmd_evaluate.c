@@ -4,12 +4,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "emgss/eval.h"
-#include "fit.h"
+#include "emgss/eval_batch.h"
+#include "evaluate.h"
 
 static const char help_head[] =
-    "usage: emgss evaluate TRIAL... [--folds K] [--split blocks|trials] [--init prior|measured]\n"
-    "                      [--format text|json] [--map J,J,..] [--wc-window N]\n"
+    "usage: emgss evaluate TRIAL... [--by pool|trial|subject] [--folds K] [--split blocks|trials]\n"
+    "                      [--init prior|measured] [--format text|json] [--map J,J,..] [--wc-window N]\n"
     "                      [--input raw|envelope|activation] [--dump FILE.csv] [--blocks]\n"
     "                      [trial options]\n"
     "\n"
@@ -19,14 +19,16 @@ static const char help_head[] =
     "--split trials: whole trials are held out. Each test block starts from the training\n"
     "prior (--init prior, default, as a device would) or from the measured angle (--init\n"
     "measured, as the paper's protocol allows). Reported per trial and as mean +- sd over\n"
-    "trials, RMSE (deg) and Pearson CC per joint, for:\n"
-    "  mean     the training frames' mean angle (the floor any method must beat)\n"
-    "  hmm      the paper's Hill model run open loop (no measurement update)\n"
-    "  ukf      the paper's sEMG state-space model + UKF (eqs. 12-21, 24-27), no IRL\n"
-    "  ukf_irl  the same with IRL normalisation (only when the trials' loads differ)\n"
-    "  ridge    ridge regression over the last 200 ms of log-features (lambda chosen by\n"
-    "           blocked CV inside the training folds)\n"
-    "  emgss    emgss's model: the paper's + damping + the ridge read-out fused as a sensor\n"
+    "trials, RMSE (deg) and Pearson CC per joint, for:\n";
+static const char help_by[] =
+    "--by pool (the default without subjects): all trials are calibrated together, as one\n"
+    "subject's session (the output says so, and warns when the trials' angle ranges disagree:\n"
+    "their 5-95th percentiles overlap by less than half the narrower one, a sign of different\n"
+    "zeros or signs). --by trial: each trial evaluated on its own (one row per trial, exactly as\n"
+    "evaluating it alone). --by subject (the default when a manifest has a `subject` column):\n"
+    "the trials of each subject pooled, each subject on its own; a trial without a subject is\n"
+    "its own. With trial or subject, the summary is the mean +- sd across the units (a subject's\n"
+    "score: the mean of its trials'); with one unit the spread is n/a.\n"
     "--dump FILE.csv writes every frame's measured angle and every method's estimate (deg), plus\n"
     "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n"
     "--blocks adds, per trial and test block, emgss's RMSE, bias (mean error), the measured\n"
@@ -34,17 +36,7 @@ static const char help_head[] =
     "the RMSE of emgss's own read-out; per trial the angle's SD and RMSE / SD (where the error\n"
     "is, and whether the block holds postures the calibration never saw).\n\n";
 
-#define R2D 57.29577951308232
-
-typedef struct eval_args {
-    cli_trial_opts to;
-    emgss_eval_opts eo;
-    cli_model_opts mo;
-    int json, blocks;
-    const char *dump;
-    char **files;
-    size_t n_files;
-} eval_args;
+#define R2D CLI_R2D
 
 /* 0 parsed, 1 --help printed, 2 usage error (printed). */
 static int parse_args(int argc, char **argv, eval_args *a)
@@ -53,7 +45,21 @@ static int parse_args(int argc, char **argv, eval_args *a)
         const char *o = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         int used = 0, r;
         double folds;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) { fputs(help_head, stdout); fputs(cli_trial_help, stdout); return 1; }
+        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+            fputs(help_head, stdout);
+            cli_eval_help_methods(stdout);
+            fputs(help_by, stdout);
+            fputs(cli_trial_help, stdout);
+            return 1;
+        }
+        if (!strcmp(o, "--by")) {
+            static const char *const by[] = {"pool", "trial", "subject"};
+            a->by = CLI_BY_AUTO;
+            for (int k = 0; k < 3 && val; k++) if (!strcmp(val, by[k])) a->by = (cli_eval_by)(CLI_BY_POOL + k);
+            if (a->by == CLI_BY_AUTO) { cli_error("--by: bad value '%s' (pool, trial or subject)", val ? val : ""); return 2; }
+            i++;
+            continue;
+        }
         if (!strcmp(o, "--folds")) {
             if (cli_count(o, val, 2, 100, &folds)) return 2;
             a->eo.n_folds = (unsigned)folds;
@@ -133,6 +139,8 @@ static void json_num(double v)
     else fputs("null", stdout);
 }
 
+void cli_eval_json_num(double v) { json_num(v); }
+
 /* The --blocks table: bs[(i K + f) nj + j], in degrees. */
 static emgss_eval_block *block_table(const emgss_eval_result *r)
 {
@@ -161,12 +169,20 @@ static const char *base_name(const char *path)
     return s ? s + 1 : path;
 }
 
-/* mean and sd over trials of a method's RMSE (deg, what = 0) or CC (what = 1) */
+const char *cli_eval_base_name(const char *path) { return base_name(path); }
+emgss_eval_block *cli_eval_block_table(const emgss_eval_result *r) { return block_table(r); }
+
+/* mean and sd over trials of a method's RMSE (deg, what = 0) or CC (what = 1); sd NaN (printed
+ * n/a, null) when fewer than 2 trials have a value: there is no spread */
 static void summary_of(const emgss_eval_result *r, int m, unsigned j, int what, double *tmp, double *mean, double *sd)
 {
-    for (size_t i = 0; i < r->n_trials; i++)
+    size_t n = 0;
+    for (size_t i = 0; i < r->n_trials; i++) {
         tmp[i] = what ? r->trial[i].score[m][j].cc : r->trial[i].score[m][j].rmse_rad * R2D;
+        n += isfinite(tmp[i]) != 0;
+    }
     emgss_eval_mean_sd(tmp, r->n_trials, mean, sd);
+    if (n < 2) *sd = CLI_NAN;
 }
 
 static void print_json_blocks(const emgss_eval_result *r, const emgss_eval_block *bs, size_t i, unsigned j)
@@ -197,26 +213,28 @@ static void print_json_blocks(const emgss_eval_result *r, const emgss_eval_block
 
 /* Folds a method lost (not scored there) and the calibrations' fallbacks, on stderr: a fold
  * left out of a method's score is never silent. */
-static void print_fold_notes(const emgss_eval_result *r)
+void cli_eval_fold_notes(const emgss_eval_result *r, const char *unit)
 {
+    const char *sep = unit ? ": " : "";
+    if (!unit) unit = "";
     for (unsigned f = 0; r->fold_info && f < r->n_folds; f++)
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             const emgss_eval_fold_info *fi = &r->fold_info[f * EMGSS_EVAL_N_METHODS + m];
             if (!r->ran[m]) continue;
             const char *name = emgss_eval_method_name((emgss_eval_method)m);
             if (fi->status != EMGSS_OK)
-                fprintf(stderr, "emgss: warning: evaluate: fold %u, %s: %s (%s); that fold's test blocks are not "
-                        "scored for %s\n", f + 1, name, fi->why ? fi->why : "failed", emgss_status_str(fi->status),
-                        name);
+                fprintf(stderr, "emgss: warning: evaluate: %s%sfold %u, %s: %s (%s); that fold's test blocks are not "
+                        "scored for %s\n", unit, sep, f + 1, name, fi->why ? fi->why : "failed",
+                        emgss_status_str(fi->status), name);
             for (unsigned k = 0; k < fi->n_fallback && k < EMGSS_CALIB_MAX_FALLBACK; k++)
-                fprintf(stderr, "emgss: note: evaluate: fold %u, %s: calibration fallback: %s\n", f + 1, name,
-                        fi->fallback[k]);
+                fprintf(stderr, "emgss: note: evaluate: %s%sfold %u, %s: calibration fallback: %s\n", unit, sep, f + 1,
+                        name, fi->fallback[k]);
         }
 }
 
 /* The same in the JSON: "fold_notes":[{"fold":F,"method":"M","status":"...","why":...,"fallbacks":[...]}]
  * for every (fold, method) that failed or fell back. */
-static void print_json_fold_notes(const emgss_eval_result *r)
+void cli_eval_json_fold_notes(const emgss_eval_result *r)
 {
     int first = 1;
     fputs(",\n\"fold_notes\":[", stdout);
@@ -239,38 +257,47 @@ static void print_json_fold_notes(const emgss_eval_result *r)
     putchar(']');
 }
 
-static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
-                       const emgss_eval_block *bs, const char *const *jname, double *tmp)
+void cli_eval_json_trial(const emgss_eval_result *r, size_t i, const cli_trial *t, const emgss_eval_block *bs,
+                         const char *const *jname)
 {
     const unsigned nj = r->n_joints;
-    printf("{\"protocol\":{\"folds\":%u,\"split\":\"%s\",\"init\":\"%s\",\"frame_s\":%g,\"fs_hz\":%g,"
+    fputs("{\"file\":", stdout);
+    cli_json_str(stdout, t[i].path);
+    printf(",\"load_kg\":%g,\"joints\":{", t[i].load_kg);
+    for (unsigned j = 0; j < nj; j++) {
+        fputs(j ? "," : "", stdout);
+        cli_json_str(stdout, jname[j]);
+        fputs(":{", stdout);
+        int first = 1;
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            if (!r->ran[m]) continue;
+            printf("%s\"%s\":{\"rmse_deg\":", first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
+            json_num(r->trial[i].score[m][j].rmse_rad * R2D);
+            fputs(",\"cc\":", stdout);
+            json_num(r->trial[i].score[m][j].cc);
+            fputs("}", stdout);
+            first = 0;
+        }
+        if (bs) print_json_blocks(r, bs, i, j);
+        fputs("}", stdout);
+    }
+    fputs("}}", stdout);
+}
+
+static void print_json(const eval_args *args, const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
+                       const emgss_eval_block *bs, const char *const *jname, double *tmp, long disagree)
+{
+    const unsigned nj = r->n_joints;
+    cli_eval_json_head(args, CLI_BY_POOL);
+    printf("\"protocol\":{\"by\":\"pool\",\"range_disagreements\":%ld,\"folds\":%u,\"split\":\"%s\",\"init\":\"%s\",\"frame_s\":%g,\"fs_hz\":%g,"
            "\"n_trials\":%zu,\"loads_differ\":%s,\"guard_frames_after\":%zu,\"guard_frames_before\":%zu,"
            "\"skipped_start_frames\":%zu},\n\"trials\":[",
-           r->n_folds, r->split == EMGSS_EVAL_SPLIT_TRIALS ? "trials" : "blocks",
+           disagree, r->n_folds, r->split == EMGSS_EVAL_SPLIT_TRIALS ? "trials" : "blocks",
            r->init == EMGSS_EVAL_INIT_MEASURED ? "measured" : "prior", base->frame_s, base->fs_hz, r->n_trials,
            r->loads_differ ? "true" : "false", r->guard.after, r->guard.before, r->guard.skip_start);
     for (size_t i = 0; i < r->n_trials; i++) {
-        printf("%s\n{\"file\":", i ? "," : "");
-        cli_json_str(stdout, t[i].path);
-        printf(",\"load_kg\":%g,\"joints\":{", t[i].load_kg);
-        for (unsigned j = 0; j < nj; j++) {
-            fputs(j ? "," : "", stdout);
-            cli_json_str(stdout, jname[j]);
-            fputs(":{", stdout);
-            int first = 1;
-            for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
-                if (!r->ran[m]) continue;
-                printf("%s\"%s\":{\"rmse_deg\":", first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
-                json_num(r->trial[i].score[m][j].rmse_rad * R2D);
-                fputs(",\"cc\":", stdout);
-                json_num(r->trial[i].score[m][j].cc);
-                fputs("}", stdout);
-                first = 0;
-            }
-            if (bs) print_json_blocks(r, bs, i, j);
-            fputs("}", stdout);
-        }
-        fputs("}}", stdout);
+        fputs(i ? ",\n" : "\n", stdout);
+        cli_eval_json_trial(r, i, t, bs, jname);
     }
     fputs("],\n\"summary\":{", stdout);
     for (unsigned j = 0; j < nj; j++) {
@@ -293,11 +320,11 @@ static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, co
         fputs("}", stdout);
     }
     fputs("}", stdout);
-    print_json_fold_notes(r);
+    cli_eval_json_fold_notes(r);
     fputs("}\n", stdout);
 }
 
-static void print_text_blocks(const emgss_eval_result *r, const cli_trial *t, const emgss_eval_block *bs,
+void cli_eval_text_blocks(const emgss_eval_result *r, const cli_trial *t, const emgss_eval_block *bs,
                               const char *jname, unsigned j)
 {
     const unsigned K = r->n_folds, nj = r->n_joints;
@@ -320,11 +347,14 @@ static void print_text_blocks(const emgss_eval_result *r, const cli_trial *t, co
     }
 }
 
-static void print_text(const emgss_eval_result *r, const cli_trial *t, const emgss_eval_block *bs,
-                       const char *const *jname, double *tmp)
+static void print_text(const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
+                       const emgss_eval_block *bs, const char *const *jname, double *tmp)
 {
     printf("emgss evaluate: %zu trial(s), %u folds, split %s, init %s\n", r->n_trials, r->n_folds,
            r->split == EMGSS_EVAL_SPLIT_TRIALS ? "trials" : "blocks", r->init == EMGSS_EVAL_INIT_MEASURED ? "measured" : "prior");
+    if (r->n_trials > 1)
+        printf("pooled (--by pool): the %zu trials are calibrated together, as one subject's (--by trial or\n"
+               "--by subject evaluates each on its own)\n", r->n_trials);
     for (unsigned j = 0; j < r->n_joints; j++) {
         printf("\n%s: RMSE (deg) / CC per trial\n%-28s", jname[j], "trial");
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
@@ -342,16 +372,19 @@ static void print_text(const emgss_eval_result *r, const cli_trial *t, const emg
                 if (!r->ran[m]) continue;
                 double a, b;
                 summary_of(r, m, j, what, tmp, &a, &b);
-                printf(what ? "   %6.3f +- %4.3f" : "   %6.2f +- %4.2f", a, b);
+                printf(what ? "   %6.3f " : "   %6.2f ", a);
+                cli_eval_print_spread(b, what ? 5 : 4, what ? 3 : 2);
             }
         }
         putchar('\n');
-        if (bs) print_text_blocks(r, t, bs, jname[j], j);
+        if (bs) cli_eval_text_blocks(r, t, bs, jname[j], j);
     }
+    cli_eval_explain(r->ran, r, base, "trials");
 }
 
 /* Print the result; 0 or 1 (out of memory). */
-static int print_result(const eval_args *a, const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t)
+static int print_result(const eval_args *a, const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
+                        long disagree)
 {
     const char *jname[CLI_MAX_JOINTS];
     for (unsigned j = 0; j < r->n_joints; j++) jname[j] = t[0].joint_name[j] ? t[0].joint_name[j] : "joint";
@@ -359,8 +392,8 @@ static int print_result(const eval_args *a, const emgss_eval_result *r, const em
     emgss_eval_block *bs = a->blocks ? block_table(r) : NULL;
     int rc = 1;
     if (!tmp || (a->blocks && !bs)) { cli_error("out of memory"); goto done; }
-    if (a->json) print_json(r, base, t, bs, jname, tmp);
-    else print_text(r, t, bs, jname, tmp);
+    if (a->json) print_json(a, r, base, t, bs, jname, tmp, disagree);
+    else print_text(r, base, t, bs, jname, tmp);
     rc = 0;
 done:
     free(bs);
@@ -372,24 +405,20 @@ done:
 static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
 {
     emgss_est_cfg *base = malloc(sizeof *base);
-    emgss_eval_trial *et = calloc(n, sizeof *et);
-    emgss_real **emg = calloc(n, sizeof *emg);
+    emgss_eval_trial *et = NULL;
+    emgss_real **emg = NULL;
     emgss_eval_result res;
     int rc = 1;
+    long disagree = 0;
     memset(&res, 0, sizeof res);
-    if (!base || !et || !emg) { cli_error("out of memory"); goto done; }
+    if (!base) { cli_error("out of memory"); goto done; }
     if (cli_base_cfg(&t[0], a->mo.map, a->mo.wc_window, a->mo.input, base)) goto done;
-    for (size_t i = 0; i < n; i++) {
-        if (!(emg[i] = cli_emg_real(&t[i]))) { cli_error("out of memory"); goto done; }
-        et[i].emg = emg[i];
-        et[i].n_samples = t[i].n_samples;
-        et[i].angle_rad = t[i].angle_rad;
-        et[i].load_kg = t[i].load_kg;
-    }
+    if (cli_eval_prepare(t, n, &et, &emg)) goto done;
+    if (n > 1 && (disagree = cli_eval_pool_check(t, et, n, NULL, !a->json)) < 0) goto done;
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
     emgss_status st = emgss_eval_run(base, &eo, et, n, &res);
-    print_fold_notes(&res);
+    cli_eval_fold_notes(&res, NULL);
     if (st != EMGSS_OK) {
         if (st == EMGSS_ENOMEM) cli_error("out of memory");
         else if (res.failed_fold)
@@ -399,12 +428,10 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
         goto done;
     }
     if (a->dump && write_dump(a->dump, &res)) goto done;
-    rc = print_result(a, &res, base, t);
+    rc = print_result(a, &res, base, t, disagree);
 done:
     emgss_eval_free(&res);
-    if (emg) for (size_t i = 0; i < n; i++) free(emg[i]);
-    free(emg);
-    free(et);
+    cli_eval_prepare_free(et, emg, n);
     free(base);
     return rc;
 }
@@ -416,6 +443,8 @@ int cmd_evaluate(int argc, char **argv)
     a.to.need_angle = 1;
     emgss_eval_opts_default(&a.eo);
     cli_model_opts_default(&a.mo);
+    a.argc = argc;
+    a.argv = argv;
     a.files = calloc((size_t)argc, sizeof *a.files);
     if (!a.files) { cli_error("out of memory"); return 1; }
     int rc = parse_args(argc, argv, &a);
@@ -426,7 +455,12 @@ int cmd_evaluate(int argc, char **argv)
     rc = cli_load_trials(a.files, a.n_files, &a.to, &t, &n);
     free(a.files);
     if (rc) return 1;
-    if (a.eo.split == EMGSS_EVAL_SPLIT_TRIALS && n < 2) {
+    cli_eval_by by = a.by;
+    for (size_t i = 0; by == CLI_BY_AUTO && i < n; i++) if (t[i].subject) by = CLI_BY_SUBJECT;
+    if (by == CLI_BY_AUTO) by = CLI_BY_POOL;
+    if (by != CLI_BY_POOL) {
+        rc = cli_eval_batch(&a, t, n, by);
+    } else if (a.eo.split == EMGSS_EVAL_SPLIT_TRIALS && n < 2) {
         cli_error("evaluate: --split trials needs at least 2 trials");
         rc = 1;
     } else {

@@ -545,6 +545,7 @@ static void trial_free(cli_trial *t)
     free(t->angle_rad);
     for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(t->ch_name[c]);
     for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(t->joint_name[j]);
+    free(t->subject);
     memset(t, 0, sizeof *t);
 }
 
@@ -566,7 +567,9 @@ static int load_manifest(const char *file, const cli_trial_opts *o, cli_trial **
             fprintf(stderr, "emgss: (trial on line %zu of %s)\n", mt->line, file);
             goto done;
         }
+        const char *subj = emgss_io_manifest_get(&m, i, "subject");
         (*n)++;
+        if (subj && *subj && !((*t)[*n - 1].subject = xstrdup(subj))) goto done;
     }
     rc = 0;
 done:
