@@ -30,7 +30,7 @@ static void test_ranges_disagree(void)
 static void test_angle_range(void)
 {
     /* joint 1 holds 0..99 shuffled, with NaNs between; joint 0 is a decoy */
-    enum { N = 130 };
+    enum { N = 140 };
     double ang[N * 2];
     size_t k = 0;
     for (size_t i = 0; i < N; i++) {

@@ -348,13 +348,14 @@ void cli_eval_text_blocks(const emgss_eval_result *r, const cli_trial *t, const 
 }
 
 static void print_text(const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
-                       const emgss_eval_block *bs, const char *const *jname, double *tmp)
+                       const emgss_eval_block *bs, const char *const *jname, double *tmp, const char *warn)
 {
     printf("emgss evaluate: %zu trial(s), %u folds, split %s, init %s\n", r->n_trials, r->n_folds,
            r->split == EMGSS_EVAL_SPLIT_TRIALS ? "trials" : "blocks", r->init == EMGSS_EVAL_INIT_MEASURED ? "measured" : "prior");
     if (r->n_trials > 1)
         printf("pooled (--by pool): the %zu trials are calibrated together, as one subject's (--by trial or\n"
                "--by subject evaluates each on its own)\n", r->n_trials);
+    if (warn) fputs(warn, stdout);
     for (unsigned j = 0; j < r->n_joints; j++) {
         printf("\n%s: RMSE (deg) / CC per trial\n%-28s", jname[j], "trial");
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
@@ -384,7 +385,7 @@ static void print_text(const emgss_eval_result *r, const emgss_est_cfg *base, co
 
 /* Print the result; 0 or 1 (out of memory). */
 static int print_result(const eval_args *a, const emgss_eval_result *r, const emgss_est_cfg *base, const cli_trial *t,
-                        long disagree)
+                        long disagree, const char *warn)
 {
     const char *jname[CLI_MAX_JOINTS];
     for (unsigned j = 0; j < r->n_joints; j++) jname[j] = t[0].joint_name[j] ? t[0].joint_name[j] : "joint";
@@ -393,7 +394,7 @@ static int print_result(const eval_args *a, const emgss_eval_result *r, const em
     int rc = 1;
     if (!tmp || (a->blocks && !bs)) { cli_error("out of memory"); goto done; }
     if (a->json) print_json(a, r, base, t, bs, jname, tmp, disagree);
-    else print_text(r, base, t, bs, jname, tmp);
+    else print_text(r, base, t, bs, jname, tmp, warn);
     rc = 0;
 done:
     free(bs);
@@ -410,11 +411,12 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
     emgss_eval_result res;
     int rc = 1;
     long disagree = 0;
+    char *warn = NULL;
     memset(&res, 0, sizeof res);
     if (!base) { cli_error("out of memory"); goto done; }
     if (cli_base_cfg(&t[0], a->mo.map, a->mo.wc_window, a->mo.input, base)) goto done;
     if (cli_eval_prepare(t, n, &et, &emg)) goto done;
-    if (n > 1 && (disagree = cli_eval_pool_check(t, et, n, NULL, !a->json)) < 0) goto done;
+    if (n > 1 && (disagree = cli_eval_pool_check(t, et, n, NULL, &warn)) < 0) goto done;
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
     emgss_status st = emgss_eval_run(base, &eo, et, n, &res);
@@ -432,8 +434,9 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
         goto done;
     }
     if (a->dump && write_dump(a->dump, &res)) goto done;
-    rc = print_result(a, &res, base, t, disagree);
+    rc = print_result(a, &res, base, t, disagree, warn);
 done:
+    free(warn);
     emgss_eval_free(&res);
     cli_eval_prepare_free(et, emg, n);
     free(base);

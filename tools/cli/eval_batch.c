@@ -38,11 +38,13 @@ void cli_eval_prepare_free(emgss_eval_trial *et, emgss_real **emg, size_t n)
     free(et);
 }
 
-long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t n, const char *unit, int text)
+long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t n, const char *unit, char **text)
 {
     const unsigned nj = t[0].n_joints;
     double *lo = malloc((n ? n : 1) * CLI_MAX_JOINTS * sizeof *lo), *hi = malloc((n ? n : 1) * CLI_MAX_JOINTS * sizeof *hi);
     long total = 0;
+    size_t text_len = 0;
+    if (text) *text = NULL;
     if (!lo || !hi) goto oom;
     for (size_t i = 0; i < n; i++)
         for (unsigned j = 0; j < nj; j++)
@@ -67,7 +69,12 @@ long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t 
                  lo[a0 * nj + j] * CLI_R2D, hi[a0 * nj + j] * CLI_R2D, cli_eval_base_name(t[b0].path),
                  lo[b0 * nj + j] * CLI_R2D, hi[b0 * nj + j] * CLI_R2D);
         fprintf(stderr, "emgss: warning: evaluate: %s\n", msg);
-        if (text) printf("warning: %s\n", msg);
+        if (text) {
+            char *nt = realloc(*text, text_len + strlen(msg) + 11);
+            if (!nt) goto oom;
+            *text = nt;
+            text_len += (size_t)sprintf(nt + text_len, "warning: %s\n", msg);
+        }
     }
     free(lo);
     free(hi);
@@ -76,6 +83,7 @@ oom:
     cli_error("out of memory");
     free(lo);
     free(hi);
+    if (text) { free(*text); *text = NULL; }
     return -1;
 }
 
@@ -175,7 +183,7 @@ static int batch_setup(const eval_args *a, const cli_trial *t, size_t n, cli_eva
         b->unit[u].base = &b->base[u];
         b->unit[u].trials = &b->et[f];
         b->unit[u].n_trials = m;
-        if (m > 1 && (b->disagree[u] = cli_eval_pool_check(&b->t[f], &b->et[f], m, b->u.name[u], 0)) < 0) return 1;
+        if (m > 1 && (b->disagree[u] = cli_eval_pool_check(&b->t[f], &b->et[f], m, b->u.name[u], NULL)) < 0) return 1;
     }
     return 0;
 }

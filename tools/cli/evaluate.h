@@ -66,10 +66,11 @@ void cli_eval_print_spread(double sd, int width, int prec);
 int cli_eval_prepare(const cli_trial *t, size_t n, emgss_eval_trial **et, emgss_real ***emg);
 void cli_eval_prepare_free(emgss_eval_trial *et, emgss_real **emg, size_t n);
 /** The pooling check over trials t[0..n) (all of one evaluation): for each joint, the pairs of
- *  trials whose angle ranges disagree (eval_batch.h's rule), a warning on stderr and, when
- *  `text`, a line on stdout. unit: the unit's name or NULL. Returns the number of disagreeing
- *  pairs, -1 when out of memory (printed). */
-long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t n, const char *unit, int text);
+ *  trials whose angle ranges disagree (eval_batch.h's rule), a warning on stderr and, when text
+ *  is not NULL, the same as "warning: ...\n" lines in *text (malloc'd; NULL when none). unit:
+ *  the unit's name or NULL. Returns the number of disagreeing pairs, -1 when out of memory
+ *  (printed; *text NULL). */
+long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t n, const char *unit, char **text);
 /** --by trial|subject: evaluate each unit on its own and print. 0 or 1 (errors printed). */
 int cli_eval_batch(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by by);
 
