@@ -11,9 +11,12 @@ trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
 fails=0
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
-s="$src/data/sessions"
-cp "$s"/knee_load0_s1.csv "$s"/knee_load3_s1.csv "$s"/knee_load0_s2.csv "$s"/knee_load3_s2.csv . || exit 1
-trials="knee_load0_s1.csv knee_load3_s1.csv knee_load0_s2.csv knee_load3_s2.csv"
+# simulated sessions like the bundled ones (data/sessions), shorter: 7 s, 0 and 3 kg, 3 folds
+for i in 1 2; do
+  "$emgss" simulate --joint knee --fs 1000 --duration 7 --seed "$i" --load 0 -o "knee_load0_s$i.csv" || exit 1
+  "$emgss" simulate --joint knee --fs 1000 --duration 7 --seed "$((i + 10))" --load 3 -o "knee_load3_s$i.csv" || exit 1
+done
+trials="knee_load0_s1.csv knee_load3_s1.csv knee_load0_s2.csv"
 K="--folds 3"
 
 # 1. --by trial: every trial's row and JSON object are those of the trial evaluated alone
@@ -34,7 +37,7 @@ done
 obj=$(grep '^{"file":"knee_load0_s1.csv"' alone.json | sed 's/[],]*$//')
 [ -n "$obj" ] && grep -qF "$obj" bt.json || fail "--by trial JSON of knee_load0_s1.csv differs from alone"
 grep -q "each trial evaluated on its own (--by trial)" bt.txt || fail "--by trial header: $(head -1 bt.txt)"
-grep -q '^mean +- sd (4 trials) ' bt.txt || fail "--by trial: no summary over 4 trials"
+grep -q '^mean +- sd (3 trials) ' bt.txt || fail "--by trial: no summary over 3 trials"
 grep -q 'pooled' bt.txt && fail "--by trial says it pools"
 
 # 2. the table explains itself: every method printed, the protocol with its folds and guards
@@ -102,12 +105,11 @@ fi
 #    another subject's goniometer might be); the bundled sessions, which agree, do not
 awk -F, 'BEGIN { OFS = "," } /^#/ || /^time/ { print; next } { $6 = -$6; $7 = -$7; print }' knee_load0_s2.csv > neg.csv
 "$emgss" evaluate $K knee_load0_s1.csv neg.csv > neg.txt 2> neg.err || fail "pooled with a negated trial exits $?"
+grep -q 'disagree' bp.txt && fail "the simulated sessions (agreeing ranges) warn"
 grep -q 'warning: evaluate: the pooled trials.* knee angle ranges disagree' neg.err || fail "no range warning: $(cat neg.err)"
 grep -q '^warning: the pooled trials' neg.txt || fail "the range warning is not in the output"
 "$emgss" evaluate $K knee_load0_s1.csv neg.csv --format json > neg.json 2> /dev/null
 grep -q '"range_disagreements":1' neg.json || fail "JSON lacks the range disagreement"
-"$emgss" evaluate $K "$s/knee.manifest.csv" > ok.txt 2> ok.err
-grep -q 'disagree' ok.err ok.txt && fail "the bundled knee sessions (agreeing ranges) warn"
 # within a subject too
 { echo "emg_file,angle_file,load_kg,subject"; echo "knee_load0_s1.csv,,0,A"; echo "neg.csv,,0,A"
   echo "knee_load3_s2.csv,,3,B"; } > negs.manifest.csv

@@ -100,6 +100,9 @@ static void units_free(batch_units *u)
     free(u->order);
     free(u->first);
     free(u->name);
+    u->order = u->first = NULL;
+    u->name = NULL;
+    u->n_units = 0;
 }
 
 /* --by trial: a unit per trial; --by subject: a unit per subject (first appearance order), a
@@ -107,10 +110,12 @@ static void units_free(batch_units *u)
 static int units_of(const cli_trial *t, size_t n, cli_eval_by by, batch_units *u)
 {
     memset(u, 0, sizeof *u);
-    u->order = malloc(n * sizeof *u->order);
-    u->first = malloc((n + 1) * sizeof *u->first);
-    u->name = malloc(n * sizeof *u->name);
-    unsigned char *done = calloc(n, 1);
+    if (n == 0) { cli_error("evaluate: no trial"); return 1; }
+    const size_t n1 = n ? n : 1;
+    u->order = malloc(n1 * sizeof *u->order);
+    u->first = malloc((n1 + 1) * sizeof *u->first);
+    u->name = malloc(n1 * sizeof *u->name);
+    unsigned char *done = calloc(n1, 1);
     if (!u->order || !u->first || !u->name || !done) { free(done); units_free(u); cli_error("out of memory"); return 1; }
     size_t k = 0;
     for (size_t i = 0; i < n; i++) {
@@ -162,13 +167,14 @@ static void on_unit(void *user, size_t done, size_t n_units, emgss_status st)
 static int batch_setup(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by by, batch_run *b)
 {
     if (units_of(t, n, by, &b->u)) return 1;
-    const size_t nu = b->u.n_units;
+    const size_t nu = b->u.n_units; /* >= 1: n >= 1 */
+    if (nu == 0) return 1;
     b->n = n;
     b->kind = by == CLI_BY_SUBJECT ? "subject" : "trial";
-    b->t = malloc(n * sizeof *b->t);
-    b->base = malloc(nu * sizeof *b->base);
-    b->unit = calloc(nu, sizeof *b->unit);
-    b->disagree = calloc(nu, sizeof *b->disagree);
+    b->t = malloc((n ? n : 1) * sizeof *b->t);
+    b->base = malloc((nu ? nu : 1) * sizeof *b->base);
+    b->unit = calloc(nu ? nu : 1, sizeof *b->unit);
+    b->disagree = calloc(nu ? nu : 1, sizeof *b->disagree);
     if (!b->t || !b->base || !b->unit || !b->disagree) { cli_error("out of memory"); return 1; }
     for (size_t k = 0; k < n; k++) b->t[k] = t[b->u.order[k]];
     if (cli_eval_prepare(b->t, n, &b->et, &b->emg)) return 1;
