@@ -28,7 +28,7 @@ static const char help_by[] =
     "evaluating it alone). --by subject (the default when a manifest has a `subject` column):\n"
     "the trials of each subject pooled, each subject on its own; a trial without a subject is\n"
     "its own. With trial or subject, the summary is the mean +- sd across the units (a subject's\n"
-    "score: the mean of its trials'); with one unit the spread is n/a.\n"
+    "score: the mean of its trials'); with one unit the spread is n/a. --dump needs --by pool.\n"
     "--dump FILE.csv writes every frame's measured angle and every method's estimate (deg), plus\n"
     "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n"
     "--blocks adds, per trial and test block, emgss's RMSE, bias (mean error), the measured\n"

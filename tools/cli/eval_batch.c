@@ -154,9 +154,11 @@ static void on_unit(void *user, size_t done, size_t n_units, emgss_status st)
     batch_run *b = user;
     const size_t u = done - 1;
     (void)st;
+    size_t fl = 1;
+    if (emgss_eval_frame_len(&b->base[u], &fl) != EMGSS_OK || fl == 0) fl = 1;
     for (size_t k = b->u.first[u]; k < b->u.first[u + 1]; k++) {
         b->data_s_done += (double)b->t[k].n_samples / b->t[k].fs_hz;
-        b->frames_done += b->t[k].n_samples;
+        b->frames_done += b->t[k].n_samples / fl;
     }
     char what[96];
     snprintf(what, sizeof what, "evaluate (%zu of %zu %ss done)", done, n_units, b->kind);
