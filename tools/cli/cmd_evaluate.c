@@ -29,8 +29,10 @@ static const char help_by[] =
     "the trials of each subject pooled, each subject on its own; a trial without a subject is\n"
     "its own. With trial or subject, the summary is the mean +- sd across the units (a subject's\n"
     "score: the mean of its trials'); with one unit the spread is n/a. --dump needs --by pool.\n"
-    "--dump FILE.csv writes every frame's measured angle and every method's estimate (deg), plus\n"
-    "emgss's own ridge read-out (emgss_sensor), for plotting; scored frames have scored=1.\n"
+    "--dump FILE.csv writes per frame (file, trial, frame, time_s, joint) the measured angle and\n"
+    "every method's estimate (deg), emgss's own ridge read-out (emgss_sensor), and the SD (deg)\n"
+    "of the methods that give one (ukf, ukf_irl, emgss), for plotting; scored frames\n"
+    "have scored=1.\n"
     "--blocks adds, per trial and test block, emgss's RMSE, bias (mean error), the measured\n"
     "angle's range, the training frames' range and the share of scored frames outside it, and\n"
     "the RMSE of emgss's own read-out; per trial the angle's SD and RMSE / SD (where the error\n"
@@ -101,31 +103,50 @@ static int parse_args(int argc, char **argv, eval_args *a)
     return 0;
 }
 
-/* --dump: every frame of every trial, through the atomic writer (temporary + rename). */
-static int write_dump(const char *path, const emgss_eval_result *r)
+/* The file name as a CSV field: always double-quoted, a quote doubled (RFC 4180). */
+static void put_csv_quoted(emgss_io_writer *w, const char *s)
+{
+    emgss_io_writer_puts(w, "\"");
+    for (; *s; s++) emgss_io_writer_write(w, s, 1 + (*s == '"')); /* a quote twice */
+    emgss_io_writer_puts(w, "\"");
+}
+
+/* --dump: every frame of every trial, through the atomic writer (temporary + rename): the
+ * trial's file and index, the frame and its end time, then the measured angle and every
+ * method's estimate (deg), emgss's read-out, and the SD (deg) of the methods that have one. */
+static int write_dump(const char *path, const emgss_eval_result *r, const cli_trial *t, double frame_s)
 {
     emgss_io_writer w;
     emgss_io_err err;
-    char line[64 * (EMGSS_EVAL_N_METHODS + 6)];
+    char line[64 * (2 * EMGSS_EVAL_N_METHODS + 6)];
     if (emgss_io_writer_open(&w, path, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
-    emgss_io_writer_puts(&w, "trial,frame,joint,scored,measured_deg");
-    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
-        emgss_io_writer_puts(&w, ",");
-        emgss_io_writer_puts(&w, emgss_eval_method_name((emgss_eval_method)m));
-        emgss_io_writer_puts(&w, "_deg");
+    emgss_io_writer_puts(&w, "file,trial,frame,time_s,joint,scored,measured_deg");
+    for (int sd = 0; sd < 2; sd++) {
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            if (sd && !r->trial[0].var_rad2[m]) continue;
+            emgss_io_writer_puts(&w, ",");
+            emgss_io_writer_puts(&w, emgss_eval_method_name((emgss_eval_method)m));
+            emgss_io_writer_puts(&w, sd ? "_sd_deg" : "_deg");
+        }
+        if (!sd) emgss_io_writer_puts(&w, ",emgss_sensor_deg");
     }
-    emgss_io_writer_puts(&w, ",emgss_sensor_deg\n");
+    emgss_io_writer_puts(&w, "\n");
     const unsigned nj = r->n_joints;
     for (size_t i = 0; i < r->n_trials; i++) {
         const emgss_eval_trial_result *tr = &r->trial[i];
         for (size_t k = 0; k < tr->n_frames; k++)
             for (unsigned j = 0; j < nj; j++) {
                 size_t at = k * nj + j;
-                int len = snprintf(line, sizeof line, "%zu,%zu,%u,%d,%.4f", i, k, j, tr->scored[k] ? 1 : 0,
-                                   tr->angle_rad[at] * R2D);
+                put_csv_quoted(&w, t[i].path);
+                int len = snprintf(line, sizeof line, ",%zu,%zu,%.6g,%u,%d,%.4f", i, k, (double)(k + 1) * frame_s, j,
+                                   tr->scored[k] ? 1 : 0, tr->angle_rad[at] * R2D);
                 for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
                     len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f", tr->pred_rad[m][at] * R2D);
-                len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f\n", tr->sensor_rad[at] * R2D);
+                len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f", tr->sensor_rad[at] * R2D);
+                for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+                    if (tr->var_rad2[m])
+                        len += snprintf(line + len, sizeof line - (size_t)len, ",%.4f", sqrt(tr->var_rad2[m][at]) * R2D);
+                line[len++] = '\n';
                 emgss_io_writer_write(&w, line, (size_t)len);
             }
     }
@@ -140,6 +161,14 @@ static void json_num(double v)
 }
 
 void cli_eval_json_num(double v) { json_num(v); }
+/* The sd's scores of a method with a variance (eval.h emgss_eval_var_score_of). */
+static void json_var(const emgss_eval_score *s)
+{
+    fputs(",\"coverage_1sd\":", stdout); json_num(s->coverage_1sd);
+    fputs(",\"coverage_2sd\":", stdout); json_num(s->coverage_2sd);
+    fputs(",\"rms_sd_deg\":", stdout); json_num(s->rms_sd_rad * R2D);
+    fputs(",\"nll\":", stdout); json_num(s->nll);
+}
 
 /* The --blocks table: bs[(i K + f) nj + j], in degrees. */
 static emgss_eval_block *block_table(const emgss_eval_result *r)
@@ -174,6 +203,24 @@ emgss_eval_block *cli_eval_block_table(const emgss_eval_result *r) { return bloc
 
 /* mean and sd over trials of a method's RMSE (deg, what = 0) or CC (what = 1); sd NaN (printed
  * n/a, null) when fewer than 2 trials have a value: there is no spread */
+/* the mean over trials of a method's sd scores (NaN where a trial has none) */
+static emgss_eval_score var_summary_of(const emgss_eval_result *r, int m, unsigned j, double *tmp)
+{
+    emgss_eval_score out;
+    double sd;
+    memset(&out, 0, sizeof out);
+    for (int q = 0; q < 4; q++) {
+        for (size_t i = 0; i < r->n_trials; i++) {
+            const emgss_eval_score *s = &r->trial[i].score[m][j];
+            tmp[i] = q == 0 ? s->coverage_1sd : q == 1 ? s->coverage_2sd : q == 2 ? s->rms_sd_rad : s->nll;
+        }
+        emgss_eval_mean_sd(tmp, r->n_trials, q == 0 ? &out.coverage_1sd : q == 1 ? &out.coverage_2sd
+                                             : q == 2 ? &out.rms_sd_rad : &out.nll, &sd);
+    }
+    return out;
+}
+
+/* mean and sd over trials of a method's RMSE (deg, what = 0) or CC (what = 1) */
 static void summary_of(const emgss_eval_result *r, int m, unsigned j, int what, double *tmp, double *mean, double *sd)
 {
     size_t n = 0;
@@ -275,6 +322,7 @@ void cli_eval_json_trial(const emgss_eval_result *r, size_t i, const cli_trial *
             json_num(r->trial[i].score[m][j].rmse_rad * R2D);
             fputs(",\"cc\":", stdout);
             json_num(r->trial[i].score[m][j].cc);
+            if (emgss_eval_has_var((emgss_eval_method)m)) json_var(&r->trial[i].score[m][j]);
             fputs("}", stdout);
             first = 0;
         }
@@ -314,7 +362,12 @@ static void print_json(const eval_args *args, const emgss_eval_result *r, const 
             json_num(a); fputs(",\"sd\":", stdout); json_num(b);
             fputs("},\"cc\":{\"mean\":", stdout);
             json_num(c2); fputs(",\"sd\":", stdout); json_num(d);
-            fputs("}}", stdout);
+            fputs("}", stdout);
+            if (emgss_eval_has_var((emgss_eval_method)m)) {
+                const emgss_eval_score vs = var_summary_of(r, m, j, tmp);
+                json_var(&vs);
+            }
+            fputs("}", stdout);
             first = 0;
         }
         fputs("}", stdout);
@@ -344,6 +397,27 @@ void cli_eval_text_blocks(const emgss_eval_result *r, const cli_trial *t, const 
         const emgss_eval_score *s = &r->trial[i].score[EMGSS_EVAL_EMGSS][j];
         double sd = emgss_eval_angle_sd(r, i, j) * R2D, rmse = s->rmse_rad * R2D;
         printf("%-28.28s %5s %7zu %7.2f   angle SD %.1f, RMSE / SD %.2f\n", bn, "all", s->n, rmse, sd, rmse / sd);
+    }
+}
+
+/* The sd's table of one joint: per trial and method with a variance the share of scored
+ * frames inside +-1 sd and +-2 sd, the RMS sd and the mean NLL per frame; then their means. */
+static void print_text_var(const emgss_eval_result *r, const cli_trial *t, const char *jname, unsigned j, double *tmp)
+{
+    printf("\n%s: the sd per trial (share inside +-1 sd / +-2 sd, RMS sd deg, mean NLL per frame)\n%-28s", jname,
+           "trial");
+    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+        if (r->ran[m] && emgss_eval_has_var((emgss_eval_method)m)) printf(" %26s", emgss_eval_method_name((emgss_eval_method)m));
+    putchar('\n');
+    for (size_t i = 0; i <= r->n_trials; i++) {
+        printf("%-28.28s", i < r->n_trials ? base_name(t[i].path) : "mean");
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            if (!r->ran[m] || !emgss_eval_has_var((emgss_eval_method)m)) continue;
+            const emgss_eval_score s = i < r->n_trials ? r->trial[i].score[m][j] : var_summary_of(r, m, j, tmp);
+            printf("   %4.0f%% / %3.0f%% %6.2f %7.2f", 100.0 * s.coverage_1sd, 100.0 * s.coverage_2sd,
+                   s.rms_sd_rad * R2D, s.nll);
+        }
+        putchar('\n');
     }
 }
 
@@ -378,6 +452,7 @@ static void print_text(const emgss_eval_result *r, const emgss_est_cfg *base, co
             }
         }
         putchar('\n');
+        print_text_var(r, t, jname[j], j, tmp);
         if (bs) cli_eval_text_blocks(r, t, bs, jname[j], j);
     }
     cli_eval_explain(r->ran, r, base, "trials");
@@ -433,7 +508,7 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
         else cli_error("evaluate: %s", emgss_status_str(st));
         goto done;
     }
-    if (a->dump && write_dump(a->dump, &res)) goto done;
+    if (a->dump && write_dump(a->dump, &res, t, base->frame_s)) goto done;
     rc = print_result(a, &res, base, t, disagree, warn);
 done:
     free(warn);

@@ -19,6 +19,9 @@ static const struct { const char *name, *what; } method_what[] = {
     {"ukf_irl", "the same with IRL normalisation (only when the trials' loads differ)"},
     {"ridge", "ridge regression over the last 200 ms of log-features (lambda by blocked CV in training)"},
     {"emgss", "emgss's model: the paper's + damping + the ridge read-out fused as a sensor"},
+    {"grnn", "the paper's Table IV baseline: a general regression neural network (baselines.h)"},
+    {"bpnn", "Table IV: a one-hidden-layer network trained by back-propagation (baselines.h)"},
+    {"narx", "Table IV: the same network fed its own past estimates, run closed loop (baselines.h)"},
 };
 
 static const char *what_of(const char *name)
