@@ -66,9 +66,14 @@ cmp -s f0.csv f3.csv && fail "features ignores --load"
 "$emgss" simulate --joint knee --seed 7 --load 3 --duration 10 -o c.csv
 printf 'emg_file,angle_file,load_kg\na.csv,,0\nc.csv,,3\n' > two.manifest.csv
 "$emgss" evaluate two.manifest.csv --folds 3 --format json > ev.json
-for key in '"protocol":' '"trials":' '"summary":' '"knee":' '"ukf":' '"hmm":' '"ridge":' '"emgss":' '"ukf_irl":' '"rmse_deg":' '"cc":' '"mean":' '"sd":'; do
+for key in '"protocol":' '"trials":' '"summary":' '"knee":' '"ukf":' '"hmm":' '"ridge":' '"emgss":' '"ukf_irl":' '"rmse_deg":' '"cc":' '"mean":' '"sd":' \
+           '"coverage_1sd":' '"coverage_2sd":' '"rms_sd_deg":' '"nll":'; do
   grep -q "$key" ev.json || fail "evaluate json lacks $key"
 done
+# the sd's scores only for the methods with a variance (ukf, ukf_irl, emgss)
+grep -o '"ridge":{[^}]*}' ev.json | grep -q coverage && fail "evaluate json: ridge has sd scores"
+grep -o '"emgss":{"rmse_deg":[^}]*}' ev.json | head -1 | grep -q '"coverage_2sd":0\.[0-9]' \
+  || fail "evaluate json: the coverage_2sd of emgss is not a share"
 if command -v python3 >/dev/null && python3 -c 'import json' 2>/dev/null; then
   python3 -c 'import json,sys; d=json.load(open("ev.json")); assert len(d["trials"])==2; assert d["summary"]["knee"]["emgss"]["rmse_deg"]["mean"] > 0' \
     || fail "evaluate json does not parse"
