@@ -105,6 +105,9 @@ typedef struct emgss_io_reader {
     double  header_fs_hz;       /**< sampling rate the header states as "N samples per second"
                                      (the UCI DataLOG header), in Hz; 0 when none, -1 when
                                      header lines state different rates */
+    double  header_load_kg;     /**< external load a comment header line states as a word
+                                     "load_kg=N" (the `emgss simulate` header), in kg; -1 when
+                                     none, -2 when lines state different loads */
     size_t  line;               /**< line number of the row last returned */
     size_t  n_rows;             /**< rows returned so far */
     size_t  n_tail_held;        /**< values held from the previous row in the tail */
@@ -122,6 +125,7 @@ typedef struct emgss_io_reader {
     unsigned char *gap;         /**< [n_cols] 1: empty cells are gaps (NULL: none) */
     size_t  tail_line, tail_col, tail_field; /**< first empty field seen in the tail (0: none) */
     int     tail_drop;          /**< a tail row missed a required column: drop the rest */
+    int     tail_nan;           /**< the first row's first empty field was a "nan" cell */
     int     done;
     emgss_io_err path_only;     /**< path copy for messages */
 } emgss_io_reader;
@@ -151,8 +155,8 @@ emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
 emgss_status emgss_io_reader_require(emgss_io_reader *r, const size_t *cols, size_t n);
 
 /**
- * Marks columns whose empty cells are gaps (e.g. an angle track with dropouts): anywhere in the
- * file they read as NaN, are not held from the previous row and do not make a row incomplete;
+ * Marks columns whose empty cells and "nan" cells (the word in any case, e.g. `NaN`) are gaps
+ * (e.g. an angle track with dropouts): anywhere in the file they read as NaN, are not held from the previous row and do not make a row incomplete;
  * they are counted in `n_gaps`. Call after open, before the first emgss_io_reader_next().
  * @param cols  [n] column indices (< n_cols).
  * @return EMGSS_OK; EMGSS_EINVAL (index out of range, or rows already read); EMGSS_ENOMEM.
@@ -164,7 +168,7 @@ emgss_status emgss_io_reader_gaps(emgss_io_reader *r, const size_t *cols, size_t
  * @param[out] row  set to an internal array of n_cols values (valid until the next call), or
  *                  NULL at the end of the data.
  * @return EMGSS_OK (row or end); EMGSS_EPARSE with file:line:column for a non-numeric field,
- *         a non-finite value ("nan", "inf", 1e999), a ragged row, an empty field inside the
+ *         a non-finite value ("inf", 1e999; "nan" outside a gap column), a ragged row, an empty field inside the
  *         data, a NUL byte, a line over the cap, an STO row count not matching nRows;
  *         EMGSS_EIO on a read error; EMGSS_ENOMEM when the line buffer cannot grow. After an error, further calls return the same status.
  *         Cost: O(bytes of the row); no allocation except growing the line buffer.
@@ -347,6 +351,14 @@ void emgss_io_writer_write(emgss_io_writer *w, const char *s, size_t n);
 void emgss_io_writer_puts(emgss_io_writer *w, const char *s);
 /** Appends emgss_io_fmt_g(v, prec). */
 void emgss_io_writer_put_g(emgss_io_writer *w, double v, int prec);
+/** 1 when path names an OpenSim table by its extension (.sto or .mot, any case), else 0. */
+int emgss_io_is_sto_path(const char *path);
+/** Appends an OpenSim .sto header (version 1): the name line (name, or "emgss" when NULL, empty
+ *  or multi-line), `version=1`, `nColumns=n_cols` (the time column included), `inDegrees=yes`
+ *  or `no`, `endheader`. nRows is not written: a streamed table's length is unknown when its
+ *  header is written, and OpenSim and emgss_io_reader_open() count the rows. The caller then
+ *  writes the tab-separated labels line (`time` first) and the rows. */
+void emgss_io_writer_sto_header(emgss_io_writer *w, const char *name, size_t n_cols, int in_degrees);
 /** Appends n values formatted with prec digits, separated by delim, then '\n'. */
 void emgss_io_writer_row(emgss_io_writer *w, const double *v, size_t n, char delim, int prec);
 /**

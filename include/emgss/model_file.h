@@ -52,8 +52,27 @@ extern "C" {
 #endif
 
 /** The model-file format version this emgss writes (and the newest it reads). */
-#define EMGSS_MODEL_FILE_VERSION 5u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
-                                       4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad */
+#define EMGSS_MODEL_FILE_VERSION 6u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
+                                       4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad;
+                                       6: channel_names, joint_names (optional) */
+
+/** Longest channel or joint name a model file stores, in bytes, the NUL included. */
+#define EMGSS_MODEL_NAME_MAX 64u
+
+/**
+ * The names stored beside a configuration (model-file version 6, optional keys
+ * `channel_names` and `joint_names`): the calibration trials' EMG column names in the model's
+ * channel order, and its joints' names, so that a trial's columns can be checked against the
+ * model (or put in its order by name). Not part of ::emgss_est_cfg: firmware never needs them.
+ * In the file, names are separated by blanks; a byte that is a blank, '#', '%' or not printable
+ * ASCII is written as %XX (two hex digits), so any name of 1..63 bytes round-trips.
+ */
+typedef struct emgss_model_names {
+    unsigned n_ch;       /**< names in ch[]: 0 (none stored) or the cfg's n_ch */
+    unsigned n_joints;   /**< names in joint[]: 0 (none stored) or the cfg's n_joints */
+    char ch[EMGSS_EST_MAX_CH][EMGSS_MODEL_NAME_MAX];        /**< NUL-terminated, non-empty */
+    char joint[EMGSS_EST_MAX_JOINTS][EMGSS_MODEL_NAME_MAX]; /**< NUL-terminated, non-empty */
+} emgss_model_names;
 
 /** Largest model file the reader accepts, in bytes. Far above any model: `emgss calibrate` writes
  *  about 20 kB for 4 channels and 1 joint, 53 kB for 8 channels and 2 joints (`wc -c` of the
@@ -80,6 +99,30 @@ extern "C" {
  */
 emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const char *provenance,
                                emgss_io_err *err);
+
+/**
+ * As emgss_model_write(), with the channel and joint names (names may be NULL: none written;
+ * n_ch / n_joints of 0 write no channel_names / joint_names line).
+ * @return as emgss_model_write(); EMGSS_EINVAL also when names->n_ch is neither 0 nor
+ *         cfg->n_ch (n_joints likewise), or a name is empty or longer than
+ *         EMGSS_MODEL_NAME_MAX - 1 bytes (err->message names it).
+ */
+emgss_status emgss_model_write_names(const char *path, const emgss_est_cfg *cfg, const emgss_model_names *names,
+                                     const char *provenance, emgss_io_err *err);
+
+/**
+ * As emgss_model_read(), with the stored names into *names (may be NULL). A file without the
+ * keys (any version up to 5, or a version-6 file written without names) gives n_ch = n_joints
+ * = 0. Errors as emgss_model_read(), and: a names key in a file of version < 6; a names line
+ * whose count is not n_ch (n_joints); a bad %XX escape; a name over EMGSS_MODEL_NAME_MAX - 1
+ * bytes; a names key given twice.
+ */
+emgss_status emgss_model_read_names(const char *path, emgss_est_cfg *cfg, emgss_model_names *names,
+                                    emgss_io_err *err);
+
+/** As emgss_model_parse(), with the names (names may be NULL). */
+emgss_status emgss_model_parse_names(const char *text, size_t len, const char *name, emgss_est_cfg *cfg,
+                                     emgss_model_names *names, emgss_io_err *err);
 
 /**
  * Reads a model file into *cfg.
@@ -150,6 +193,17 @@ emgss_status emgss_model_canonical(emgss_est_cfg *dst, const emgss_est_cfg *src)
  */
 emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, const char *var_name,
                                   emgss_io_err *err);
+
+/**
+ * As emgss_model_export_c(), with the stored names (names may be NULL): when it holds some, the
+ * header also defines `<VAR>_CHANNEL_NAMES` and `<VAR>_JOINT_NAMES` (VAR upper-cased) as lists
+ * of C string literals, in the model's channel / joint order, e.g.
+ * `#define EMGSS_MODEL_CHANNEL_NAMES "RF_mV", "VM_mV", "BF_mV", "ST_mV"`.
+ * @return as emgss_model_export_c(); EMGSS_EINVAL also for names that do not fit cfg
+ *         (see emgss_model_write_names()).
+ */
+emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *cfg, const emgss_model_names *names,
+                                        const char *var_name, emgss_io_err *err);
 
 #ifdef __cplusplus
 }

@@ -116,8 +116,35 @@ static int valid_ident(const char *s)
     return 1;
 }
 
+/* A names macro: "#define <UPPER>_<WHAT> \"a\", \"b\"" (C string literals, escaped). */
+static void put_names_macro(emgss_io_writer *w, const char *upper, const char *what, const char (*nm)[EMGSS_MODEL_NAME_MAX],
+                            unsigned n)
+{
+    emgss_io_writer_puts(w, "#define ");
+    emgss_io_writer_puts(w, upper);
+    emgss_io_writer_puts(w, what);
+    for (unsigned i = 0; i < n; i++) {
+        emgss_io_writer_puts(w, i ? ", \"" : " \"");
+        for (const unsigned char *p = (const unsigned char *)nm[i]; *p; p++) {
+            char b[8];
+            if (*p == '"' || *p == '\\') snprintf(b, sizeof b, "\\%c", *p);
+            else if (*p < 0x20 || *p >= 0x7f || *p == '?') snprintf(b, sizeof b, "\\%03o", (unsigned)*p);
+            else { b[0] = (char)*p; b[1] = '\0'; }
+            emgss_io_writer_puts(w, b);
+        }
+        emgss_io_writer_puts(w, "\"");
+    }
+    emgss_io_writer_puts(w, "\n");
+}
+
 emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, const char *var_name,
                                   emgss_io_err *err)
+{
+    return emgss_model_export_c_names(path, cfg, NULL, var_name, err);
+}
+
+emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *cfg, const emgss_model_names *names,
+                                        const char *var_name, emgss_io_err *err)
 {
     emgss_io_writer w;
     export_ctx x;
@@ -138,6 +165,11 @@ emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, co
     if (st != EMGSS_OK) {
         if (err) snprintf(err->path, sizeof err->path, "%s", path);
         return st;
+    }
+    const char *why = emgss__mf_names_check(names, cfg, buf, sizeof buf);
+    if (why) {
+        emgss__io_errf(err, path, 0, 0, "%s", why);
+        return EMGSS_EINVAL;
     }
     {
         size_t i = 0;
@@ -188,15 +220,28 @@ emgss_status emgss_model_export_c(const char *path, const emgss_est_cfg *cfg, co
              "#if EMGSS_UKF_MAX_N < %zu || EMGSS_UKF_MAX_M < %zu\n"
              "#error \"%.200s needs EMGSS_UKF_MAX_N >= %zu and EMGSS_UKF_MAX_M >= %zu\"\n"
              "#endif\n"
-             "\n"
-             "static const emgss_est_cfg %s = {\n",
+             "\n",
              base, EMGSS_VERSION, base, var_name, var_name, EMGSS_REAL_IS_FLOAT ? "float" : "double",
              (int)EMGSS_REAL_IS_FLOAT, guard, guard, (int)EMGSS_REAL_IS_FLOAT, base,
              EMGSS_REAL_IS_FLOAT ? "float" : "double", (int)EMGSS_REAL_IS_FLOAT, (unsigned)EMGSS_EST_CFG_VERSION,
              base, (unsigned)EMGSS_EST_CFG_VERSION, emgss__mf_dim_count(EMGSS__MF_D_STATE, cfg, 0),
              emgss__mf_dim_count(EMGSS__MF_D_MEAS, cfg, 0), base, emgss__mf_dim_count(EMGSS__MF_D_STATE, cfg, 0),
-             emgss__mf_dim_count(EMGSS__MF_D_MEAS, cfg, 0), var_name);
+             emgss__mf_dim_count(EMGSS__MF_D_MEAS, cfg, 0));
     emgss_io_writer_puts(&w, buf);
+    if (names && (names->n_ch || names->n_joints)) {
+        char upper[72];
+        memcpy(upper, guard, strlen(guard) - 2); /* guard = UPPER(var_name) "_H" */
+        upper[strlen(guard) - 2] = '\0';
+        emgss_io_writer_puts(&w, "/* The calibration trials' EMG column names in the model's channel order (the order of\n"
+                                 " * emgss_est_process's input channels) and the joint names, as C string lists:\n"
+                                 " * static const char *const names[] = { X_CHANNEL_NAMES }; */\n");
+        if (names->n_ch) put_names_macro(&w, upper, "_CHANNEL_NAMES", names->ch, names->n_ch);
+        if (names->n_joints) put_names_macro(&w, upper, "_JOINT_NAMES", names->joint, names->n_joints);
+        emgss_io_writer_puts(&w, "\n");
+    }
+    emgss_io_writer_puts(&w, "static const emgss_est_cfg ");
+    emgss_io_writer_puts(&w, var_name);
+    emgss_io_writer_puts(&w, " = {\n");
     x.c = cfg;
     x.w = &w;
     emgss__mf_visit(cfg, -1, export_line, &x);

@@ -303,8 +303,25 @@ typedef struct rowinfo {
     size_t first_empty_field;  /* 0-based */
     size_t first_empty_col;    /* 1-based byte column */
     size_t n_gap;              /* empty cells in gap columns (not counted in n_empty) */
+    int    first_empty_nan;    /* the first empty field was a "nan" cell (at open) */
     int    blank;              /* line has no field content at all */
 } rowinfo;
+
+/* Is the field at p (up to the delimiter d or end) the text "nan" (any case, blanks around)?
+ * The end of the word into *q when it is. */
+static int is_nan_text(const char *p, const char *end, char d, const char **q)
+{
+    while (p < end && is_blank((unsigned char)*p) && (d == ' ' || *p != d)) p++;
+    if (end - p < 3 || lower((unsigned char)p[0]) != 'n' || lower((unsigned char)p[1]) != 'a' ||
+        lower((unsigned char)p[2]) != 'n')
+        return 0;
+    const char *e = p + 3;
+    if (d != ' ')
+        while (e < end && is_blank((unsigned char)*e) && *e != d) e++;
+    if (e < end && (d == ' ' ? !is_blank((unsigned char)*e) : *e != d)) return 0;
+    *q = p + 3;
+    return 1;
+}
 
 /* Is this line a candidate first data row under delimiter d? All non-empty fields numbers,
  * at least one number; *n_fields set. Does not report errors. */
@@ -318,6 +335,7 @@ static int try_numeric(const char *s, size_t n, char d, size_t *n_fields)
             const char *q;
             while (p < end && is_blank((unsigned char)*p)) p++;
             if (p == end) break;
+            if (is_nan_text(p, end, d, &q)) { nf++; p = q; continue; } /* a NaN cell (a gap?) */
             q = emgss__io_parse_double(p, end, &v);
             if (!q || (q < end && !is_blank((unsigned char)*q))) return 0;
             nf++; nnum++;
@@ -328,7 +346,10 @@ static int try_numeric(const char *s, size_t n, char d, size_t *n_fields)
             const char *q;
             while (p < end && is_blank((unsigned char)*p) && *p != d) p++;
             nf++;
-            if (p < end && *p != d) {
+            if (p < end && *p != d && is_nan_text(p, end, d, &q)) {
+                p = q; /* a NaN cell, like an empty one */
+                while (p < end && is_blank((unsigned char)*p) && *p != d) p++;
+            } else if (p < end && *p != d) {
                 q = emgss__io_parse_double(p, end, &v);
                 if (!q) return 0;
                 while (q < end && is_blank((unsigned char)*q) && *q != d) q++;
@@ -354,8 +375,10 @@ static const char *col_label(const emgss_io_reader *r, size_t j, char *tmp, size
     return tmp;
 }
 
-/* Parses one data line into r->row. Blank lines are rows with every field empty. */
-static emgss_status parse_row(emgss_io_reader *r, const char *s, size_t n, size_t lineno,
+/* Parses one data line into r->row. Blank lines are rows with every field empty. A "nan" cell
+ * reads as a gap in a gap column; at open (at_open: the gap columns are not marked yet) as an
+ * empty cell, which emgss_io_reader_gaps() revives; elsewhere it is an error. */
+static emgss_status parse_row(emgss_io_reader *r, const char *s, size_t n, size_t lineno, int at_open,
                               rowinfo *ri, emgss_io_err *err)
 {
     const char *p = s, *end = s + n;
@@ -395,14 +418,26 @@ static emgss_status parse_row(emgss_io_reader *r, const char *s, size_t n, size_
             }
             return EMGSS_EPARSE;
         }
-        if ((p == end || *p == d) && r->gap && r->gap[j]) {
+        const char *nq = NULL;
+        const int nan_cell = p < end && *p != d && is_nan_text(p, end, d, &nq);
+        if (nan_cell) {
+            p = nq; /* past the word: the cell is a gap, or empty at open (the tail rules), or an error */
+            while (d != ' ' && p < end && is_blank((unsigned char)*p) && *p != d) p++;
+        }
+        if ((p == end || *p == d || nan_cell) && r->gap && r->gap[j]) {
             ri->n_gap++; /* a gap */
             r->row[j] = (double)NAN;
-        } else if (p == end || *p == d) {
+        } else if (nan_cell && !at_open) {
+            emgss__io_errf(err, path, lineno, (size_t)(f0 - s) + 1,
+                           "\"nan\" in %s: not a number (NaN cells are gaps only in angle columns)",
+                           col_label(r, j, lab, sizeof lab));
+            return EMGSS_EPARSE;
+        } else if (nan_cell || p == end || *p == d) {
             /* empty field */
             if (ri->n_empty == 0) {
                 ri->first_empty_field = j;
-                ri->first_empty_col = (size_t)(p - s) + 1;
+                ri->first_empty_col = (size_t)((nan_cell ? f0 : p) - s) + 1;
+                ri->first_empty_nan = nan_cell;
             }
             ri->n_empty++;
             r->row[j] = (double)NAN;
@@ -464,6 +499,26 @@ static int is_blank_line(const char *s, size_t n)
 {
     for (size_t i = 0; i < n; i++) if (!is_blank((unsigned char)s[i])) return 0;
     return 1;
+}
+
+/* A comment header line's "load_kg=N" word (the `# emgss simulate: ... load_kg=3 ...` line):
+ * N (>= 0), or -1 when the line states none. */
+static double header_line_load(const char *s, size_t n)
+{
+    static const char key[] = "load_kg=";
+    const size_t kl = sizeof key - 1;
+    if (!is_comment(s, n)) return -1;
+    for (size_t i = 1; i + kl < n; i++) {
+        if (memcmp(s + i, key, kl) != 0 || !is_blank((unsigned char)s[i - 1])) continue;
+        char num[32];
+        size_t l = 0;
+        for (size_t k = i + kl; k < n && !is_blank((unsigned char)s[k]) && l < sizeof num - 1; k++) num[l++] = s[k];
+        num[l] = '\0';
+        char *end;
+        double v = strtod(num, &end);
+        return end != num && *end == '\0' && isfinite(v) && v >= 0 ? v : -1;
+    }
+    return -1;
 }
 
 /* A header line's "N samples per second" (UCI DataLOG: "... extrapolated from 50 to 1000
@@ -560,9 +615,9 @@ bad:
     return NULL;
 }
 
-static int has_sto_ext(const char *path)
+int emgss_io_is_sto_path(const char *path)
 {
-    size_t n = strlen(path);
+    size_t n = path ? strlen(path) : 0;
     if (n < 4) return 0;
     return emgss__io_name_eq(path + n - 4, 4, ".sto") || emgss__io_name_eq(path + n - 4, 4, ".mot");
 }
@@ -674,6 +729,9 @@ static emgss_status scan_line(emgss_io_reader *r, hdr_scan *h, const char *line,
     double rate = header_line_rate(line, len);
     if (rate > 0 && r->header_fs_hz == 0) r->header_fs_hz = rate;
     else if (rate > 0 && r->header_fs_hz != rate) r->header_fs_hz = -1;
+    double load = header_line_load(line, len);
+    if (load >= 0 && r->header_load_kg == -1) r->header_load_kg = load;
+    else if (load >= 0 && r->header_load_kg != load) r->header_load_kg = -2;
     if (h->sto && !h->sto_end) {
         if (emgss__io_name_eq(line, len, "endheader")) h->sto_end = 1;
         else sto_keyval(r, line);
@@ -801,12 +859,13 @@ static emgss_status take_first_row(emgss_io_reader *r, hdr_scan *h, const char *
     } else {
         r->format = EMGSS_IO_FORMAT_DELIMITED;
     }
-    st = parse_row(r, line, len, lineno, &ri, err);
+    st = parse_row(r, line, len, lineno, 1, &ri, err);
     if (st != EMGSS_OK) return st;
     if (ri.n_empty) {
         r->tail_line = lineno;
         r->tail_col = ri.first_empty_col;
         r->tail_field = ri.first_empty_field + 1;
+        r->tail_nan = ri.first_empty_nan;
         r->tail_drop = 1; /* nothing to hold from */
         r->n_tail_dropped++;
         r->pending = 0;
@@ -865,6 +924,7 @@ emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
         return EMGSS_EPARSE;
     }
     st = emgss__io_lines_open(r, path, c.max_line_bytes, err);
+    r->header_load_kg = -1;
     if (st != EMGSS_OK) return st;
     memset(&h, 0, sizeof h);
     switch (c.delim) {
@@ -875,7 +935,7 @@ emgss_status emgss_io_reader_open(emgss_io_reader *r, const char *path,
     default: h.cands = ",;\t "; break;
     }
     h.sto = c.format == EMGSS_IO_FORMAT_STO ||
-            (c.format == EMGSS_IO_FORMAT_AUTO && strcmp(path, "-") != 0 && has_sto_ext(path));
+            (c.format == EMGSS_IO_FORMAT_AUTO && strcmp(path, "-") != 0 && emgss_io_is_sto_path(path));
     for (;;) {
         char *line, d = 0;
         size_t len, lineno, nf = 0;
@@ -933,9 +993,14 @@ emgss_status emgss_io_reader_gaps(emgss_io_reader *r, const size_t *cols, size_t
 static void tail_error(emgss_io_reader *r, emgss_io_err *err)
 {
     char lab[128];
-    emgss__io_errf(err, r->path_only.path, r->tail_line, r->tail_col,
-                   "empty field in %s; empty fields are allowed only in the rows at the end of the file",
-                   col_label(r, r->tail_field - 1, lab, sizeof lab));
+    if (r->tail_nan)
+        emgss__io_errf(err, r->path_only.path, r->tail_line, r->tail_col,
+                       "\"nan\" in %s: not a number (NaN cells are gaps only in angle columns)",
+                       col_label(r, r->tail_field - 1, lab, sizeof lab));
+    else
+        emgss__io_errf(err, r->path_only.path, r->tail_line, r->tail_col,
+                       "empty field in %s; empty fields are allowed only in the rows at the end of the file",
+                       col_label(r, r->tail_field - 1, lab, sizeof lab));
 }
 
 emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_io_err *err)
@@ -982,7 +1047,7 @@ emgss_status emgss_io_reader_next(emgss_io_reader *r, const double **row, emgss_
             return EMGSS_OK;
         }
         if (r->format != EMGSS_IO_FORMAT_STO && is_comment(line, len)) continue;
-        st = parse_row(r, line, len, lineno, &ri, err);
+        st = parse_row(r, line, len, lineno, 0, &ri, err);
         if (st != EMGSS_OK) { r->pending = -1; return st; }
         if (ri.n_empty == 0) {
             if (r->tail_line) {

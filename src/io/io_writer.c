@@ -214,6 +214,14 @@ void emgss_io_writer_put_g(emgss_io_writer *w, double v, int prec)
     w->len += (size_t)emgss_io_fmt_g(w->buf + w->len, v, prec);
 }
 
+void emgss_io_writer_sto_header(emgss_io_writer *w, const char *name, size_t n_cols, int in_degrees)
+{
+    char line[64];
+    emgss_io_writer_puts(w, name && *name && !strchr(name, '\n') ? name : "emgss");
+    snprintf(line, sizeof line, "\nversion=1\nnColumns=%zu\ninDegrees=%s\nendheader\n", n_cols, in_degrees ? "yes" : "no");
+    emgss_io_writer_puts(w, line);
+}
+
 void emgss_io_writer_row(emgss_io_writer *w, const double *v, size_t n, char delim, int prec)
 {
     for (size_t i = 0; i < n; i++) {

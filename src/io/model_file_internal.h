@@ -135,4 +135,20 @@ int emgss__mf_in_range(const emgss__mf_col *col, const emgss_est_cfg *c, double 
  *  key to blame. */
 const char *emgss__mf_check_dims(const emgss_est_cfg *c, char *msg, size_t cap, const char **key_name);
 
+/* ---- the names keys (model_file_names.c): channel_names, joint_names (version 6) */
+
+/** 1 when the key line content [q, e) is a names key: *which = 0 channel_names, 1 joint_names,
+ *  *vals = just past its '='. */
+int emgss__mf_names_key(const char *q, const char *e, int *which, const char **vals);
+/** Decodes the blank-separated %XX-escaped names of [p, e) into dst[cap] (NUL-terminated,
+ *  EMGSS_MODEL_NAME_MAX bytes each); *n their number. NULL on success, else a message (static
+ *  or in msg[msg_cap]) and *at the byte where it went wrong. */
+const char *emgss__mf_names_decode(const char *p, const char *e, char (*dst)[EMGSS_MODEL_NAME_MAX], unsigned cap,
+                                   unsigned *n, const char **at, char *msg, size_t msg_cap);
+/** Checks names against c (counts 0 or c's, names non-empty and short enough): NULL, or a
+ *  message in msg[cap]. */
+const char *emgss__mf_names_check(const emgss_model_names *names, const emgss_est_cfg *c, char *msg, size_t cap);
+/** Writes the names lines (none when names is NULL or its counts are 0). */
+void emgss__mf_names_write(emgss_io_writer *w, const emgss_model_names *names);
+
 #endif

@@ -32,6 +32,8 @@ typedef struct parser {
     size_t cap0, cap1;
     unsigned version;
     emgss_est_cfg *c;
+    emgss_model_names names; /* the names keys read */
+    size_t names_line[2];    /* their lines (0: absent) */
 } parser;
 
 static int is_blank(int ch) { return ch == ' ' || ch == '\t'; }
@@ -474,13 +476,45 @@ static emgss_status add_key_line(parser *P, mline *l, const char *q, size_t *n_a
     return EMGSS_OK;
 }
 
+/* A channel_names / joint_names line (content [q, ce)) into P->names: EMGSS_OK or an error. */
+static emgss_status names_line(parser *P, const mline *l, const char *q, const char *ce, int which, const char *vals)
+{
+    const char *at = q;
+    char msg[96];
+    const char *key = which ? "joint_names" : "channel_names";
+    if (P->version < 6)
+        return perr(P, l->line, col_of(l, q), "'%s' needs model-file version 6 (the file says %u)", key, P->version);
+    if (P->names_line[which])
+        return perr(P, l->line, col_of(l, q), "duplicate key '%s' (first given on line %zu)", key, P->names_line[which]);
+    P->names_line[which] = l->line;
+    const char *why = which ? emgss__mf_names_decode(vals, ce, P->names.joint, EMGSS_EST_MAX_JOINTS, &P->names.n_joints,
+                                                     &at, msg, sizeof msg)
+                            : emgss__mf_names_decode(vals, ce, P->names.ch, EMGSS_EST_MAX_CH, &P->names.n_ch, &at, msg,
+                                                     sizeof msg);
+    if (why) return perr(P, l->line, col_of(l, at), "%s: %s", key, why);
+    if ((which ? P->names.n_joints : P->names.n_ch) == 0)
+        return perr(P, l->line, col_of(l, vals), "%s: no names after '='", key);
+    return EMGSS_OK;
+}
+
+/* After the keys: each names line holds as many names as the model has channels / joints. */
+static emgss_status check_names(parser *P)
+{
+    char msg[160];
+    const char *why = emgss__mf_names_check(&P->names, P->c, msg, sizeof msg);
+    if (!why) return EMGSS_OK;
+    const int which = P->names.n_ch != 0 && P->names.n_ch != P->c->n_ch ? 0 : 1;
+    return perr(P, P->names_line[which], 1, "%s", why);
+}
+
 /* Splits the text into lines: line 1 is the magic, then key lines (kept in P->lines) up to the
  * `end` line; blank and comment lines are skipped, and nothing may follow `end`. */
 static emgss_status split_lines(parser *P, const char *text, size_t len)
 {
     const char *p = text, *end = text + len;
     size_t line_no = 0, n_alloc = 0;
-    int have_magic = 0, have_end = 0;
+    int have_magic = 0, have_end = 0, which = 0;
+    const char *vals = NULL;
     emgss_status st;
     if (len >= 3 && memcmp(p, "\xEF\xBB\xBF", 3) == 0) p += 3; /* UTF-8 BOM */
     while (p < end) {
@@ -506,6 +540,8 @@ static emgss_status split_lines(parser *P, const char *text, size_t len)
         } else if ((size_t)(ce - q) == 3 && memcmp(q, "end", 3) == 0) {
             have_end = 1;
             P->end_line = line_no;
+        } else if (emgss__mf_names_key(q, ce, &which, &vals)) {
+            if ((st = names_line(P, &l, q, ce, which, vals)) != EMGSS_OK) return st;
         } else if ((st = add_key_line(P, &l, q, &n_alloc)) != EMGSS_OK) {
             return st;
         }
@@ -553,11 +589,18 @@ static emgss_status parse_text(parser *P, const char *text, size_t len)
     if ((st = run_phase(P, 1)) != EMGSS_OK) return st;
     if ((st = check_channel_feat(P)) != EMGSS_OK) return st;
     /* phase 2: everything else */
-    return run_phase(P, 2);
+    if ((st = run_phase(P, 2)) != EMGSS_OK) return st;
+    return check_names(P);
 }
 
 emgss_status emgss_model_parse(const char *text, size_t len, const char *name, emgss_est_cfg *cfg,
                                emgss_io_err *err)
+{
+    return emgss_model_parse_names(text, len, name, cfg, NULL, err);
+}
+
+emgss_status emgss_model_parse_names(const char *text, size_t len, const char *name, emgss_est_cfg *cfg,
+                                     emgss_model_names *names, emgss_io_err *err)
 {
     parser P;
     emgss_status st;
@@ -579,6 +622,7 @@ emgss_status emgss_model_parse(const char *text, size_t len, const char *name, e
     } else {
         st = parse_text(&P, text, len);
         if (st == EMGSS_OK) memcpy(cfg, P.c, sizeof *cfg);
+        if (st == EMGSS_OK && names) *names = P.names;
     }
     free(P.seen);
     free(P.c);
@@ -587,6 +631,12 @@ emgss_status emgss_model_parse(const char *text, size_t len, const char *name, e
 }
 
 emgss_status emgss_model_read(const char *path, emgss_est_cfg *cfg, emgss_io_err *err)
+{
+    return emgss_model_read_names(path, cfg, NULL, err);
+}
+
+emgss_status emgss_model_read_names(const char *path, emgss_est_cfg *cfg, emgss_model_names *names,
+                                    emgss_io_err *err)
 {
     FILE *fp;
     char *buf = NULL;
@@ -636,7 +686,7 @@ emgss_status emgss_model_read(const char *path, emgss_est_cfg *cfg, emgss_io_err
         return EMGSS_EIO;
     }
     if (!is_stdin) fclose(fp);
-    st = emgss_model_parse(buf, len, path, cfg, err);
+    st = emgss_model_parse_names(buf, len, path, cfg, names, err);
     free(buf);
     return st;
 }

@@ -94,6 +94,12 @@ static int write_line(void *vctx, const emgss__mf_key *k, size_t i0, size_t i1)
 emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const char *provenance,
                                emgss_io_err *err)
 {
+    return emgss_model_write_names(path, cfg, NULL, provenance, err);
+}
+
+emgss_status emgss_model_write_names(const char *path, const emgss_est_cfg *cfg, const emgss_model_names *names,
+                                     const char *provenance, emgss_io_err *err)
+{
     emgss_io_writer w;
     write_ctx x;
     char head[256];
@@ -106,6 +112,11 @@ emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const
     if (st != EMGSS_OK) {
         if (err) snprintf(err->path, sizeof err->path, "%s", path);
         return st;
+    }
+    const char *why = emgss__mf_names_check(names, cfg, head, sizeof head);
+    if (why) {
+        emgss__io_errf(err, path, 0, 0, "%s", why);
+        return EMGSS_EINVAL;
     }
     st = emgss_io_writer_open(&w, path, err);
     if (st != EMGSS_OK) return st;
@@ -122,6 +133,7 @@ emgss_status emgss_model_write(const char *path, const emgss_est_cfg *cfg, const
     x.c = cfg;
     x.w = &w;
     emgss__mf_visit(cfg, -1, write_line, &x);
+    emgss__mf_names_write(&w, names);
     emgss_io_writer_puts(&w, "\nend\n");
     return emgss_io_writer_close(&w, err);
 }

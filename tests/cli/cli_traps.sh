@@ -124,7 +124,7 @@ expect 1 "rec.edf: unsupported format \(EDF\)" "$emgss" evaluate rec.edf --folds
 # --- 5. gaps: empty angle cells inside the data are gaps, skipped and counted, not an error
 awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = "" } { print }' "$sess" > gaps.csv
 "$emgss" evaluate gaps.csv --folds 2 --format json > g.json 2> err.txt || fail "evaluate with angle gaps: $(head -2 err.txt)"
-grep -q "gaps.csv: 898 angle cells are empty: gaps, skipped in fitting and scoring" err.txt || fail "gaps not counted: $(head -2 err.txt)"
+grep -q "gaps.csv: 898 angle cells are empty or NaN: gaps, skipped in fitting and scoring" err.txt || fail "gaps not counted: $(head -2 err.txt)"
 grep -q '"rmse_deg":[0-9]' g.json || grep -q '"rmse' g.json || fail "evaluate with gaps: no RMSE"
 grep -qi 'nan' g.json && fail "evaluate with gaps: NaN in the results"
 "$emgss" calibrate gaps.csv -o g.model 2> err.txt || fail "calibrate with angle gaps: $(head -2 err.txt)"

@@ -181,7 +181,7 @@ static void test_errors(void)
     expect_err(DATA "empty_field.csv", NULL, EMGSS_EPARSE, 2, 3, "empty field in column 2");
     expect_err(DATA "empty_field_tail_then_data.txt", NULL, EMGSS_EPARSE, 2, 3, "empty field in column 2");
     expect_err(DATA "blank_middle.csv", NULL, EMGSS_EPARSE, 2, 1, "empty field in column 1");
-    expect_err(DATA "nan.csv", NULL, EMGSS_EPARSE, 2, 3, "expected a number");
+    expect_err(DATA "nan.csv", NULL, EMGSS_EPARSE, 2, 3, "\"nan\" in column 2: not a number");
     expect_err(DATA "overflow.csv", NULL, EMGSS_EPARSE, 2, 3, "non-finite");
     expect_err(DATA "empty.csv", NULL, EMGSS_EPARSE, 0, 0, "empty file");
     expect_err(DATA "header_only.csv", NULL, EMGSS_EPARSE, 0, 0, "no data rows");

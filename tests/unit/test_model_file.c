@@ -233,7 +233,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 5\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 6\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -335,7 +335,7 @@ typedef struct bad_case { const char *file; size_t line, col; const char *msg; }
 
 static const bad_case bad_cases[] = {
     {"bad_magic.model", 1, 1, "not an emgss model file"},
-    {"bad_version.model", 1, 13, "unsupported model-file version 6"},
+    {"bad_version.model", 1, 13, "unsupported model-file version 7"},
     {"empty.model", 0, 0, "empty file"},
     {"unknown_key.model", 13, 1, "unknown key 'frame_ms'"},
     {"duplicate_key.model", 20, 1, "duplicate key 'notch_q' (first given on line 19)"},

@@ -8,6 +8,7 @@
 
 #include "emgss/estimator.h"
 #include "emgss/io.h"
+#include "emgss/model_file.h"
 
 #define CLI_MAX_JOINTS EMGSS_EST_MAX_JOINTS
 /* NAN and INFINITY are float constants: spelled as doubles to keep -Wdouble-promotion quiet */
@@ -27,6 +28,8 @@ typedef struct cli_trial_opts {
     const char *joints;       /**< --joint knee|ankle|knee,ankle (names of the angle columns) */
     double load_kg;           /**< --load */
     int has_load;
+    const char *angle_sign;   /**< --angle-sign [JOINT=]-1|1,...: the file's angle times this on read */
+    const char *angle_offset; /**< --angle-offset [JOINT=]DEG,...: added on read, after the sign */
     int need_angle;           /**< 1: an angle column is required */
 } cli_trial_opts;
 
@@ -38,10 +41,14 @@ typedef struct cli_trial {
     double fs_hz;
     const char *fs_from; /**< where fs_hz came from: "--fs", "the time column", ... (static) */
     double load_kg;
+    const char *load_from; /**< "--load", "the manifest", "its header"; NULL: none stated (0 kg) */
+    size_t n_gaps;       /**< angle cells that were empty or NaN (gaps: NaN in angle_rad) */
     double *emg;         /**< [n_samples * n_ch] */
     double *angle_rad;   /**< [n_samples * n_joints] (NaN where missing), NULL if no angle */
     char *ch_name[EMGSS_EST_MAX_CH];
     char *joint_name[CLI_MAX_JOINTS];
+    char *coord_name[CLI_MAX_JOINTS]; /**< the file's angle column name ("knee_angle_r"), or NULL */
+    double angle_sign[CLI_MAX_JOINTS], angle_off_rad[CLI_MAX_JOINTS]; /**< applied on read (cli_angle_conv) */
 } cli_trial;
 
 /** Parse the trial options in argv (removing them); returns 0, or prints an error and returns 2. */
@@ -66,6 +73,8 @@ typedef struct cli_stream {
     char *path;
     char *ch_name[EMGSS_EST_MAX_CH];
     char *joint_name[CLI_MAX_JOINTS];
+    char *coord_name[CLI_MAX_JOINTS];   /**< as cli_trial */
+    double angle_sign[CLI_MAX_JOINTS], angle_off_rad[CLI_MAX_JOINTS];
 } cli_stream;
 int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s);
 /** 1 row read (emg[n_emg], angle_rad[n_ang]), 0 end, -1 error (printed as FILE:LINE:COL). */
@@ -79,6 +88,29 @@ double cli_stream_fs(const cli_stream *s, const char **from);
  *  returns 1. */
 int cli_check_rate(const char *file, double fs_hz, const char *from, const char *model, double model_hz);
 int cli_is_manifest(const char *path);
+
+/** Channel order by name: the model's channel names mn->ch[mn->n_ch] (mn NULL or n_ch == 0:
+ *  the model stores none, the trial's order is taken as it is) against a trial's EMG column names
+ *  ch_name[n_ch] (auto names "chK" when the file has none: order taken, with a note). Fills
+ *  perm[i] = the trial channel that feeds model channel i. The same names in another order:
+ *  a note on stderr. 0, or prints "FILE: EMG columns A, B are not in MODEL (its channels: ...)"
+ *  (or the count mismatch) and returns 1. */
+int cli_match_channels(const char *file, const char *model, char *const *ch_name, unsigned n_ch,
+                       const emgss_model_names *mn, unsigned *perm);
+/** Reorder a loaded trial's EMG channels (data and names): new channel i = old perm[i]. 0 or 1
+ *  (out of memory, printed). */
+int cli_trial_permute(cli_trial *t, const unsigned *perm);
+/** Reorder a stream's EMG columns as cli_trial_permute. */
+void cli_stream_permute(cli_stream *s, const unsigned *perm);
+
+/** The sign and offset of --angle-sign / --angle-offset (o->angle_sign, o->angle_offset) for n
+ *  joints named jn[j] (or, when coord is not NULL and coord[j] not NULL, the file's angle
+ *  column name coord[j]): the angle used is sign[j] * file angle + off_rad[j] (rad); output
+ *  undoes it ((angle - off_rad) * sign). An item is JOINT=VALUE or a bare VALUE (every joint);
+ *  a sign is 1 or -1, an offset degrees in [-360, 360]. `where` names the file in messages.
+ *  0, or prints the error (a name that is no joint, naming the joints) and returns 1. */
+int cli_angle_conv(const cli_trial_opts *o, const char *where, const char *const *jn, const char *const *coord,
+                   unsigned n, double *sign, double *off_rad);
 
 /** Print an emgss_io_err as "emgss: FILE:LINE:COL: message". */
 void cli_print_err(const emgss_io_err *e);

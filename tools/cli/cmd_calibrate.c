@@ -19,6 +19,26 @@ static const char help_head[] =
     "normalised envelopes or activations, one row per frame (e.g. OpenSim .sto files; the frame\n"
     "rate is the file's row rate), instead of raw samples.\n\n";
 
+/* The trial's EMG column and joint names for the model file (the model's channel order). 0, or
+ * 1 for a channel name too long for the file (printed). */
+static int model_names(const cli_trial *t, const emgss_est_cfg *cfg, emgss_model_names *mn)
+{
+    memset(mn, 0, sizeof *mn);
+    for (unsigned c = 0; c < cfg->n_ch; c++) {
+        if (strlen(t->ch_name[c]) >= EMGSS_MODEL_NAME_MAX) {
+            cli_error("%s: EMG column name '%s' is longer than %u bytes: the model file cannot store it", t->path,
+                      t->ch_name[c], EMGSS_MODEL_NAME_MAX - 1u);
+            return 1;
+        }
+        snprintf(mn->ch[c], sizeof mn->ch[c], "%s", t->ch_name[c]);
+    }
+    mn->n_ch = cfg->n_ch;
+    for (unsigned j = 0; j < cfg->n_joints; j++)
+        snprintf(mn->joint[j], sizeof mn->joint[j], "%.63s", t->joint_name[j] ? t->joint_name[j] : (j ? "ankle" : "knee"));
+    mn->n_joints = cfg->n_joints;
+    return 0;
+}
+
 int cmd_calibrate(int argc, char **argv)
 {
     cli_trial_opts to;
@@ -50,9 +70,10 @@ int cmd_calibrate(int argc, char **argv)
     if (cli_load_trials(files, n_files, &to, &t, &n)) { free(files); return 1; }
     free(files);
     emgss_est_cfg *base = malloc(sizeof *base), *cfg = malloc(sizeof *cfg);
+    emgss_model_names *names = malloc(sizeof *names);
     emgss_calib_report rep;
     int rc = 1;
-    if (!base || !cfg) { cli_error("out of memory"); goto done; }
+    if (!base || !cfg || !names) { cli_error("out of memory"); goto done; }
     if (cli_base_cfg(&t[0], mo.map, mo.wc_window, mo.input, base)) goto done;
     if (cli_calibrate(t, n, base, mo.model, mo.irl, cfg, &rep)) goto done;
     char prov[4096];
@@ -75,10 +96,12 @@ int cmd_calibrate(int argc, char **argv)
         len += snprintf(prov + len, sizeof prov - (size_t)len, "fit: channel %u (%s): eq. 18 R^2 RMS %.3f WC %.3f\n", ch,
                         t[0].ch_name[ch], rep.meas_r2[ch][0], rep.meas_r2[ch][1]);
     emgss_io_err err;
-    if (emgss_model_write(out, cfg, prov, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
+    if (model_names(&t[0], cfg, names)) goto done;
+    if (emgss_model_write_names(out, cfg, names, prov, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
     fputs(prov, stderr);
     rc = 0;
 done:
+    free(names);
     free(base);
     free(cfg);
     cli_free_trials(t, n);

@@ -72,15 +72,29 @@ typedef struct est_run {
     const char *const *jnames;
     double *plot_est, *plot_meas, *plot_sd;
     size_t plot_cap;
+    emgss_model_names *mnames;  /* the model's stored channel / joint names */
+    const char *const *cnames;  /* the trial's angle column names (NULL entries: none) */
+    const char *ojn[CLI_MAX_JOINTS]; /* output joint names */
+    double osign[CLI_MAX_JOINTS], ooff_rad[CLI_MAX_JOINTS]; /* --angle-sign / -offset, undone on output */
+    char delim;                 /* ',' CSV, '\t' .sto */
 } est_run;
 
-/* Model, estimator and block buffers; the frame length is the estimator's. 0 or 1 (printed). */
+/* The model (names, --load). 0 or 1 (printed). */
 static int run_setup(est_run *r)
 {
     emgss_io_err err;
-    if (!(r->cfg = malloc(sizeof *r->cfg))) { cli_error("out of memory"); return 1; }
-    if (emgss_model_read(r->a->model, r->cfg, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
+    if (!(r->cfg = malloc(sizeof *r->cfg)) || !(r->mnames = malloc(sizeof *r->mnames))) {
+        cli_error("out of memory");
+        return 1;
+    }
+    if (emgss_model_read_names(r->a->model, r->cfg, r->mnames, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
     if (r->a->to.has_load) r->cfg->load_kg = r->a->to.load_kg;
+    return cli_model_check(r->a->model, r->cfg);
+}
+
+/* The estimator (at the trial's load, apply_load) and the block buffers. 0 or 1 (printed). */
+static int run_init(est_run *r)
+{
     if (cli_model_check(r->a->model, r->cfg)) return 1;
     size_t bl = emgss_est_buf_len(r->cfg);
     r->est = malloc(sizeof *r->est);
@@ -108,8 +122,13 @@ static int open_input(est_run *r)
     if (r->streaming) {
         if (cli_stream_open(r->a->file, &to, &r->st)) { r->streaming = 0; return 1; }
         if (r->st.n_emg != cfg->n_ch) { cli_error("%s has %zu EMG channels, the model %u", r->a->file, r->st.n_emg, cfg->n_ch); return 1; }
+        unsigned perm[EMGSS_EST_MAX_CH];
+        if (cli_match_channels(r->a->file, r->a->model, r->st.ch_name, cfg->n_ch, r->mnames, perm))
+            return 1;
+        cli_stream_permute(&r->st, perm);
         r->n_ang = r->st.n_ang;
         r->jnames = (const char *const *)r->st.joint_name;
+        r->cnames = (const char *const *)r->st.coord_name;
         return 0;
     }
     char *files[1] = {(char *)r->a->file};
@@ -118,8 +137,13 @@ static int open_input(est_run *r)
         cli_error("%s: %u EMG channels, the model %s wants %u", r->a->file, r->t[0].n_ch, r->a->model, cfg->n_ch);
         return 1;
     }
+    unsigned perm[EMGSS_EST_MAX_CH];
+    if (cli_match_channels(r->a->file, r->a->model, r->t[0].ch_name, cfg->n_ch, r->mnames, perm) ||
+        cli_trial_permute(&r->t[0], perm))
+        return 1;
     r->n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
     r->jnames = (const char *const *)r->t[0].joint_name;
+    r->cnames = (const char *const *)r->t[0].coord_name;
     return cli_check_rate(r->a->file, r->t[0].fs_hz, r->t[0].fs_from, r->a->model, to.model_fs_hz);
 }
 
@@ -133,15 +157,64 @@ static int stream_rate_ok(const est_run *r)
     return cli_check_rate(r->a->file, fs, from, r->a->model, cli_model_row_hz(r->cfg));
 }
 
+/* The load: --load (set before init), else the manifest's or the file header's; a
+ * load-dependent model given none is warned about. 0 or 1 (printed). */
+static int apply_load(est_run *r)
+{
+    if (r->a->to.has_load) return 0;
+    double kg = 0;
+    const char *from = NULL;
+    if (r->streaming && r->st.r.header_load_kg == -2) {
+        cli_error("%s: the header states different loads (load_kg=): give --load KG", r->a->file);
+        return 1;
+    }
+    if (r->streaming && r->st.r.header_load_kg >= 0) { kg = r->st.r.header_load_kg; from = "its header"; }
+    if (!r->streaming) { kg = r->t[0].load_kg; from = r->t[0].load_from; }
+    cli_model_load(r->a->file, r->a->model, r->cfg, kg, from); /* before the estimator starts */
+    return 0;
+}
+
+/* Output joint names (the trial's, else the model's, else knee / ankle) and the angle
+ * conventions to undo. 0 or 1 (printed). */
+static int output_names(est_run *r)
+{
+    const char *cn[CLI_MAX_JOINTS] = {NULL};
+    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
+        r->ojn[j] = j < r->n_ang && r->jnames[j] ? r->jnames[j]
+                    : j < r->mnames->n_joints ? r->mnames->joint[j] : (j == 0 ? "knee" : "ankle");
+        cn[j] = j < r->n_ang && r->cnames ? r->cnames[j] : NULL;
+    }
+    r->delim = emgss_io_is_sto_path(r->a->out) ? '\t' : ',';
+    return cli_angle_conv(&r->a->to, r->a->file, r->ojn, cn, r->cfg->n_joints, r->osign, r->ooff_rad);
+}
+
+/* The file's own name for joint j's angle column when it is not JOINT_angle_deg/_rad
+ * (OpenSim's knee_angle_r), else NULL. */
+static const char *coord_of(const est_run *r, unsigned j)
+{
+    const char *c = j < r->n_ang && r->cnames ? r->cnames[j] : NULL;
+    size_t n = c ? strlen(c) : 0;
+    if (!c || !*c || (n > 4 && (!strcmp(c + n - 4, "_deg") || !strcmp(c + n - 4, "_rad")))) return NULL;
+    return c;
+}
+
 static void write_header(const est_run *r, emgss_io_writer *w)
 {
-    emgss_io_writer_puts(w, "time_s");
-    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
-        const char *jn = j < r->n_ang && r->jnames[j] ? r->jnames[j] : (j == 0 ? "knee" : "ankle");
-        const char *suf[] = {"_angle_deg", "_vel_deg_s", "_angle_sd_deg", "_vel_sd_deg_s"};
-        for (int sfx = 0; sfx < 4; sfx++) { emgss_io_writer_puts(w, ","); emgss_io_writer_puts(w, jn); emgss_io_writer_puts(w, suf[sfx]); }
+    const char d[2] = {r->delim, '\0'};
+    if (r->delim == '\t') {
+        const char *b = strrchr(r->a->file, '/');
+        emgss_io_writer_sto_header(w, b ? b + 1 : r->a->file, 1 + 4u * r->cfg->n_joints + 2, 1);
     }
-    emgss_io_writer_puts(w, ",ch_in_use,flags\n");
+    emgss_io_writer_puts(w, r->delim == '\t' ? "time" : "time_s");
+    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
+        const char *co = coord_of(r, j), *jn = co ? co : r->ojn[j];
+        const char *suf[] = {co ? "" : "_angle_deg", "_vel_deg_s", "_angle_sd_deg", "_vel_sd_deg_s"};
+        for (int sfx = 0; sfx < 4; sfx++) { emgss_io_writer_puts(w, d); emgss_io_writer_puts(w, jn); emgss_io_writer_puts(w, suf[sfx]); }
+    }
+    emgss_io_writer_puts(w, d);
+    emgss_io_writer_puts(w, "ch_in_use");
+    emgss_io_writer_puts(w, d);
+    emgss_io_writer_puts(w, "flags\n");
 }
 
 /* Fill one block of up to BLOCK_FRAMES frames of rows; *rows gets their number. 0 or 1. */
@@ -193,11 +266,13 @@ static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
         char *p = line;
         p += emgss_io_fmt_g(p, (double)(r->nf + k + 1) * r->cfg->frame_s, 9);
         for (unsigned j = 0; j < r->cfg->n_joints; j++) {
-            double v[4] = {(double)o->angle_rad[j] * R2D, (double)o->vel_rad_s[j] * R2D, sqrt((double)o->angle_var[j]) * R2D,
+            /* --angle-sign / --angle-offset undone: the file's convention */
+            double v[4] = {((double)o->angle_rad[j] - r->ooff_rad[j]) * r->osign[j] * R2D,
+                           (double)o->vel_rad_s[j] * r->osign[j] * R2D, sqrt((double)o->angle_var[j]) * R2D,
                            sqrt((double)o->vel_var[j]) * R2D};
-            for (int sfx = 0; sfx < 4; sfx++) { *p++ = ','; p += emgss_io_fmt_g(p, v[sfx], 7); }
+            for (int sfx = 0; sfx < 4; sfx++) { *p++ = r->delim; p += emgss_io_fmt_g(p, v[sfx], 7); }
         }
-        p += snprintf(p, 64, ",%lu,%u\n", (unsigned long)o->ch_in_use, (unsigned)o->flags);
+        p += snprintf(p, 64, "%c%lu%c%u\n", r->delim, (unsigned long)o->ch_in_use, r->delim, (unsigned)o->flags);
         emgss_io_writer_write(w, line, (size_t)(p - line));
     }
 }
@@ -226,11 +301,11 @@ static int plot_append(est_run *r, size_t got)
     for (size_t k = 0; k < got; k++)
         for (unsigned j = 0; j < nj; j++) {
             size_t at = (r->nf + k) * nj + j;
-            r->plot_est[at] = (double)r->o[k].angle_rad[j] * R2D;
+            r->plot_est[at] = ((double)r->o[k].angle_rad[j] - r->ooff_rad[j]) * r->osign[j] * R2D;
             r->plot_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
             double m = 0;
             for (size_t i = 0; i < r->fl && j < r->n_ang; i++) m += r->ang_blk[(k * r->fl + i) * CLI_MAX_JOINTS + j];
-            r->plot_meas[at] = j < r->n_ang ? m / (double)r->fl * R2D : CLI_NAN;
+            r->plot_meas[at] = j < r->n_ang ? (m / (double)r->fl - r->ooff_rad[j]) * r->osign[j] * R2D : CLI_NAN;
         }
     return 0;
 }
@@ -267,7 +342,7 @@ static void run_free(est_run *r)
     if (r->streaming) cli_stream_close(&r->st);
     cli_free_trials(r->t, r->nt);
     free(r->plot_est); free(r->plot_meas); free(r->plot_sd);
-    free(r->o); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg);
+    free(r->o); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg); free(r->mnames);
 }
 
 int cmd_estimate(int argc, char **argv)
@@ -283,14 +358,14 @@ int cmd_estimate(int argc, char **argv)
     r.a = &a;
     rc = 1;
     int w_open = 0;
-    if (run_setup(&r) || open_input(&r)) goto done;
+    if (run_setup(&r) || open_input(&r) || apply_load(&r) || run_init(&r) || output_names(&r)) goto done;
     if (emgss_io_writer_open(&w, a.out, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
     w_open = 1;
     write_header(&r, &w);
     if (run_blocks(&r, &w)) goto done;
     w_open = 0;
     if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
-    if (a.plot && cli_plot_svg(a.plot, a.file, r.cfg->frame_s, r.nf, r.cfg->n_joints, r.jnames, r.plot_est, r.plot_sd,
+    if (a.plot && cli_plot_svg(a.plot, a.file, r.cfg->frame_s, r.nf, r.cfg->n_joints, r.ojn, r.plot_est, r.plot_sd,
                                r.n_ang == r.cfg->n_joints ? r.plot_meas : NULL)) goto done;
     rc = 0;
 done:

@@ -252,7 +252,7 @@ static void print_json(const emgss_eval_result *r, const emgss_est_cfg *base, co
     for (size_t i = 0; i < r->n_trials; i++) {
         printf("%s\n{\"file\":", i ? "," : "");
         cli_json_str(stdout, t[i].path);
-        printf(",\"load_kg\":%g,\"joints\":{", t[i].load_kg);
+        printf(",\"load_kg\":%g,\"angle_gaps\":%zu,\"joints\":{", t[i].load_kg, t[i].n_gaps);
         for (unsigned j = 0; j < nj; j++) {
             fputs(j ? "," : "", stdout);
             cli_json_str(stdout, jname[j]);
@@ -325,6 +325,8 @@ static void print_text(const emgss_eval_result *r, const cli_trial *t, const emg
 {
     printf("emgss evaluate: %zu trial(s), %u folds, split %s, init %s\n", r->n_trials, r->n_folds,
            r->split == EMGSS_EVAL_SPLIT_TRIALS ? "trials" : "blocks", r->init == EMGSS_EVAL_INIT_MEASURED ? "measured" : "prior");
+    for (size_t i = 0; i < r->n_trials; i++)
+        if (t[i].n_gaps) printf("%s: %zu angle gaps (empty or NaN cells), not scored\n", base_name(t[i].path), t[i].n_gaps);
     for (unsigned j = 0; j < r->n_joints; j++) {
         printf("\n%s: RMSE (deg) / CC per trial\n%-28s", jname[j], "trial");
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)

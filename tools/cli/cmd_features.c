@@ -49,16 +49,20 @@ static int parse_args(int argc, char **argv, feat_args *g)
         g->file = a;
     }
     if (!g->file || !g->out) { cli_error("features: give TRIAL -o OUT.csv"); return 2; }
+    if (emgss_io_is_sto_path(g->out)) {
+        cli_error("features: -o %s: features writes CSV only (name the output .csv)", g->out);
+        return 2;
+    }
     if (cli_check_out("-o", g->out)) return 1;
     return 0;
 }
 
 /* The model (its load set from --load, checked by the estimator) or, without one, NULL. 0 or 1. */
-static int read_model(feat_args *g, emgss_est_cfg *cfg)
+static int read_model(feat_args *g, emgss_est_cfg *cfg, emgss_model_names *names)
 {
     emgss_io_err err;
     if (!g->model) return 0;
-    if (emgss_model_read(g->model, cfg, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
+    if (emgss_model_read_names(g->model, cfg, names, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
     g->to.model_fs_hz = cfg->fs_hz;
     if (cfg->input != EMGSS_EST_RAW) {
         cli_error("features: %s reads envelopes or activations, one row per frame: features are computed from raw EMG",
@@ -166,20 +170,31 @@ int cmd_features(int argc, char **argv)
     int rc = parse_args(argc, argv, &g);
     if (rc) return rc < 0 ? 0 : rc;
     emgss_est_cfg *cfg = malloc(sizeof *cfg);
+    emgss_model_names *names = calloc(1, sizeof *names);
     cli_trial *t = NULL;
     size_t n = 0;
     char *files[1] = {(char *)g.file};
-    if (!cfg) { cli_error("out of memory"); return 1; }
+    unsigned perm[EMGSS_EST_MAX_CH];
     rc = 1;
-    if (read_model(&g, cfg) || cli_load_trials(files, 1, &g.to, &t, &n)) goto done;
+    if (!cfg || !names) { cli_error("out of memory"); goto done; }
+    if (read_model(&g, cfg, names) || cli_load_trials(files, 1, &g.to, &t, &n)) goto done;
     if (!g.model && cli_base_cfg(&t[0], NULL, g.wc_window, EMGSS_EST_RAW, cfg)) goto done;
     if (t[0].n_ch != cfg->n_ch) {
         cli_error("%s: %u EMG channels, the model %s wants %u", g.file, t[0].n_ch, g.model, cfg->n_ch);
         goto done;
     }
+    /* the model's channel order by name, and the trial's load (manifest, header) */
+    if (g.model && (cli_match_channels(g.file, g.model, t[0].ch_name, t[0].n_ch, names, perm) ||
+                    cli_trial_permute(&t[0], perm)))
+        goto done;
+    if (g.model && !g.to.has_load) {
+        cli_model_load(g.file, g.model, cfg, t[0].load_kg, t[0].load_from);
+        if (cli_model_check(g.model, cfg)) goto done;
+    }
     if (g.model && cli_check_rate(g.file, t[0].fs_hz, t[0].fs_from, g.model, cfg->fs_hz)) goto done;
     rc = run(&g, cfg, &t[0]);
 done:
+    free(names);
     free(cfg);
     cli_free_trials(t, n);
     return rc;

@@ -63,6 +63,18 @@ double cli_model_row_hz(const emgss_est_cfg *cfg)
     return cfg->input == EMGSS_EST_RAW ? cfg->fs_hz : 1.0 / cfg->frame_s;
 }
 
+void cli_model_load(const char *file, const char *model, emgss_est_cfg *cfg, double kg, const char *from)
+{
+    if (from) { cfg->load_kg = kg; return; }
+    int dep = cfg->irl_enabled != 0;
+    for (unsigned ch = 0; ch < cfg->n_ch; ch++) dep = dep || cfg->act_gain_per_kg[ch] != 0;
+    for (unsigned j = 0; j < cfg->n_joints; j++) dep = dep || cfg->s5_per_kg[j] != 0 || cfg->damping_per_kg[j] != 0;
+    cfg->load_kg = 0;
+    if (dep)
+        fprintf(stderr, "emgss: warning: %s: the model %s depends on the load (IRL or load terms) but the trial "
+                "states none: assuming 0 kg; give --load KG (or a manifest with load_kg)\n", file, model);
+}
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base)
 {
     const unsigned nj = t->n_joints ? t->n_joints : 1u;

@@ -34,6 +34,11 @@ int cli_model_check(const char *model, const emgss_est_cfg *cfg);
  *  per frame; the model's fs_hz is then ignored). */
 double cli_model_row_hz(const emgss_est_cfg *cfg);
 
+/** The trial's load into cfg->load_kg when it states one (from != NULL: "its header", "the
+ *  manifest", ...); when it states none and the model depends on the load (IRL normalisation
+ *  or load terms), a warning on stderr that 0 kg is assumed (cfg->load_kg = 0). */
+void cli_model_load(const char *file, const char *model, emgss_est_cfg *cfg, double kg, const char *from);
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base);
 /** A trial's EMG as emgss_real (malloc'd; NULL when out of memory). */
 emgss_real *cli_emg_real(const cli_trial *t);

@@ -29,7 +29,12 @@ const char cli_trial_help[] =
     "  --angle-fs HZ      rate the angle was recorded at (informative; held samples are fine)\n"
     "  --angle-unit U     deg or rad (default: from the column name, else deg)\n"
     "  --joint NAMES      joint names of the angle columns, e.g. knee or knee,ankle\n"
-    "  --load KG          external load of the trials (manifests give it per trial)\n";
+    "  --load KG          external load of the trials (manifests give it per trial;\n"
+    "                     else the '# emgss simulate: ... load_kg=N' header line)\n"
+    "  --angle-sign S     [JOINT=]1|-1,...: negate a joint's angle on read (and undo it in\n"
+    "                     estimate's output), e.g. knee=-1 for OpenSim's knee_angle_r\n"
+    "  --angle-offset D   [JOINT=]DEG,...: add DEG to a joint's angle on read (after the\n"
+    "                     sign; undone in estimate's output), e.g. knee=10\n";
 
 void cli_error(const char *fmt, ...)
 {
@@ -142,6 +147,8 @@ int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int
     else if (!strcmp(arg, "--angle")) o->angle_spec = val;
     else if (!strcmp(arg, "--angles")) o->angles_file = val;
     else if (!strcmp(arg, "--joint")) o->joints = val;
+    else if (!strcmp(arg, "--angle-sign")) o->angle_sign = val;
+    else if (!strcmp(arg, "--angle-offset")) o->angle_offset = val;
     else if (!strcmp(arg, "--fs")) { if (cli_num(arg, val, 10, 4000, &o->fs_hz)) return 2; }
     else if (!strcmp(arg, "--angle-fs")) { if (cli_num(arg, val, 1, 100000, &o->angle_fs_hz)) return 2; }
     else if (!strcmp(arg, "--load")) { if (cli_num(arg, val, 0, 1000, &o->load_kg)) return 2; o->has_load = 1; }
@@ -153,6 +160,49 @@ int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int
     if (!val) { cli_error("%s needs a value", arg); return 2; }
     *consumed = 2;
     return 0;
+}
+
+/* One --angle-sign / --angle-offset spec into v[n] (left as they are for joints it does not
+ * name). is_sign: values 1 or -1, else degrees in [-360, 360] (stored in rad). 0 or 1. */
+static int angle_spec(const char *opt, const char *spec, int is_sign, const char *where, const char *const *jn,
+                      const char *const *coord, unsigned n, double *v)
+{
+    for (const char *p = spec; p && *p;) {
+        const char *c = strchr(p, ','), *e = c ? c : p + strlen(p), *eq = memchr(p, '=', (size_t)(e - p));
+        char name[128] = "", num[64] = "";
+        if (eq) snprintf(name, sizeof name, "%.*s", (int)(eq - p), p);
+        snprintf(num, sizeof num, "%.*s", (int)(e - (eq ? eq + 1 : p)), eq ? eq + 1 : p);
+        char *end;
+        double x = strtod(num, &end);
+        if (end == num || *end || !isfinite(x) || (is_sign ? (x != 1 && x != -1) : fabs(x) > 360)) {
+            cli_error("%s: '%.*s' is not %s", opt, (int)(e - p), p,
+                      is_sign ? "[JOINT=]1 or [JOINT=]-1" : "[JOINT=]DEGREES (-360..360)");
+            return 1;
+        }
+        int hit = 0;
+        for (unsigned j = 0; j < n; j++)
+            if (!eq || (jn[j] && !strcasecmp(jn[j], name)) || (coord && coord[j] && !strcasecmp(coord[j], name))) {
+                v[j] = is_sign ? x : x * 3.14159265358979323846 / 180.0;
+                hit = 1;
+            }
+        if (!hit && eq) {
+            char list[256] = "";
+            for (unsigned j = 0, len = 0; j < n && len < sizeof list; j++)
+                len += (unsigned)snprintf(list + len, sizeof list - len, "%s%s", j ? ", " : "", jn[j] ? jn[j] : "?");
+            cli_error("%s: '%s' is not a joint of %s (its joints: %s)", opt, name, where, n ? list : "none");
+            return 1;
+        }
+        p = c ? c + 1 : NULL;
+    }
+    return 0;
+}
+
+int cli_angle_conv(const cli_trial_opts *o, const char *where, const char *const *jn, const char *const *coord,
+                   unsigned n, double *sign, double *off_rad)
+{
+    for (unsigned j = 0; j < n; j++) { sign[j] = 1; off_rad[j] = 0; }
+    if (angle_spec("--angle-sign", o->angle_sign, 1, where, jn, coord, n, sign)) return 1;
+    return angle_spec("--angle-offset", o->angle_offset, 0, where, jn, coord, n, off_rad);
 }
 
 static int ends_with_ci(const char *s, const char *suf)
@@ -182,6 +232,9 @@ static char *joint_from_col(const char *col)
     d[n] = '\0';
     return d;
 }
+
+/* An angle column named JOINT_angle...: "knee_angle_deg", OpenSim's "knee_angle_r". */
+static int has_joint_prefix(const char *nm) { return nm && strstr(nm, "_angle") && strstr(nm, "_angle") != nm; }
 
 /* Split "a,b" joint names into names[] (at most cap), their number into *n. 0 or 1 (out of
  * memory: the names split so far stay in names[] for the caller to free). */
@@ -282,6 +335,7 @@ typedef struct load_state {
     grow emg, ang, tim;        /* rows: EMG [n n_emg], angles [n n_ang], times [n] */
     size_t emg_idx[EMGSS_EST_MAX_CH + 1], ang_idx[CLI_MAX_JOINTS + 1], n_emg, n_ang, tcol;
     char *jn[CLI_MAX_JOINTS];  /* joint names */
+    char *coord[CLI_MAX_JOINTS]; /* the angle columns' names */
     unsigned n_jn;
     int angle_unit;            /* 0 auto, 1 deg, 2 rad */
 } load_state;
@@ -291,7 +345,7 @@ static void load_state_free(load_state *s)
     free(s->emg.v);
     free(s->ang.v);
     free(s->tim.v);
-    for (unsigned i = 0; i < CLI_MAX_JOINTS; i++) free(s->jn[i]);
+    for (unsigned i = 0; i < CLI_MAX_JOINTS; i++) { free(s->jn[i]); free(s->coord[i]); }
 }
 
 /* Every row of the reader into s (EMG, angle and time columns). 0 or 1 (printed). */
@@ -371,6 +425,8 @@ static int load_angles_file(const char *angles_path, const cli_trial_opts *o, si
     if (s->angle_unit == 0 && at.in_degrees == 0) s->angle_unit = 2;
     if (s->angle_unit == 0 && at.in_degrees == 1) s->angle_unit = 1;
     s->n_ang = na;
+    for (size_t j = 0; j < na; j++)
+        if (!(s->coord[j] = xstrdup(at.names[aidx[j]] ? at.names[aidx[j]] : ""))) goto done;
     /* joint names from the angle columns unless --joint gave them */
     if (s->n_jn == 0) {
         for (size_t j = 0; j < na; j++)
@@ -387,10 +443,12 @@ done:
 /* Joint names of same-file angle columns when --joint gave none. 0 or 1 (out of memory). */
 static int joint_names_of(const char *const *names, load_state *s)
 {
+    for (size_t j = 0; j < s->n_ang; j++)
+        if (!(s->coord[j] = xstrdup(names[s->ang_idx[j]]))) return 1;
     if (!s->n_ang || s->n_jn) return 0;
     for (size_t j = 0; j < s->n_ang; j++) {
         const char *nm = names[s->ang_idx[j]];
-        s->jn[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
+        s->jn[j] = has_joint_prefix(nm) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
         if (!s->jn[j]) return 1;
     }
     s->n_jn = (unsigned)s->n_ang;
@@ -398,7 +456,8 @@ static int joint_names_of(const char *const *names, load_state *s)
 }
 
 /* The loaded rows into the trial t (it takes the arrays); angles to radians. 0 or 1. */
-static int fill_trial(const char *path, const char *const *names, int same_file_angles, load_state *s, cli_trial *t)
+static int fill_trial(const char *path, const char *const *names, int same_file_angles, const cli_trial_opts *o,
+                      load_state *s, cli_trial *t)
 {
     t->n_ch = (unsigned)s->n_emg;
     for (size_t i = 0; i < s->n_emg; i++) {
@@ -417,7 +476,14 @@ static int fill_trial(const char *path, const char *const *names, int same_file_
         int unit = s->angle_unit;
         if (unit == 0 && same_file_angles && names[s->ang_idx[0]] && ends_with_ci(names[s->ang_idx[0]], "_rad")) unit = 2;
         double k = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
-        for (size_t i = 0; i < t->n_samples * s->n_ang; i++) s->ang.v[i] *= k;
+        for (size_t j = 0; j < s->n_ang; j++) { t->coord_name[j] = s->coord[j]; s->coord[j] = NULL; }
+        if (cli_angle_conv(o, path, (const char *const *)t->joint_name, (const char *const *)t->coord_name,
+                           t->n_joints, t->angle_sign, t->angle_off_rad))
+            return 1;
+        for (size_t i = 0; i < t->n_samples * s->n_ang; i++) {
+            const size_t j = i % s->n_ang;
+            s->ang.v[i] = t->angle_sign[j] * (s->ang.v[i] * k) + t->angle_off_rad[j];
+        }
         t->angle_rad = s->ang.v;
         s->ang.v = NULL;
     }
@@ -475,8 +541,9 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     if (!angles_path && emgss_io_reader_gaps(&r, s.ang_idx, s.n_ang) != EMGSS_OK) { cli_error("out of memory"); goto out; }
     if (read_rows(&r, &s)) goto out;
     if (r.n_gaps && o->need_angle)
-        fprintf(stderr, "emgss: note: %s: %zu angle cells are empty: gaps, skipped in fitting and scoring\n", path,
-                r.n_gaps);
+        fprintf(stderr, "emgss: note: %s: %zu angle cells are empty or NaN: gaps, skipped in fitting and scoring\n",
+                path, r.n_gaps);
+    t->n_gaps = r.n_gaps;
     t->n_samples = s.emg.n / s.n_emg; /* n_emg >= 1 (pick_columns) */
     /* sampling rate: the option or manifest, else the time column, else the header */
     const char *from = o->fs_hz > 0 ? "--fs" : "the manifest's fs_hz";
@@ -498,10 +565,19 @@ static int load_one(const char *path, const char *angles_path, const cli_trial_o
     t->fs_from = from;
     t->fs_hz = fs_hz;
     t->load_kg = load_kg;
+    t->load_from = o->has_load ? "--load" : "the manifest";
+    if (load_kg < 0) { /* a file named on the command line, no --load: its header's, else none */
+        t->load_kg = r.header_load_kg >= 0 ? r.header_load_kg : 0.0;
+        t->load_from = r.header_load_kg >= 0 ? "its header" : NULL;
+        if (r.header_load_kg == -2) {
+            cli_error("%s: the header states different loads (load_kg=): give --load KG", path);
+            goto out;
+        }
+    }
     if (split_names(joint_names, s.jn, CLI_MAX_JOINTS, &s.n_jn)) goto out;
     if (angles_path ? load_angles_file(angles_path, o, t->n_samples, fs_hz, &s) : joint_names_of(names, &s)) goto out;
     if (o->need_angle && angles_usable(path, names, !angles_path, t->n_samples, &s)) goto out;
-    rc = fill_trial(path, names, !angles_path, &s, t);
+    rc = fill_trial(path, names, !angles_path, o, &s, t);
 out:
     if (rc) trial_free(t);
     load_state_free(&s);
@@ -544,7 +620,7 @@ static void trial_free(cli_trial *t)
     free(t->emg);
     free(t->angle_rad);
     for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(t->ch_name[c]);
-    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(t->joint_name[j]);
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) { free(t->joint_name[j]); free(t->coord_name[j]); }
     memset(t, 0, sizeof *t);
 }
 
@@ -584,7 +660,7 @@ int cli_load_trials(char **files, size_t n_files, const cli_trial_opts *o, cli_t
             continue;
         }
         if (trials_reserve(&t, n, &cap) ||
-            load_one(files[f], o->angles_file, o, o->fs_hz, o->has_load ? o->load_kg : 0.0, o->joints, o->angle_unit,
+            load_one(files[f], o->angles_file, o, o->fs_hz, o->has_load ? o->load_kg : -1.0, o->joints, o->angle_unit,
                      &t[n])) {
             cli_free_trials(t, n);
             return 1;
@@ -638,9 +714,10 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
     int oom = split_names(o->joints, s->joint_name, CLI_MAX_JOINTS, &n_jn);
     for (size_t j = 0; j < s->n_ang && n_jn == 0 && !oom; j++) {
         const char *nm = names[s->ang_idx[j]];
-        s->joint_name[j] = (nm && is_angle_name(nm)) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
+        s->joint_name[j] = has_joint_prefix(nm) ? joint_from_col(nm) : xstrdup(j == 0 ? "knee" : "ankle");
         oom = !s->joint_name[j];
     }
+    for (size_t j = 0; j < s->n_ang && !oom; j++) oom = !(s->coord_name[j] = xstrdup(names[s->ang_idx[j]]));
     for (size_t i = 0; i < s->n_emg && !oom; i++) {
         const char *nm = names[s->emg_idx[i]];
         char tmpn[32];
@@ -648,7 +725,11 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
         oom = !(s->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn));
     }
     if (!oom) oom = !(s->path = xstrdup(path));
-    if (oom) { cli_stream_close(s); return 1; }
+    if (oom || cli_angle_conv(o, path, (const char *const *)s->joint_name, (const char *const *)s->coord_name,
+                              (unsigned)s->n_ang, s->angle_sign, s->angle_off_rad)) {
+        cli_stream_close(s);
+        return 1;
+    }
     s->fs_opt = o->fs_hz;
     s->fs_header = s->r.header_fs_hz;
     return 0;
@@ -688,7 +769,8 @@ int cli_stream_next(cli_stream *s, double *emg, double *angle_rad)
     }
     s->n_read++;
     for (size_t i = 0; i < s->n_emg; i++) emg[i] = row[s->emg_idx[i]];
-    for (size_t j = 0; j < s->n_ang; j++) angle_rad[j] = row[s->ang_idx[j]] * s->angle_scale;
+    for (size_t j = 0; j < s->n_ang; j++)
+        angle_rad[j] = s->angle_sign[j] * (row[s->ang_idx[j]] * s->angle_scale) + s->angle_off_rad[j];
     return 1;
 }
 
@@ -697,11 +779,83 @@ void cli_stream_close(cli_stream *s)
     emgss_io_reader_close(&s->r);
     free(s->path);
     for (unsigned c = 0; c < EMGSS_EST_MAX_CH; c++) free(s->ch_name[c]);
-    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) free(s->joint_name[j]);
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) { free(s->joint_name[j]); free(s->coord_name[j]); }
     memset(s, 0, sizeof *s);
 }
 
 int cli_is_manifest(const char *path) { return is_manifest(path); }
+
+/* Is name the "chK" the CLI gives column K of a file without names? */
+static int is_auto_name(const char *name, unsigned k)
+{
+    char a[32];
+    snprintf(a, sizeof a, "ch%u", k + 1);
+    return !strcmp(name, a);
+}
+
+int cli_match_channels(const char *file, const char *model, char *const *ch_name, unsigned n_ch,
+                       const emgss_model_names *mn, unsigned *perm)
+{
+    const unsigned n_model = mn ? mn->n_ch : 0;
+    for (unsigned i = 0; i < n_ch; i++) perm[i] = i;
+    if (n_model == 0) return 0;
+    if (n_model != n_ch) {
+        cli_error("%s has %u EMG channels, the model %s %u", file, n_ch, model, n_model);
+        return 1;
+    }
+    int autos = 1, moved = 0;
+    for (unsigned i = 0; i < n_ch; i++) autos = autos && is_auto_name(ch_name[i], i);
+    char list[1024] = "", bad[1024] = "";
+    size_t ll = 0, bl = 0;
+    for (unsigned i = 0; i < n_model && ll < sizeof list; i++)
+        ll += (size_t)snprintf(list + ll, sizeof list - ll, "%s%s", i ? ", " : "", mn->ch[i]);
+    if (autos) {
+        fprintf(stderr, "emgss: note: %s names no EMG columns: taken in the model's order (%s)\n", file, list);
+        return 0;
+    }
+    unsigned char used[EMGSS_EST_MAX_CH] = {0};
+    for (unsigned i = 0; i < n_model; i++) {
+        unsigned k = n_ch;
+        for (unsigned c = 0; c < n_ch; c++) if (!used[c] && !strcasecmp(ch_name[c], mn->ch[i])) { k = c; break; }
+        if (k == n_ch) continue;
+        used[k] = 1;
+        perm[i] = k;
+        moved = moved || k != i;
+    }
+    for (unsigned c = 0; c < n_ch && bl < sizeof bad; c++)
+        if (!used[c]) bl += (size_t)snprintf(bad + bl, sizeof bad - bl, "%s%s", bl ? ", " : "", ch_name[c]);
+    if (bl) {
+        cli_error("%s: EMG column(s) %s are not channels of the model %s (its channels: %s); choose the columns "
+                  "with --emg", file, bad, model, list);
+        return 1;
+    }
+    if (moved) fprintf(stderr, "emgss: note: %s: EMG columns taken by name in the model's order (%s)\n", file, list);
+    return 0;
+}
+
+int cli_trial_permute(cli_trial *t, const unsigned *perm)
+{
+    const unsigned n = t->n_ch;
+    double *e = malloc((t->n_samples ? t->n_samples : 1) * n * sizeof *e);
+    if (!e) { cli_error("out of memory"); return 1; }
+    char *names[EMGSS_EST_MAX_CH];
+    for (size_t k = 0; k < t->n_samples; k++)
+        for (unsigned i = 0; i < n; i++) e[k * n + i] = t->emg[k * n + perm[i]];
+    for (unsigned i = 0; i < n; i++) names[i] = t->ch_name[perm[i]];
+    memcpy(t->ch_name, names, n * sizeof *names);
+    free(t->emg);
+    t->emg = e;
+    return 0;
+}
+
+void cli_stream_permute(cli_stream *s, const unsigned *perm)
+{
+    size_t idx[EMGSS_EST_MAX_CH];
+    char *names[EMGSS_EST_MAX_CH];
+    for (size_t i = 0; i < s->n_emg; i++) { idx[i] = s->emg_idx[perm[i]]; names[i] = s->ch_name[perm[i]]; }
+    memcpy(s->emg_idx, idx, s->n_emg * sizeof *idx);
+    memcpy(s->ch_name, names, s->n_emg * sizeof *names);
+}
 
 static double now_s(void)
 {

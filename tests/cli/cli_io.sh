@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# cli_io.sh EMGSS SRC: issue 14, the rest of point 1 (.sto output, load, channel names, NaN
+# gaps), point 3 (joint maps, a bi-articular channel) and point 4 (angle sign and offset).
+set -uo pipefail
+emgss=$1 src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fails=0
+fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+expect() { # expect CODE REGEX CMD...
+  local code=$1 re=$2; shift 2
+  "$@" > out.txt 2> err.txt
+  local rc=$?
+  if [ "$rc" -ne "$code" ] || ! grep -Eq -- "$re" err.txt; then
+    fail "'$*' gave exit $rc (want $code), stderr: $(head -3 err.txt)"
+  fi
+}
+knee=$src/data/models/knee.model
+sess=$src/data/sessions/knee_load0_s1.csv
+
+# --- NaN text cells in an angle column are gaps, like empty cells (counted in the report)
+awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = "" } { print }' "$sess" > gap_empty.csv
+awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = (NR % 2 ? "NaN" : " nan") } { print }' "$sess" > gap_nan.csv
+"$emgss" evaluate gap_empty.csv --folds 2 --format json > ge.json 2> err.txt || fail "evaluate, empty gaps: $(head -2 err.txt)"
+"$emgss" evaluate gap_nan.csv --folds 2 --format json > gn.json 2> err.txt || fail "evaluate, NaN gaps: $(head -2 err.txt)"
+grep -q "gap_nan.csv: 898 angle cells are empty or NaN: gaps" err.txt || fail "NaN gaps not counted: $(head -2 err.txt)"
+grep -q '"angle_gaps":898' gn.json || fail "the JSON report has no angle_gaps 898"
+sed 's/gap_empty/gap_nan/' ge.json | cmp -s - gn.json || fail "NaN cells do not evaluate as empty cells do"
+"$emgss" evaluate gap_nan.csv --folds 2 > gt.txt 2> err.txt || fail "evaluate text, NaN gaps"
+grep -q "gap_nan.csv: 898 angle gaps (empty or NaN cells), not scored" gt.txt || fail "the text report does not count the gaps"
+# the first data row NaN: still a data row (not taken as a header line), a gap
+awk -F, -v OFS=, 'NR == 3 { $6 = "NaN" } { print }' "$sess" > gap_first.csv
+"$emgss" evaluate gap_first.csv --folds 2 --format json > gf.json 2> err.txt || fail "evaluate, first row NaN: $(head -2 err.txt)"
+grep -q '"angle_gaps":1' gf.json || fail "a NaN in the first row is not one gap"
+# NaN in an EMG column stays an error, naming the cell
+awk -F, -v OFS=, 'NR == 50 { $3 = "NaN" } { print }' "$sess" > emg_nan.csv
+expect 1 'emg_nan.csv:50:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgss" evaluate emg_nan.csv --folds 2
+awk -F, -v OFS=, 'NR == 3 { $3 = "nan" } { print }' "$sess" > emg_nan1.csv
+expect 1 'emg_nan1.csv:3:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgss" evaluate emg_nan1.csv --folds 2
+
+# --- -o x.sto writes an OpenSim .sto (header, endheader, tabs, a time column), read back as such
+"$emgss" estimate --model "$knee" "$sess" -o e.csv 2> err.txt || fail "estimate -o e.csv: $(head -2 err.txt)"
+"$emgss" estimate --model "$knee" "$sess" -o e.sto 2> err.txt || fail "estimate -o e.sto: $(head -2 err.txt)"
+head -5 e.sto | tr '\n' '|' | grep -q '^knee_load0_s1.csv|version=1|nColumns=7|inDegrees=yes|endheader|$' \
+  || fail "e.sto header: $(head -5 e.sto | tr '\n' '|')"
+sed -n 6p e.sto | grep -q "^time	knee_angle_deg	knee_vel_deg_s	" || fail "e.sto labels: $(sed -n 6p e.sto)"
+tail -n +7 e.sto | tr '\t' , | cmp -s - <(tail -n +2 e.csv) || fail "e.sto rows differ from e.csv's"
+grep -q ',' e.sto && fail "e.sto has commas"
+# round trip: the reader takes it as an OpenSim table (time column, inDegrees) for --angles
+"$emgss" evaluate "$sess" --angles e.sto --angle knee_angle_deg --folds 2 > out.txt 2> err.txt \
+  || fail "e.sto not read back: $(head -2 err.txt)"
+expect 2 "features writes CSV only" "$emgss" features "$sess" -o f.sto
+
+# --- load: from the manifest row or the simulator's header; a warning when a load model gets none
+l3=$src/data/sessions/knee_load3_s1.csv
+"$emgss" estimate --model "$knee" "$l3" --load 3 -o e3_opt.csv 2> err.txt || fail "estimate --load 3"
+"$emgss" estimate --model "$knee" "$l3" -o e3_hdr.csv 2> err.txt || fail "estimate, load from the header"
+cmp -s e3_opt.csv e3_hdr.csv || fail "the simulator header's load_kg=3 is not used"
+grep -q warning err.txt && fail "a warning with the header's load: $(cat err.txt)"
+printf 'emg_file,angle_file,load_kg\n%s,,3\n' "$l3" > l3.manifest.csv
+"$emgss" estimate --model "$knee" l3.manifest.csv -o e3_man.csv 2> err.txt || fail "estimate, load from the manifest"
+cmp -s e3_opt.csv e3_man.csv || fail "the manifest's load_kg is not used"
+grep -v '^#' "$l3" > l3_nohdr.csv
+expect 0 "warning: l3_nohdr.csv: the model .*knee.model depends on the load .* assuming 0 kg; give --load" \
+  "$emgss" estimate --model "$knee" l3_nohdr.csv -o e3_none.csv
+cmp -s e3_opt.csv e3_none.csv && fail "no load gives the 3 kg result"
+"$emgss" features "$l3" --model "$knee" -o f_hdr.csv 2> err.txt || fail "features, load from the header"
+"$emgss" features "$l3" --model "$knee" --load 3 -o f_opt.csv 2> err.txt || fail "features --load 3"
+cmp -s f_hdr.csv f_opt.csv || fail "features: the header's load is not used"
+
+# --- channel names: stored by calibrate, checked or remapped by name
+"$emgss" calibrate "$src/data/sessions/knee.manifest.csv" -o k.model 2> err.txt || fail "calibrate"
+grep -q '^channel_names = RF_mV VM_mV BF_mV ST_mV$' k.model || fail "no channel_names in the model"
+grep -q '^joint_names = knee$' k.model || fail "no joint_names in the model"
+# a trial with its EMG columns in another order: remapped by name, with a note, same result
+awk -F, -v OFS=, '/^#/ { print; next } { t = $2; $2 = $4; $4 = t; print }' "$sess" > swapped.csv
+"$emgss" estimate --model k.model swapped.csv -o e_sw.csv 2> err.txt || fail "estimate, swapped columns: $(head -2 err.txt)"
+grep -q "note: swapped.csv: EMG columns taken by name in the model's order (RF_mV, VM_mV, BF_mV, ST_mV)" err.txt \
+  || fail "no note on the remap: $(cat err.txt)"
+cmp -s e.csv e_sw.csv || fail "swapped columns not remapped by name (estimate)"
+"$emgss" features swapped.csv --model k.model -o f_sw.csv 2> err.txt || fail "features, swapped columns"
+"$emgss" features "$sess" --model k.model -o f_or.csv 2> err.txt || fail "features"
+head -1 f_or.csv | cut -d, -f2 | grep -q '^RF_mV_rms$' || fail "features header order"
+cmp -s f_sw.csv f_or.csv || fail "swapped columns not remapped by name (features)"
+# a name the model does not have: an error naming it
+sed 's/^time_s,RF_mV,/time_s,XX_mV,/' "$sess" > renamed.csv
+expect 1 "renamed.csv: EMG column\(s\) XX_mV are not channels of the model k.model \(its channels: RF_mV, VM_mV, BF_mV, ST_mV\)" \
+  "$emgss" estimate --model k.model renamed.csv -o e_rn.csv
+[ -e e_rn.csv ] && fail "estimate with a wrong channel name wrote its output"
+expect 1 "XX_mV are not channels of the model" "$emgss" features renamed.csv --model k.model -o f_rn.csv
+# a model without the key (an older file) still reads, and runs the trial's order
+sed -e '1s/emgss-model 6/emgss-model 5/' -e '/^channel_names/d' -e '/^joint_names/d' k.model > old.model
+"$emgss" estimate --model old.model "$sess" -o e_old.csv 2> err.txt || fail "an old model file: $(head -2 err.txt)"
+cmp -s e.csv e_old.csv || fail "an old model file gives another result"
+expect 1 "old6.model:[0-9]+:1: 'channel_names' needs model-file version 6" sh -c \
+  "sed '1s/emgss-model 6/emgss-model 5/' k.model > old6.model && '$emgss' estimate --model old6.model '$sess' -o x.csv"
+# export-c: the names in the header; --channels checks the firmware's order
+"$emgss" export-c k.model -o k.h 2> err.txt || fail "export-c"
+grep -q '^#define EMGSS_MODEL_CHANNEL_NAMES "RF_mV", "VM_mV", "BF_mV", "ST_mV"$' k.h || fail "export-c: no channel names"
+"$emgss" export-c k.model -o k2.h --channels RF_mV,VM_mV,BF_mV,ST_mV 2> err.txt || fail "export-c --channels (right order)"
+expect 1 "'BF_mV,VM_mV,RF_mV,ST_mV' is not the model's channel order 'RF_mV,VM_mV,BF_mV,ST_mV'" \
+  "$emgss" export-c k.model -o k3.h --channels BF_mV,VM_mV,RF_mV,ST_mV
+[ -e k3.h ] && fail "export-c with the wrong order wrote its output"
+
+[ "$fails" -eq 0 ] || { echo "$fails failure(s)" >&2; exit 1; }
+echo "cli_io: all passed"
