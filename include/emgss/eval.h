@@ -113,6 +113,10 @@ typedef struct emgss_eval_trial_result {
     double *angle_rad;                        /**< the reference: frame-mean measured angle */
     uint8_t *scored;                          /**< [n_frames] 1 = at or after skip_start */
     double *pred_rad[EMGSS_EVAL_N_METHODS];   /**< every method's estimate in its test frames */
+    double *var_rad2[EMGSS_EVAL_N_METHODS];   /**< the estimator's angle variance (est_out
+                                                   angle_var, rad^2) in the test frames of hmm,
+                                                   ukf, ukf_irl and emgss; NULL for mean and
+                                                   ridge (no variance) */
     double *sensor_rad;                       /**< emgss's own fused ridge read-out */
     emgss_eval_score score[EMGSS_EVAL_N_METHODS][EMGSS_EST_MAX_JOINTS];
 } emgss_eval_trial_result;
@@ -205,8 +209,9 @@ void emgss_eval_mean_sd(const double *v, size_t n, double *mean, double *sd);
  * training frames) loses only that fold: its estimates there stay NaN, the failure is in
  * fold_info (with the calibration's why), n_failed and failed_fold / failed_method, and the
  * other folds and methods are scored as usual.
- * @param[out] res  filled on EMGSS_OK (free with emgss_eval_free); on failure nothing to free
- *                  (failed_fold / failed_method set when every fold failed).
+ * @param[out] res  filled on EMGSS_OK; when every calibrated method failed in every fold, its
+ *                  fold_info, failed_fold and failed_method say why (no scores); always free
+ *                  with emgss_eval_free (safe after any return).
  * @return EMGSS_OK (some fold of some calibrated method ran); EMGSS_EINVAL (no trial, a NULL
  *         emg or angle_rad, n_folds outside 2..100, split trials with fewer than 2 trials, base
  *         rejected by the estimator); EMGSS_ENOMEM (anywhere, calibrations included); the first

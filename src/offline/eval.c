@@ -42,7 +42,10 @@ void emgss_eval_free(emgss_eval_result *res)
         free(tr->angle_rad);
         free(tr->scored);
         free(tr->sensor_rad);
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) free(tr->pred_rad[m]);
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
+            free(tr->pred_rad[m]);
+            free(tr->var_rad2[m]);
+        }
     }
     free(res->trial);
     free(res->train_range_rad);
@@ -58,6 +61,12 @@ static double *nan_array(size_t n)
     double *v = malloc((n ? n : 1) * sizeof *v);
     if (v) for (size_t k = 0; k < n; k++) v[k] = EVAL_NAN;
     return v;
+}
+
+/* The methods run through the estimator, which gives an angle variance. */
+static int has_var(emgss_eval_method m)
+{
+    return m != EMGSS_EVAL_MEAN && m != EMGSS_EVAL_RIDGE;
 }
 
 /* The per-trial arrays: the reference angle, the scored frames, NaN estimates. */
@@ -78,8 +87,10 @@ static emgss_status alloc_trials(eval_ctx *c)
         tr->scored = malloc(nf ? nf : 1);
         tr->sensor_rad = nan_array(len);
         if (!tr->angle_rad || !tr->scored || !tr->sensor_rad) return EMGSS_ENOMEM;
-        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
+        for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!(tr->pred_rad[m] = nan_array(len))) return EMGSS_ENOMEM;
+            if (has_var((emgss_eval_method)m) && !(tr->var_rad2[m] = nan_array(len))) return EMGSS_ENOMEM;
+        }
         emgss_calib_frame_angle(c->t[i].angle_rad, nf * c->fl, c->nj, c->fl, tr->angle_rad);
         for (size_t k = 0; k < nf; k++) tr->scored[k] = k >= res->guard.skip_start;
     }
@@ -202,6 +213,7 @@ static void clear_method(eval_ctx *c, emgss_eval_method m)
         for (size_t k = c->lo[i]; k < c->hi[i]; k++)
             for (unsigned j = 0; j < c->nj; j++) {
                 c->res->trial[i].pred_rad[m][k * c->nj + j] = EVAL_NAN;
+                if (c->res->trial[i].var_rad2[m]) c->res->trial[i].var_rad2[m][k * c->nj + j] = EVAL_NAN;
                 if (m == EMGSS_EVAL_EMGSS) c->res->trial[i].sensor_rad[k * c->nj + j] = EVAL_NAN;
             }
 }
@@ -265,6 +277,7 @@ static emgss_status run_method(eval_ctx *c, emgss_eval_method m)
                     tr->pred_rad[m][k * nj + j] = ridge_ok ? (double)o->ridge_angle_rad[j] : EVAL_NAN;
                 else
                     tr->pred_rad[m][k * nj + j] = (double)o->angle_rad[j];
+                if (tr->var_rad2[m]) tr->var_rad2[m][k * nj + j] = (double)o->angle_var[j];
                 if (m == EMGSS_EVAL_EMGSS && ridge_ok) tr->sensor_rad[k * nj + j] = (double)o->ridge_angle_rad[j];
             }
         }
@@ -288,7 +301,7 @@ static emgss_status run_fold(eval_ctx *c, unsigned f, size_t *n_ok, emgss_status
         emgss_eval_fold_info *info = &c->res->fold_info[(size_t)f * EMGSS_EVAL_N_METHODS + m];
         emgss_status st;
         if (c->n_trn == 0) {
-            st = EMGSS_ENUMERIC;
+            st = EMGSS_ESIZE;
             info->why = "no trial with 2 s of training frames";
         } else if (m == EMGSS_EVAL_HMM && st_ukf != EMGSS_OK) {
             st = st_ukf;
@@ -362,11 +375,11 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
     emgss_status first = EMGSS_OK;
     for (unsigned f = 0; f < c.K && st == EMGSS_OK; f++) st = run_fold(&c, f, &n_ok, &first);
     free_work(&c);
-    if (st == EMGSS_OK && n_ok == 0) st = first;   /* every calibrated method failed in every fold */
     if (st != EMGSS_OK) {
         emgss_eval_free(res);
         return st;
     }
+    if (n_ok == 0) return first;   /* every calibrated method failed in every fold: fold_info says why */
     for (size_t i = 0; i < n_trials; i++) {
         emgss_eval_trial_result *tr = &res->trial[i];
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)

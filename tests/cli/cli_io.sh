@@ -43,7 +43,7 @@ expect 1 'emg_nan1.csv:3:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgs
 # --- -o x.sto writes an OpenSim .sto (header, endheader, tabs, a time column), read back as such
 "$emgss" estimate --model "$knee" "$sess" -o e.csv 2> err.txt || fail "estimate -o e.csv: $(head -2 err.txt)"
 "$emgss" estimate --model "$knee" "$sess" -o e.sto 2> err.txt || fail "estimate -o e.sto: $(head -2 err.txt)"
-head -5 e.sto | tr '\n' '|' | grep -q '^knee_load0_s1.csv|version=1|nColumns=7|inDegrees=yes|endheader|$' \
+head -5 e.sto | tr '\n' '|' | grep -q '^knee_load0_s1.csv|version=1|nColumns=8|inDegrees=yes|endheader|$' \
   || fail "e.sto header: $(head -5 e.sto | tr '\n' '|')"
 sed -n 6p e.sto | grep -q "^time	knee_angle_deg	knee_vel_deg_s	" || fail "e.sto labels: $(sed -n 6p e.sto)"
 tail -n +7 e.sto | tr '\t' , | cmp -s - <(tail -n +2 e.csv) || fail "e.sto rows differ from e.csv's"
