@@ -104,5 +104,39 @@ expect 1 "'BF_mV,VM_mV,RF_mV,ST_mV' is not the model's channel order 'RF_mV,VM_m
   "$emgss" export-c k.model -o k3.h --channels BF_mV,VM_mV,RF_mV,ST_mV
 [ -e k3.h ] && fail "export-c with the wrong order wrote its output"
 
+# --- angle sign and zero: applied on read, undone on write; coordinate names kept
+awk -F, -v OFS=, '/^#/ || /^time/ { print; next } { $6 = -$6; print }' "$sess" > neg.csv
+"$emgss" evaluate "$sess" --folds 2 --format json > ev_or.json 2> err.txt || fail "evaluate"
+"$emgss" evaluate neg.csv --folds 2 --format json --angle-sign knee=-1 > ev_neg.json 2> err.txt || fail "evaluate --angle-sign"
+sed "s|$sess|neg.csv|" ev_or.json | cmp -s - ev_neg.json || fail "a negated angle with --angle-sign knee=-1 evaluates differently"
+"$emgss" evaluate neg.csv --folds 2 --format json > ev_neg0.json 2> err.txt
+sed "s|$sess|neg.csv|" ev_or.json | cmp -s - ev_neg0.json && fail "the negated angle without --angle-sign evaluates the same (test is void)"
+awk -F, -v OFS=, '/^#/ || /^time/ { print; next } { $6 = $6 - 10; print }' "$sess" > off.csv
+"$emgss" evaluate off.csv --folds 2 --format json --angle-offset knee=10 > ev_off.json 2> err.txt || fail "evaluate --angle-offset"
+# (x - 10) + 10 is x only to the last bit: the open-loop hmm's angle bins can flip on that bit,
+# so it is left out here; every other method must give the same figures
+nohmm() { grep -o '"\(mean\|ukf\|ridge\|emgss\)":{"rmse_deg":[^}]*}' "$1"; }
+cmp -s <(nohmm ev_or.json) <(nohmm ev_off.json) || fail "an offset angle with --angle-offset knee=10 evaluates differently"
+[ "$(nohmm ev_off.json | grep -c '^"ukf":{"rmse_deg":[0-9]')" = 1 ] || fail "the offset comparison lost the ukf figures"
+# estimate undoes it: the output is in the file's convention (negated, offset)
+"$emgss" estimate --model "$knee" neg.csv --angle-sign knee=-1 -o e_neg.csv 2> err.txt || fail "estimate --angle-sign"
+paste -d, e.csv e_neg.csv | awk -F, -v n="$(head -1 e.csv | awk -F, '{ print NF }')" 'NR > 1 {
+  if ($2 != -$(n + 2) || $3 != -$(n + 3) || $4 != $(n + 4) || $(n) != -$(2 * n)) bad++ } END { exit bad > 0 }' \
+  || fail "estimate --angle-sign: the output is not the negated estimate (angle, velocity, measured)"
+"$emgss" estimate --model "$knee" off.csv --angle-offset knee=10 -o e_off.csv 2> err.txt || fail "estimate --angle-offset"
+paste -d, e.csv e_off.csv | awk -F, -v n="$(head -1 e.csv | awk -F, '{ print NF }')" 'NR > 1 {
+  d = $2 - 10 - $(n + 2); if (d > 1e-4 || d < -1e-4) bad++ } END { exit bad > 0 }' \
+  || fail "estimate --angle-offset: the output is not the estimate - 10 deg"
+# an OpenSim-style coordinate: knee_angle_r (negative in flexion) stays knee_angle_r
+sed 's/,knee_angle_deg,/,knee_angle_r,/' neg.csv > osim.csv
+"$emgss" estimate --model "$knee" osim.csv --angle knee_angle_r --angle-sign knee_angle_r=-1 -o e_os.sto 2> err.txt \
+  || fail "estimate on knee_angle_r: $(head -2 err.txt)"
+sed -n 6p e_os.sto | grep -q "^time	knee_angle_r	knee_angle_r_vel_deg_s	.*	knee_angle_r_measured$" \
+  || fail "the coordinate name is not kept: $(sed -n 6p e_os.sto)"
+tail -n +7 e_os.sto | cut -f2 | paste -d, - <(tail -n +2 e_neg.csv | cut -d, -f2) | awk -F, '$1 != $2 { bad++ } END { exit bad > 0 }' \
+  || fail "knee_angle_r output differs from the negated estimate"
+expect 1 "--angle-sign: 'knee=2' is not \[JOINT=\]1 or \[JOINT=\]-1" "$emgss" estimate --model "$knee" neg.csv --angle-sign knee=2 -o x.csv
+expect 1 "--angle-sign: 'hip' is not a joint of neg.csv \(its joints: knee\)" "$emgss" estimate --model "$knee" neg.csv --angle-sign hip=-1 -o x.csv
+
 [ "$fails" -eq 0 ] || { echo "$fails failure(s)" >&2; exit 1; }
 echo "cli_io: all passed"

@@ -48,7 +48,7 @@ typedef struct cli_trial {
     char *ch_name[EMGSS_EST_MAX_CH];
     char *joint_name[CLI_MAX_JOINTS];
     char *coord_name[CLI_MAX_JOINTS]; /**< the file's angle column name ("knee_angle_r"), or NULL */
-    double angle_sign[CLI_MAX_JOINTS], angle_off_rad[CLI_MAX_JOINTS]; /**< applied on read (cli_angle_conv) */
+    double angle_sign[CLI_MAX_JOINTS], angle_off_deg[CLI_MAX_JOINTS]; /**< applied on read (cli_angle_conv) */
 } cli_trial;
 
 /** Parse the trial options in argv (removing them); returns 0, or prints an error and returns 2. */
@@ -74,7 +74,7 @@ typedef struct cli_stream {
     char *ch_name[EMGSS_EST_MAX_CH];
     char *joint_name[CLI_MAX_JOINTS];
     char *coord_name[CLI_MAX_JOINTS];   /**< as cli_trial */
-    double angle_sign[CLI_MAX_JOINTS], angle_off_rad[CLI_MAX_JOINTS];
+    double angle_sign[CLI_MAX_JOINTS], angle_off_deg[CLI_MAX_JOINTS];
 } cli_stream;
 int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s);
 /** 1 row read (emg[n_emg], angle_rad[n_ang]), 0 end, -1 error (printed as FILE:LINE:COL). */
@@ -105,12 +105,16 @@ void cli_stream_permute(cli_stream *s, const unsigned *perm);
 
 /** The sign and offset of --angle-sign / --angle-offset (o->angle_sign, o->angle_offset) for n
  *  joints named jn[j] (or, when coord is not NULL and coord[j] not NULL, the file's angle
- *  column name coord[j]): the angle used is sign[j] * file angle + off_rad[j] (rad); output
- *  undoes it ((angle - off_rad) * sign). An item is JOINT=VALUE or a bare VALUE (every joint);
+ *  column name coord[j]): the angle used is sign[j] * file angle + off_deg[j] (degrees; see
+ *  cli_angle_in); output undoes it (file angle = (angle in deg - off_deg) * sign). An item is JOINT=VALUE or a bare VALUE (every joint);
  *  a sign is 1 or -1, an offset degrees in [-360, 360]. `where` names the file in messages.
  *  0, or prints the error (a name that is no joint, naming the joints) and returns 1. */
+/** A file's angle v (to_rad: its unit in rad, 1 for rad, pi/180 for deg) with --angle-sign
+ *  and --angle-offset applied, in rad: (sign v + off_deg) to_rad for degrees (exact when the
+ *  file was offset by -off_deg), sign v + off_deg pi/180 for radians. */
+double cli_angle_in(double v, double to_rad, double sign, double off_deg);
 int cli_angle_conv(const cli_trial_opts *o, const char *where, const char *const *jn, const char *const *coord,
-                   unsigned n, double *sign, double *off_rad);
+                   unsigned n, double *sign, double *off_deg);
 
 /** Print an emgss_io_err as "emgss: FILE:LINE:COL: message". */
 void cli_print_err(const emgss_io_err *e);

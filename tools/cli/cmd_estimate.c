@@ -80,7 +80,7 @@ typedef struct est_run {
     emgss_model_names *mnames;  /* the model's stored channel / joint names */
     const char *const *cnames;  /* the trial's angle column names (NULL entries: none) */
     const char *ojn[CLI_MAX_JOINTS]; /* output joint names */
-    double osign[CLI_MAX_JOINTS], ooff_rad[CLI_MAX_JOINTS]; /* --angle-sign / -offset, undone on output */
+    double osign[CLI_MAX_JOINTS], ooff_deg[CLI_MAX_JOINTS]; /* --angle-sign / -offset, undone on output */
     char delim;                 /* ',' CSV, '\t' .sto */
 } est_run;
 
@@ -192,7 +192,7 @@ static int output_names(est_run *r)
         cn[j] = j < r->n_ang && r->cnames ? r->cnames[j] : NULL;
     }
     r->delim = emgss_io_is_sto_path(r->a->out) ? '\t' : ',';
-    return cli_angle_conv(&r->a->to, r->a->file, r->ojn, cn, r->cfg->n_joints, r->osign, r->ooff_rad);
+    return cli_angle_conv(&r->a->to, r->a->file, r->ojn, cn, r->cfg->n_joints, r->osign, r->ooff_deg);
 }
 
 /* The file's own name for joint j's angle column when it is not JOINT_angle_deg/_rad
@@ -290,7 +290,7 @@ static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
         p += emgss_io_fmt_g(p, (double)(r->nf + k + 1) * r->cfg->frame_s, 9);
         for (unsigned j = 0; j < r->cfg->n_joints; j++) {
             /* --angle-sign / --angle-offset undone: the file's convention */
-            double v[4] = {((double)o->angle_rad[j] - r->ooff_rad[j]) * r->osign[j] * R2D,
+            double v[4] = {((double)o->angle_rad[j] * R2D - r->ooff_deg[j]) * r->osign[j],
                            (double)o->vel_rad_s[j] * r->osign[j] * R2D, sqrt((double)o->angle_var[j]) * R2D,
                            sqrt((double)o->vel_var[j]) * R2D};
             for (int sfx = 0; sfx < 4; sfx++) { *p++ = r->delim; p += emgss_io_fmt_g(p, v[sfx], 7); }
@@ -299,7 +299,7 @@ static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
         for (unsigned j = 0; j < n_meas(r); j++) {
             const double m = r->meas_blk[k * CLI_MAX_JOINTS + j];
             *p++ = r->delim;
-            if (isfinite(m)) p += emgss_io_fmt_g(p, (m - r->ooff_rad[j]) * r->osign[j] * R2D, 7); /* a gap: empty, as read */
+            if (isfinite(m)) p += emgss_io_fmt_g(p, (m * R2D - r->ooff_deg[j]) * r->osign[j], 7); /* a gap: empty, as read */
         }
         *p++ = '\n';
         emgss_io_writer_write(w, line, (size_t)(p - line));
@@ -331,9 +331,9 @@ static int keep_append(est_run *r, size_t got)
     for (size_t k = 0; k < got; k++)
         for (unsigned j = 0; j < nj; j++) {
             size_t at = (r->nf + k) * nj + j;
-            r->keep_est[at] = ((double)r->o[k].angle_rad[j] - r->ooff_rad[j]) * r->osign[j] * R2D;
+            r->keep_est[at] = ((double)r->o[k].angle_rad[j] * R2D - r->ooff_deg[j]) * r->osign[j];
             r->keep_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
-            r->keep_meas[at] = j < n_meas(r) ? (r->meas_blk[k * CLI_MAX_JOINTS + j] - r->ooff_rad[j]) * r->osign[j] * R2D
+            r->keep_meas[at] = j < n_meas(r) ? (r->meas_blk[k * CLI_MAX_JOINTS + j] * R2D - r->ooff_deg[j]) * r->osign[j]
                                              : CLI_NAN;
         }
     return 0;

@@ -182,7 +182,7 @@ static int angle_spec(const char *opt, const char *spec, int is_sign, const char
         int hit = 0;
         for (unsigned j = 0; j < n; j++)
             if (!eq || (jn[j] && !strcasecmp(jn[j], name)) || (coord && coord[j] && !strcasecmp(coord[j], name))) {
-                v[j] = is_sign ? x : x * 3.14159265358979323846 / 180.0;
+                v[j] = x;
                 hit = 1;
             }
         if (!hit && eq) {
@@ -197,12 +197,19 @@ static int angle_spec(const char *opt, const char *spec, int is_sign, const char
     return 0;
 }
 
-int cli_angle_conv(const cli_trial_opts *o, const char *where, const char *const *jn, const char *const *coord,
-                   unsigned n, double *sign, double *off_rad)
+double cli_angle_in(double v, double to_rad, double sign, double off_deg)
 {
-    for (unsigned j = 0; j < n; j++) { sign[j] = 1; off_rad[j] = 0; }
+    const double d2r = 3.14159265358979323846 / 180.0;
+    /* in the file's unit first: (v - 10) + 10 is v again, so an offset file reads as the original */
+    return to_rad == 1.0 ? sign * v + off_deg * d2r : (sign * v + off_deg) * to_rad;
+}
+
+int cli_angle_conv(const cli_trial_opts *o, const char *where, const char *const *jn, const char *const *coord,
+                   unsigned n, double *sign, double *off_deg)
+{
+    for (unsigned j = 0; j < n; j++) { sign[j] = 1; off_deg[j] = 0; }
     if (angle_spec("--angle-sign", o->angle_sign, 1, where, jn, coord, n, sign)) return 1;
-    return angle_spec("--angle-offset", o->angle_offset, 0, where, jn, coord, n, off_rad);
+    return angle_spec("--angle-offset", o->angle_offset, 0, where, jn, coord, n, off_deg);
 }
 
 static int ends_with_ci(const char *s, const char *suf)
@@ -478,11 +485,11 @@ static int fill_trial(const char *path, const char *const *names, int same_file_
         double k = unit == 2 ? 1.0 : 3.14159265358979323846 / 180.0;
         for (size_t j = 0; j < s->n_ang; j++) { t->coord_name[j] = s->coord[j]; s->coord[j] = NULL; }
         if (cli_angle_conv(o, path, (const char *const *)t->joint_name, (const char *const *)t->coord_name,
-                           t->n_joints, t->angle_sign, t->angle_off_rad))
+                           t->n_joints, t->angle_sign, t->angle_off_deg))
             return 1;
         for (size_t i = 0; i < t->n_samples * s->n_ang; i++) {
             const size_t j = i % s->n_ang;
-            s->ang.v[i] = t->angle_sign[j] * (s->ang.v[i] * k) + t->angle_off_rad[j];
+            s->ang.v[i] = cli_angle_in(s->ang.v[i], k, t->angle_sign[j], t->angle_off_deg[j]);
         }
         t->angle_rad = s->ang.v;
         s->ang.v = NULL;
@@ -726,7 +733,7 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
     }
     if (!oom) oom = !(s->path = xstrdup(path));
     if (oom || cli_angle_conv(o, path, (const char *const *)s->joint_name, (const char *const *)s->coord_name,
-                              (unsigned)s->n_ang, s->angle_sign, s->angle_off_rad)) {
+                              (unsigned)s->n_ang, s->angle_sign, s->angle_off_deg)) {
         cli_stream_close(s);
         return 1;
     }
@@ -770,7 +777,7 @@ int cli_stream_next(cli_stream *s, double *emg, double *angle_rad)
     s->n_read++;
     for (size_t i = 0; i < s->n_emg; i++) emg[i] = row[s->emg_idx[i]];
     for (size_t j = 0; j < s->n_ang; j++)
-        angle_rad[j] = s->angle_sign[j] * (row[s->ang_idx[j]] * s->angle_scale) + s->angle_off_rad[j];
+        angle_rad[j] = cli_angle_in(row[s->ang_idx[j]], s->angle_scale, s->angle_sign[j], s->angle_off_deg[j]);
     return 1;
 }
 
