@@ -53,6 +53,13 @@ grep -q ',' e.sto && fail "e.sto has commas"
   || fail "e.sto not read back: $(head -2 err.txt)"
 expect 2 "features writes CSV only" "$emgss" features "$sess" -o f.sto
 
+# simulate -o x.sto: an OpenSim .sto too (not CSV under that name), read back
+"$emgss" simulate --joint knee --duration 2 --fs 1000 --seed 5 --load 3 -o raw.sto || fail "simulate -o raw.sto"
+sed -n 5,6p raw.sto | tr '\n' '|' | grep -q "^endheader|time	RF_mV	VM_mV	BF_mV	ST_mV	knee_angle_deg	knee_true_deg|$" \
+  || fail "simulate .sto header: $(sed -n 1,6p raw.sto | tr '\n' '|')"
+"$emgss" estimate --model "$knee" raw.sto -o raw_e.csv 2> err.txt || fail "raw.sto not read back: $(head -2 err.txt)"
+grep -q warning err.txt && fail "raw.sto: its load_kg=3 not read: $(cat err.txt)"
+
 # --- load: from the manifest row or the simulator's header; a warning when a load model gets none
 l3=$src/data/sessions/knee_load3_s1.csv
 "$emgss" estimate --model "$knee" "$l3" --load 3 -o e3_opt.csv 2> err.txt || fail "estimate --load 3"
@@ -137,6 +144,42 @@ tail -n +7 e_os.sto | cut -f2 | paste -d, - <(tail -n +2 e_neg.csv | cut -d, -f2
   || fail "knee_angle_r output differs from the negated estimate"
 expect 1 "--angle-sign: 'knee=2' is not \[JOINT=\]1 or \[JOINT=\]-1" "$emgss" estimate --model "$knee" neg.csv --angle-sign knee=2 -o x.csv
 expect 1 "--angle-sign: 'hip' is not a joint of neg.csv \(its joints: knee\)" "$emgss" estimate --model "$knee" neg.csv --angle-sign hip=-1 -o x.csv
+
+# --- joint maps: names, a channel on two joints; an OpenSim-style two-joint envelope session
+# (knee and ankle, nine muscles, both gastrocnemius heads crossing both joints) calibrates and
+# evaluates the paper's two-joint model with the bi-articular channels driving both joints
+"$emgss" simulate --joint both --envelope --duration 12 --seed 3 --load 0 -o env0.sto || fail "simulate --envelope"
+"$emgss" simulate --joint both --envelope --duration 12 --seed 4 --load 3 -o env3.sto || fail "simulate --envelope 3 kg"
+sed -n 6p env0.sto | grep -q "^time	RF	VM	BF	ST	TA	GA_med	GA_lat	SO	PL	knee_angle_r	ankle_angle_r$" \
+  || fail "envelope session labels: $(sed -n 6p env0.sto)"
+printf 'emg_file,angle_file,load_kg\nenv0.sto,,0\nenv3.sto,,3\n' > env.manifest.csv
+map=RF=knee,VM=knee,BF=knee,ST=knee,TA=ankle,GA_med=knee+ankle,GA_lat=knee+ankle,SO=ankle,PL=ankle
+eo=(--input envelope --model paper --angle knee_angle_r,ankle_angle_r --angle-sign knee=-1)
+"$emgss" calibrate env.manifest.csv "${eo[@]}" --map "$map" -o env.model 2> err.txt || fail "calibrate two-joint: $(tail -2 err.txt)"
+grep -q '^n_pairs = 11 ' env.model || fail "two-joint model: not 9 + 2 pairs: $(grep '^n_pairs' env.model)"
+grep -q '^channel.5 = 2 0 1 ' env.model || fail "GA_med is not a two-joint channel: $(grep '^channel.5 ' env.model)"
+[ "$(grep -c '^pair\.[0-9]* = 5 [01] ' env.model)" = 2 ] || fail "GA_med has no pair on each joint"
+[ "$(grep -c '^pair\.[0-9]* = 6 [01] ' env.model)" = 2 ] || fail "GA_lat has no pair on each joint"
+grep -q '^joint_names = knee ankle$' env.model || fail "two-joint model: joint names"
+"$emgss" calibrate env.manifest.csv "${eo[@]}" --map 0,0,0,0,1,0+1,0+1,1,1 -o env_idx.model 2> err.txt || fail "index --map"
+cmp -s <(grep -v '^#' env.model) <(grep -v '^#' env_idx.model) || fail "--map by index and by name differ"
+"$emgss" evaluate env.manifest.csv "${eo[@]}" --map "$map" --folds 2 > ev2.txt 2> err.txt || fail "evaluate two-joint: $(tail -2 err.txt)"
+grep -q '^knee: RMSE' ev2.txt && grep -q '^ankle: RMSE' ev2.txt || fail "evaluate two-joint: no knee and ankle tables"
+awk '/^mean \+- sd/ { n++; if ($13 + 0 <= 0 || $13 + 0 > 15) bad++ } END { exit n != 2 || bad }' ev2.txt \
+  || fail "evaluate two-joint: ukf_irl mean RMSE not in (0, 15] deg: $(grep '^mean' ev2.txt)"
+# without --map: the default is said, naming each channel's joint
+"$emgss" calibrate env.manifest.csv "${eo[@]}" -o env_def.model 2> err.txt || fail "calibrate, default map"
+grep -q "note: no --map: each channel drives one joint, consecutive halves: --map RF=knee,VM=knee,BF=knee,ST=knee,TA=knee,GA_med=ankle,GA_lat=ankle,SO=ankle,PL=ankle" err.txt \
+  || fail "the default map is not said: $(grep 'map' err.txt)"
+expect 1 "--map '0,0,0,0,1,2,1,1,1': '2' is not a joint" "$emgss" calibrate env.manifest.csv "${eo[@]}" --map 0,0,0,0,1,2,1,1,1 -o x.model
+expect 1 "--map 'XX=knee': 'XX' is not an EMG channel" "$emgss" calibrate env.manifest.csv "${eo[@]}" --map XX=knee -o x.model
+expect 1 "--map 'RF=knee': 1 items for 9 EMG channels" "$emgss" calibrate env.manifest.csv "${eo[@]}" --map RF=knee -o x.model
+expect 1 "'knee\+knee' is not a joint or two different joints" "$emgss" calibrate env.manifest.csv "${eo[@]}" --map 0,0,0,0,1,knee+knee,1,1,1 -o x.model
+# the envelope session's load comes from its .sto name line (load_kg=3)
+"$emgss" estimate --model env.model env3.sto --angle knee_angle_r,ankle_angle_r --angle-sign knee=-1 -o env_e.sto 2> err.txt \
+  || fail "estimate on the envelope session: $(head -2 err.txt)"
+grep -q warning err.txt && fail "estimate on env3.sto: $(grep warning err.txt)"
+sed -n 6p env_e.sto | grep -q "^time	knee_angle_r	.*	ankle_angle_r	" || fail "envelope estimate: coordinate names: $(sed -n 6p env_e.sto)"
 
 [ "$fails" -eq 0 ] || { echo "$fails failure(s)" >&2; exit 1; }
 echo "cli_io: all passed"

@@ -97,6 +97,9 @@ int cli_is_manifest(const char *path);
  *  (or the count mismatch) and returns 1. */
 int cli_match_channels(const char *file, const char *model, char *const *ch_name, unsigned n_ch,
                        const emgss_model_names *mn, unsigned *perm);
+/** 1 when the channel name a and b[lb] (not NUL-terminated) are the same muscle: equal, ASCII
+ *  case-insensitive, once a unit suffix (_mV, _uV, _V) is set aside ("RF" is "RF_mV"). */
+int cli_same_channel_n(const char *a, const char *b, size_t lb);
 /** Reorder a loaded trial's EMG channels (data and names): new channel i = old perm[i]. 0 or 1
  *  (out of memory, printed). */
 int cli_trial_permute(cli_trial *t, const unsigned *perm);

@@ -2,6 +2,7 @@
 /* fit.c: model options, base configuration and calibration over loaded trials (calibrate, evaluate). */
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "emgss/eval.h"
 #include "fit.h"
@@ -75,6 +76,90 @@ void cli_model_load(const char *file, const char *model, emgss_est_cfg *cfg, dou
                 "states none: assuming 0 kg; give --load KG (or a manifest with load_kg)\n", file, model);
 }
 
+/* Joint j's name for messages and --map. */
+static const char *jname(const cli_trial *t, unsigned j)
+{
+    return t->joint_name[j] ? t->joint_name[j] : (j == 0 ? "knee" : "ankle");
+}
+
+/* One --map item's joints [s, e): "knee", "1", "knee+ankle", "0+1" into ch (1 or 2 joints).
+ * 0 or 1 (printed). */
+static int map_joints(const char *map, const char *s, const char *e, const cli_trial *t, unsigned nj,
+                      emgss_dyn_channel *ch)
+{
+    unsigned n = 0;
+    for (const char *p = s; p <= e;) {
+        const char *q = memchr(p, '+', (size_t)(e - p));
+        if (!q) q = e;
+        unsigned j = nj;
+        char *end;
+        long v = strtol(p, &end, 10);
+        if (end == q && end > p && v >= 0 && v < (long)nj) j = (unsigned)v;
+        for (unsigned k = 0; k < nj && j == nj; k++)
+            if (strlen(jname(t, k)) == (size_t)(q - p) && !strncasecmp(jname(t, k), p, (size_t)(q - p))) j = k;
+        if (j == nj || n == 2 || (n == 1 && ch->joint[0] == j)) {
+            char list[256] = "";
+            for (unsigned k = 0, l = 0; k < nj && l < sizeof list; k++)
+                l += (unsigned)snprintf(list + l, sizeof list - l, "%s%u %s", k ? ", " : "", k, jname(t, k));
+            cli_error("--map '%s': '%.*s' is not a joint or two different joints joined by '+' (joints: %s)", map,
+                      (int)(e - s), s, list);
+            return 1;
+        }
+        ch->joint[n++] = (uint8_t)j;
+        p = q + 1;
+    }
+    ch->n_joints = (uint8_t)n;
+    return 0;
+}
+
+/* --map: "J,J,.." by position or "CH=J,.." by channel name (every channel once); J a joint
+ * index or name, or two joined by '+' (a two-joint muscle: a pair on each joint). 0 or 1. */
+static int parse_map(const char *map, const cli_trial *t, unsigned nj, emgss_est_cfg *base)
+{
+    const int named = strchr(map, '=') != NULL;
+    unsigned char seen[EMGSS_EST_MAX_CH] = {0};
+    unsigned pos = 0;
+    for (const char *p = map; *p;) {
+        const char *c = strchr(p, ',');
+        const char *e = c ? c : p + strlen(p), *eq = memchr(p, '=', (size_t)(e - p));
+        unsigned ch = pos;
+        if (named) {
+            ch = t->n_ch;
+            for (unsigned k = 0; eq && k < t->n_ch && ch == t->n_ch; k++)
+                if (cli_same_channel_n(t->ch_name[k], p, (size_t)(eq - p))) ch = k;
+            if (ch == t->n_ch) {
+                cli_error("--map '%s': '%.*s' is not an EMG channel of %s (write CHANNEL=JOINT for every channel)", map,
+                          (int)((eq ? eq : e) - p), p, t->path);
+                return 1;
+            }
+            if (seen[ch]++) { cli_error("--map '%s': channel %s is mapped twice", map, t->ch_name[ch]); return 1; }
+        } else if (pos >= t->n_ch) {
+            cli_error("--map '%s': more items than the %u EMG channels", map, t->n_ch);
+            return 1;
+        }
+        if (map_joints(map, named ? eq + 1 : p, e, t, nj, &base->channels[ch])) return 1;
+        pos++;
+        p = c ? c + 1 : e;
+    }
+    if (pos < t->n_ch) {
+        cli_error("--map '%s': %u items for %u EMG channels (every channel needs its joint)", map, pos, t->n_ch);
+        return 1;
+    }
+    return 0;
+}
+
+/* No --map with several joints: the default (consecutive halves) said on stderr. */
+static void map_note(const cli_trial *t, const emgss_est_cfg *base)
+{
+    char list[1024] = "";
+    size_t l = 0;
+    for (unsigned ch = 0; ch < t->n_ch && l < sizeof list; ch++)
+        l += (size_t)snprintf(list + l, sizeof list - l, "%s%s=%s", ch ? "," : "", t->ch_name[ch],
+                              jname(t, base->channels[ch].joint[0]));
+    fprintf(stderr, "emgss: note: no --map: each channel drives one joint, consecutive halves: --map %s "
+            "(a two-joint muscle needs --map, e.g. GA=knee+ankle)\n", list);
+}
+
 int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_est_input input, emgss_est_cfg *base)
 {
     const unsigned nj = t->n_joints ? t->n_joints : 1u;
@@ -97,21 +182,8 @@ int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_
         base->channels[ch].joint[0] = (uint8_t)j;
         base->channels[ch].n_feat = base->n_feat;
     }
-    if (map) {
-        const char *p = map;
-        for (unsigned ch = 0; ch < t->n_ch; ch++) {
-            char *end;
-            long j = strtol(p, &end, 10);
-            if (end == p || j < 0 || j >= (long)nj) {
-                cli_error("--map: item %u of '%s' is not a joint index 0..%u", ch + 1, map, nj - 1);
-                return 1;
-            }
-            base->channels[ch].joint[0] = (uint8_t)j;
-            p = end;
-            if (*p == ',') p++;
-            else if (ch + 1 < t->n_ch) { cli_error("--map: '%s' has fewer than %u items", map, t->n_ch); return 1; }
-        }
-    }
+    if (map && parse_map(map, t, nj, base)) return 1;
+    if (!map && nj > 1) map_note(t, base);
     /* the estimator's own frame-length rule (est.frame_len), not a copy of it */
     size_t fl;
     emgss_status st = emgss_eval_frame_len(base, &fl);

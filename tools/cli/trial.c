@@ -800,12 +800,15 @@ static int is_auto_name(const char *name, unsigned k)
     return !strcmp(name, a);
 }
 
-/* Channel names are the same muscle: equal, ASCII case-insensitive, once a unit suffix (_mV,
- * _uV, _V) is set aside: "RF" is "RF_mV". */
-static int same_channel(const char *a, const char *b)
+int cli_same_channel_n(const char *a, const char *b, size_t lb)
 {
     static const char *const units[] = {"_mv", "_uv", "_v"};
-    size_t la = strlen(a), lb = strlen(b);
+    size_t la = strlen(a);
+    char bb[256];
+    if (lb >= sizeof bb) return 0;
+    memcpy(bb, b, lb);
+    bb[lb] = '\0';
+    b = bb;
     for (int k = 0; k < 3; k++) {
         size_t lu = strlen(units[k]);
         if (la > lu && ends_with_ci(a, units[k])) { la -= lu; break; }
@@ -841,7 +844,7 @@ int cli_match_channels(const char *file, const char *model, char *const *ch_name
     for (unsigned i = 0; i < n_model; i++) {
         unsigned k = n_ch;
         for (unsigned c = 0; c < n_ch; c++) if (!used[c] && !strcasecmp(ch_name[c], mn->ch[i])) { k = c; break; }
-        for (unsigned c = 0; c < n_ch && k == n_ch; c++) if (!used[c] && same_channel(ch_name[c], mn->ch[i])) k = c;
+        for (unsigned c = 0; c < n_ch && k == n_ch; c++) if (!used[c] && cli_same_channel_n(ch_name[c], mn->ch[i], strlen(mn->ch[i]))) k = c;
         if (k == n_ch) continue;
         used[k] = 1;
         perm[i] = k;
