@@ -9,14 +9,16 @@
 #include "trial_id.h"
 
 static const char help_head[] =
-    "usage: emgss calibrate TRIAL... [--model emgss|paper] [--irl auto|on|off] [--map J,J,..]\n"
+    "usage: emgss calibrate TRIAL... [--model emgss|paper] [--irl auto|on|off] [--map MAP]\n"
     "                       [--wc-window N] [--input raw|envelope|activation] [trial options] -o MODEL\n"
     "\n"
     "Fits a subject's model from trials with measured angles (docs/calibration.md) and writes\n"
     "a versioned, human-readable MODEL file (docs/model-file.md). --model paper is Xi et al.\n"
     "2021 exactly; --model emgss (default) adds joint damping and fuses a ridge read-out of\n"
-    "lagged log-features as an angle sensor. --map gives each EMG channel's joint index\n"
-    "(default: consecutive halves for two joints). --wc-window N: WC window in samples\n"
+    "lagged log-features as an angle sensor. --map gives each EMG channel its joint(s): by\n"
+    "position (0,0,1,1 or knee,knee,ankle,ankle) or by name (RF=knee,GA=knee+ankle,..; '+'\n"
+    "joins two joints: a two-joint muscle); default: consecutive halves for two joints, said\n"
+    "on stderr. The model stores the trials' channel and joint names. --wc-window N: WC window in samples\n"
     "(default: the frame, as the paper). --input envelope|activation: the EMG columns hold\n"
     "normalised envelopes or activations, one row per frame (e.g. OpenSim .sto files; the frame\n"
     "rate is the file's row rate), instead of raw samples.\n\n";

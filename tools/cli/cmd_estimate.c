@@ -13,7 +13,7 @@
 
 static const char help_head[] =
     "usage: emgss estimate --model MODEL TRIAL [trial options] [--init prior|measured]\n"
-    "                      -o OUT.csv [--plot OUT.svg]\n"
+    "                      -o OUT.csv|OUT.sto [--plot OUT.svg]\n"
     "\n"
     "Runs TRIAL through the streaming estimator exactly as firmware would (causal, frame by\n"
     "frame) and writes per frame: time_s, then per joint <j>_angle_deg, <j>_vel_deg_s,\n"
@@ -21,7 +21,10 @@ static const char help_head[] =
     "docs/estimator.md), then, when the trial has a measured angle, per joint\n"
     "<j>_measured_deg (its mean over the frame) and a summary on stderr: RMSE and CC per\n"
     "joint over the frames evaluate scores (the first ones, while the read-out's history\n"
-    "fills, are not). --plot draws it all as SVG, one panel per joint.\n\n";
+    "fills, are not). --plot draws it all as SVG, one panel per joint. -o OUT.sto writes an\n"
+    "OpenSim .sto (tab-separated, `time` first). The load is --load, else the manifest's or\n"
+    "the header's load_kg=; the EMG columns are matched to the model's channel names;\n"
+    "--angle-sign / --angle-offset are undone in the output.\n\n";
 
 #define R2D 57.29577951308232
 enum { BLOCK_FRAMES = 100 };
