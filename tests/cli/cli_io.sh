@@ -86,7 +86,8 @@ awk -F, -v OFS=, '/^#/ { print; next } { t = $2; $2 = $4; $4 = t; print }' "$ses
 "$emgss" estimate --model k.model swapped.csv -o e_sw.csv 2> err.txt || fail "estimate, swapped columns: $(head -2 err.txt)"
 grep -q "note: swapped.csv: EMG columns taken by name in the model's order (RF_mV, VM_mV, BF_mV, ST_mV)" err.txt \
   || fail "no note on the remap: $(cat err.txt)"
-cmp -s e.csv e_sw.csv || fail "swapped columns not remapped by name (estimate)"
+"$emgss" estimate --model k.model "$sess" -o e_k.csv 2> err.txt || fail "estimate with k.model"
+cmp -s e_k.csv e_sw.csv || fail "swapped columns not remapped by name (estimate)"
 "$emgss" features swapped.csv --model k.model -o f_sw.csv 2> err.txt || fail "features, swapped columns"
 "$emgss" features "$sess" --model k.model -o f_or.csv 2> err.txt || fail "features"
 head -1 f_or.csv | cut -d, -f2 | grep -q '^RF_mV_rms$' || fail "features header order"
@@ -100,7 +101,7 @@ expect 1 "XX_mV are not channels of the model" "$emgss" features renamed.csv --m
 # a model without the key (an older file) still reads, and runs the trial's order
 sed -e '1s/emgss-model 6/emgss-model 5/' -e '/^channel_names/d' -e '/^joint_names/d' k.model > old.model
 "$emgss" estimate --model old.model "$sess" -o e_old.csv 2> err.txt || fail "an old model file: $(head -2 err.txt)"
-cmp -s e.csv e_old.csv || fail "an old model file gives another result"
+cmp -s e_k.csv e_old.csv || fail "an old model file gives another result"
 expect 1 "old6.model:[0-9]+:1: 'channel_names' needs model-file version 6" sh -c \
   "sed '1s/emgss-model 6/emgss-model 5/' k.model > old6.model && '$emgss' estimate --model old6.model '$sess' -o x.csv"
 # export-c: the names in the header; --channels checks the firmware's order
