@@ -198,15 +198,47 @@ static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const cha
              "/* Sizes of this model, in elements (emgss_est_buf_len, emgss_est_frame_len, n = 3 n_joints,\n"
              " * m = emgss_est_meas_len): static arrays in firmware can use them. */\n"
              "#define %.*s_BUF_LEN %zuu\n#define %.*s_FRAME_LEN %zuu\n#define %.*s_N_CH %uu\n"
-             "#define %.*s_N_JOINTS %uu\n#define %.*s_N_STATE %zuu\n#define %.*s_N_MEAS %zuu\n\n"
-             "static const emgss_est_cfg %s = {\n",
+             "#define %.*s_N_JOINTS %uu\n#define %.*s_N_STATE %zuu\n#define %.*s_N_MEAS %zuu\n\n",
              base, EMGSS_VERSION, base, gl, guard, var, var, gl, guard, rt, to_float, n, m,
              to_float ? "ON" : "OFF", n, m, guard, guard, to_float, base, rt, to_float, to_float ? "ON" : "OFF", rt,
              (unsigned)EMGSS_EST_CFG_VERSION, base, (unsigned)EMGSS_EST_CFG_VERSION, n, m, base, n, m, n, m,
              (unsigned)c->n_ch, (unsigned)c->n_joints, nr, nq, base, (unsigned)c->n_ch, (unsigned)c->n_joints, nr, nq,
              gl, guard, emgss_est_buf_len(c), gl, guard, emgss_est_frame_len(c), gl, guard, (unsigned)c->n_ch, gl,
-             guard, (unsigned)c->n_joints, gl, guard, n, gl, guard, m, var);
+             guard, (unsigned)c->n_joints, gl, guard, n, gl, guard, m);
     emgss_io_writer_puts(w, buf);
+}
+
+/* A names macro: "#define <UPPER>_<WHAT> \"a\", \"b\"" (C string literals, escaped). */
+static void put_names_macro(emgss_io_writer *w, const char *guard, const char *what,
+                            const char (*nm)[EMGSS_MODEL_NAME_MAX], unsigned n)
+{
+    emgss_io_writer_puts(w, "#define ");
+    emgss_io_writer_write(w, guard, strlen(guard) - 2); /* the guard without its _H */
+    emgss_io_writer_puts(w, what);
+    for (unsigned i = 0; i < n; i++) {
+        emgss_io_writer_puts(w, i ? ", \"" : " \"");
+        for (const unsigned char *p = (const unsigned char *)nm[i]; *p; p++) {
+            char b[8];
+            if (*p == '"' || *p == '\\') snprintf(b, sizeof b, "\\%c", *p);
+            else if (*p < 0x20 || *p >= 0x7f || *p == '?') snprintf(b, sizeof b, "\\%03o", (unsigned)*p);
+            else { b[0] = (char)*p; b[1] = '\0'; }
+            emgss_io_writer_puts(w, b);
+        }
+        emgss_io_writer_puts(w, "\"");
+    }
+    emgss_io_writer_puts(w, "\n");
+}
+
+/* The stored names as macros (none when names holds none). */
+static void write_names(emgss_io_writer *w, const emgss_model_names *names, const char *guard)
+{
+    if (!names || (!names->n_ch && !names->n_joints)) return;
+    emgss_io_writer_puts(w, "/* The calibration trials' EMG column names in the model's channel order (the order of\n"
+                            " * emgss_est_process's input channels) and the joint names, as C string lists:\n"
+                            " * static const char *const names[] = { X_CHANNEL_NAMES }; */\n");
+    if (names->n_ch) put_names_macro(w, guard, "_CHANNEL_NAMES", names->ch, names->n_ch);
+    if (names->n_joints) put_names_macro(w, guard, "_JOINT_NAMES", names->joint, names->n_joints);
+    emgss_io_writer_puts(w, "\n");
 }
 
 /* The file name goes into comments and #error strings: keep it plain. */
@@ -226,6 +258,12 @@ static void plain_base(const char *path, char *bname, size_t cap)
 
 emgss_status emgss_model_export_c_real(const char *path, const emgss_est_cfg *cfg, const char *var_name,
                                        emgss_model_real real, emgss_io_err *err)
+{
+    return emgss_model_export_c_names(path, cfg, NULL, var_name, real, err);
+}
+
+emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *cfg, const emgss_model_names *names,
+                                        const char *var_name, emgss_model_real real, emgss_io_err *err)
 {
     emgss_io_writer w;
     export_ctx x;
@@ -251,6 +289,14 @@ emgss_status emgss_model_export_c_real(const char *path, const emgss_est_cfg *cf
     if (st != EMGSS_OK) {
         if (err) snprintf(err->path, sizeof err->path, "%s", path);
         return st;
+    }
+    {
+        char msg[160];
+        const char *why = emgss__mf_names_check(names, cfg, msg, sizeof msg);
+        if (why) {
+            emgss__io_errf(err, path, 0, 0, "%s", why);
+            return EMGSS_EINVAL;
+        }
     }
     /* the values the target build holds: emgss_real ones rounded to its type, then checked again */
     r.c = malloc(sizeof *r.c);
@@ -286,6 +332,10 @@ emgss_status emgss_model_export_c_real(const char *path, const emgss_est_cfg *cf
         return st;
     }
     write_preamble(&w, r.c, bname, var_name, guard, to_float);
+    write_names(&w, names, guard);
+    emgss_io_writer_puts(&w, "static const emgss_est_cfg ");
+    emgss_io_writer_puts(&w, var_name);
+    emgss_io_writer_puts(&w, " = {\n");
     x.c = r.c;
     x.w = &w;
     x.to_float = to_float;

@@ -24,7 +24,7 @@ rows=$(grep -vc '^#' a.csv)
 [ "$rows" -eq 20001 ] || fail "simulate rows $rows"
 
 "$emgss" calibrate a.csv -o m.model 2> calib.log
-head -1 m.model | grep -q '^emgss-model 6' || fail "model magic"
+head -1 m.model | grep -q '^emgss-model 7' || fail "model magic"
 "$emgss" estimate --model m.model b.csv -o est.csv --plot est.svg
 head -1 est.csv | grep -q '^time_s,knee_angle_deg,knee_vel_deg_s,knee_angle_sd_deg,knee_vel_sd_deg_s,ch_in_use,flags,knee_measured_deg$' || fail "estimate header"
 [ "$(wc -l < est.csv)" -eq 1001 ] || fail "estimate rows"
@@ -58,7 +58,7 @@ head -1 feat.csv | grep -q '^time_s,RF_mV_rms,RF_mV_wc,RF_mV_mav' || fail "featu
 # --model adds the activation and the joint model's input per channel; --load is applied (the
 # bundled model is load-normalised: its activations at 3 kg differ from those at 0 kg)
 head -1 feat.csv | grep -q 'RF_mV_act,.*RF_mV_u,.*,flat,saturated,nonfinite$' || fail "features --model header"
-"$emgss" features "$src/data/sessions/knee_load3_s1.csv" --model "$src/data/models/knee.model" -o f0.csv
+"$emgss" features "$src/data/sessions/knee_load3_s1.csv" --model "$src/data/models/knee.model" --load 0 -o f0.csv
 "$emgss" features "$src/data/sessions/knee_load3_s1.csv" --model "$src/data/models/knee.model" --load 3 -o f3.csv
 cmp -s f0.csv f3.csv && fail "features ignores --load"
 

@@ -233,7 +233,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 6\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 7\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -396,7 +396,7 @@ static void test_rejections(void)
     /* a truncated one-line file after a BOM: the position just past the last byte counts the BOM's
      * three bytes, as every other line-1 column does (it used to say 1:14, the BOM left out) */
     {
-        static const char t[] = "\xEF\xBB\xBF" "emgss-model 6";
+        static const char t[] = "\xEF\xBB\xBF" "emgss-model 7";
         XT_EQ_INT(emgss_model_parse(t, sizeof t - 1, "bom", &c, &e), EMGSS_EPARSE);
         XT_CHECK_MSG(e.line == 1 && e.column == 17 && strstr(e.message, "truncated file"), "%zu:%zu: %s", e.line,
                      e.column, e.message);

@@ -13,7 +13,7 @@
 
 static const char help_head[] =
     "usage: emgss estimate --model MODEL TRIAL [trial options] [--init prior|measured]\n"
-    "                      -o OUT.csv [--plot OUT.svg]\n"
+    "                      -o OUT.csv|OUT.sto [--plot OUT.svg]\n"
     "\n"
     "Runs TRIAL through the streaming estimator exactly as firmware would (causal, frame by\n"
     "frame) and writes per frame: time_s, then per joint <j>_angle_deg, <j>_vel_deg_s,\n"
@@ -21,7 +21,10 @@ static const char help_head[] =
     "docs/estimator.md), then, when the trial has a measured angle, per joint\n"
     "<j>_measured_deg (its mean over the frame) and a summary on stderr: RMSE and CC per\n"
     "joint over the frames evaluate scores (the first ones, while the read-out's history\n"
-    "fills, are not). --plot draws it all as SVG, one panel per joint.\n\n";
+    "fills, are not). --plot draws it all as SVG, one panel per joint. -o OUT.sto writes an\n"
+    "OpenSim .sto (tab-separated, `time` first). The load is --load, else the manifest's or\n"
+    "the header's load_kg=; the EMG columns are matched to the model's channel names;\n"
+    "--angle-sign / --angle-offset are undone in the output.\n\n";
 
 #define R2D 57.29577951308232
 enum { BLOCK_FRAMES = 100 };
@@ -78,18 +81,32 @@ typedef struct est_run {
     const char *const *jnames;
     double *keep_est, *keep_meas, *keep_sd; /* per frame [nf n_joints], deg: --plot, the scores */
     size_t keep_cap;
+    emgss_model_names *mnames;  /* the model's stored channel / joint names */
+    const char *const *cnames;  /* the trial's angle column names (NULL entries: none) */
+    const char *ojn[CLI_MAX_JOINTS]; /* output joint names */
+    double osign[CLI_MAX_JOINTS], ooff_deg[CLI_MAX_JOINTS]; /* --angle-sign / -offset, undone on output */
+    char delim;                 /* ',' CSV, '\t' .sto */
     cli_trial_id id;           /* of the EMG rows read: in-sample when the model lists it */
     char sample_note[384];     /* in-sample or not, for the summary */
     char sample_short[128];    /* ... and its short form, for the plot */
 } est_run;
 
-/* Model, estimator and block buffers; the frame length is the estimator's. 0 or 1 (printed). */
+/* The model (names, --load). 0 or 1 (printed). */
 static int run_setup(est_run *r)
 {
     emgss_io_err err;
-    if (!(r->cfg = malloc(sizeof *r->cfg))) { cli_error("out of memory"); return 1; }
-    if (emgss_model_read(r->a->model, r->cfg, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
+    if (!(r->cfg = malloc(sizeof *r->cfg)) || !(r->mnames = malloc(sizeof *r->mnames))) {
+        cli_error("out of memory");
+        return 1;
+    }
+    if (emgss_model_read_names(r->a->model, r->cfg, r->mnames, &err) != EMGSS_OK) { cli_print_err(&err); return 1; }
     if (r->a->to.has_load) r->cfg->load_kg = r->a->to.load_kg;
+    return cli_model_check(r->a->model, r->cfg);
+}
+
+/* The estimator (at the trial's load, apply_load) and the block buffers. 0 or 1 (printed). */
+static int run_init(est_run *r)
+{
     if (cli_model_check(r->a->model, r->cfg)) return 1;
     size_t bl = emgss_est_buf_len(r->cfg);
     r->est = malloc(sizeof *r->est);
@@ -119,8 +136,13 @@ static int open_input(est_run *r)
     if (r->streaming) {
         if (cli_stream_open(r->a->file, &to, &r->st)) { r->streaming = 0; return 1; }
         if (r->st.n_emg != cfg->n_ch) { cli_error("%s has %zu EMG channels, the model %u", r->a->file, r->st.n_emg, cfg->n_ch); return 1; }
+        unsigned perm[EMGSS_EST_MAX_CH];
+        if (cli_match_channels(r->a->file, r->a->model, r->st.ch_name, cfg->n_ch, r->mnames, perm))
+            return 1;
+        cli_stream_permute(&r->st, perm);
         r->n_ang = r->st.n_ang;
         r->jnames = (const char *const *)r->st.joint_name;
+        r->cnames = (const char *const *)r->st.coord_name;
         return 0;
     }
     char *files[1] = {(char *)r->a->file};
@@ -129,8 +151,13 @@ static int open_input(est_run *r)
         cli_error("%s: %u EMG channels, the model %s wants %u", r->a->file, r->t[0].n_ch, r->a->model, cfg->n_ch);
         return 1;
     }
+    unsigned perm[EMGSS_EST_MAX_CH];
+    if (cli_match_channels(r->a->file, r->a->model, r->t[0].ch_name, cfg->n_ch, r->mnames, perm) ||
+        cli_trial_permute(&r->t[0], perm))
+        return 1;
     r->n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
     r->jnames = (const char *const *)r->t[0].joint_name;
+    r->cnames = (const char *const *)r->t[0].coord_name;
     return cli_check_rate(r->a->file, r->t[0].fs_hz, r->t[0].fs_from, r->a->model, to.model_fs_hz);
 }
 
@@ -144,10 +171,49 @@ static int stream_rate_ok(const est_run *r)
     return cli_check_rate(r->a->file, fs, from, r->a->model, cli_model_row_hz(r->cfg));
 }
 
-static const char *joint_name(const est_run *r, unsigned j)
+/* The load: --load (set before init), else the manifest's or the file header's; a
+ * load-dependent model given none is warned about. 0 or 1 (printed). */
+static int apply_load(est_run *r)
 {
-    return j < r->n_ang && r->jnames[j] ? r->jnames[j] : (j == 0 ? "knee" : "ankle");
+    if (r->a->to.has_load) return 0;
+    double kg = 0;
+    const char *from = NULL;
+    if (r->streaming && r->st.r.header_load_kg == -2) {
+        cli_error("%s: the header states different loads (load_kg=): give --load KG", r->a->file);
+        return 1;
+    }
+    if (r->streaming && r->st.r.header_load_kg >= 0) { kg = r->st.r.header_load_kg; from = "its header"; }
+    if (!r->streaming) { kg = r->t[0].load_kg; from = r->t[0].load_from; }
+    cli_model_load(r->a->file, r->a->model, r->cfg, kg, from); /* before the estimator starts */
+    return 0;
 }
+
+/* Output joint names (the trial's, else the model's, else knee / ankle) and the angle
+ * conventions to undo. 0 or 1 (printed). */
+static int output_names(est_run *r)
+{
+    const char *cn[CLI_MAX_JOINTS] = {NULL};
+    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
+        r->ojn[j] = j < r->n_ang && r->jnames[j] ? r->jnames[j]
+                    : j < r->mnames->n_joints ? r->mnames->joint[j] : (j == 0 ? "knee" : "ankle");
+        cn[j] = j < r->n_ang && r->cnames ? r->cnames[j] : NULL;
+    }
+    r->delim = emgss_io_is_sto_path(r->a->out) ? '\t' : ',';
+    return cli_angle_conv(&r->a->to, r->a->file, r->ojn, cn, r->cfg->n_joints, r->osign, r->ooff_deg);
+}
+
+/* The file's own name for joint j's angle column when it is not JOINT_angle_deg/_rad
+ * (OpenSim's knee_angle_r), else NULL. */
+static const char *coord_of(const est_run *r, unsigned j)
+{
+    const char *c = j < r->n_ang && r->cnames ? r->cnames[j] : NULL;
+    size_t n = c ? strlen(c) : 0;
+    if (!c || !*c || (n > 4 && (!strcmp(c + n - 4, "_deg") || !strcmp(c + n - 4, "_rad")))) return NULL;
+    return c;
+}
+
+/* Output name of joint j (output_names). */
+static const char *joint_name(const est_run *r, unsigned j) { return r->ojn[j]; }
 
 /* Joints with a measured angle in the trial (the first n_meas of the model's). */
 static unsigned n_meas(const est_run *r)
@@ -157,20 +223,26 @@ static unsigned n_meas(const est_run *r)
 
 static void write_header(const est_run *r, emgss_io_writer *w)
 {
-    emgss_io_writer_puts(w, "time_s");
-    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
-        const char *suf[] = {"_angle_deg", "_vel_deg_s", "_angle_sd_deg", "_vel_sd_deg_s"};
-        for (int sfx = 0; sfx < 4; sfx++) {
-            emgss_io_writer_puts(w, ",");
-            emgss_io_writer_puts(w, joint_name(r, j));
-            emgss_io_writer_puts(w, suf[sfx]);
-        }
+    const char d[2] = {r->delim, '\0'};
+    if (r->delim == '\t') {
+        const char *b = strrchr(r->a->file, '/');
+        emgss_io_writer_sto_header(w, b ? b + 1 : r->a->file, 1 + 4u * r->cfg->n_joints + 2 + n_meas(r), 1);
     }
-    emgss_io_writer_puts(w, ",ch_in_use,flags");
+    emgss_io_writer_puts(w, r->delim == '\t' ? "time" : "time_s");
+    for (unsigned j = 0; j < r->cfg->n_joints; j++) {
+        const char *co = coord_of(r, j), *jn = co ? co : joint_name(r, j);
+        const char *suf[] = {co ? "" : "_angle_deg", "_vel_deg_s", "_angle_sd_deg", "_vel_sd_deg_s"};
+        for (int sfx = 0; sfx < 4; sfx++) { emgss_io_writer_puts(w, d); emgss_io_writer_puts(w, jn); emgss_io_writer_puts(w, suf[sfx]); }
+    }
+    emgss_io_writer_puts(w, d);
+    emgss_io_writer_puts(w, "ch_in_use");
+    emgss_io_writer_puts(w, d);
+    emgss_io_writer_puts(w, "flags");
     for (unsigned j = 0; j < n_meas(r); j++) {
-        emgss_io_writer_puts(w, ",");
-        emgss_io_writer_puts(w, joint_name(r, j));
-        emgss_io_writer_puts(w, "_measured_deg");
+        const char *co = coord_of(r, j);
+        emgss_io_writer_puts(w, d);
+        emgss_io_writer_puts(w, co ? co : joint_name(r, j));
+        emgss_io_writer_puts(w, co ? "_measured" : "_measured_deg");
     }
     emgss_io_writer_puts(w, "\n");
 }
@@ -226,15 +298,17 @@ static void write_rows(const est_run *r, emgss_io_writer *w, size_t got)
         char *p = line;
         p += emgss_io_fmt_g(p, (double)(r->nf + k + 1) * r->cfg->frame_s, 9);
         for (unsigned j = 0; j < r->cfg->n_joints; j++) {
-            double v[4] = {(double)o->angle_rad[j] * R2D, (double)o->vel_rad_s[j] * R2D, sqrt((double)o->angle_var[j]) * R2D,
+            /* --angle-sign / --angle-offset undone: the file's convention */
+            double v[4] = {((double)o->angle_rad[j] * R2D - r->ooff_deg[j]) * r->osign[j],
+                           (double)o->vel_rad_s[j] * r->osign[j] * R2D, sqrt((double)o->angle_var[j]) * R2D,
                            sqrt((double)o->vel_var[j]) * R2D};
-            for (int sfx = 0; sfx < 4; sfx++) { *p++ = ','; p += emgss_io_fmt_g(p, v[sfx], 7); }
+            for (int sfx = 0; sfx < 4; sfx++) { *p++ = r->delim; p += emgss_io_fmt_g(p, v[sfx], 7); }
         }
-        p += snprintf(p, 64, ",%lu,%u", (unsigned long)o->ch_in_use, (unsigned)o->flags);
+        p += snprintf(p, 64, "%c%lu%c%u", r->delim, (unsigned long)o->ch_in_use, r->delim, (unsigned)o->flags);
         for (unsigned j = 0; j < n_meas(r); j++) {
             const double m = r->meas_blk[k * CLI_MAX_JOINTS + j];
-            *p++ = ',';
-            if (isfinite(m)) p += emgss_io_fmt_g(p, m * R2D, 7); /* a gap: empty, as read */
+            *p++ = r->delim;
+            if (isfinite(m)) p += emgss_io_fmt_g(p, (m * R2D - r->ooff_deg[j]) * r->osign[j], 7); /* a gap: empty, as read */
         }
         *p++ = '\n';
         emgss_io_writer_write(w, line, (size_t)(p - line));
@@ -266,9 +340,10 @@ static int keep_append(est_run *r, size_t got)
     for (size_t k = 0; k < got; k++)
         for (unsigned j = 0; j < nj; j++) {
             size_t at = (r->nf + k) * nj + j;
-            r->keep_est[at] = (double)r->o[k].angle_rad[j] * R2D;
+            r->keep_est[at] = ((double)r->o[k].angle_rad[j] * R2D - r->ooff_deg[j]) * r->osign[j];
             r->keep_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
-            r->keep_meas[at] = j < n_meas(r) ? r->meas_blk[k * CLI_MAX_JOINTS + j] * R2D : CLI_NAN;
+            r->keep_meas[at] = j < n_meas(r) ? (r->meas_blk[k * CLI_MAX_JOINTS + j] * R2D - r->ooff_deg[j]) * r->osign[j]
+                                             : CLI_NAN;
         }
     return 0;
 }
@@ -373,6 +448,7 @@ static void run_free(est_run *r)
     cli_free_trials(r->t, r->nt);
     free(r->keep_est); free(r->keep_meas); free(r->keep_sd);
     free(r->o); free(r->meas_blk); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg);
+    free(r->mnames);
 }
 
 int cmd_estimate(int argc, char **argv)
@@ -389,7 +465,7 @@ int cmd_estimate(int argc, char **argv)
     cli_trial_id_init(&r.id);
     rc = 1;
     int w_open = 0;
-    if (run_setup(&r) || open_input(&r)) goto done;
+    if (run_setup(&r) || open_input(&r) || apply_load(&r) || run_init(&r) || output_names(&r)) goto done;
     if (emgss_io_writer_open(&w, a.out, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
     w_open = 1;
     write_header(&r, &w);

@@ -310,7 +310,7 @@ void cli_eval_json_trial(const emgss_eval_result *r, size_t i, const cli_trial *
     const unsigned nj = r->n_joints;
     fputs("{\"file\":", stdout);
     cli_json_str(stdout, t[i].path);
-    printf(",\"load_kg\":%g,\"joints\":{", t[i].load_kg);
+    printf(",\"load_kg\":%g,\"angle_gaps\":%zu,\"joints\":{", t[i].load_kg, t[i].n_gaps);
     for (unsigned j = 0; j < nj; j++) {
         fputs(j ? "," : "", stdout);
         cli_json_str(stdout, jname[j]);
@@ -430,6 +430,8 @@ static void print_text(const emgss_eval_result *r, const emgss_est_cfg *base, co
         printf("pooled (--by pool): the %zu trials are calibrated together, as one subject's (--by trial or\n"
                "--by subject evaluates each on its own)\n", r->n_trials);
     if (warn) fputs(warn, stdout);
+    for (size_t i = 0; i < r->n_trials; i++)
+        if (t[i].n_gaps) printf("%s: %zu angle gaps (empty or NaN cells), not scored\n", base_name(t[i].path), t[i].n_gaps);
     for (unsigned j = 0; j < r->n_joints; j++) {
         printf("\n%s: RMSE (deg) / CC per trial\n%-28s", jname[j], "trial");
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)

@@ -124,6 +124,8 @@ void cli_eval_json_head(const eval_args *a, cli_eval_by by)
     json_opt_str("angle", a->to.angle_spec);
     json_opt_str("angles", a->to.angles_file);
     json_opt_str("joint", a->to.joints);
+    json_opt_str("angle_sign", a->to.angle_sign);
+    json_opt_str("angle_offset", a->to.angle_offset);
     printf(",\"angle_unit\":\"%s\",\"fs_hz\":", (unsigned)a->to.angle_unit < 3 ? unit[a->to.angle_unit] : "?");
     cli_eval_json_num(a->to.fs_hz > 0 ? a->to.fs_hz : CLI_NAN);
     fputs(",\"angle_fs_hz\":", stdout);
