@@ -16,9 +16,12 @@
 void emgss__io_errf(emgss_io_err *err, const char *path, size_t line, size_t col,
                     const char *fmt, ...) EMGSS__PRINTF(5, 6);
 
-/** Exact decimal parser: [+-]digits[.digits][(e|E)[+-]digits] (or .digits). Returns the end of
- *  the number, or NULL when p does not start a number. *out is correctly rounded (fast path
- *  when exact in double, else strtod). s must be NUL-terminated somewhere at or after end. */
+/** Exact decimal parser (parse_num.c): [+-]digits[.digits][(e|E)[+-]digits] (or .digits).
+ *  Returns the end of the number, or NULL when p does not start a number. *out is the
+ *  correctly rounded value, bit-identical to strtod's (Clinger's fast path when m <= 2^53 with
+ *  at most 19 significant digits and |exponent| <= 22, else strtod on a copy of the number).
+ *  Nothing at or after end is read, except by a number of 512 bytes or more, which must then
+ *  not continue past end (else NULL). */
 const char *emgss__io_parse_double(const char *p, const char *end, double *out);
 
 /** Opens r's file for line reading only (no header/data logic). */

@@ -1,8 +1,7 @@
 /* SPDX-License-Identifier: MIT */
-/* io_reader.c: streaming delimited-text and OpenSim .sto reader, exact number parser. */
+/* io_reader.c: streaming delimited-text and OpenSim .sto reader (numbers: parse_num.c). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
-#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -84,90 +83,6 @@ static void show_field(char *dst, size_t cap, const char *s, size_t n)
         dst[k++] = (c >= 32 && c < 127) ? (char)c : '?';
     }
     dst[k] = '\0';
-}
-
-/* ------------------------------------------------------------------------ number parsing */
-
-/* Powers of ten exactly representable in double. */
-static const double pow10_exact[23] = {
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-
-/* Clinger's fast path: when the decimal significand m fits in 53 bits and |e| <= 22, both m
- * and 10^|e| are exact doubles and one IEEE multiply or divide gives the correctly rounded
- * result. Everything else (more than 19 digits, larger exponents) goes to strtod, so the
- * result is always the correctly rounded value of the decimal text. The fast path needs
- * double arithmetic without excess precision (FLT_EVAL_METHOD == 0). */
-const char *emgss__io_parse_double(const char *p, const char *end, double *out)
-{
-    const char *s = p;
-    int neg = 0, any = 0, inexact = 0, nd = 0;
-    uint64_t m = 0;
-    long e10 = 0;
-    if (p < end && (*p == '+' || *p == '-')) { neg = (*p == '-'); p++; }
-    while (p < end && is_digit((unsigned char)*p)) {
-        unsigned d = (unsigned)(*p - '0');
-        any = 1;
-        if (nd < 19) {
-            if (m || d) { m = m * 10u + d; nd++; }
-        } else {
-            e10++;
-            if (d) inexact = 1;
-        }
-        p++;
-    }
-    if (p < end && *p == '.') {
-        p++;
-        while (p < end && is_digit((unsigned char)*p)) {
-            unsigned d = (unsigned)(*p - '0');
-            any = 1;
-            if (nd < 19) {
-                if (m || d) { m = m * 10u + d; nd++; }
-                e10--;
-            } else if (d) {
-                inexact = 1;
-            }
-            p++;
-        }
-    }
-    if (!any) return NULL;
-    if (p < end && (*p == 'e' || *p == 'E')) {
-        const char *q = p + 1;
-        int eneg = 0;
-        long ex = 0;
-        if (q < end && (*q == '+' || *q == '-')) { eneg = (*q == '-'); q++; }
-        if (q < end && is_digit((unsigned char)*q)) {
-            while (q < end && is_digit((unsigned char)*q)) {
-                if (ex < 100000) ex = ex * 10 + (*q - '0');
-                q++;
-            }
-            e10 += eneg ? -ex : ex;
-            p = q;
-        }
-        /* "1e" or "1e+": the number ends before the 'e'; the caller sees a bad field. */
-    }
-#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
-    if (!inexact) {
-        if (m == 0) { *out = neg ? -0.0 : 0.0; return p; }
-        if (m <= (UINT64_C(1) << 53) && e10 >= -22 && e10 <= 22) {
-            double v = (double)m;
-            v = e10 >= 0 ? v * pow10_exact[e10] : v / pow10_exact[-e10];
-            *out = neg ? -v : v;
-            return p;
-        }
-    }
-#else
-    (void)inexact; (void)pow10_exact;
-#endif
-    {
-        char *q;
-        double v;
-        errno = 0;
-        v = strtod(s, &q);
-        if (q != p) return NULL; /* cannot happen for the validated syntax */
-        *out = v;
-    }
-    return p;
 }
 
 /* ---------------------------------------------------------------------------- line reader */
