@@ -70,6 +70,8 @@ typedef struct cli_stream {
 int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s);
 /** 1 row read (emg[n_emg], angle_rad[n_ang]), 0 end, -1 error (printed as FILE:LINE:COL). */
 int cli_stream_next(cli_stream *s, double *emg, double *angle_rad);
+/** As cli_stream_next, but an error is left in *err, not printed (for a reader thread). */
+int cli_stream_read(cli_stream *s, double *emg, double *angle_rad, emgss_io_err *err);
 void cli_stream_close(cli_stream *s);
 /** The stream's sampling rate so far: --fs, else the time column over the rows read (two or
  *  more), else the header's; 0 when none is known (*from: where it came from). */

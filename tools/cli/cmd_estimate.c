@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* cmd_estimate.c: `emgss estimate --model MODEL TRIAL -o OUT.csv [--plot OUT.svg]`. */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,7 +21,7 @@ static const char help_head[] =
     "has one) as SVG.\n\n";
 
 #define R2D 57.29577951308232
-enum { BLOCK_FRAMES = 100 };
+enum { BLOCK_FRAMES = 100, N_SLOTS = 3 };
 
 typedef struct est_args {
     cli_trial_opts to;
@@ -56,13 +58,36 @@ static int parse_args(int argc, char **argv, est_args *a)
     return 0;
 }
 
-/* The run's state: the estimator, the input (streamed rows or a loaded trial), one block. */
+/* One block of input rows (BLOCK_FRAMES frames; fewer only at the end of the input), as the
+ * reader filled it. */
+typedef struct est_blk {
+    emgss_real *emg;           /* [BLOCK_FRAMES fl n_ch] */
+    double *ang;               /* [BLOCK_FRAMES fl CLI_MAX_JOINTS] the rows' angles (rad) */
+    size_t rows;
+    int failed;                /* the input failed after these rows: err, not printed yet */
+    emgss_io_err err;
+    double fs_hz;              /* streaming: the rate the rows read so far show (0: none) */
+    const char *fs_from;       /* where fs_hz comes from */
+} est_blk;
+
+/* Streaming input is parsed by a reader thread into a ring of N_SLOTS blocks while this thread
+ * estimates and writes: slot (k mod N_SLOTS) holds block k; blocks [tail, head) are filled. */
+typedef struct est_ring {
+    est_blk slot[N_SLOTS];
+    pthread_t th;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    size_t head, tail;
+    int threaded, stop;        /* stop: the estimator is done, the reader ends at its next block */
+} est_ring;
+
+/* The run's state: the estimator, the input (streamed rows or a loaded trial), the blocks. */
 typedef struct est_run {
     const est_args *a;
     emgss_est_cfg *cfg;
     emgss_est *est;
-    emgss_real *buf, *blk;     /* estimator buffer; one block of rows [BLOCK_FRAMES fl n_ch] */
-    double *ang_blk;           /* the block's angles [BLOCK_FRAMES fl CLI_MAX_JOINTS] */
+    emgss_real *buf;           /* estimator buffer */
+    est_ring q;
     emgss_est_out *o;          /* [BLOCK_FRAMES] */
     size_t fl, n_ang, row_total, nf;
     int streaming;
@@ -88,10 +113,13 @@ static int run_setup(est_run *r)
     if (!r->est || !r->buf) { cli_error("out of memory"); return 1; }
     if (emgss_est_init(r->est, r->cfg, r->buf, bl) != EMGSS_OK) { cli_error("%s: model rejected by the estimator", r->a->model); return 1; }
     r->fl = r->est->frame_len;
-    r->blk = malloc(BLOCK_FRAMES * r->fl * r->cfg->n_ch * sizeof *r->blk);
-    r->ang_blk = malloc(BLOCK_FRAMES * r->fl * CLI_MAX_JOINTS * sizeof *r->ang_blk);
+    for (int k = 0; k < N_SLOTS; k++) {
+        r->q.slot[k].emg = malloc(BLOCK_FRAMES * r->fl * r->cfg->n_ch * sizeof *r->q.slot[k].emg);
+        r->q.slot[k].ang = malloc(BLOCK_FRAMES * r->fl * CLI_MAX_JOINTS * sizeof *r->q.slot[k].ang);
+        if (!r->q.slot[k].emg || !r->q.slot[k].ang) { cli_error("out of memory"); return 1; }
+    }
     r->o = malloc(BLOCK_FRAMES * sizeof *r->o);
-    if (!r->blk || !r->ang_blk || !r->o) { cli_error("out of memory"); return 1; }
+    if (!r->o) { cli_error("out of memory"); return 1; }
     return 0;
 }
 
@@ -123,14 +151,12 @@ static int open_input(est_run *r)
     return cli_check_rate(r->a->file, r->t[0].fs_hz, r->t[0].fs_from, r->a->model, to.model_fs_hz);
 }
 
-/* Streaming: the rate the rows read so far show (--fs, time column, header) against the
+/* Streaming: the rate the rows read up to block b show (--fs, time column, header) against the
  * model's. 0 or 1 (printed). */
-static int stream_rate_ok(const est_run *r)
+static int stream_rate_ok(const est_run *r, const est_blk *b)
 {
-    const char *from;
-    double fs = cli_stream_fs(&r->st, &from);
-    if (fs == 0) return 0; /* the file states none: the model's */
-    return cli_check_rate(r->a->file, fs, from, r->a->model, cli_model_row_hz(r->cfg));
+    if (b->fs_hz == 0) return 0; /* the file states none: the model's */
+    return cli_check_rate(r->a->file, b->fs_hz, b->fs_from, r->a->model, cli_model_row_hz(r->cfg));
 }
 
 static void write_header(const est_run *r, emgss_io_writer *w)
@@ -144,32 +170,106 @@ static void write_header(const est_run *r, emgss_io_writer *w)
     emgss_io_writer_puts(w, ",ch_in_use,flags\n");
 }
 
-/* Fill one block of up to BLOCK_FRAMES frames of rows; *rows gets their number. 0 or 1. */
-static int read_block(est_run *r, size_t *rows)
+/* Fill block b with up to BLOCK_FRAMES frames of rows (b->rows); a failed input sets b->failed
+ * with its message in b->err. Touches only b and the input (r->st or r->t, r->row_total), so
+ * it may run on the reader thread. */
+static void fill_block(est_run *r, est_blk *b)
 {
     const unsigned nch = r->cfg->n_ch;
     double e[EMGSS_EST_MAX_CH], a[CLI_MAX_JOINTS];
-    *rows = 0;
-    while (*rows < BLOCK_FRAMES * r->fl) {
+    size_t rows = 0;
+    b->failed = 0;
+    while (rows < BLOCK_FRAMES * r->fl) {
         int got;
         if (r->streaming) {
-            if ((got = cli_stream_next(&r->st, e, a)) < 0) return 1;
-        } else if ((got = r->row_total + *rows < r->t[0].n_samples)) {
-            size_t k = r->row_total + *rows;
+            if ((got = cli_stream_read(&r->st, e, a, &b->err)) < 0) { b->failed = 1; break; }
+        } else if ((got = r->row_total + rows < r->t[0].n_samples)) {
+            size_t k = r->row_total + rows;
             for (unsigned c = 0; c < nch; c++) e[c] = r->t[0].emg[k * nch + c];
             for (size_t j = 0; j < r->n_ang; j++) a[j] = r->t[0].angle_rad[k * r->n_ang + j];
         }
         if (!got) break;
-        for (unsigned c = 0; c < nch; c++) r->blk[*rows * nch + c] = (emgss_real)e[c];
-        for (size_t j = 0; j < r->n_ang; j++) r->ang_blk[*rows * CLI_MAX_JOINTS + j] = a[j];
-        (*rows)++;
+        for (unsigned c = 0; c < nch; c++) b->emg[rows * nch + c] = (emgss_real)e[c];
+        for (size_t j = 0; j < r->n_ang; j++) b->ang[rows * CLI_MAX_JOINTS + j] = a[j];
+        rows++;
     }
-    r->row_total += *rows;
-    return 0;
+    b->rows = rows;
+    r->row_total += rows;
+    b->fs_hz = r->streaming ? cli_stream_fs(&r->st, &b->fs_from) : 0;
+}
+
+/* The reader thread: fills the ring's free slots until the input ends or fails, or stop. */
+static void *reader_main(void *arg)
+{
+    est_run *r = arg;
+    est_ring *q = &r->q;
+    for (int last = 0; !last;) {
+        pthread_mutex_lock(&q->mu);
+        while (q->head - q->tail == N_SLOTS && !q->stop) pthread_cond_wait(&q->cv, &q->mu);
+        est_blk *b = q->stop ? NULL : &q->slot[q->head % N_SLOTS];
+        pthread_mutex_unlock(&q->mu);
+        if (!b) break;
+        fill_block(r, b);
+        last = b->failed || b->rows < BLOCK_FRAMES * r->fl;
+        pthread_mutex_lock(&q->mu);
+        q->head++;
+        pthread_cond_broadcast(&q->cv);
+        pthread_mutex_unlock(&q->mu);
+    }
+    return NULL;
+}
+
+/* Streaming: start the reader thread (when it cannot start, blocks are read in turn). */
+static void ring_start(est_run *r)
+{
+    est_ring *q = &r->q;
+    if (!r->streaming || pthread_mutex_init(&q->mu, NULL) != 0) return;
+    if (pthread_cond_init(&q->cv, NULL) != 0) { pthread_mutex_destroy(&q->mu); return; }
+    q->threaded = pthread_create(&q->th, NULL, reader_main, r) == 0;
+    if (!q->threaded) { pthread_cond_destroy(&q->cv); pthread_mutex_destroy(&q->mu); }
+}
+
+/* The next block in input order: the reader thread's, or read now. */
+static est_blk *ring_next(est_run *r)
+{
+    est_ring *q = &r->q;
+    if (!q->threaded) {
+        fill_block(r, &q->slot[0]);
+        return &q->slot[0];
+    }
+    pthread_mutex_lock(&q->mu);
+    while (q->head == q->tail) pthread_cond_wait(&q->cv, &q->mu);
+    est_blk *b = &q->slot[q->tail % N_SLOTS];
+    pthread_mutex_unlock(&q->mu);
+    return b;
+}
+
+/* Block ring_next gave is used up: its slot goes back to the reader. */
+static void ring_release(est_ring *q)
+{
+    if (!q->threaded) return;
+    pthread_mutex_lock(&q->mu);
+    q->tail++;
+    pthread_cond_broadcast(&q->cv);
+    pthread_mutex_unlock(&q->mu);
+}
+
+/* Stop the reader thread (it ends after the block it is filling) and wait for it. */
+static void ring_stop(est_ring *q)
+{
+    if (!q->threaded) return;
+    pthread_mutex_lock(&q->mu);
+    q->stop = 1;
+    pthread_cond_broadcast(&q->cv);
+    pthread_mutex_unlock(&q->mu);
+    pthread_join(q->th, NULL);
+    pthread_cond_destroy(&q->cv);
+    pthread_mutex_destroy(&q->mu);
+    q->threaded = 0;
 }
 
 /* Start from the measured angle of the first frame (the paper's protocol). */
-static void init_measured(est_run *r)
+static void init_measured(est_run *r, const est_blk *b)
 {
     emgss_real x[EMGSS_UKF_MAX_N];
     memcpy(x, r->cfg->x0, sizeof x);
@@ -177,7 +277,7 @@ static void init_measured(est_run *r)
         double m = 0;
         size_t n = 0;
         for (size_t i = 0; i < r->fl; i++) {
-            const double v = r->ang_blk[i * CLI_MAX_JOINTS + j];
+            const double v = b->ang[i * CLI_MAX_JOINTS + j];
             if (isfinite(v)) { m += v; n++; }
         }
         if (n) x[3 * j + 2] = (emgss_real)(m / (double)n); /* a gap: the prior's angle */
@@ -212,7 +312,7 @@ static int grow(double **p, size_t n)
 }
 
 /* --plot: keep the block's estimate, its SD and the frame-mean measured angle. 0 or 1. */
-static int plot_append(est_run *r, size_t got)
+static int plot_append(est_run *r, const est_blk *b, size_t got)
 {
     const unsigned nj = r->cfg->n_joints;
     if (r->nf + got > r->plot_cap) {
@@ -229,35 +329,49 @@ static int plot_append(est_run *r, size_t got)
             r->plot_est[at] = (double)r->o[k].angle_rad[j] * R2D;
             r->plot_sd[at] = sqrt((double)r->o[k].angle_var[j]) * R2D;
             double m = 0;
-            for (size_t i = 0; i < r->fl && j < r->n_ang; i++) m += r->ang_blk[(k * r->fl + i) * CLI_MAX_JOINTS + j];
+            for (size_t i = 0; i < r->fl && j < r->n_ang; i++) m += b->ang[(k * r->fl + i) * CLI_MAX_JOINTS + j];
             r->plot_meas[at] = j < r->n_ang ? m / (double)r->fl * R2D : CLI_NAN;
         }
     return 0;
 }
 
-/* Every block through the estimator into the writer. 0 or 1 (printed). */
+/* One block through the estimator into the writer: 0, 1 (failed: printed), 2 (the last). */
+static int run_block(est_run *r, const est_blk *b, int first, emgss_io_writer *w)
+{
+    const size_t rows = b->rows;
+    if (b->failed) { cli_print_err(&b->err); return 1; }
+    if (r->streaming && stream_rate_ok(r, b)) return 1;
+    if (first && r->a->init_measured && r->n_ang && rows >= r->fl) init_measured(r, b);
+    /* the output holds every row the estimator will give (never dropped in Release) */
+    const size_t need = emgss_est_rows_for(r->est, rows);
+    if (need > BLOCK_FRAMES) {
+        cli_error("estimate: %zu rows would give %zu frames, more than the block's %d", rows, need, BLOCK_FRAMES);
+        return 1;
+    }
+    size_t got = emgss_est_process(r->est, b->emg, rows, r->o, BLOCK_FRAMES);
+    write_rows(r, w, got);
+    if (r->a->plot && got && plot_append(r, b, got)) return 1;
+    r->nf += got;
+    return rows < BLOCK_FRAMES * r->fl ? 2 : 0;
+}
+
+/* Every block through the estimator into the writer; streaming input is parsed meanwhile on
+ * the reader thread (the output is the same, byte for byte). 0 or 1 (printed). */
 static int run_blocks(est_run *r, emgss_io_writer *w)
 {
     cli_progress_t prog;
+    int rc;
     cli_progress_start(&prog);
+    ring_start(r);
     for (int first = 1;; first = 0) {
-        size_t rows;
-        if (read_block(r, &rows)) return 1;
-        if (r->streaming && stream_rate_ok(r)) return 1;
-        if (first && r->a->init_measured && r->n_ang && rows >= r->fl) init_measured(r);
-        /* the output holds every row the estimator will give (never dropped in Release) */
-        const size_t need = emgss_est_rows_for(r->est, rows);
-        if (need > BLOCK_FRAMES) {
-            cli_error("estimate: %zu rows would give %zu frames, more than the block's %d", rows, need, BLOCK_FRAMES);
-            return 1;
-        }
-        size_t got = emgss_est_process(r->est, r->blk, rows, r->o, BLOCK_FRAMES);
-        write_rows(r, w, got);
-        if (r->a->plot && got && plot_append(r, got)) return 1;
-        r->nf += got;
+        rc = run_block(r, ring_next(r), first, w);
+        ring_release(&r->q);
+        if (rc) break;
         cli_progress(&prog, "estimate", r->nf, (double)r->nf * r->cfg->frame_s);
-        if (rows < BLOCK_FRAMES * r->fl) break;
     }
+    ring_stop(&r->q);
+    if (rc == 1) return 1;
+    cli_progress(&prog, "estimate", r->nf, (double)r->nf * r->cfg->frame_s);
     cli_progress_end(&prog);
     return 0;
 }
@@ -267,7 +381,8 @@ static void run_free(est_run *r)
     if (r->streaming) cli_stream_close(&r->st);
     cli_free_trials(r->t, r->nt);
     free(r->plot_est); free(r->plot_meas); free(r->plot_sd);
-    free(r->o); free(r->ang_blk); free(r->blk); free(r->buf); free(r->est); free(r->cfg);
+    for (int k = 0; k < N_SLOTS; k++) { free(r->q.slot[k].emg); free(r->q.slot[k].ang); }
+    free(r->o); free(r->buf); free(r->est); free(r->cfg);
 }
 
 int cmd_estimate(int argc, char **argv)

@@ -678,9 +678,16 @@ int cli_check_rate(const char *file, double fs_hz, const char *from, const char 
 
 int cli_stream_next(cli_stream *s, double *emg, double *angle_rad)
 {
-    const double *row;
     emgss_io_err err;
-    if (emgss_io_reader_next(&s->r, &row, &err) != EMGSS_OK) { cli_print_err(&err); return -1; }
+    const int got = cli_stream_read(s, emg, angle_rad, &err);
+    if (got < 0) cli_print_err(&err);
+    return got;
+}
+
+int cli_stream_read(cli_stream *s, double *emg, double *angle_rad, emgss_io_err *err)
+{
+    const double *row;
+    if (emgss_io_reader_next(&s->r, &row, err) != EMGSS_OK) return -1;
     if (!row) return 0;
     if (s->tcol != EMGSS_IO_NO_COL) {
         if (s->n_read == 0) s->t_first = row[s->tcol];
