@@ -17,3 +17,11 @@ endforeach()
 if(TARGET bench_accuracy)
   target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 endif()
+
+# the CSV reader alone (the parse half of `emgss estimate`): bench_io FILE [REPS]
+if(TARGET emgss_io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_io.c)
+  add_executable(bench_io bench_io.c)
+  target_link_libraries(bench_io PRIVATE emgss_io emgss_core)
+  target_include_directories(bench_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(bench_io PRIVATE ${EMGSS_WARNINGS} -Wno-missing-prototypes)
+endif()
