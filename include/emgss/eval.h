@@ -212,6 +212,22 @@ void emgss_eval_fold_bounds(emgss_eval_split split, unsigned n_folds, size_t tri
  *  @param[out] use [n_frames] */
 void emgss_eval_train_mask(size_t n_frames, size_t lo, size_t hi, const emgss_eval_guard *guard, uint8_t *use);
 
+/** Running sums of one joint's scores, for a stream that keeps no per-frame arrays (`emgss
+ *  estimate` on an hour of data): zero it, emgss_eval_score_add every scored frame,
+ *  emgss_eval_score_done. The same figures, bit for bit, as emgss_eval_score_of over the same
+ *  frames in the same order (which is built on it). */
+typedef struct emgss_eval_score_acc {
+    double se, sp, sr, spp, srr, spr;
+    size_t n;
+} emgss_eval_score_acc;
+
+/** Add one frame: pred and ref in any one unit; skipped unless both are finite. */
+void emgss_eval_score_add(emgss_eval_score_acc *acc, double pred, double ref);
+
+/** RMSE and CC of the frames added (NaN when fewer than 2; CC NaN for a constant); the
+ *  variance fields of the score NaN (n_var 0). */
+emgss_eval_score emgss_eval_score_done(const emgss_eval_score_acc *acc);
+
 /** Score one joint of a trial: pred and ref are [n_frames * n_joints]; frames with scored[k]
  *  == 0 or a non-finite pred or ref are skipped. */
 emgss_eval_score emgss_eval_score_of(const double *pred, const double *ref, const uint8_t *scored, size_t n_frames,

@@ -58,25 +58,34 @@ void emgss_eval_train_mask(size_t n_frames, size_t lo, size_t hi, const emgss_ev
     for (size_t k = 0; k < n_frames; k++) use[k] = (uint8_t)(!(k >= a && k < hi + guard->after) || lo == hi);
 }
 
+void emgss_eval_score_add(emgss_eval_score_acc *a, double p, double r)
+{
+    if (!isfinite(p) || !isfinite(r)) return;
+    a->se += (p - r) * (p - r);
+    a->sp += p; a->sr += r; a->spp += p * p; a->srr += r * r; a->spr += p * r;
+    a->n++;
+}
+
+emgss_eval_score emgss_eval_score_done(const emgss_eval_score_acc *a)
+{
+    const size_t m = a->n;
+    emgss_eval_score out = {EVAL_NAN, EVAL_NAN, m, EVAL_NAN, EVAL_NAN, EVAL_NAN, EVAL_NAN, 0};
+    if (m < 2) return out;
+    out.rmse_rad = sqrt(a->se / (double)m);
+    /* Pearson CC from the centred sums */
+    double cp = a->spp - a->sp * a->sp / (double)m, cr = a->srr - a->sr * a->sr / (double)m;
+    double c = a->spr - a->sp * a->sr / (double)m;
+    out.cc = (cp > 0 && cr > 0) ? c / sqrt(cp * cr) : EVAL_NAN;
+    return out;
+}
+
 emgss_eval_score emgss_eval_score_of(const double *pred, const double *ref, const uint8_t *scored, size_t n_frames,
                                      unsigned n_joints, unsigned joint)
 {
-    double se = 0, sp = 0, sr = 0, spp = 0, srr = 0, spr = 0;
-    size_t m = 0;
-    for (size_t k = 0; k < n_frames; k++) {
-        double p = pred[k * n_joints + joint], r = ref[k * n_joints + joint];
-        if (!scored[k] || !isfinite(p) || !isfinite(r)) continue;
-        se += (p - r) * (p - r);
-        sp += p; sr += r; spp += p * p; srr += r * r; spr += p * r;
-        m++;
-    }
-    emgss_eval_score out = {EVAL_NAN, EVAL_NAN, m, EVAL_NAN, EVAL_NAN, EVAL_NAN, EVAL_NAN, 0};
-    if (m < 2) return out;
-    out.rmse_rad = sqrt(se / (double)m);
-    /* Pearson CC from the centred sums */
-    double cp = spp - sp * sp / (double)m, cr = srr - sr * sr / (double)m, c = spr - sp * sr / (double)m;
-    out.cc = (cp > 0 && cr > 0) ? c / sqrt(cp * cr) : EVAL_NAN;
-    return out;
+    emgss_eval_score_acc acc = {0, 0, 0, 0, 0, 0, 0};
+    for (size_t k = 0; k < n_frames; k++)
+        if (scored[k]) emgss_eval_score_add(&acc, pred[k * n_joints + joint], ref[k * n_joints + joint]);
+    return emgss_eval_score_done(&acc);
 }
 
 int emgss_eval_has_var(emgss_eval_method m)

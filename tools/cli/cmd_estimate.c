@@ -104,8 +104,10 @@ typedef struct est_run {
     cli_trial *t;
     size_t nt;
     const char *const *jnames;
-    double *keep_est, *keep_meas, *keep_sd; /* per frame [nf n_joints], deg: --plot, the scores */
+    double *keep_est, *keep_meas, *keep_sd; /* per frame [nf n_joints], deg: --plot only */
     size_t keep_cap;
+    size_t skip;                /* frames not scored (emgss_eval_guard_of: as evaluate scores) */
+    emgss_eval_score_acc score[CLI_MAX_JOINTS]; /* running scores (deg): memory flat without --plot */
     emgss_model_names *mnames;  /* the model's stored channel / joint names */
     const char *const *cnames;  /* the trial's angle column names (NULL entries: none) */
     const char *ojn[CLI_MAX_JOINTS]; /* output joint names */
@@ -426,11 +428,16 @@ static int grow(double **p, size_t n)
     return 0;
 }
 
-/* --plot and the scores: keep the block's estimate, its SD and the frame-mean measured angle
- * (deg). 0 or 1. */
+/* The scores: add the block's scored frames (estimate against the frame-mean measured angle,
+ * deg); --plot: keep the estimate, its SD and the measured angle. 0 or 1. */
 static int keep_append(est_run *r, size_t got)
 {
     const unsigned nj = r->cfg->n_joints;
+    for (size_t k = 0; k < got; k++)
+        for (unsigned j = 0; r->nf + k >= r->skip && j < n_meas(r); j++)
+            emgss_eval_score_add(&r->score[j], ((double)r->o[k].angle_rad[j] * R2D - r->ooff_deg[j]) * r->osign[j],
+                                 (r->meas_blk[k * CLI_MAX_JOINTS + j] * R2D - r->ooff_deg[j]) * r->osign[j]);
+    if (!r->a->plot) return 0;
     if (r->nf + got > r->keep_cap) {
         r->keep_cap = 2 * (r->nf + got) + 1024;
         const size_t n = r->keep_cap * nj;
@@ -519,14 +526,11 @@ static void sample_note(est_run *r)
 
 /* RMSE (deg) and CC per joint with a measured angle over the frames evaluate scores (from
  * skip on), on stderr: "emgss: estimate: FILE: knee: RMSE 3.10 deg, CC 0.950 over N frames".
- * 0 or 1 (out of memory). */
-static int print_scores(const est_run *r, size_t skip, double *rmse, double *cc)
+ */
+static void print_scores(const est_run *r, size_t skip, double *rmse, double *cc)
 {
-    uint8_t *scored = malloc(r->nf ? r->nf : 1);
-    if (!scored) { cli_error("out of memory"); return 1; }
-    for (size_t k = 0; k < r->nf; k++) scored[k] = k >= skip;
     for (unsigned j = 0; j < n_meas(r); j++) {
-        emgss_eval_score s = emgss_eval_score_of(r->keep_est, r->keep_meas, scored, r->nf, r->cfg->n_joints, j);
+        emgss_eval_score s = emgss_eval_score_done(&r->score[j]);
         rmse[j] = s.rmse_rad; /* the arrays are in degrees */
         cc[j] = s.cc;
         if (s.n < 2)
@@ -539,8 +543,6 @@ static int print_scores(const est_run *r, size_t skip, double *rmse, double *cc)
     fprintf(stderr, "emgss: estimate: scored as evaluate scores: the frame-mean measured angle, from frame %zu "
             "(%.2f s; the read-out's history fills before); %s\n", skip + 1, (double)skip * r->cfg->frame_s,
             r->sample_note);
-    free(scored);
-    return 0;
 }
 
 /* --plot: the kept frames; the measured angle and scores when every joint has one. 0 or 1. */
@@ -583,6 +585,7 @@ int cmd_estimate(int argc, char **argv)
     rc = 1;
     int w_open = 0;
     if (run_setup(&r) || open_input(&r) || apply_load(&r) || run_init(&r) || output_names(&r)) goto done;
+    r.skip = emgss_eval_guard_of(r.cfg, r.fl).skip_start;
     if (emgss_io_writer_open(&w, a.out, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
     w_open = 1;
     write_header(&r, &w);
@@ -591,9 +594,8 @@ int cmd_estimate(int argc, char **argv)
     if (emgss_io_writer_close(&w, &err) != EMGSS_OK) { cli_print_err(&err); goto done; }
     double rmse[CLI_MAX_JOINTS], cc[CLI_MAX_JOINTS];
     sample_note(&r);
-    const size_t skip = emgss_eval_guard_of(r.cfg, r.fl).skip_start;
-    if (n_meas(&r) && print_scores(&r, skip, rmse, cc)) goto done;
-    if (a.plot && write_plot(&r, skip, rmse, cc)) goto done;
+    if (n_meas(&r)) print_scores(&r, r.skip, rmse, cc);
+    if (a.plot && write_plot(&r, r.skip, rmse, cc)) goto done;
     rc = 0;
 done:
     if (w_open) emgss_io_writer_abort(&w);
