@@ -11,7 +11,8 @@ cd "$work"
 
 "$emgss" --version | grep -q '^emgss ' || fail "--version"
 for c in simulate calibrate estimate evaluate features export-c; do
-  "$emgss" $c --help | grep -q "usage: emgss $c" || fail "$c --help"
+  # to a file, not a pipe: grep -q stops reading at its match and the writer may get SIGPIPE (pipefail)
+  "$emgss" $c --help > help.txt && grep -q "usage: emgss $c" help.txt || fail "$c --help"
 done
 
 # two knee sessions at 2 kHz: deterministic per seed
