@@ -17,7 +17,9 @@ for i in 1 2; do
   "$emgss" simulate --joint knee --fs 1000 --duration 7 --seed "$((i + 10))" --load 3 -o "knee_load3_s$i.csv" || exit 1
 done
 trials="knee_load0_s1.csv knee_load3_s1.csv knee_load0_s2.csv"
-K="--folds 3"
+# the Table IV baselines are left out (--baselines off: they about double each run, and
+# more under ASan); section 7 checks the option itself
+K="--folds 3 --baselines off"
 
 # 1. --by trial: every trial's row and JSON object are those of the trial evaluated alone
 # shellcheck disable=SC2086
@@ -125,6 +127,16 @@ grep -q 'split trials needs at least 2 trials per unit' e.err || fail "--split t
 [ -e d.csv ] && fail "--by trial --dump wrote a file"
 "$emgss" evaluate --by everything $K $trials > /dev/null 2> e.err; [ $? -eq 2 ] || fail "--by everything: not a usage error"
 grep -q $'\r' bt.err && fail "progress printed to a stderr that is not a terminal"
+
+# 7. --baselines on|off: the option is in the JSON options, off drops the three columns, on
+# (the default) has them; a bad value is a usage error
+"$emgss" evaluate --folds 3 knee_load0_s1.csv > bl_on.txt 2> /dev/null || fail "baselines on exits $?"
+grep -q ' grnn .* bpnn .* narx' bl_on.txt || fail "the default run lacks the baselines"
+"$emgss" evaluate --folds 3 --baselines off knee_load0_s1.csv > bl_off.txt 2> /dev/null || fail "baselines off exits $?"
+grep -q 'grnn' bl_off.txt && fail "--baselines off still shows grnn"
+"$emgss" evaluate --folds 3 --baselines off knee_load0_s1.csv --format json > bl_off.json 2> /dev/null
+grep -q '"baselines":false' bl_off.json || fail "the JSON options lack baselines:false"
+"$emgss" evaluate --baselines maybe knee_load0_s1.csv > /dev/null 2>&1; [ $? -eq 2 ] || fail "--baselines maybe: not a usage error"
 
 [ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
 echo "cli_batch: all checks passed"

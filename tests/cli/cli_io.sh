@@ -23,22 +23,22 @@ sess=$src/data/sessions/knee_load0_s1.csv
 # --- NaN text cells in an angle column are gaps, like empty cells (counted in the report)
 awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = "" } { print }' "$sess" > gap_empty.csv
 awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = (NR % 2 ? "NaN" : " nan") } { print }' "$sess" > gap_nan.csv
-"$emgss" evaluate gap_empty.csv --folds 2 --format json > ge.json 2> err.txt || fail "evaluate, empty gaps: $(head -2 err.txt)"
-"$emgss" evaluate gap_nan.csv --folds 2 --format json > gn.json 2> err.txt || fail "evaluate, NaN gaps: $(head -2 err.txt)"
+"$emgss" evaluate --baselines off gap_empty.csv --folds 2 --format json > ge.json 2> err.txt || fail "evaluate, empty gaps: $(head -2 err.txt)"
+"$emgss" evaluate --baselines off gap_nan.csv --folds 2 --format json > gn.json 2> err.txt || fail "evaluate, NaN gaps: $(head -2 err.txt)"
 grep -q "gap_nan.csv: 898 angle cells are empty or NaN: gaps" err.txt || fail "NaN gaps not counted: $(head -2 err.txt)"
 grep -q '"angle_gaps":898' gn.json || fail "the JSON report has no angle_gaps 898"
 sed 's/gap_empty/gap_nan/' ge.json | cmp -s - gn.json || fail "NaN cells do not evaluate as empty cells do"
-"$emgss" evaluate gap_nan.csv --folds 2 > gt.txt 2> err.txt || fail "evaluate text, NaN gaps"
+"$emgss" evaluate --baselines off gap_nan.csv --folds 2 > gt.txt 2> err.txt || fail "evaluate text, NaN gaps"
 grep -q "gap_nan.csv: 898 angle gaps (empty or NaN cells), not scored" gt.txt || fail "the text report does not count the gaps"
 # the first data row NaN: still a data row (not taken as a header line), a gap
 awk -F, -v OFS=, 'NR == 3 { $6 = "NaN" } { print }' "$sess" > gap_first.csv
-"$emgss" evaluate gap_first.csv --folds 2 --format json > gf.json 2> err.txt || fail "evaluate, first row NaN: $(head -2 err.txt)"
+"$emgss" evaluate --baselines off gap_first.csv --folds 2 --format json > gf.json 2> err.txt || fail "evaluate, first row NaN: $(head -2 err.txt)"
 grep -q '"angle_gaps":1' gf.json || fail "a NaN in the first row is not one gap"
 # NaN in an EMG column stays an error, naming the cell
 awk -F, -v OFS=, 'NR == 50 { $3 = "NaN" } { print }' "$sess" > emg_nan.csv
-expect 1 'emg_nan.csv:50:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgss" evaluate emg_nan.csv --folds 2
+expect 1 'emg_nan.csv:50:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgss" evaluate --baselines off emg_nan.csv --folds 2
 awk -F, -v OFS=, 'NR == 3 { $3 = "nan" } { print }' "$sess" > emg_nan1.csv
-expect 1 'emg_nan1.csv:3:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgss" evaluate emg_nan1.csv --folds 2
+expect 1 'emg_nan1.csv:3:[0-9]+: "nan" in column 3 .VM_mV.: not a number' "$emgss" evaluate --baselines off emg_nan1.csv --folds 2
 
 # --- -o x.sto writes an OpenSim .sto (header, endheader, tabs, a time column), read back as such
 "$emgss" estimate --model "$knee" "$sess" -o e.csv 2> err.txt || fail "estimate -o e.csv: $(head -2 err.txt)"
@@ -49,7 +49,7 @@ sed -n 6p e.sto | grep -q "^time	knee_angle_deg	knee_vel_deg_s	" || fail "e.sto 
 tail -n +7 e.sto | tr '\t' , | cmp -s - <(tail -n +2 e.csv) || fail "e.sto rows differ from e.csv's"
 grep -q ',' e.sto && fail "e.sto has commas"
 # round trip: the reader takes it as an OpenSim table (time column, inDegrees) for --angles
-"$emgss" evaluate "$sess" --angles e.sto --angle knee_angle_deg --folds 2 > out.txt 2> err.txt \
+"$emgss" evaluate --baselines off "$sess" --angles e.sto --angle knee_angle_deg --folds 2 > out.txt 2> err.txt \
   || fail "e.sto not read back: $(head -2 err.txt)"
 expect 2 "features writes CSV only" "$emgss" features "$sess" -o f.sto
 
@@ -114,16 +114,16 @@ expect 1 "'BF_mV,VM_mV,RF_mV,ST_mV' is not the model's channel order 'RF_mV,VM_m
 
 # --- angle sign and zero: applied on read, undone on write; coordinate names kept
 awk -F, -v OFS=, '/^#/ || /^time/ { print; next } { $6 = -$6; print }' "$sess" > neg.csv
-"$emgss" evaluate "$sess" --folds 2 --format json > ev_or.json 2> err.txt || fail "evaluate"
-"$emgss" evaluate neg.csv --folds 2 --format json --angle-sign knee=-1 > ev_neg.json 2> err.txt || fail "evaluate --angle-sign"
+"$emgss" evaluate --baselines off "$sess" --folds 2 --format json > ev_or.json 2> err.txt || fail "evaluate"
+"$emgss" evaluate --baselines off neg.csv --folds 2 --format json --angle-sign knee=-1 > ev_neg.json 2> err.txt || fail "evaluate --angle-sign"
 # the command and options lines (1-2) differ by --angle-sign; the results must not
 sed -e "s|$sess|neg.csv|" -e '1,2d' ev_or.json | cmp -s - <(sed '1,2d' ev_neg.json) \
   || fail "a negated angle with --angle-sign knee=-1 evaluates differently"
 grep -q '"angle_sign":"knee=-1"' ev_neg.json || fail "evaluate JSON options lack --angle-sign"
-"$emgss" evaluate neg.csv --folds 2 --format json > ev_neg0.json 2> err.txt
+"$emgss" evaluate --baselines off neg.csv --folds 2 --format json > ev_neg0.json 2> err.txt
 sed -e "s|$sess|neg.csv|" -e '1,2d' ev_or.json | cmp -s - <(sed '1,2d' ev_neg0.json) && fail "the negated angle without --angle-sign evaluates the same (test is void)"
 awk -F, -v OFS=, '/^#/ || /^time/ { print; next } { $6 = $6 - 10; print }' "$sess" > off.csv
-"$emgss" evaluate off.csv --folds 2 --format json --angle-offset knee=10 > ev_off.json 2> err.txt || fail "evaluate --angle-offset"
+"$emgss" evaluate --baselines off off.csv --folds 2 --format json --angle-offset knee=10 > ev_off.json 2> err.txt || fail "evaluate --angle-offset"
 # (x - 10) + 10 is x only to the last bit: the open-loop hmm's angle bins can flip on that bit,
 # so it is left out here; every other method must give the same figures
 nohmm() { grep -o '"\(mean\|ukf\|ridge\|emgss\)":{"rmse_deg":[^}]*}' "$1"; }
@@ -167,7 +167,7 @@ grep -q '^channel.5 = 2 0 1 ' env.model || fail "GA_med is not a two-joint chann
 grep -q '^joint_names = knee ankle$' env.model || fail "two-joint model: joint names"
 "$emgss" calibrate env.manifest.csv "${eo[@]}" --map 0,0,0,0,1,0+1,0+1,1,1 -o env_idx.model 2> err.txt || fail "index --map"
 cmp -s <(grep -v '^#' env.model) <(grep -v '^#' env_idx.model) || fail "--map by index and by name differ"
-"$emgss" evaluate env.manifest.csv "${eo[@]}" --map "$map" --folds 2 > ev2.txt 2> err.txt || fail "evaluate two-joint: $(tail -2 err.txt)"
+"$emgss" evaluate --baselines off env.manifest.csv "${eo[@]}" --map "$map" --folds 2 > ev2.txt 2> err.txt || fail "evaluate two-joint: $(tail -2 err.txt)"
 grep -q '^knee: RMSE' ev2.txt && grep -q '^ankle: RMSE' ev2.txt || fail "evaluate two-joint: no knee and ankle tables"
 awk '/^mean \+- sd/ { n++; if ($13 + 0 <= 0 || $13 + 0 > 15) bad++ } END { exit n != 2 || bad }' ev2.txt \
   || fail "evaluate two-joint: ukf_irl mean RMSE not in (0, 15] deg: $(grep '^mean' ev2.txt)"

@@ -11,6 +11,7 @@ static const char help_head[] =
     "usage: emgss evaluate TRIAL... [--by pool|trial|subject] [--folds K] [--split blocks|trials]\n"
     "                      [--init prior|measured] [--format text|json] [--map J,J,..] [--wc-window N]\n"
     "                      [--input raw|envelope|activation] [--dump FILE.csv] [--blocks]\n"
+    "                      [--baselines on|off]\n"
     "                      [trial options]\n"
     "\n"
     "K-fold cross-validation (default 5 folds, docs/evaluation.md). --split blocks (default):\n"
@@ -21,6 +22,7 @@ static const char help_head[] =
     "measured, as the paper's protocol allows). Reported per trial and as mean +- sd over\n"
     "trials, RMSE (deg) and Pearson CC per joint, for:\n";
 static const char help_by[] =
+    "--baselines off leaves out grnn, bpnn and narx (on by default; they about double the time).\n"
     "--by pool (the default without subjects): all trials are calibrated together, as one\n"
     "subject's session (the output says so, and warns when the trials' angle ranges disagree:\n"
     "their 5-95th percentiles overlap by less than half the narrower one, a sign of different\n"
@@ -65,6 +67,15 @@ static int parse_args(int argc, char **argv, eval_args *a)
         if (!strcmp(o, "--folds")) {
             if (cli_count(o, val, 2, 100, &folds)) return 2;
             a->eo.n_folds = (unsigned)folds;
+            i++;
+            continue;
+        }
+        if (!strcmp(o, "--baselines")) {
+            if (!val || (strcmp(val, "on") && strcmp(val, "off"))) {
+                cli_error("--baselines: bad value '%s' (on or off)", val ? val : "");
+                return 2;
+            }
+            a->eo.baselines = !strcmp(val, "on");
             i++;
             continue;
         }
