@@ -26,7 +26,7 @@ head -151 env.csv > short.csv
 { echo "emg_file,angle_file,load_kg"
   for i in 1 2 3 4; do echo "env.csv,,0"; done
   for i in $(seq 1 1021); do echo "short.csv,,0"; done; } > big.manifest.csv
-if "$emgss" evaluate big.manifest.csv --input envelope --folds 2 --format json > big.json 2> big.err; then
+if "$emgss" evaluate --baselines off big.manifest.csv --input envelope --folds 2 --format json > big.json 2> big.err; then
   n=$(grep -c '^{"file":' big.json)
   [ "$n" -eq 1025 ] || fail "1025 trials: $n in the JSON"
   short=$(grep '^{"file":"short.csv"' big.json | sed 's/[],]*$//' | sort -u)
@@ -40,7 +40,7 @@ fi
 # 2. JSON strings are escaped (RFC 8259): a file name with '"', '\' and a tab
 odd=$(printf 'we"ird\\na\tme.csv')
 cp env.csv "$odd"
-"$emgss" evaluate "$odd" --input envelope --folds 2 --format json > odd.json 2> odd.err || fail "evaluate '$odd': $(head -2 odd.err)"
+"$emgss" evaluate --baselines off "$odd" --input envelope --folds 2 --format json > odd.json 2> odd.err || fail "evaluate '$odd': $(head -2 odd.err)"
 grep -qF '{"file":"we\"ird\\na\tme.csv",' odd.json || fail "file name not escaped: $(grep -o '"file":[^,]*' odd.json)"
 # structurally: with the strings removed, only numbers, literals and punctuation remain
 left=$(sed -e 's/"\([^"\\]\|\\["\\/bfnrt]\|\\u[0-9a-fA-F]\{4\}\)*"/S/g' odd.json |
@@ -54,11 +54,11 @@ fi
 #    to the old file keeps the old contents, and no temporary stays behind
 echo old > dump.csv
 ln dump.csv dump_link.csv
-"$emgss" evaluate env.csv --input envelope --folds 2 --dump dump.csv > /dev/null 2> dump.err || fail "evaluate --dump: $(head -2 dump.err)"
+"$emgss" evaluate --baselines off env.csv --input envelope --folds 2 --dump dump.csv > /dev/null 2> dump.err || fail "evaluate --dump: $(head -2 dump.err)"
 head -1 dump.csv | grep -q '^file,trial,frame,time_s,joint,scored,measured_deg,mean_deg,' || fail "--dump header"
 grep -qx old dump_link.csv || fail "--dump was written in place, not renamed over"
 # a failing run leaves the destination and no temporary
-"$emgss" evaluate env.csv --input envelope --folds 2 --dump nodir/dump.csv > /dev/null 2>&1 && fail "--dump into a missing folder succeeded"
+"$emgss" evaluate --baselines off env.csv --input envelope --folds 2 --dump nodir/dump.csv > /dev/null 2>&1 && fail "--dump into a missing folder succeeded"
 ls -a | grep -q '\.tmp-' && fail "a temporary file was left behind"
 
 # 4. out of memory: "out of memory", exit 1 (documented), the output untouched, no temporary.
@@ -105,7 +105,7 @@ fi
 # A trial too short for any fold to train on: refused, and the error says why (the fold's
 # reason, not a bare status), never a score.
 "$emgss" simulate --joint knee --seed 1 --duration 4 -o short4.csv || exit 1
-if "$emgss" evaluate short4.csv --folds 2 > short4.out 2> short4.err; then
+if "$emgss" evaluate --baselines off short4.csv --folds 2 > short4.out 2> short4.err; then
   fail "evaluate of a 4 s trial in 2 folds exited 0"
 fi
 grep -q 'no method could be calibrated in any fold.*no trial with 2 s of training frames' short4.err \

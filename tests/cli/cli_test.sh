@@ -82,7 +82,7 @@ fi
 
 # evaluate --blocks: the per-block rows cover every scored frame, and their RMSEs combine to the
 # trial's (sqrt of the scored-weighted mean square); JSON has the block keys
-"$emgss" evaluate two.manifest.csv --folds 3 --blocks > evb.txt
+"$emgss" evaluate two.manifest.csv --folds 3 --baselines off --blocks > evb.txt
 awk '/per test block/ {on = 1; next}
      on && $2 ~ /^[0-9]+$/ {n[$1] += $3; s[$1] += $3 * $4 * $4; rows[$1]++}
      on && $2 == "all" {tn[$1] = $3; tr[$1] = $4}
@@ -90,7 +90,7 @@ awk '/per test block/ {on = 1; next}
           for (t in tn) {if (rows[t] != 3 || n[t] != tn[t]) exit 1
                          d = sqrt(s[t] / n[t]) - tr[t]; if (d > 0.02 || d < -0.02) exit 1}}' evb.txt \
   || fail "evaluate --blocks: block rows do not combine to the trial RMSE"
-"$emgss" evaluate two.manifest.csv --folds 3 --blocks --format json > evb.json
+"$emgss" evaluate two.manifest.csv --folds 3 --baselines off --blocks --format json > evb.json
 for key in '"blocks":' '"angle_sd_deg":' '"bias_deg":' '"train_min_deg":' '"outside_share":' '"sensor_rmse_deg":'; do
   grep -q "$key" evb.json || fail "evaluate --blocks json lacks $key"
 done

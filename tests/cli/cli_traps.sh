@@ -78,7 +78,7 @@ expect 1 "env200.csv: sampled at 200 Hz \(from its time column\).*env.model is f
 # --- 3. columns: a blank, missing or constant angle column is named, never shifted
 awk -F, -v OFS=, 'NR == 1 { next } NR > 2 { $6 = "" } { NF = 6; print }' sim1k.csv > blank.csv  # header kept, cells empty
 expect 1 "blank.csv: angle column 6 'knee_angle_deg' has no values \(empty or NaN in every row\)" "$emgss" calibrate blank.csv -o b.model
-expect 1 "angle column 6 'knee_angle_deg' has no values" "$emgss" evaluate blank.csv --fs 1000 --folds 2
+expect 1 "angle column 6 'knee_angle_deg' has no values" "$emgss" evaluate --baselines off blank.csv --fs 1000 --folds 2
 grep -q "no data rows" err.txt && fail "an all-empty angle column said 'no data rows'"
 # estimate needs no angle: the 4 EMG channels at 1 kHz, exactly as without the blank column
 "$emgss" estimate --model "$knee" blank.csv --fs 1000 -o e.csv 2> err.txt || fail "estimate with a blank angle column: $(cat err.txt)"
@@ -92,24 +92,24 @@ awk -F, -v OFS=, 'NR > 2 { $3 = "" } { print }' sim1k.csv > blankemg.csv
 expect 1 "no complete data row: column 3 'VM_mV' is empty" "$emgss" estimate --model "$knee" blankemg.csv -o e.csv
 awk -F, -v OFS=, 'NR > 2 { $6 = "7" } { print }' sim1k.csv > const.csv
 expect 1 "const.csv: angle column 6 'knee_angle_deg' is constant \(7 in every row\)" "$emgss" calibrate const.csv -o b.model
-expect 1 "angle column 6 'knee_angle_deg' is constant" "$emgss" evaluate const.csv --folds 2
+expect 1 "angle column 6 'knee_angle_deg' is constant" "$emgss" evaluate --baselines off const.csv --folds 2
 expect 1 "--angle.*'hip_angle_deg'.*knee_angle_deg" "$emgss" calibrate sim1k.csv --angle hip_angle_deg -o b.model
 
 # --- 4. options: whole numbers, --opt=value, outputs checked before the run, foreign formats
 sess=$src/data/sessions/knee_load0_s1.csv
-expect 2 "--folds: '2.5' is not a whole number" "$emgss" evaluate "$sess" --folds 2.5
+expect 2 "--folds: '2.5' is not a whole number" "$emgss" evaluate --baselines off "$sess" --folds 2.5
 expect 2 "--wc-window: '7.5' is not a whole number" "$emgss" features sim1k.csv --wc-window 7.5 -o f.csv
 expect 2 "--seed: '1.5' is not a whole number" "$emgss" simulate --seed 1.5 -o x.csv
 "$emgss" estimate --model "$knee" sim1k.csv -o e1.csv --init measured || fail "estimate --opt value"
 "$emgss" estimate --model="$knee" sim1k.csv -o e2.csv --init=measured 2> err.txt || fail "estimate --opt=value: $(cat err.txt)"
 cmp -s e1.csv e2.csv || fail "estimate --model=M differs from --model M"
-"$emgss" evaluate "$sess" --folds 2 --format json > j1.json || fail "evaluate --folds 2"
-"$emgss" evaluate "$sess" --folds=2 --format=json > j2.json 2> err.txt || fail "evaluate --folds=2: $(cat err.txt)"
+"$emgss" evaluate --baselines off "$sess" --folds 2 --format json > j1.json || fail "evaluate --folds 2"
+"$emgss" evaluate --baselines off "$sess" --folds=2 --format=json > j2.json 2> err.txt || fail "evaluate --folds=2: $(cat err.txt)"
 cmp -s j1.json j2.json || fail "evaluate --folds=2 differs from --folds 2"
 expect 1 "-o nodir/e.csv: cannot write: No such file or directory" "$emgss" estimate --model "$knee" sim1k.csv -o nodir/e.csv
 expect 1 "--plot nodir/e.svg: cannot write: No such file or directory" \
   "$emgss" estimate --model "$knee" sim1k.csv -o e.csv --plot nodir/e.svg
-expect 1 "--dump nodir/d.csv: cannot write: No such file or directory" "$emgss" evaluate "$sess" --folds 2 --dump=nodir/d.csv
+expect 1 "--dump nodir/d.csv: cannot write: No such file or directory" "$emgss" evaluate --baselines off "$sess" --folds 2 --dump=nodir/d.csv
 expect 1 "-o nodir/m.model: cannot write" "$emgss" calibrate sim1k.csv -o nodir/m.model
 expect 1 "-o .: cannot write: is a folder" "$emgss" simulate --duration 1 -o .
 expect 1 "-o nodir/x.h: cannot write" "$emgss" export-c "$knee" -o nodir/x.h
@@ -121,11 +121,11 @@ expect 1 "unsupported format \(C3D\): convert to CSV or .sto" "$emgss" estimate 
 { printf '0       %176s768     %60s2   ' '' ''; printf '\0\1%.0s' $(seq 50); } > eeg.dat   # EDF header
 expect 1 "unsupported format \(EDF\): convert to CSV or .sto" "$emgss" features eeg.dat -o f.csv
 cp sim1k.csv rec.edf
-expect 1 "rec.edf: unsupported format \(EDF\)" "$emgss" evaluate rec.edf --folds 2
+expect 1 "rec.edf: unsupported format \(EDF\)" "$emgss" evaluate --baselines off rec.edf --folds 2
 
 # --- 5. gaps: empty angle cells inside the data are gaps, skipped and counted, not an error
 awk -F, -v OFS=, 'NR > 2 && ((NR > 2000 && NR < 2600) || (NR > 7000 && NR < 7300)) { $6 = "" } { print }' "$sess" > gaps.csv
-"$emgss" evaluate gaps.csv --folds 2 --format json > g.json 2> err.txt || fail "evaluate with angle gaps: $(head -2 err.txt)"
+"$emgss" evaluate --baselines off gaps.csv --folds 2 --format json > g.json 2> err.txt || fail "evaluate with angle gaps: $(head -2 err.txt)"
 grep -q "gaps.csv: 898 angle cells are empty or NaN: gaps, skipped in fitting and scoring" err.txt || fail "gaps not counted: $(head -2 err.txt)"
 grep -q '"rmse_deg":[0-9]' g.json || grep -q '"rmse' g.json || fail "evaluate with gaps: no RMSE"
 grep -qi 'nan' g.json && fail "evaluate with gaps: NaN in the results"
