@@ -71,7 +71,7 @@ static int parse_args(int argc, char **argv, eval_args *a)
             continue;
         }
         if (!strcmp(o, "--baselines")) {
-            if (!val || (strcmp(val, "on") && strcmp(val, "off"))) {
+            if (!val || (strcmp(val, "on") != 0 && strcmp(val, "off") != 0)) {
                 cli_error("--baselines: bad value '%s' (on or off)", val ? val : "");
                 return 2;
             }
