@@ -876,7 +876,7 @@ int cli_trial_permute(cli_trial *t, const unsigned *perm)
     const unsigned n = t->n_ch;
     double *e = malloc((t->n_samples ? t->n_samples : 1) * n * sizeof *e);
     if (!e) { cli_error("out of memory"); return 1; }
-    char *names[EMGSS_EST_MAX_CH];
+    char *names[EMGSS_EST_MAX_CH] = {NULL};
     for (size_t k = 0; k < t->n_samples; k++)
         for (unsigned i = 0; i < n; i++) e[k * n + i] = t->emg[k * n + perm[i]];
     for (unsigned i = 0; i < n; i++) names[i] = t->ch_name[perm[i]];
@@ -888,8 +888,8 @@ int cli_trial_permute(cli_trial *t, const unsigned *perm)
 
 void cli_stream_permute(cli_stream *s, const unsigned *perm)
 {
-    size_t idx[EMGSS_EST_MAX_CH];
-    char *names[EMGSS_EST_MAX_CH];
+    size_t idx[EMGSS_EST_MAX_CH] = {0};
+    char *names[EMGSS_EST_MAX_CH] = {NULL};
     for (size_t i = 0; i < s->n_emg; i++) { idx[i] = s->emg_idx[perm[i]]; names[i] = s->ch_name[perm[i]]; }
     memcpy(s->emg_idx, idx, s->n_emg * sizeof *idx);
     memcpy(s->ch_name, names, s->n_emg * sizeof *names);
