@@ -97,6 +97,16 @@ typedef struct emgss_eval_trial {
     double load_kg;            /**< external load, >= 0 */
 } emgss_eval_trial;
 
+/**
+ * A progress hook: called by emgss_eval_run after each step, one calibrated method (ran[m]) in
+ * one fold, whether it ran or failed there: done = 1, 2, ..., n_steps (each once, increasing),
+ * n_steps = the folds used times the methods run (the same in every call), fold (0-based) and
+ * method the step just done. user is emgss_eval_opts.progress_user. For a display only: the
+ * run does not depend on it (the result is the same, bit for bit, with or without a hook). Not
+ * called when the run stops early (out of memory, arguments refused).
+ */
+typedef void (*emgss_eval_step_fn)(void *user, size_t done, size_t n_steps, unsigned fold, emgss_eval_method method);
+
 typedef struct emgss_eval_opts {
     unsigned n_folds;          /**< K, 2..100 (default 5) */
     emgss_eval_split split;    /**< default EMGSS_EVAL_SPLIT_BLOCKS */
@@ -104,6 +114,8 @@ typedef struct emgss_eval_opts {
     int irl;                   /**< IRL of the ridge and emgss methods: -1 auto, 0 off, 1 on */
     int baselines;             /**< 1 (default): also the Table IV baselines grnn, bpnn, narx;
                                     0: not run (ran[] 0, no estimate) */
+    emgss_eval_step_fn progress; /**< NULL (default): none; else called after each fold's method */
+    void *progress_user;       /**< passed to progress, not touched by the run */
 } emgss_eval_opts;
 
 /** The guard and start-skip lengths of a protocol, in frames. */
@@ -187,7 +199,7 @@ typedef struct emgss_eval_block {
     double sensor_rmse_rad;    /**< RMSE of emgss's ridge read-out (sensor_rad) */
 } emgss_eval_block;
 
-/** Defaults: 5 folds, blocks, prior, IRL auto, baselines on. */
+/** Defaults: 5 folds, blocks, prior, IRL auto, baselines on, no progress hook. */
 void emgss_eval_opts_default(emgss_eval_opts *opt);
 
 /** The method's name as printed ("mean", "hmm", "ukf", "ukf_irl", "ridge", "emgss", "grnn",

@@ -70,6 +70,8 @@ typedef struct emgss_eval_batch {
 
 /**
  * Evaluate every unit on its own (emgss_eval_run with opt) and summarise across units.
+ * @param opt       as for emgss_eval_run; its progress hook, when set, is called within each
+ *                  unit's run (done counting from 1 again in each unit)
  * @param progress  NULL, or called after each unit (for a progress display)
  * @param[out] out  filled on EMGSS_OK (free with emgss_eval_batch_free); on failure nothing to free
  * @return EMGSS_OK (at least one unit evaluated); EMGSS_EINVAL (no unit, a NULL pointer, units

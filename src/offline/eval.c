@@ -17,6 +17,7 @@ typedef struct eval_ctx {
     size_t n;
     unsigned nj, K;
     size_t fl;
+    size_t step, n_steps;      /* progress: (fold, method) steps done, and in all */
     emgss_eval_result *res;
     size_t *lo, *hi;           /* [n] this fold's test blocks */
     uint8_t **use;             /* [n][n_frames] this fold's training masks */
@@ -445,6 +446,7 @@ static emgss_status run_fold(eval_ctx *c, unsigned f, size_t *n_ok, emgss_status
         }
         info->status = st;
         if (st == EMGSS_ENOMEM) return st;
+        if (c->opt->progress) c->opt->progress(c->opt->progress_user, ++c->step, c->n_steps, f, m);
         if (st == EMGSS_OK) { (*n_ok)++; continue; }
         clear_method(c, m);
         if (!c->res->failed_fold) {
@@ -499,6 +501,7 @@ emgss_status emgss_eval_run(const emgss_est_cfg *base, const emgss_eval_opts *op
         if (fabs(trials[i].load_kg - trials[0].load_kg) > 1e-9) res->loads_differ = 1;
     for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) res->ran[m] = m != EMGSS_EVAL_UKF_IRL || res->loads_differ;
     for (int m = EMGSS_EVAL_GRNN; m < EMGSS_EVAL_N_METHODS; m++) res->ran[m] = opt->baselines != 0;
+    for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) c.n_steps += (size_t)(m != EMGSS_EVAL_MEAN && res->ran[m]) * c.K;
     st = alloc_trials(&c);
     if (st == EMGSS_OK) st = alloc_work(&c);
     if (st == EMGSS_OK && opt->baselines) st = bl_features(&c);

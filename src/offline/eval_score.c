@@ -14,6 +14,8 @@ void emgss_eval_opts_default(emgss_eval_opts *opt)
     opt->init = EMGSS_EVAL_INIT_PRIOR;
     opt->irl = -1;
     opt->baselines = 1;
+    opt->progress = NULL;
+    opt->progress_user = NULL;
 }
 
 const char *emgss_eval_method_name(emgss_eval_method m)

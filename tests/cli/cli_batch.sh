@@ -6,11 +6,7 @@
 # trials whose angle ranges disagree warns; one trial's spread is n/a; the table explains itself.
 set -uo pipefail
 emgss=$1 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 # simulated sessions like the bundled ones (data/sessions), shorter: 7 s, 0 and 3 kg, 3 folds
 for i in 1 2; do
   "$emgss" simulate --joint knee --fs 1000 --duration 7 --seed "$i" --load 0 -o "knee_load0_s$i.csv" || exit 1

@@ -4,19 +4,7 @@
 # and nothing half-written or lost.
 set -uo pipefail
 emgss=$1 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-fails=0
-expect() { # expect CODE REGEX CMD...
-  local code=$1 re=$2; shift 2
-  "$@" > out.txt 2> err.txt
-  local rc=$?
-  if [ "$rc" -ne "$code" ] || ! grep -Eq -- "$re" err.txt; then
-    echo "FAIL: '$*' gave exit $rc (want $code), stderr: $(head -3 err.txt)" >&2
-    fails=$((fails + 1))
-  fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 "$emgss" simulate --joint knee --seed 1 --duration 4 -o good.csv || exit 1
 "$emgss" calibrate good.csv -o m.model 2>/dev/null || exit 1
 
@@ -43,12 +31,12 @@ sed 's/^R\.0 = \([0-9]\)/R.0 = -\1/' m.model > negr.model
 expect 1 "negr.model: rejected by the estimator: R\[0\]\[0\]: diagonal <= 0" "$emgss" estimate --model negr.model good.csv -o o.csv
 expect 1 "negr.model: rejected by the estimator: R\[0\]\[0\]" "$emgss" export-c negr.model -o x.h
 expect 1 "negr.model: rejected by the estimator: R\[0\]\[0\]" "$emgss" features good.csv --model negr.model -o f.csv
-[ ! -e x.h ] || { echo "FAIL: export-c wrote x.h from a refused model" >&2; fails=$((fails + 1)); }
+[ ! -e x.h ] || fail "export-c wrote x.h from a refused model"
 # a failing run never replaces a good output
 echo "precious" > keep.csv
 expect 1 "badnum.csv:500:" "$emgss" estimate --model m.model badnum.csv -o keep.csv
-grep -qx precious keep.csv || { echo "FAIL: keep.csv was overwritten by a failed run" >&2; fails=$((fails + 1)); }
-ls -a | grep -q '\.tmp-' && { echo "FAIL: a temporary file was left behind" >&2; fails=$((fails + 1)); }
+grep -qx precious keep.csv || fail "keep.csv was overwritten by a failed run"
+ls -a | grep -q '\.tmp-' && fail "a temporary file was left behind"
 # no angle: calibrate refuses clearly
 cut -d, -f1-5 good.csv > noangle.csv
 expect 1 "no angle column" "$emgss" calibrate noangle.csv --emg 2-5 -o m3.model

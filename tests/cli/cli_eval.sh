@@ -5,11 +5,7 @@
 # temporary left behind).
 set -uo pipefail
 emgss=$1 cc=${2:-cc} ldflags=${3:-}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 # frame-rate trials (envelopes, 100 rows/s): a 12 s session, and 1.5 s pieces of it
 "$emgss" simulate --joint knee --fs 1000 --seed 3 --duration 12 -o sim.csv || exit 1
@@ -111,6 +107,25 @@ fi
 grep -q 'no method could be calibrated in any fold.*no trial with 2 s of training frames' short4.err \
   || fail "short trial: the error does not say why: $(tail -1 short4.err)"
 [ -s short4.out ] && fail "short trial: a table was printed"
+
+# 5. progress on a terminal (stderr a tty, under script(1)): shown there, never on stdout; the
+#    output the same, byte for byte, as without a terminal. The display waits 2 s, so it is
+#    required only of a run that lasted 4 s or more. One trial, one load, no baselines: 5 folds
+#    x 4 methods (hmm, ukf, ridge, emgss) = 20 steps.
+if command -v script > /dev/null; then
+  "$emgss" simulate --joint knee --fs 1000 --seed 4 --duration 40 -o long.csv || exit 1
+  "$emgss" evaluate --baselines off long.csv > plain.txt 2> plain.err || fail "evaluate long.csv: $(head -2 plain.err)"
+  t0=$(date +%s%N)
+  script -qec "'$emgss' evaluate --baselines off long.csv > tty.txt" /dev/null > tty.err 2>&1 < /dev/null \
+    || fail "evaluate under script: $(head -2 tty.err)"
+  ms=$((($(date +%s%N) - t0) / 1000000))
+  cmp -s plain.txt tty.txt || fail "evaluate's output differs when stderr is a terminal"
+  grep -q 'steps done' plain.txt tty.txt plain.err && fail "progress on stdout, or on stderr that is no terminal"
+  if [ "$ms" -ge 4000 ]; then
+    grep -q 'emgss evaluate: fold [1-5], [a-z_]* ([0-9]* of 20 steps done)' tty.err \
+      || fail "no progress on the terminal in $ms ms: $(tr '\r' '\n' < tty.err | tail -2)"
+  fi
+fi
 
 [ "$fails" -eq 0 ] && echo "cli_eval: ok"
 exit $((fails > 0))

@@ -4,19 +4,7 @@
 # gaps), point 3 (joint maps, a bi-articular channel) and point 4 (angle sign and offset).
 set -uo pipefail
 emgss=$1 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
-expect() { # expect CODE REGEX CMD...
-  local code=$1 re=$2; shift 2
-  "$@" > out.txt 2> err.txt
-  local rc=$?
-  if [ "$rc" -ne "$code" ] || ! grep -Eq -- "$re" err.txt; then
-    fail "'$*' gave exit $rc (want $code), stderr: $(head -3 err.txt)"
-  fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 knee=$src/data/models/knee.model
 sess=$src/data/sessions/knee_load0_s1.csv
 
@@ -98,6 +86,39 @@ expect 1 "renamed.csv: EMG column\(s\) XX_mV are not channels of the model k.mod
   "$emgss" estimate --model k.model renamed.csv -o e_rn.csv
 [ -e e_rn.csv ] && fail "estimate with a wrong channel name wrote its output"
 expect 1 "XX_mV are not channels of the model" "$emgss" features renamed.csv --model k.model -o f_rn.csv
+# --- channel names across pooled trials (calibrate, evaluate --by pool and a subject's trials):
+#     the same names in another order are taken by name with a note, another name is an error
+#     naming both files and the column, --emg-names names the columns of every trial
+s2=$src/data/sessions/knee_load0_s2.csv
+mkdir -p sw rn
+awk -F, -v OFS=, '/^#/ { print; next } { t = $2; $2 = $4; $4 = t; print }' "$s2" > sw/knee_load0_s2.csv
+sed 's/^time_s,RF_mV,/time_s,XX_mV,/' "$s2" > rn/knee_load0_s2.csv
+"$emgss" calibrate "$sess" "$s2" -o p_or.model 2> err.txt || fail "calibrate two trials"
+"$emgss" calibrate "$sess" sw/knee_load0_s2.csv -o p_sw.model 2> err.txt || fail "calibrate, swapped columns: $(head -2 err.txt)"
+grep -q "note: sw/knee_load0_s2.csv: EMG columns taken by name in knee_load0_s1.csv's order (RF_mV, VM_mV, BF_mV, ST_mV)" \
+  err.txt || fail "calibrate: no note on the pooled remap: $(cat err.txt)"
+cmp -s p_or.model p_sw.model || fail "pooled trials with swapped columns not remapped by name (calibrate)"
+"$emgss" evaluate "$sess" "$s2" --folds 2 --baselines off > ev_or.txt 2> err.txt || fail "evaluate two trials"
+"$emgss" evaluate "$sess" sw/knee_load0_s2.csv --folds 2 --baselines off > ev_sw.txt 2> err.txt || fail "evaluate, swapped"
+cmp -s ev_or.txt ev_sw.txt || fail "pooled trials with swapped columns not remapped by name (evaluate)"
+expect 1 "rn/knee_load0_s2.csv: EMG column\(s\) XX_mV are not channels of .*knee_load0_s1.csv, the first trial \(its channels: RF_mV, VM_mV, BF_mV, ST_mV\)" \
+  "$emgss" calibrate "$sess" rn/knee_load0_s2.csv -o p_rn.model
+[ -e p_rn.model ] && fail "calibrate with a wrong channel name wrote its model"
+expect 1 "XX_mV are not channels of .*knee_load0_s1.csv, the first trial" \
+  "$emgss" evaluate "$sess" rn/knee_load0_s2.csv --folds 2 --baselines off
+printf 'emg_file,angle_file,load_kg,subject\n%s,,0,a\n%s,,0,a\n' "$sess" "$work/rn/knee_load0_s2.csv" > rn.manifest.csv
+expect 1 "XX_mV are not channels of .*knee_load0_s1.csv, the first trial" \
+  "$emgss" evaluate rn.manifest.csv --by subject --folds 2 --baselines off
+# --by trial pools nothing: each trial keeps its own names
+"$emgss" evaluate "$sess" rn/knee_load0_s2.csv --by trial --folds 2 --baselines off > /dev/null 2> err.txt \
+  || fail "evaluate --by trial with other channel names: $(head -2 err.txt)"
+# --emg-names: the same names for every trial (the UCI files spell them 'RF' or 'Recto Femoral')
+"$emgss" calibrate "$sess" rn/knee_load0_s2.csv --emg-names RF_mV,VM_mV,BF_mV,ST_mV -o p_nm.model 2> err.txt \
+  || fail "calibrate --emg-names: $(head -2 err.txt)"
+cmp -s p_or.model p_nm.model || fail "--emg-names: another model"
+expect 1 "--emg-names names 3 channel\(s\) but there are 4 EMG columns" \
+  "$emgss" calibrate "$sess" --emg-names RF,VM,BF -o p_3.model
+
 # a model without the key (an older file) still reads, and runs the trial's order
 sed -e '1s/emgss-model 7/emgss-model 6/' -e '/^channel_names/d' -e '/^joint_names/d' k.model > old.model
 "$emgss" estimate --model old.model "$sess" -o e_old.csv 2> err.txt || fail "an old model file: $(head -2 err.txt)"

@@ -4,19 +4,7 @@
 # a message naming what is wrong and a non-zero exit, or handled correctly.
 set -uo pipefail
 emgss=$1 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
-expect() { # expect CODE REGEX CMD...
-  local code=$1 re=$2; shift 2
-  "$@" > out.txt 2> err.txt
-  local rc=$?
-  if [ "$rc" -ne "$code" ] || ! grep -Eq -- "$re" err.txt; then
-    fail "'$*' gave exit $rc (want $code), stderr: $(head -3 err.txt)"
-  fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 knee=$src/data/models/knee.model
 
 # --- 1. sampling rate: the file's own rate, never the model's forced on it

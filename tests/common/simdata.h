@@ -51,6 +51,41 @@ static inline void xt_base_cfg(const xt_session *s, emgss_est_cfg *base)
         base->channels[ch].joint[0] = (uint8_t)(s->lay.n_joints > 1 ? ch * s->lay.n_joints / s->lay.n_ch : 0);
 }
 
+/* A simulated knee trial at 1 kHz for the evaluation tests (seed, load, duration): the EMG as
+ * emgss_real, the angle (rad), n samples; *base its default configuration. emg and angle NULL
+ * when the simulator refuses or memory runs out. Free emg and angle. */
+typedef struct xt_knee_trial { emgss_real *emg; double *angle; size_t n; } xt_knee_trial;
+
+static inline xt_knee_trial xt_knee_trial_make(uint64_t seed, double load_kg, double duration_s, emgss_est_cfg *base)
+{
+    emgss_sim_cfg c;
+    emgss_sim_layout lay;
+    xt_knee_trial t = {NULL, NULL, 0};
+    emgss_sim_cfg_default(&c, EMGSS_SIM_KNEE);
+    c.fs_hz = 1000;
+    c.duration_s = duration_s;
+    c.seed = seed;
+    c.load_kg = load_kg;
+    if (emgss_sim_layout_of(&c, &lay) != EMGSS_OK) return t;
+    double *emg = malloc(lay.n_samples * lay.n_ch * sizeof *emg);
+    t.emg = malloc(lay.n_samples * lay.n_ch * sizeof *t.emg);
+    t.angle = malloc(lay.n_samples * sizeof *t.angle);
+    t.n = lay.n_samples;
+    emgss_sim_out o = {emg, t.angle, NULL, NULL, NULL};
+    if (!emg || !t.emg || !t.angle || emgss_sim_run(&c, &o) != EMGSS_OK) {
+        free(emg);
+        free(t.emg);
+        free(t.angle);
+        t.emg = NULL;
+        t.angle = NULL;
+        return t;
+    }
+    for (size_t i = 0; i < lay.n_samples * lay.n_ch; i++) t.emg[i] = (emgss_real)emg[i];
+    free(emg);
+    emgss_est_cfg_default(base, (uint16_t)lay.n_ch, 1, c.fs_hz);
+    return t;
+}
+
 static inline emgss_status xt_calibrate(const xt_session *s, size_t n, emgss_calib_model model, emgss_est_cfg *cfg,
                                         const double *loads)
 {

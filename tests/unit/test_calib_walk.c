@@ -10,6 +10,46 @@
 
 XT_MAIN_DEFS
 
+/* A simulated trial (sc, 1 kHz: 10-sample frames) for one calibration of which only frames
+ * [first, first + len) are usable: the angle elsewhere missing (NaN), use[] 1 on the segment. */
+typedef struct segment {
+    size_t ns, nch, nf;
+    double *emg, *ang;
+    emgss_real *emg_r;
+    uint8_t *use;
+    emgss_sim_out so;
+    emgss_est_cfg base;
+    emgss_calib_trial t;
+} segment;
+
+static void segment_make(segment *g, const emgss_sim_cfg *sc, size_t first, size_t len)
+{
+    emgss_sim_layout lay;
+    const size_t fl = 10;
+    XT_REQUIRE(emgss_sim_layout_of(sc, &lay) == EMGSS_OK);
+    g->ns = lay.n_samples;
+    g->nch = lay.n_ch;
+    g->nf = g->ns / fl;
+    g->emg = malloc(g->ns * g->nch * sizeof *g->emg);
+    g->ang = malloc(g->ns * sizeof *g->ang);
+    g->emg_r = malloc(g->ns * g->nch * sizeof *g->emg_r);
+    g->use = calloc(g->nf, 1);
+    XT_REQUIRE(g->emg && g->ang && g->emg_r && g->use);
+    g->so = (emgss_sim_out){g->emg, g->ang, NULL, NULL, NULL};
+    XT_REQUIRE(emgss_sim_run(sc, &g->so) == EMGSS_OK);
+    for (size_t i = 0; i < g->ns * g->nch; i++) g->emg_r[i] = (emgss_real)g->emg[i];
+    for (size_t i = 0; i < g->ns; i++)
+        if (i / fl < first || i / fl >= first + len) g->ang[i] = (double)NAN;
+    memset(g->use + first, 1, len);
+    emgss_est_cfg_default(&g->base, (uint16_t)g->nch, 1, sc->fs_hz);
+    g->t = (emgss_calib_trial){g->emg_r, g->ns, g->ang, 0.0, g->use};
+}
+
+static void segment_free(segment *g)
+{
+    free(g->emg); free(g->ang); free(g->emg_r); free(g->use);
+}
+
 /* 10 s of simulated knee motion at a stride of 1.1 s (about 20 to 65 deg), of which only the 4 s
  * segment of frames [first, first + 400) is a training segment: the angle elsewhere is missing
  * and its frames are not usable, as in one fold of `emgss evaluate` on a short walking trial.
@@ -20,7 +60,6 @@ XT_MAIN_DEFS
 static void test_walk_segment(void)
 {
     emgss_sim_cfg sc;
-    emgss_sim_layout lay;
     emgss_sim_cfg_default(&sc, EMGSS_SIM_KNEE);
     sc.fs_hz = 1000;
     sc.duration_s = 10;
@@ -28,25 +67,14 @@ static void test_walk_segment(void)
     sc.knee_lo_deg = 20;
     sc.knee_hi_deg = 65;
     sc.seed = 15;
-    XT_REQUIRE(emgss_sim_layout_of(&sc, &lay) == EMGSS_OK);
-    const size_t ns = lay.n_samples, nch = lay.n_ch, fl = 10, nf = ns / fl, first = 170, len = 400;
-    double *emg = malloc(ns * nch * sizeof *emg), *ang = malloc(ns * sizeof *ang);
-    emgss_real *emg_r = malloc(ns * nch * sizeof *emg_r);
-    uint8_t *use = calloc(nf, 1);
-    XT_REQUIRE(emg && ang && emg_r && use);
-    emgss_sim_out so = {emg, ang, NULL, NULL, NULL};
-    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
-    for (size_t i = 0; i < ns * nch; i++) emg_r[i] = (emgss_real)emg[i];
-    for (size_t i = 0; i < ns; i++)
-        if (i / fl < first || i / fl >= first + len) ang[i] = (double)NAN;
-    memset(use + first, 1, len);
-    emgss_est_cfg base, out;
-    emgss_est_cfg_default(&base, (uint16_t)nch, 1, sc.fs_hz);
-    emgss_calib_trial t = {emg_r, ns, ang, 0.0, use};
+    segment g;
+    segment_make(&g, &sc, 170, 400);
+    const size_t ns = g.ns, nf = g.nf;
+    emgss_est_cfg out;
     emgss_calib_opts o;
     emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
     emgss_calib_report rep;
-    emgss_status st = emgss_calib_run(&base, &o, &t, 1, &out, &rep);
+    emgss_status st = emgss_calib_run(&g.base, &o, &g.t, 1, &out, &rep);
     XT_CHECK_MSG(st == EMGSS_OK, "status %d: %s", (int)st, rep.why ? rep.why : "-");
     XT_CHECK(rep.why == NULL && rep.why_index == -1);
     /* the read-outs are kept (all 16 lags): only the empty CV quarter is left out, and said */
@@ -62,19 +90,19 @@ static void test_walk_segment(void)
     emgss_est_out *eo = malloc(nf * sizeof *eo);
     XT_REQUIRE(buf && est && eo);
     XT_REQUIRE(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
-    size_t got = emgss_est_process(est, emg_r, ns, eo, nf);
+    size_t got = emgss_est_process(est, g.emg_r, ns, eo, nf);
     XT_EQ_INT(got, nf);
     int finite = 1;
     for (size_t k = 0; k < got; k++) finite &= isfinite((double)eo[k].angle_rad[0]);
     XT_CHECK(finite);
     free(buf); free(est); free(eo);
     /* a trial that calibrates without a fallback reports none */
-    memset(use, 1, nf);
-    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
-    XT_REQUIRE(emgss_calib_run(&base, &o, &t, 1, &out, &rep) == EMGSS_OK);
+    memset(g.use, 1, nf);
+    XT_REQUIRE(emgss_sim_run(&sc, &g.so) == EMGSS_OK);
+    XT_REQUIRE(emgss_calib_run(&g.base, &o, &g.t, 1, &out, &rep) == EMGSS_OK);
     XT_EQ_INT(rep.n_fallback, 0);
     XT_EQ_INT(rep.ridge_lags, 16);
-    free(emg); free(ang); free(emg_r); free(use);
+    segment_free(&g);
 }
 
 /* Two channels with the same EMG: their eq. 18 residuals are the same, so R's block of them
@@ -121,30 +149,17 @@ static void test_duplicate_channel(void)
 static emgss_status calib_segment(size_t first, size_t len, emgss_calib_report *rep, unsigned *n_lags)
 {
     emgss_sim_cfg sc;
-    emgss_sim_layout lay;
     emgss_sim_cfg_default(&sc, EMGSS_SIM_KNEE);
     sc.fs_hz = 1000;
     sc.duration_s = 8;
     sc.cycle_s = 1.1;
     sc.seed = 17;
-    XT_REQUIRE(emgss_sim_layout_of(&sc, &lay) == EMGSS_OK);
-    const size_t ns = lay.n_samples, nch = lay.n_ch, fl = 10, nf = ns / fl;
-    double *emg = malloc(ns * nch * sizeof *emg), *ang = malloc(ns * sizeof *ang);
-    emgss_real *emg_r = malloc(ns * nch * sizeof *emg_r);
-    uint8_t *use = calloc(nf, 1);
-    XT_REQUIRE(emg && ang && emg_r && use);
-    emgss_sim_out so = {emg, ang, NULL, NULL, NULL};
-    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
-    for (size_t i = 0; i < ns * nch; i++) emg_r[i] = (emgss_real)emg[i];
-    for (size_t i = 0; i < ns; i++)
-        if (i / fl < first || i / fl >= first + len) ang[i] = (double)NAN;
-    memset(use + first, 1, len);
-    emgss_est_cfg base, out;
-    emgss_est_cfg_default(&base, (uint16_t)nch, 1, sc.fs_hz);
-    emgss_calib_trial t = {emg_r, ns, ang, 0.0, use};
+    segment g;
+    segment_make(&g, &sc, first, len);
+    emgss_est_cfg out;
     emgss_calib_opts o;
     emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
-    emgss_status st = emgss_calib_run(&base, &o, &t, 1, &out, rep);
+    emgss_status st = emgss_calib_run(&g.base, &o, &g.t, 1, &out, rep);
     *n_lags = st == EMGSS_OK ? out.ridge.n_lags : 99u;
     if (st == EMGSS_OK) {
         size_t bl = emgss_est_buf_len(&out);
@@ -154,7 +169,7 @@ static emgss_status calib_segment(size_t first, size_t len, emgss_calib_report *
         XT_CHECK(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
         free(buf); free(est);
     }
-    free(emg); free(ang); free(emg_r); free(use);
+    segment_free(&g);
     return st;
 }
 

@@ -6,6 +6,7 @@
 
 #include "emgss/eval.h"
 #include "emgss/sim.h"
+#include "simdata.h"
 #include "xt.h"
 
 XT_MAIN_DEFS
@@ -249,27 +250,11 @@ static void test_var_score(void)
     free(p); free(r); free(v); free(sc);
 }
 
-typedef struct sim_trial { emgss_real *emg; double *angle; size_t n; } sim_trial;
-
-static sim_trial simulate(uint64_t seed, double load_kg, emgss_est_cfg *base)
+/* 12 s (of 1 kHz knee motion: xt_knee_trial_make) */
+static xt_knee_trial simulate(uint64_t seed, double load_kg, emgss_est_cfg *base)
 {
-    emgss_sim_cfg c;
-    emgss_sim_layout lay;
-    emgss_sim_cfg_default(&c, EMGSS_SIM_KNEE);
-    c.fs_hz = 1000;
-    c.duration_s = 12;
-    c.seed = seed;
-    c.load_kg = load_kg;
-    XT_REQUIRE(emgss_sim_layout_of(&c, &lay) == EMGSS_OK);
-    double *emg = malloc(lay.n_samples * lay.n_ch * sizeof *emg);
-    sim_trial t = {malloc(lay.n_samples * lay.n_ch * sizeof *t.emg), malloc(lay.n_samples * sizeof *t.angle),
-                   lay.n_samples};
-    XT_REQUIRE(emg && t.emg && t.angle);
-    emgss_sim_out o = {emg, t.angle, NULL, NULL, NULL};
-    XT_REQUIRE(emgss_sim_run(&c, &o) == EMGSS_OK);
-    for (size_t i = 0; i < lay.n_samples * lay.n_ch; i++) t.emg[i] = (emgss_real)emg[i];
-    free(emg);
-    emgss_est_cfg_default(base, (uint16_t)lay.n_ch, 1, c.fs_hz);
+    xt_knee_trial t = xt_knee_trial_make(seed, load_kg, 12, base);
+    XT_REQUIRE(t.emg && t.angle);
     return t;
 }
 
@@ -298,11 +283,73 @@ static void test_rejects(const emgss_est_cfg *base, const emgss_eval_trial *tr)
     emgss_eval_free(&res);
 }
 
+/* The progress hook's calls (eval.h emgss_eval_step_fn): done 1, 2, ... with the same
+ * n_steps, folds in order, each fold's steps together, never the mean (it calibrates nothing). */
+typedef struct step_log {
+    size_t calls, n_steps, per_fold[8];
+    int ok;
+} step_log;
+
+static void on_step(void *user, size_t done, size_t n_steps, unsigned fold, emgss_eval_method m)
+{
+    step_log *l = user;
+    if (l->calls == 0) l->n_steps = n_steps;
+    l->ok &= done == l->calls + 1 && n_steps == l->n_steps && fold < 8 && m != EMGSS_EVAL_MEAN && m < EMGSS_EVAL_N_METHODS;
+    for (unsigned f = fold + 1; f < 8 && fold < 8; f++) l->ok &= l->per_fold[f] == 0;   /* no later fold yet */
+    if (fold < 8) l->per_fold[fold]++;
+    l->calls++;
+}
+
+/* Two results the same, bit for bit: every trial's arrays and scores. */
+static int same_result(const emgss_eval_result *a, const emgss_eval_result *b)
+{
+    int same = a->n_trials == b->n_trials && a->n_folds == b->n_folds && a->n_failed == b->n_failed;
+    for (size_t i = 0; same && i < a->n_trials; i++) {
+        const emgss_eval_trial_result *x = &a->trial[i], *y = &b->trial[i];
+        const size_t len = x->n_frames * a->n_joints * sizeof(double);
+        same = x->n_frames == y->n_frames && !memcmp(x->angle_rad, y->angle_rad, len) &&
+               !memcmp(x->sensor_rad, y->sensor_rad, len) && !memcmp(x->score, y->score, sizeof x->score);
+        for (int m = 0; same && m < EMGSS_EVAL_N_METHODS; m++)
+            same = !memcmp(x->pred_rad[m], y->pred_rad[m], len) &&
+                   (!x->var_rad2[m] || !memcmp(x->var_rad2[m], y->var_rad2[m], len));
+    }
+    return same;
+}
+
+/* The progress hook (2 short trials at different loads, 3 folds, no Table IV baselines): called
+ * once per fold and method run, 3 x 5 (hmm, ukf, ukf_irl: the loads differ, ridge, emgss), in
+ * order; the result the same, bit for bit, as without it. */
+static void test_progress(void)
+{
+    emgss_est_cfg base;
+    xt_knee_trial s[2] = {xt_knee_trial_make(41, 0, 7, &base), xt_knee_trial_make(42, 3, 7, &base)};
+    XT_REQUIRE(s[0].emg && s[0].angle && s[1].emg && s[1].angle);
+    emgss_eval_trial tr[2] = {{s[0].emg, s[0].n, s[0].angle, 0.0}, {s[1].emg, s[1].n, s[1].angle, 3.0}};
+    emgss_eval_opts o;
+    emgss_eval_opts_default(&o);
+    XT_CHECK(o.progress == NULL && o.progress_user == NULL);
+    o.n_folds = 3;
+    o.baselines = 0;
+    emgss_eval_result plain, hooked;
+    XT_REQUIRE(emgss_eval_run(&base, &o, tr, 2, &plain) == EMGSS_OK);
+    step_log log = {0, 0, {0}, 1};
+    o.progress = on_step;
+    o.progress_user = &log;
+    XT_REQUIRE(emgss_eval_run(&base, &o, tr, 2, &hooked) == EMGSS_OK);
+    XT_EQ_INT(log.calls, 15);
+    XT_EQ_INT(log.n_steps, 15);
+    XT_CHECK(log.ok && log.per_fold[0] == 5 && log.per_fold[1] == 5 && log.per_fold[2] == 5);
+    XT_CHECK(same_result(&plain, &hooked));
+    emgss_eval_free(&plain);
+    emgss_eval_free(&hooked);
+    for (int i = 0; i < 2; i++) { free(s[i].emg); free(s[i].angle); }
+}
+
 /* A small run: 2 simulated trials at different loads, 3 folds. */
 static void test_run(void)
 {
     emgss_est_cfg base;
-    sim_trial s[2] = {simulate(11, 0, &base), simulate(12, 3, &base)};
+    xt_knee_trial s[2] = {simulate(11, 0, &base), simulate(12, 3, &base)};
     emgss_eval_trial tr[2];
     for (int i = 0; i < 2; i++) {
         tr[i].emg = s[i].emg;
@@ -386,7 +433,7 @@ static void test_run(void)
 static void test_fold_failure(void)
 {
     emgss_est_cfg base;
-    sim_trial s[3] = {simulate(21, 0, &base), simulate(22, 0, &base), simulate(23, 0, &base)};
+    xt_knee_trial s[3] = {simulate(21, 0, &base), simulate(22, 0, &base), simulate(23, 0, &base)};
     emgss_eval_trial tr[3];
     for (int i = 0; i < 3; i++) {
         if (i > 0)
@@ -401,7 +448,13 @@ static void test_fold_failure(void)
     o.split = EMGSS_EVAL_SPLIT_TRIALS;
     o.n_folds = 3;
     emgss_eval_result res;
+    step_log log = {0, 0, {0}, 1};
+    o.progress = on_step;
+    o.progress_user = &log;
     XT_REQUIRE(emgss_eval_run(&base, &o, tr, 3, &res) == EMGSS_OK);
+    /* failed steps are steps: 3 folds x 7 methods (no ukf_irl: one load) */
+    XT_EQ_INT(log.calls, 21);
+    XT_CHECK(log.ok && log.n_steps == 21 && log.per_fold[0] == 7 && log.per_fold[2] == 7);
     XT_EQ_INT(res.failed_fold, 1);
     XT_EQ_INT(res.failed_method, EMGSS_EVAL_UKF);
     XT_EQ_INT(res.n_failed, 4); /* ukf, hmm, ridge, emgss (no ukf_irl: one load) */
@@ -438,6 +491,7 @@ int main(void)
     test_score();
     test_var_score();
     test_run();
+    test_progress();
     test_fold_failure();
     return XT_DONE();
 }

@@ -7,6 +7,7 @@
 
 #include "emgss/eval_batch.h"
 #include "emgss/sim.h"
+#include "simdata.h"
 #include "xt.h"
 
 XT_MAIN_DEFS
@@ -50,27 +51,10 @@ static void test_angle_range(void)
     XT_EQ_INT(emgss_eval_angle_range(NULL, 2, 0, &lo, &hi), EMGSS_EINVAL);
 }
 
-typedef struct sim_trial { emgss_real *emg; double *angle; size_t n; } sim_trial;
-
-static sim_trial simulate(uint64_t seed, double load_kg, double duration_s, emgss_est_cfg *base)
+static xt_knee_trial simulate(uint64_t seed, double load_kg, double duration_s, emgss_est_cfg *base)
 {
-    emgss_sim_cfg c;
-    emgss_sim_layout lay;
-    emgss_sim_cfg_default(&c, EMGSS_SIM_KNEE);
-    c.fs_hz = 1000;
-    c.duration_s = duration_s;
-    c.seed = seed;
-    c.load_kg = load_kg;
-    XT_REQUIRE(emgss_sim_layout_of(&c, &lay) == EMGSS_OK);
-    double *emg = malloc(lay.n_samples * lay.n_ch * sizeof *emg);
-    sim_trial t = {malloc(lay.n_samples * lay.n_ch * sizeof *t.emg), malloc(lay.n_samples * sizeof *t.angle),
-                   lay.n_samples};
-    XT_REQUIRE(emg && t.emg && t.angle);
-    emgss_sim_out o = {emg, t.angle, NULL, NULL, NULL};
-    XT_REQUIRE(emgss_sim_run(&c, &o) == EMGSS_OK);
-    for (size_t i = 0; i < lay.n_samples * lay.n_ch; i++) t.emg[i] = (emgss_real)emg[i];
-    free(emg);
-    emgss_est_cfg_default(base, (uint16_t)lay.n_ch, 1, c.fs_hz);
+    xt_knee_trial t = xt_knee_trial_make(seed, load_kg, duration_s, base);
+    XT_REQUIRE(t.emg && t.angle);
     return t;
 }
 
@@ -104,7 +88,7 @@ static void check_unit_alone(const emgss_eval_result *got, const emgss_est_cfg *
 static void test_batch(void)
 {
     emgss_est_cfg base;
-    sim_trial s[4] = {simulate(31, 0, 8, &base), simulate(32, 3, 8, &base), simulate(33, 0, 8, &base),
+    xt_knee_trial s[4] = {simulate(31, 0, 8, &base), simulate(32, 3, 8, &base), simulate(33, 0, 8, &base),
                       simulate(34, 0, 1.5, &base)};
     emgss_eval_trial tr[4];
     for (int i = 0; i < 4; i++) {

@@ -18,6 +18,7 @@
 /** Options that say how to read a trial (shared by calibrate, estimate, evaluate, features). */
 typedef struct cli_trial_opts {
     const char *emg_spec;     /**< --emg: columns (default: all but time and angle columns) */
+    const char *emg_names;    /**< --emg-names: the EMG columns' names in their order (NULL: the file's) */
     const char *angle_spec;   /**< --angle: columns (default: *_angle_deg/_rad, else the last) */
     const char *angles_file;  /**< --angles FILE: angles in another file, aligned on time */
     double fs_hz;             /**< --fs (0: the manifest's, else the time column, else the header) */
@@ -103,6 +104,13 @@ int cli_match_channels(const char *file, const char *model, char *const *ch_name
 /** 1 when the channel name a and b[lb] (not NUL-terminated) are the same muscle: equal, ASCII
  *  case-insensitive, once a unit suffix (_mV, _uV, _V) is set aside ("RF" is "RF_mV"). */
 int cli_same_channel_n(const char *a, const char *b, size_t lb);
+/** Trials pooled into one calibration (t[idx[0..n)], idx NULL: t[0..n)) against the first of
+ *  them, as cli_match_channels against a model: the same EMG column names in another order are
+ *  put in the first trial's order by name (data and names, a note on stderr); a name the first
+ *  trial does not have is an error naming both files and the column. Nothing is checked when
+ *  the first trial names no columns; a trial without names is taken in order (a note).
+ *  0, or 1 (printed). */
+int cli_match_pooled(cli_trial *t, const size_t *idx, size_t n);
 /** Reorder a loaded trial's EMG channels (data and names): new channel i = old perm[i]. 0 or 1
  *  (out of memory, printed). */
 int cli_trial_permute(cli_trial *t, const unsigned *perm);
@@ -121,6 +129,9 @@ void cli_stream_permute(cli_stream *s, const unsigned *perm);
 double cli_angle_in(double v, double to_rad, double sign, double off_deg);
 int cli_angle_conv(const cli_trial_opts *o, const char *where, const char *const *jn, const char *const *coord,
                    unsigned n, double *sign, double *off_deg);
+
+/** The file name of path without its folders (after the last '/'; path itself when it has none). */
+const char *cli_base_name(const char *path);
 
 /** Print an emgss_io_err as "emgss: FILE:LINE:COL: message". */
 void cli_print_err(const emgss_io_err *e);
@@ -156,6 +167,8 @@ int cmd_export_c(int argc, char **argv);
 typedef struct cli_progress_t { double t0, last; int tty, shown; } cli_progress_t;
 void cli_progress_start(cli_progress_t *p);
 void cli_progress(cli_progress_t *p, const char *what, size_t frames, double data_s);
+/** The same display with a text of the caller's ("emgss TEXT, S s elapsed"). */
+void cli_progress_text(cli_progress_t *p, const char *text);
 void cli_progress_end(cli_progress_t *p);
 
 /** Trial-reading options' help text (shared by the subcommands' --help). */

@@ -53,10 +53,9 @@ static void add_trial_ids(const cli_trial *t, size_t n, char *prov, size_t cap)
         cli_trial_id id;
         cli_trial_id_init(&id);
         for (size_t k = 0; k < t[i].n_samples; k++) cli_trial_id_row(&id, t[i].emg + k * t[i].n_ch, t[i].n_ch);
-        const char *slash = strrchr(t[i].path, '/');
         char line[512];
         int l = snprintf(line, sizeof line, CLI_TRIAL_ID_TAG "%016" PRIx64 ", %zu rows, %s\n", id.h, id.n_rows,
-                         slash ? slash + 1 : t[i].path);
+                         cli_base_name(t[i].path));
         if (l > 0 && (size_t)l < sizeof line && len + (size_t)l + 64 < cap) {
             memcpy(prov + len, line, (size_t)l + 1);
             len += (size_t)l;
@@ -102,6 +101,7 @@ int cmd_calibrate(int argc, char **argv)
     emgss_calib_report rep;
     int rc = 1;
     if (!base || !cfg || !names) { cli_error("out of memory"); goto done; }
+    if (cli_match_pooled(t, NULL, n)) goto done;
     if (cli_base_cfg(&t[0], mo.map, mo.wc_window, mo.input, base)) goto done;
     if (cli_calibrate(t, n, base, mo.model, mo.irl, cfg, &rep)) goto done;
     char prov[16384]; /* the fit report, then the trials' ids */

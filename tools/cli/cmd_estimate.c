@@ -255,8 +255,7 @@ static void write_header(const est_run *r, emgss_io_writer *w)
 {
     const char d[2] = {r->delim, '\0'};
     if (r->delim == '\t') {
-        const char *b = strrchr(r->a->file, '/');
-        emgss_io_writer_sto_header(w, b ? b + 1 : r->a->file, 1 + 4u * r->cfg->n_joints + 2 + n_meas(r), 1);
+        emgss_io_writer_sto_header(w, cli_base_name(r->a->file), 1 + 4u * r->cfg->n_joints + 2 + n_meas(r), 1);
     }
     emgss_io_writer_puts(w, r->delim == '\t' ? "time" : "time_s");
     for (unsigned j = 0; j < r->cfg->n_joints; j++) {
@@ -506,8 +505,7 @@ static void sample_note(est_run *r)
 {
     char name[256];
     size_t n_ids;
-    const char *slash = strrchr(r->a->model, '/');
-    const char *model = slash ? slash + 1 : r->a->model;
+    const char *model = cli_base_name(r->a->model);
     if (cli_trial_id_find(r->a->model, &r->id, &n_ids, name, sizeof name)) {
         snprintf(r->sample_note, sizeof r->sample_note, "IN-SAMPLE: %s was calibrated on this trial's EMG (%s): "
                  "a fit, not a prediction", model, name);
@@ -549,9 +547,8 @@ static void print_scores(const est_run *r, size_t skip, double *rmse, double *cc
 static int write_plot(const est_run *r, size_t skip, const double *rmse, const double *cc)
 {
     char sub[512];
-    const char *slash = strrchr(r->a->model, '/');
     const int meas = n_meas(r) == r->cfg->n_joints;
-    snprintf(sub, sizeof sub, "estimated by %s (causal, streaming; init %s)%s%s", slash ? slash + 1 : r->a->model,
+    snprintf(sub, sizeof sub, "estimated by %s (causal, streaming; init %s)%s%s", cli_base_name(r->a->model),
              r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? r->sample_short : "");
     const char *jn[CLI_MAX_JOINTS];
     for (unsigned j = 0; j < r->cfg->n_joints; j++) jn[j] = joint_name(r, j);

@@ -172,6 +172,20 @@ static void json_num(double v)
 }
 
 void cli_eval_json_num(double v) { json_num(v); }
+
+void cli_eval_json_joint_open(unsigned j, const char *const *jname)
+{
+    fputs(j ? "," : "", stdout);
+    cli_json_str(stdout, jname[j]);
+    fputs(":{", stdout);
+}
+
+void cli_eval_json_method_open(int *first, int m)
+{
+    printf("%s\"%s\":{\"rmse_deg\":", *first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
+    *first = 0;
+}
+
 /* The sd's scores of a method with a variance (eval.h emgss_eval_var_score_of). */
 static void json_var(const emgss_eval_score *s)
 {
@@ -203,13 +217,6 @@ static emgss_eval_block *block_table(const emgss_eval_result *r)
     return bs;
 }
 
-static const char *base_name(const char *path)
-{
-    const char *s = strrchr(path, '/');
-    return s ? s + 1 : path;
-}
-
-const char *cli_eval_base_name(const char *path) { return base_name(path); }
 emgss_eval_block *cli_eval_block_table(const emgss_eval_result *r) { return block_table(r); }
 
 /* mean and sd over trials of a method's RMSE (deg, what = 0) or CC (what = 1); sd NaN (printed
@@ -323,19 +330,16 @@ void cli_eval_json_trial(const emgss_eval_result *r, size_t i, const cli_trial *
     cli_json_str(stdout, t[i].path);
     printf(",\"load_kg\":%g,\"angle_gaps\":%zu,\"joints\":{", t[i].load_kg, t[i].n_gaps);
     for (unsigned j = 0; j < nj; j++) {
-        fputs(j ? "," : "", stdout);
-        cli_json_str(stdout, jname[j]);
-        fputs(":{", stdout);
+        cli_eval_json_joint_open(j, jname);
         int first = 1;
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!r->ran[m]) continue;
-            printf("%s\"%s\":{\"rmse_deg\":", first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
+            cli_eval_json_method_open(&first, m);
             json_num(r->trial[i].score[m][j].rmse_rad * R2D);
             fputs(",\"cc\":", stdout);
             json_num(r->trial[i].score[m][j].cc);
             if (emgss_eval_has_var((emgss_eval_method)m)) json_var(&r->trial[i].score[m][j]);
             fputs("}", stdout);
-            first = 0;
         }
         if (bs) print_json_blocks(r, bs, i, j);
         fputs("}", stdout);
@@ -360,16 +364,15 @@ static void print_json(const eval_args *args, const emgss_eval_result *r, const 
     }
     fputs("],\n\"summary\":{", stdout);
     for (unsigned j = 0; j < nj; j++) {
-        fputs(j ? "," : "", stdout);
-        cli_json_str(stdout, jname[j]);
-        fputs(":{", stdout);
+        cli_eval_json_joint_open(j, jname);
         int first = 1;
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!r->ran[m]) continue;
             double a, b, c2, d;
             summary_of(r, m, j, 0, tmp, &a, &b);
             summary_of(r, m, j, 1, tmp, &c2, &d);
-            printf("%s\"%s\":{\"rmse_deg\":{\"mean\":", first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
+            cli_eval_json_method_open(&first, m);
+            fputs("{\"mean\":", stdout);
             json_num(a); fputs(",\"sd\":", stdout); json_num(b);
             fputs("},\"cc\":{\"mean\":", stdout);
             json_num(c2); fputs(",\"sd\":", stdout); json_num(d);
@@ -379,7 +382,6 @@ static void print_json(const eval_args *args, const emgss_eval_result *r, const 
                 json_var(&vs);
             }
             fputs("}", stdout);
-            first = 0;
         }
         fputs("}", stdout);
     }
@@ -397,7 +399,7 @@ void cli_eval_text_blocks(const emgss_eval_result *r, const cli_trial *t, const 
     printf("%-28s %5s %7s %7s %7s %17s %17s %8s %7s\n", "trial", "fold", "scored", "rmse", "bias",
            "measured range", "training range", "outside", "sensor");
     for (size_t i = 0; i < r->n_trials; i++) {
-        const char *bn = base_name(t[i].path);
+        const char *bn = cli_base_name(t[i].path);
         for (unsigned f = 0; f < K; f++) {
             const emgss_eval_block b = bs[(i * K + f) * nj + j];
             if (!b.len) continue;
@@ -421,7 +423,7 @@ static void print_text_var(const emgss_eval_result *r, const cli_trial *t, const
         if (r->ran[m] && emgss_eval_has_var((emgss_eval_method)m)) printf(" %26s", emgss_eval_method_name((emgss_eval_method)m));
     putchar('\n');
     for (size_t i = 0; i <= r->n_trials; i++) {
-        printf("%-28.28s", i < r->n_trials ? base_name(t[i].path) : "mean");
+        printf("%-28.28s", i < r->n_trials ? cli_base_name(t[i].path) : "mean");
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!r->ran[m] || !emgss_eval_has_var((emgss_eval_method)m)) continue;
             const emgss_eval_score s = i < r->n_trials ? r->trial[i].score[m][j] : var_summary_of(r, m, j, tmp);
@@ -442,14 +444,14 @@ static void print_text(const emgss_eval_result *r, const emgss_est_cfg *base, co
                "--by subject evaluates each on its own)\n", r->n_trials);
     if (warn) fputs(warn, stdout);
     for (size_t i = 0; i < r->n_trials; i++)
-        if (t[i].n_gaps) printf("%s: %zu angle gaps (empty or NaN cells), not scored\n", base_name(t[i].path), t[i].n_gaps);
+        if (t[i].n_gaps) printf("%s: %zu angle gaps (empty or NaN cells), not scored\n", cli_base_name(t[i].path), t[i].n_gaps);
     for (unsigned j = 0; j < r->n_joints; j++) {
         printf("\n%s: RMSE (deg) / CC per trial\n%-28s", jname[j], "trial");
         for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
             if (r->ran[m]) printf(" %15s", emgss_eval_method_name((emgss_eval_method)m));
         putchar('\n');
         for (size_t i = 0; i < r->n_trials; i++) {
-            printf("%-28.28s", base_name(t[i].path));
+            printf("%-28.28s", cli_base_name(t[i].path));
             for (int m = 0; m < EMGSS_EVAL_N_METHODS; m++)
                 if (r->ran[m]) printf("   %6.2f / %5.3f", r->trial[i].score[m][j].rmse_rad * R2D, r->trial[i].score[m][j].cc);
             putchar('\n');
@@ -490,6 +492,15 @@ done:
     return rc;
 }
 
+/* The progress of one pooled run (eval.h emgss_eval_step_fn), on stderr when it is a terminal. */
+static void on_step(void *user, size_t done, size_t n_steps, unsigned fold, emgss_eval_method m)
+{
+    char text[128];
+    snprintf(text, sizeof text, "evaluate: fold %u, %s (%zu of %zu steps done)", fold + 1, emgss_eval_method_name(m),
+             done, n_steps);
+    cli_progress_text(user, text);
+}
+
 /* The protocol over the loaded trials; prints its errors. 0 or 1. */
 static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
 {
@@ -506,8 +517,13 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
     if (cli_eval_prepare(t, n, &et, &emg)) goto done;
     if (n > 1 && (disagree = cli_eval_pool_check(t, et, n, NULL, &warn)) < 0) goto done;
     emgss_eval_opts eo = a->eo;
+    cli_progress_t prog;
     eo.irl = a->mo.irl;
+    eo.progress = on_step;
+    eo.progress_user = &prog;
+    cli_progress_start(&prog);
     emgss_status st = emgss_eval_run(base, &eo, et, n, &res);
+    cli_progress_end(&prog);
     cli_eval_fold_notes(&res, NULL);
     if (st != EMGSS_OK) {
         if (st == EMGSS_ENOMEM) cli_error("out of memory");
@@ -555,6 +571,8 @@ int cmd_evaluate(int argc, char **argv)
     if (by == CLI_BY_AUTO) by = CLI_BY_POOL;
     if (by != CLI_BY_POOL) {
         rc = cli_eval_batch(&a, t, n, by);
+    } else if (cli_match_pooled(t, NULL, n)) {
+        rc = 1;
     } else if (a.eo.split == EMGSS_EVAL_SPLIT_TRIALS && n < 2) {
         cli_error("evaluate: --split trials needs at least 2 trials");
         rc = 1;

@@ -65,8 +65,8 @@ long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t 
         snprintf(msg, sizeof msg, "%s%sthe pooled trials' %s angle ranges disagree (%ld pair(s); e.g. %s %.1f..%.1f deg, "
                  "%s %.1f..%.1f deg: 5-95th percentiles overlapping by less than half the narrower): different "
                  "zeros or signs? One calibration of them all is then wrong; --by trial or --by subject evaluates "
-                 "each on its own", unit ? unit : "", unit ? ": " : "", jn, pairs, cli_eval_base_name(t[a0].path),
-                 lo[a0 * nj + j] * CLI_R2D, hi[a0 * nj + j] * CLI_R2D, cli_eval_base_name(t[b0].path),
+                 "each on its own", unit ? unit : "", unit ? ": " : "", jn, pairs, cli_base_name(t[a0].path),
+                 lo[a0 * nj + j] * CLI_R2D, hi[a0 * nj + j] * CLI_R2D, cli_base_name(t[b0].path),
                  lo[b0 * nj + j] * CLI_R2D, hi[b0 * nj + j] * CLI_R2D);
         fprintf(stderr, "emgss: warning: evaluate: %s\n", msg);
         if (text) {
@@ -122,7 +122,7 @@ static int units_of(const cli_trial *t, size_t n, cli_eval_by by, batch_units *u
         if (done[i]) continue;
         const char *s = by == CLI_BY_SUBJECT ? t[i].subject : NULL;
         u->first[u->n_units] = k;
-        u->name[u->n_units++] = s ? s : cli_eval_base_name(t[i].path);
+        u->name[u->n_units++] = s ? s : cli_base_name(t[i].path);
         for (size_t j = i; j < n; j++)
             if (j == i || (s && t[j].subject && !done[j] && !strcmp(s, t[j].subject))) {
                 done[j] = 1;
@@ -144,7 +144,7 @@ typedef struct batch_run {
     long *disagree;            /* [n_units] pooling check's pairs */
     size_t n;
     cli_progress_t prog;
-    size_t frames_done;
+    size_t frames_done, units_done;
     double data_s_done;
     const char *kind;          /* "trial" or "subject" */
 } batch_run;
@@ -161,16 +161,30 @@ static void on_unit(void *user, size_t done, size_t n_units, emgss_status st)
         b->frames_done += b->t[k].n_samples / fl;
     }
     char what[96];
+    b->units_done = done;
     snprintf(what, sizeof what, "evaluate (%zu of %zu %ss done)", done, n_units, b->kind);
     cli_progress(&b->prog, what, b->frames_done, b->data_s_done);
 }
 
+/* Within a unit's run: its folds and methods (eval.h emgss_eval_step_fn). */
+static void on_step(void *user, size_t done, size_t n_steps, unsigned fold, emgss_eval_method m)
+{
+    batch_run *b = user;
+    char text[192];
+    snprintf(text, sizeof text, "evaluate: %s %zu of %zu, fold %u, %s (%zu of %zu steps)", b->kind, b->units_done + 1,
+             b->u.n_units, fold + 1, emgss_eval_method_name(m), done, n_steps);
+    cli_progress_text(&b->prog, text);
+}
+
 /* Build the units' trials and configurations. 0 or 1 (printed). */
-static int batch_setup(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by by, batch_run *b)
+static int batch_setup(const eval_args *a, cli_trial *t, size_t n, cli_eval_by by, batch_run *b)
 {
     if (units_of(t, n, by, &b->u)) return 1;
     const size_t nu = b->u.n_units; /* >= 1: n >= 1 */
     if (nu == 0) return 1;
+    /* a subject's trials are pooled: their channels by name, in the originals (b->t copies them) */
+    for (size_t u = 0; u < nu; u++)
+        if (cli_match_pooled(t, b->u.order + b->u.first[u], b->u.first[u + 1] - b->u.first[u])) return 1;
     b->n = n;
     b->kind = by == CLI_BY_SUBJECT ? "subject" : "trial";
     b->t = malloc((n ? n : 1) * sizeof *b->t);
@@ -243,7 +257,7 @@ static void text_joint(const batch_run *b, const emgss_eval_batch *eb, const cha
                 rm[m] = r->trial[i].score[m][j].rmse_rad;
                 cc[m] = r->trial[i].score[m][j].cc;
             }
-            snprintf(nm, sizeof nm, "  %s", cli_eval_base_name(b->t[b->u.first[u] + i].path));
+            snprintf(nm, sizeof nm, "  %s", cli_base_name(b->t[b->u.first[u] + i].path));
             text_row(nm, eb, r->ran, rm, cc, 1);
         }
     }
@@ -309,18 +323,15 @@ static void json_unit_scores(const emgss_eval_batch *eb, size_t u, const char *c
     const unsigned nj = eb->n_joints;
     fputs(",\"joints\":{", stdout);
     for (unsigned j = 0; j < nj; j++) {
-        fputs(j ? "," : "", stdout);
-        cli_json_str(stdout, jname[j]);
-        fputs(":{", stdout);
+        cli_eval_json_joint_open(j, jname);
         for (int m = 0, first = 1; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!eb->unit[u].ran[m]) continue;
             const size_t at = (u * EMGSS_EVAL_N_METHODS + (size_t)m) * nj + j;
-            printf("%s\"%s\":{\"rmse_deg\":", first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
+            cli_eval_json_method_open(&first, m);
             cli_eval_json_num(eb->rmse_rad[at] * CLI_R2D);
             fputs(",\"cc\":", stdout);
             cli_eval_json_num(eb->cc[at]);
             fputs("}", stdout);
-            first = 0;
         }
         fputs("}", stdout);
     }
@@ -331,13 +342,12 @@ static void json_summary(const emgss_eval_batch *eb, const char *const *jname)
 {
     fputs(",\n\"summary\":{", stdout);
     for (unsigned j = 0; j < eb->n_joints; j++) {
-        fputs(j ? "," : "", stdout);
-        cli_json_str(stdout, jname[j]);
-        fputs(":{", stdout);
+        cli_eval_json_joint_open(j, jname);
         for (int m = 0, first = 1; m < EMGSS_EVAL_N_METHODS; m++) {
             if (!eb->ran[m]) continue;
             const emgss_eval_summary *s = &eb->summary[m][j];
-            printf("%s\"%s\":{\"rmse_deg\":{\"mean\":", first ? "" : ",", emgss_eval_method_name((emgss_eval_method)m));
+            cli_eval_json_method_open(&first, m);
+            fputs("{\"mean\":", stdout);
             cli_eval_json_num(s->rmse_mean_rad * CLI_R2D);
             fputs(",\"sd\":", stdout);
             cli_eval_json_num(s->rmse_sd_rad * CLI_R2D);
@@ -346,7 +356,6 @@ static void json_summary(const emgss_eval_batch *eb, const char *const *jname)
             fputs(",\"sd\":", stdout);
             cli_eval_json_num(s->cc_sd);
             printf("},\"n_units\":%zu}", s->n);
-            first = 0;
         }
         fputs("}", stdout);
     }
@@ -404,7 +413,7 @@ static int print_json(const eval_args *a, const batch_run *b, const emgss_eval_b
     return 0;
 }
 
-int cli_eval_batch(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by by)
+int cli_eval_batch(const eval_args *a, cli_trial *t, size_t n, cli_eval_by by)
 {
     batch_run b;
     emgss_eval_batch eb;
@@ -425,6 +434,8 @@ int cli_eval_batch(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by
     if (batch_setup(a, t, n, by, &b)) goto done;
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
+    eo.progress = on_step;
+    eo.progress_user = &b;
     cli_progress_start(&b.prog);
     emgss_status st = emgss_eval_batch_run(b.unit, b.u.n_units, &eo, on_unit, &b, &eb);
     cli_progress_end(&b.prog);

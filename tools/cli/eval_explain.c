@@ -121,6 +121,7 @@ void cli_eval_json_head(const eval_args *a, cli_eval_by by)
     printf(",\"input\":\"%s\",\"wc_window\":%u", (unsigned)a->mo.input < 3 ? input[a->mo.input] : "?", a->mo.wc_window);
     json_opt_str("map", a->mo.map);
     json_opt_str("emg", a->to.emg_spec);
+    json_opt_str("emg_names", a->to.emg_names);
     json_opt_str("angle", a->to.angle_spec);
     json_opt_str("angles", a->to.angles_file);
     json_opt_str("joint", a->to.joints);

@@ -42,8 +42,11 @@ void cli_eval_text_blocks(const emgss_eval_result *r, const cli_trial *t, const 
                           const char *jname, unsigned j);
 /** One number of a JSON document: %.6g, or null when not finite. */
 void cli_eval_json_num(double v);
-/** The file name without its folders. */
-const char *cli_eval_base_name(const char *path);
+/** The key of joint j's object, jname[j] ("\"knee\":{"), after a comma unless j == 0. */
+void cli_eval_json_joint_open(unsigned j, const char *const *jname);
+/** The key of method m's object and its first field ("\"emgss\":{\"rmse_deg\":"), after a
+ *  comma unless *first (then cleared). */
+void cli_eval_json_method_open(int *first, int m);
 
 /* eval_explain.c */
 /** The method lines of --help (every method, with what it is). */
@@ -71,7 +74,9 @@ void cli_eval_prepare_free(emgss_eval_trial *et, emgss_real **emg, size_t n);
  *  the unit's name or NULL. Returns the number of disagreeing pairs, -1 when out of memory
  *  (printed; *text NULL). */
 long cli_eval_pool_check(const cli_trial *t, const emgss_eval_trial *et, size_t n, const char *unit, char **text);
-/** --by trial|subject: evaluate each unit on its own and print. 0 or 1 (errors printed). */
-int cli_eval_batch(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by by);
+/** --by trial|subject: evaluate each unit on its own and print; a subject's trials are first
+ *  matched by channel name (cli_match_pooled: t's channels may be put in order). 0 or 1 (errors
+ *  printed). */
+int cli_eval_batch(const eval_args *a, cli_trial *t, size_t n, cli_eval_by by);
 
 #endif

@@ -225,8 +225,7 @@ int cli_plot_svg(const char *path, const cli_plot *p)
            "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n",
        FIG_W, fig_h, FIG_W, fig_h);
     pf(&w, "<text x=\"%.0f\" y=\"26\" font-size=\"18\" font-weight=\"bold\">", ML);
-    const char *slash = p->path ? strrchr(p->path, '/') : NULL;
-    esc(&w, slash ? slash + 1 : p->path);
+    esc(&w, p->path ? cli_base_name(p->path) : NULL);
     emgss_io_writer_puts(&w, "</text>\n");
     if (p->subtitle) {
         pf(&w, "<text x=\"%.0f\" y=\"46\" fill=\"#444444\">", ML);

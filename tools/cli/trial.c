@@ -18,6 +18,8 @@ const char cli_trial_help[] =
     "Reading trials (files or manifests; a manifest is a CSV with emg_file,angle_file,load_kg):\n"
     "  --emg COLS         EMG columns by 1-based index, range or name (default: all columns\n"
     "                     but time, angle and *_true_* columns), e.g. 1-4 or RF,BF\n"
+    "  --emg-names NAMES  names of the EMG columns, in their order, for every trial (default:\n"
+    "                     the file's); pooled trials and a model's channels are matched by name\n"
     "  --angle COLS       angle columns (default: *_angle_deg / *_angle_rad, else the last)\n"
     "  --angles FILE      angles in another file (.sto/.mot/.csv with a time column),\n"
     "                     aligned on time by linear interpolation\n"
@@ -71,6 +73,12 @@ void cli_json_str(FILE *f, const char *s)
         }
     }
     fputc('"', f);
+}
+
+const char *cli_base_name(const char *path)
+{
+    const char *s = strrchr(path, '/');
+    return s ? s + 1 : path;
 }
 
 int cli_num(const char *opt, const char *val, double lo, double hi, double *out)
@@ -144,6 +152,7 @@ int cli_parse_trial_opt(const char *arg, const char *val, cli_trial_opts *o, int
 {
     *consumed = 0;
     if (!strcmp(arg, "--emg")) o->emg_spec = val;
+    else if (!strcmp(arg, "--emg-names")) o->emg_names = val;
     else if (!strcmp(arg, "--angle")) o->angle_spec = val;
     else if (!strcmp(arg, "--angles")) o->angles_file = val;
     else if (!strcmp(arg, "--joint")) o->joints = val;
@@ -462,17 +471,43 @@ static int joint_names_of(const char *const *names, load_state *s)
     return 0;
 }
 
+/* The names of the EMG columns emg_idx[n_emg] of names[] into out[] (malloc'd): --emg-names
+ * in their order, else the file's, else "chK". 0, or 1 (printed: --emg-names naming another
+ * number of channels or an empty name, out of memory; out[] holds what was named so far). */
+static int emg_names_of(const char *path, const cli_trial_opts *o, const char *const *names, const size_t *emg_idx,
+                        size_t n_emg, char **out)
+{
+    char *given[EMGSS_EST_MAX_CH + 1] = {NULL};
+    unsigned n_given = 0;
+    int rc = 1;
+    if (o->emg_names) {
+        if (split_names(o->emg_names, given, EMGSS_EST_MAX_CH + 1, &n_given)) goto done;
+        if (n_given != n_emg) {
+            cli_error("%s: --emg-names names %u channel(s) but there are %zu EMG columns", path, n_given, n_emg);
+            goto done;
+        }
+        for (unsigned i = 0; i < n_given; i++)
+            if (!*given[i]) { cli_error("--emg-names: an empty name in '%s'", o->emg_names); goto done; }
+    }
+    for (size_t i = 0; i < n_emg; i++) {
+        const char *nm = names[emg_idx[i]];
+        char tmpn[32];
+        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
+        if (n_given) { out[i] = given[i]; given[i] = NULL; }
+        else if (!(out[i] = xstrdup(nm && *nm ? nm : tmpn))) goto done;
+    }
+    rc = 0;
+done:
+    for (unsigned i = 0; i <= EMGSS_EST_MAX_CH; i++) free(given[i]);
+    return rc;
+}
+
 /* The loaded rows into the trial t (it takes the arrays); angles to radians. 0 or 1. */
 static int fill_trial(const char *path, const char *const *names, int same_file_angles, const cli_trial_opts *o,
                       load_state *s, cli_trial *t)
 {
     t->n_ch = (unsigned)s->n_emg;
-    for (size_t i = 0; i < s->n_emg; i++) {
-        const char *nm = names[s->emg_idx[i]];
-        char tmpn[32];
-        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
-        if (!(t->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn))) return 1;
-    }
+    if (emg_names_of(path, o, names, s->emg_idx, s->n_emg, t->ch_name)) return 1;
     if (s->n_ang && s->n_jn != s->n_ang) {
         cli_error("%s: --joint names %u joints but there are %zu angle columns", path, s->n_jn, s->n_ang);
         return 1;
@@ -728,12 +763,7 @@ int cli_stream_open(const char *path, const cli_trial_opts *o, cli_stream *s)
         oom = !s->joint_name[j];
     }
     for (size_t j = 0; j < s->n_ang && !oom; j++) oom = !(s->coord_name[j] = xstrdup(names[s->ang_idx[j]]));
-    for (size_t i = 0; i < s->n_emg && !oom; i++) {
-        const char *nm = names[s->emg_idx[i]];
-        char tmpn[32];
-        snprintf(tmpn, sizeof tmpn, "ch%zu", i + 1);
-        oom = !(s->ch_name[i] = xstrdup(nm && *nm ? nm : tmpn));
-    }
+    if (!oom) oom = emg_names_of(path, o, names, s->emg_idx, s->n_emg, s->ch_name);
     if (!oom) oom = !(s->path = xstrdup(path));
     if (oom || cli_angle_conv(o, path, (const char *const *)s->joint_name, (const char *const *)s->coord_name,
                               (unsigned)s->n_ang, s->angle_sign, s->angle_off_deg)) {
@@ -830,6 +860,43 @@ int cli_same_channel_n(const char *a, const char *b, size_t lb)
     return la == lb && strncasecmp(a, b, la) == 0;
 }
 
+/* Channel order by name against reference names ref[n] (the model's, or the first pooled
+ * trial's): perm[i] = the channel of ch_name[n] that feeds reference channel i. ref_what names
+ * the reference in the error ("the model M"), ref_order in the notes ("the model's"), hint ends
+ * the error. 0, or 1 (printed). */
+static int match_names(const char *file, const char *ref_what, const char *ref_order, const char *hint,
+                       const char *const *ref, char *const *ch_name, unsigned n, unsigned *perm)
+{
+    int autos = 1, moved = 0;
+    for (unsigned i = 0; i < n; i++) autos = autos && is_auto_name(ch_name[i], i);
+    char list[1024] = "", bad[1024] = "";
+    size_t ll = 0, bl = 0;
+    for (unsigned i = 0; i < n && ll < sizeof list; i++)
+        ll += (size_t)snprintf(list + ll, sizeof list - ll, "%s%s", i ? ", " : "", ref[i]);
+    if (autos) {
+        fprintf(stderr, "emgss: note: %s names no EMG columns: taken in %s order (%s)\n", file, ref_order, list);
+        return 0;
+    }
+    unsigned char used[EMGSS_EST_MAX_CH] = {0};
+    for (unsigned i = 0; i < n; i++) {
+        unsigned k = n;
+        for (unsigned c = 0; c < n; c++) if (!used[c] && !strcasecmp(ch_name[c], ref[i])) { k = c; break; }
+        for (unsigned c = 0; c < n && k == n; c++) if (!used[c] && cli_same_channel_n(ch_name[c], ref[i], strlen(ref[i]))) k = c;
+        if (k == n) continue;
+        used[k] = 1;
+        perm[i] = k;
+        moved = moved || k != i;
+    }
+    for (unsigned c = 0; c < n && bl < sizeof bad; c++)
+        if (!used[c]) bl += (size_t)snprintf(bad + bl, sizeof bad - bl, "%s%s", bl ? ", " : "", ch_name[c]);
+    if (bl) {
+        cli_error("%s: EMG column(s) %s are not channels of %s (its channels: %s); %s", file, bad, ref_what, list, hint);
+        return 1;
+    }
+    if (moved) fprintf(stderr, "emgss: note: %s: EMG columns taken by name in %s order (%s)\n", file, ref_order, list);
+    return 0;
+}
+
 int cli_match_channels(const char *file, const char *model, char *const *ch_name, unsigned n_ch,
                        const emgss_model_names *mn, unsigned *perm)
 {
@@ -840,34 +907,40 @@ int cli_match_channels(const char *file, const char *model, char *const *ch_name
         cli_error("%s has %u EMG channels, the model %s %u", file, n_ch, model, n_model);
         return 1;
     }
-    int autos = 1, moved = 0;
-    for (unsigned i = 0; i < n_ch; i++) autos = autos && is_auto_name(ch_name[i], i);
-    char list[1024] = "", bad[1024] = "";
-    size_t ll = 0, bl = 0;
-    for (unsigned i = 0; i < n_model && ll < sizeof list; i++)
-        ll += (size_t)snprintf(list + ll, sizeof list - ll, "%s%s", i ? ", " : "", mn->ch[i]);
-    if (autos) {
-        fprintf(stderr, "emgss: note: %s names no EMG columns: taken in the model's order (%s)\n", file, list);
-        return 0;
+    const char *ref[EMGSS_EST_MAX_CH];
+    char what[EMGSS_IO_PATH_MAX + 16];
+    for (unsigned i = 0; i < n_ch; i++) ref[i] = mn->ch[i];
+    snprintf(what, sizeof what, "the model %s", model);
+    return match_names(file, what, "the model's", "choose the columns with --emg", ref, ch_name, n_ch, perm);
+}
+
+int cli_match_pooled(cli_trial *t, const size_t *idx, size_t n)
+{
+    if (n < 2) return 0;
+    cli_trial *t0 = &t[idx ? idx[0] : 0];
+    const unsigned nc = t0->n_ch;
+    int autos = 1;
+    for (unsigned c = 0; c < nc; c++) autos = autos && is_auto_name(t0->ch_name[c], c);
+    if (autos) return 0;
+    char what[EMGSS_IO_PATH_MAX + 32], order[EMGSS_IO_PATH_MAX + 8];
+    snprintf(what, sizeof what, "%s, the first trial", t0->path);
+    snprintf(order, sizeof order, "%s's", cli_base_name(t0->path));
+    for (size_t k = 1; k < n; k++) {
+        cli_trial *ti = &t[idx ? idx[k] : k];
+        unsigned perm[EMGSS_EST_MAX_CH], moved = 0;
+        for (unsigned c = 0; c < nc; c++) perm[c] = c;
+        if (ti->n_ch != nc) { /* cli_load_trials refuses this: kept for a caller that did not load them */
+            cli_error("%s has %u EMG channels but %s has %u", ti->path, ti->n_ch, t0->path, nc);
+            return 1;
+        }
+        if (match_names(ti->path, what, order,
+                        "pooled trials must name the same channels (--emg-names NAMES names them, the same for "
+                        "every trial)",
+                        (const char *const *)t0->ch_name, ti->ch_name, nc, perm))
+            return 1;
+        for (unsigned c = 0; c < nc; c++) moved |= perm[c] != c;
+        if (moved && cli_trial_permute(ti, perm)) return 1;
     }
-    unsigned char used[EMGSS_EST_MAX_CH] = {0};
-    for (unsigned i = 0; i < n_model; i++) {
-        unsigned k = n_ch;
-        for (unsigned c = 0; c < n_ch; c++) if (!used[c] && !strcasecmp(ch_name[c], mn->ch[i])) { k = c; break; }
-        for (unsigned c = 0; c < n_ch && k == n_ch; c++) if (!used[c] && cli_same_channel_n(ch_name[c], mn->ch[i], strlen(mn->ch[i]))) k = c;
-        if (k == n_ch) continue;
-        used[k] = 1;
-        perm[i] = k;
-        moved = moved || k != i;
-    }
-    for (unsigned c = 0; c < n_ch && bl < sizeof bad; c++)
-        if (!used[c]) bl += (size_t)snprintf(bad + bl, sizeof bad - bl, "%s%s", bl ? ", " : "", ch_name[c]);
-    if (bl) {
-        cli_error("%s: EMG column(s) %s are not channels of the model %s (its channels: %s); choose the columns "
-                  "with --emg", file, bad, model, list);
-        return 1;
-    }
-    if (moved) fprintf(stderr, "emgss: note: %s: EMG columns taken by name in the model's order (%s)\n", file, list);
     return 0;
 }
 
@@ -909,14 +982,23 @@ void cli_progress_start(cli_progress_t *p)
     p->shown = 0;
 }
 
-void cli_progress(cli_progress_t *p, const char *what, size_t frames, double data_s)
+void cli_progress_text(cli_progress_t *p, const char *text)
 {
     if (!p->tty) return;
     double t = now_s();
     if (t - p->t0 < 2.0 || t - p->last < 0.5) return;
     p->last = t;
     p->shown = 1;
-    fprintf(stderr, "\remgss %s: %zu frames, %.1f s of data, %.1f s elapsed ", what, frames, data_s, t - p->t0);
+    /* ESC [ K clears the rest of the line: a shorter text leaves nothing of a longer one */
+    fprintf(stderr, "\remgss %s, %.1f s elapsed \033[K", text, t - p->t0);
+}
+
+void cli_progress(cli_progress_t *p, const char *what, size_t frames, double data_s)
+{
+    char text[256];
+    if (!p->tty) return;
+    snprintf(text, sizeof text, "%s: %zu frames, %.1f s of data", what, frames, data_s);
+    cli_progress_text(p, text);
 }
 
 void cli_progress_end(cli_progress_t *p)
