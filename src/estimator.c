@@ -674,6 +674,10 @@ EMGSS_COLD emgss_status emgss_est_set_load(emgss_est *est, double load_kg)
     memcpy(est->inv_scale, inv, sizeof inv);
     memcpy(est->act_gain, gain, sizeof gain);
     memcpy(est->joints_at_load, joints, est->cfg->n_joints * sizeof *joints);
+    /* before the first frame the model's previous input is still the rest activation, at the
+     * new gain (as emgss_est_reset would set it): set_load right after init = init at the load */
+    if (est->frame == 0)
+        for (unsigned ch = 0; ch < est->cfg->n_ch; ch++) est->a_prev[ch] = est->cfg->act_rest[ch] * gain[ch];
     return EMGSS_OK;
 }
 

@@ -478,10 +478,16 @@ static void test_load_terms(void)
         XT_EQ_INT(emgss_est_set_load(&est, 3.0), EMGSS_OK);
         if (with.act_gain_per_kg[0] < 0)
             XT_EQ_INT(emgss_est_set_load(&est, -1.5 / (double)with.act_gain_per_kg[0]), EMGSS_EINVAL);
-        emgss_est_reset(&est);
+        /* straight after init, before any frame: no reset needed (the rest input at the new gain) */
         size_t got = emgss_est_process(&est, te[1].emg, te[1].lay.n_samples, ob, nf);
         XT_EQ_INT(got, ga);
         int bit = 1;
+        for (size_t k = 0; k < got && bit; k++) bit = memcmp(oa[k].angle_rad, ob[k].angle_rad, sizeof oa[k].angle_rad) == 0;
+        XT_CHECK_MSG(bit, "set_load right after init differs from init at the load");
+        emgss_est_reset(&est);
+        got = emgss_est_process(&est, te[1].emg, te[1].lay.n_samples, ob, nf);
+        XT_EQ_INT(got, ga);
+        bit = 1;
         for (size_t k = 0; k < got && bit; k++) bit = memcmp(oa[k].angle_rad, ob[k].angle_rad, sizeof oa[k].angle_rad) == 0;
         XT_CHECK(bit);
         free(buf);
