@@ -119,6 +119,38 @@ cmp -s p_or.model p_nm.model || fail "--emg-names: another model"
 expect 1 "--emg-names names 3 channel\(s\) but there are 4 EMG columns" \
   "$emgss" calibrate "$sess" --emg-names RF,VM,BF -o p_3.model
 
+# the joints likewise: a two-joint trial with its angle columns in another order is taken by
+# joint name (the same model), a trial of another joint is an error naming it
+b0=$src/data/sessions/both_load0_s1.csv b3=$src/data/sessions/both_load3_s1.csv
+mkdir -p js
+awk -F, -v OFS=, '/^#/ { print; next } { t = $10; $10 = $11; $11 = t; t = $12; $12 = $13; $13 = t; print }' "$b3" \
+  > js/both_load3_s1.csv
+"$emgss" calibrate "$b0" "$b3" -o j_or.model 2> err.txt || fail "calibrate two two-joint trials"
+"$emgss" calibrate "$b0" js/both_load3_s1.csv -o j_sw.model 2> err.txt \
+  || fail "calibrate, swapped angle columns: $(head -2 err.txt)"
+grep -q "note: js/both_load3_s1.csv: angle columns taken by joint name in both_load0_s1.csv's order" err.txt \
+  || fail "calibrate: no note on the joint remap: $(cat err.txt)"
+cmp -s j_or.model j_sw.model || fail "pooled trials with swapped angle columns not remapped by joint name"
+"$emgss" simulate --joint knee --fs 1000 --seed 7 --duration 6 -o kn.csv || exit 1
+"$emgss" simulate --joint ankle --fs 1000 --seed 7 --duration 6 -o an.csv || exit 1
+expect 1 "an.csv: joint 'ankle' \(angle column 'ankle_angle_deg'\) is not a joint of kn.csv, the first trial" \
+  "$emgss" calibrate kn.csv an.csv --emg-names A,B,C,D -o ka.model
+[ -e ka.model ] && fail "calibrate of a knee and an ankle trial wrote a model"
+# estimate against the model's stored joint names: the same output as the file in order
+# (streamed, and loaded through a manifest), or refused (was: the knee estimate written and
+# scored as the ankle's, 54 deg, exit 0)
+"$emgss" estimate --model j_or.model "$b3" -o je_or.csv 2> err.txt || fail "estimate, two joints: $(head -2 err.txt)"
+"$emgss" estimate --model j_or.model js/both_load3_s1.csv -o je_sw.csv 2> err.txt || fail "estimate, swapped angles"
+grep -q "note: js/both_load3_s1.csv: angle columns taken by joint name in the model's order" err.txt \
+  || fail "estimate: no note on the joint remap: $(cat err.txt)"
+cmp -s je_or.csv je_sw.csv || fail "estimate: swapped angle columns not remapped by joint name"
+printf 'emg_file,angle_file,load_kg\njs/both_load3_s1.csv,,3\n' > js.manifest.csv
+"$emgss" estimate --model j_or.model js.manifest.csv -o je_man.csv 2> err.txt || fail "estimate, swapped angles (manifest)"
+cmp -s je_or.csv je_man.csv || fail "estimate: swapped angle columns not remapped by joint name (manifest)"
+expect 1 "an.csv: joint 'ankle' \(angle column 'ankle_angle_deg'\) is not a joint of the model .*knee.model \(its joints: knee\)" \
+  "$emgss" estimate --model "$knee" an.csv --emg-names RF_mV,VM_mV,BF_mV,ST_mV -o je_an.csv
+[ -e je_an.csv ] && fail "estimate of an ankle trial with a knee model wrote its output"
+
 # a model without the key (an older file) still reads, and runs the trial's order
 sed -e '1s/emgss-model 7/emgss-model 6/' -e '/^channel_names/d' -e '/^joint_names/d' k.model > old.model
 "$emgss" estimate --model old.model "$sess" -o e_old.csv 2> err.txt || fail "an old model file: $(head -2 err.txt)"

@@ -45,6 +45,27 @@ static void segment_make(segment *g, const emgss_sim_cfg *sc, size_t first, size
     g->t = (emgss_calib_trial){g->emg_r, g->ns, g->ang, 0.0, g->use};
 }
 
+/* 1 when the estimator accepts the calibrated cfg c. */
+static int inits(const emgss_est_cfg *c)
+{
+    size_t bl = emgss_est_buf_len(c);
+    emgss_real *buf = malloc(bl * sizeof *buf);
+    emgss_est *est = malloc(sizeof *est);
+    XT_REQUIRE(buf && est);
+    const int ok = emgss_est_init(est, c, buf, bl) == EMGSS_OK;
+    free(buf);
+    free(est);
+    return ok;
+}
+
+/* Calibrate the segment's trial with the EMGSS defaults. */
+static emgss_status segment_calibrate(const segment *g, emgss_est_cfg *out, emgss_calib_report *rep)
+{
+    emgss_calib_opts o;
+    emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
+    return emgss_calib_run(&g->base, &o, &g->t, 1, out, rep);
+}
+
 static void segment_free(segment *g)
 {
     free(g->emg); free(g->ang); free(g->emg_r); free(g->use);
@@ -71,10 +92,8 @@ static void test_walk_segment(void)
     segment_make(&g, &sc, 170, 400);
     const size_t ns = g.ns, nf = g.nf;
     emgss_est_cfg out;
-    emgss_calib_opts o;
-    emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
     emgss_calib_report rep;
-    emgss_status st = emgss_calib_run(&g.base, &o, &g.t, 1, &out, &rep);
+    emgss_status st = segment_calibrate(&g, &out, &rep);
     XT_CHECK_MSG(st == EMGSS_OK, "status %d: %s", (int)st, rep.why ? rep.why : "-");
     XT_CHECK(rep.why == NULL && rep.why_index == -1);
     /* the read-outs are kept (all 16 lags): only the empty CV quarter is left out, and said */
@@ -99,7 +118,7 @@ static void test_walk_segment(void)
     /* a trial that calibrates without a fallback reports none */
     memset(g.use, 1, nf);
     XT_REQUIRE(emgss_sim_run(&sc, &g.so) == EMGSS_OK);
-    XT_REQUIRE(emgss_calib_run(&g.base, &o, &g.t, 1, &out, &rep) == EMGSS_OK);
+    XT_REQUIRE(segment_calibrate(&g, &out, &rep) == EMGSS_OK);
     XT_EQ_INT(rep.n_fallback, 0);
     XT_EQ_INT(rep.ridge_lags, 16);
     segment_free(&g);
@@ -134,12 +153,7 @@ static void test_duplicate_channel(void)
         emgss_status st = emgss_calib_run(&base, &o, &t, 1, &out, &rep);
         XT_CHECK_MSG(st == EMGSS_OK, "model %d status %d: %s", model, (int)st, rep.why ? rep.why : "-");
         XT_CHECK(rep.n_fallback >= 1 && strstr(rep.fallback[0], "R not positive definite") != NULL);
-        size_t bl = emgss_est_buf_len(&out);
-        emgss_real *buf = malloc(bl * sizeof *buf);
-        emgss_est *est = malloc(sizeof *est);
-        XT_REQUIRE(buf && est);
-        XT_CHECK(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
-        free(buf); free(est);
+        XT_CHECK(inits(&out));
     }
     free(emg); free(ang); free(emg_r);
 }
@@ -157,17 +171,10 @@ static emgss_status calib_segment(size_t first, size_t len, emgss_calib_report *
     segment g;
     segment_make(&g, &sc, first, len);
     emgss_est_cfg out;
-    emgss_calib_opts o;
-    emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
-    emgss_status st = emgss_calib_run(&g.base, &o, &g.t, 1, &out, rep);
+    emgss_status st = segment_calibrate(&g, &out, rep);
     *n_lags = st == EMGSS_OK ? out.ridge.n_lags : 99u;
     if (st == EMGSS_OK) {
-        size_t bl = emgss_est_buf_len(&out);
-        emgss_real *buf = malloc(bl * sizeof *buf);
-        emgss_est *est = malloc(sizeof *est);
-        XT_REQUIRE(buf && est);
-        XT_CHECK(emgss_est_init(est, &out, buf, bl) == EMGSS_OK);
-        free(buf); free(est);
+        XT_CHECK(inits(&out));
     }
     segment_free(&g);
     return st;

@@ -108,9 +108,25 @@ int cli_same_channel_n(const char *a, const char *b, size_t lb);
  *  them, as cli_match_channels against a model: the same EMG column names in another order are
  *  put in the first trial's order by name (data and names, a note on stderr); a name the first
  *  trial does not have is an error naming both files and the column. Nothing is checked when
- *  the first trial names no columns; a trial without names is taken in order (a note).
+ *  the first trial names no columns; a trial without names is taken in order (a note). The
+ *  joints likewise by name (the angle columns, their names and conventions put in order; a joint
+ *  the first trial does not have is an error).
  *  0, or 1 (printed). */
 int cli_match_pooled(cli_trial *t, const size_t *idx, size_t n);
+/** Joint order by name: a trial's joints joint_name[n] (coord_name[n] its angle columns' names,
+ *  for messages) against reference names ref[n_ref] (n <= n_ref; the model's, or the first
+ *  pooled trial's; ref_what names them in errors, "the model M" or "F, the first trial", and
+ *  ref_order in the note, "the model's" or "F's").
+ *  Fills perm[j] = the trial joint that holds reference joint j (j < n). The same names in
+ *  another order: a note. 0, or prints the error (a name that is no reference joint; with
+ *  n < n_ref a joint that is not in its place) and returns 1. */
+int cli_match_joints(const char *file, const char *ref_what, const char *ref_order, const char *const *ref,
+                     unsigned n_ref, char *const *joint_name, char *const *coord_name, unsigned n, unsigned *perm);
+/** Reorder a loaded trial's joints (angles, names, sign and offset): new joint j = old perm[j].
+ *  Returns 0. */
+int cli_trial_permute_joints(cli_trial *t, const unsigned *perm);
+/** Reorder a stream's angle columns as cli_trial_permute_joints. */
+void cli_stream_permute_joints(cli_stream *s, const unsigned *perm);
 /** Reorder a loaded trial's EMG channels (data and names): new channel i = old perm[i]. 0 or 1
  *  (out of memory, printed). */
 int cli_trial_permute(cli_trial *t, const unsigned *perm);

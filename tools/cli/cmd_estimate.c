@@ -155,6 +155,21 @@ static int run_init(est_run *r)
     return 0;
 }
 
+/* The trial's measured joints jn[n] (angle columns cn[n]) against the model's stored joint
+ * names, by name (cli_match_joints): perm as it fills it (identity when the model stores none
+ * or the trial has more angle columns than the model joints). 0 or 1 (printed). */
+static int joints_of_model(const est_run *r, char *const *jn, char *const *cn, unsigned n, unsigned *perm)
+{
+    const char *ref[CLI_MAX_JOINTS];
+    const unsigned nj = r->mnames->n_joints;
+    char what[EMGSS_IO_PATH_MAX + 16];
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) perm[j] = j;
+    if (nj == 0 || nj != r->cfg->n_joints || n == 0 || n > nj) return 0;
+    for (unsigned j = 0; j < nj; j++) ref[j] = r->mnames->joint[j];
+    snprintf(what, sizeof what, "the model %s", r->a->model);
+    return cli_match_joints(r->a->file, what, "the model's", ref, nj, jn, cn, n, perm);
+}
+
 /* Rows stream from the file in blocks of 1 s: memory does not grow with the file (only --plot
  * and the scores of a trial with a measured angle keep three values per frame and joint). --angles and manifests load the trial first. The rate is --fs,
  * else the time column, else the header, else (the file states none) the model's; any other
@@ -172,6 +187,8 @@ static int open_input(est_run *r)
         if (cli_match_channels(r->a->file, r->a->model, r->st.ch_name, cfg->n_ch, r->mnames, perm))
             return 1;
         cli_stream_permute(&r->st, perm);
+        if (joints_of_model(r, r->st.joint_name, r->st.coord_name, (unsigned)r->st.n_ang, perm)) return 1;
+        cli_stream_permute_joints(&r->st, perm);
         r->n_ang = r->st.n_ang;
         r->jnames = (const char *const *)r->st.joint_name;
         r->cnames = (const char *const *)r->st.coord_name;
@@ -187,7 +204,10 @@ static int open_input(est_run *r)
     if (cli_match_channels(r->a->file, r->a->model, r->t[0].ch_name, cfg->n_ch, r->mnames, perm) ||
         cli_trial_permute(&r->t[0], perm))
         return 1;
-    r->n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
+    const unsigned n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
+    if (joints_of_model(r, r->t[0].joint_name, r->t[0].coord_name, n_ang, perm)) return 1;
+    if (n_ang) cli_trial_permute_joints(&r->t[0], perm);
+    r->n_ang = n_ang;
     r->jnames = (const char *const *)r->t[0].joint_name;
     r->cnames = (const char *const *)r->t[0].coord_name;
     return cli_check_rate(r->a->file, r->t[0].fs_hz, r->t[0].fs_from, r->a->model, to.model_fs_hz);

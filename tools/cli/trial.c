@@ -914,11 +914,92 @@ int cli_match_channels(const char *file, const char *model, char *const *ch_name
     return match_names(file, what, "the model's", "choose the columns with --emg", ref, ch_name, n_ch, perm);
 }
 
+int cli_match_joints(const char *file, const char *ref_what, const char *ref_order, const char *const *ref,
+                     unsigned n_ref, char *const *joint_name, char *const *coord_name, unsigned n, unsigned *perm)
+{
+    unsigned char used[CLI_MAX_JOINTS] = {0};
+    int moved = 0;
+    for (unsigned k = 0; k < n; k++) perm[k] = k;
+    for (unsigned k = 0; k < n; k++) {
+        const char *nm = joint_name[k] ? joint_name[k] : "";
+        unsigned j = n_ref;
+        for (unsigned c = 0; c < n_ref && j == n_ref; c++) if (!used[c] && !strcasecmp(ref[c], nm)) j = c;
+        if (j == n_ref || (n < n_ref && j != k)) {
+            char list[512] = "";
+            for (unsigned c = 0, len = 0; c < n_ref && len < sizeof list; c++)
+                len += (unsigned)snprintf(list + len, sizeof list - len, "%s%s", c ? ", " : "", ref[c]);
+            if (j == n_ref)
+                cli_error("%s: joint '%s' (angle column '%s') is not a joint of %s (its joints: %s); --joint NAMES "
+                          "names the angle columns", file, nm, coord_name[k] ? coord_name[k] : "?", ref_what, list);
+            else
+                cli_error("%s: joint '%s' (angle column '%s') is joint %u of %s (its joints: %s): with fewer angle "
+                          "columns than joints they must be its first; choose them with --angle", file, nm,
+                          coord_name[k] ? coord_name[k] : "?", j + 1, ref_what, list);
+            return 1;
+        }
+        used[j] = 1;
+        perm[j] = k;
+        moved |= j != k;
+    }
+    if (moved) fprintf(stderr, "emgss: note: %s: angle columns taken by joint name in %s order\n", file, ref_order);
+    return 0;
+}
+
+int cli_trial_permute_joints(cli_trial *t, const unsigned *perm)
+{
+    const unsigned nj = t->n_joints;
+    cli_trial old = *t;
+    for (unsigned j = 0; j < nj; j++) {
+        t->joint_name[j] = old.joint_name[perm[j]];
+        t->coord_name[j] = old.coord_name[perm[j]];
+        t->angle_sign[j] = old.angle_sign[perm[j]];
+        t->angle_off_deg[j] = old.angle_off_deg[perm[j]];
+    }
+    double row[CLI_MAX_JOINTS];
+    for (size_t s = 0; t->angle_rad && s < t->n_samples; s++) {
+        for (unsigned j = 0; j < nj; j++) row[j] = t->angle_rad[s * nj + perm[j]];
+        memcpy(t->angle_rad + s * nj, row, nj * sizeof *row);
+    }
+    return 0;
+}
+
+void cli_stream_permute_joints(cli_stream *s, const unsigned *perm)
+{
+    const cli_stream old = *s;
+    for (size_t j = 0; j < s->n_ang; j++) {
+        s->ang_idx[j] = old.ang_idx[perm[j]];
+        s->joint_name[j] = old.joint_name[perm[j]];
+        s->coord_name[j] = old.coord_name[perm[j]];
+        s->angle_sign[j] = old.angle_sign[perm[j]];
+        s->angle_off_deg[j] = old.angle_off_deg[perm[j]];
+    }
+}
+
+/* A pooled trial's joints against the first trial's, by name (cli_match_joints). 0 or 1. */
+static int match_pooled_joints(const cli_trial *t0, cli_trial *ti)
+{
+    const unsigned nj = t0->n_joints;
+    unsigned perm[CLI_MAX_JOINTS];
+    const char *ref[CLI_MAX_JOINTS];
+    char what[EMGSS_IO_PATH_MAX + 32], order[EMGSS_IO_PATH_MAX + 8];
+    if (ti->n_joints != nj) {
+        cli_error("%s has %u joints but %s has %u", ti->path, ti->n_joints, t0->path, nj);
+        return 1;
+    }
+    for (unsigned j = 0; j < nj; j++) ref[j] = t0->joint_name[j] ? t0->joint_name[j] : "";
+    snprintf(what, sizeof what, "%s, the first trial", t0->path);
+    snprintf(order, sizeof order, "%s's", cli_base_name(t0->path));
+    if (cli_match_joints(ti->path, what, order, ref, nj, ti->joint_name, ti->coord_name, nj, perm)) return 1;
+    return cli_trial_permute_joints(ti, perm);
+}
+
 int cli_match_pooled(cli_trial *t, const size_t *idx, size_t n)
 {
     if (n < 2) return 0;
     cli_trial *t0 = &t[idx ? idx[0] : 0];
     const unsigned nc = t0->n_ch;
+    for (size_t k = 1; k < n; k++)
+        if (match_pooled_joints(t0, &t[idx ? idx[k] : k])) return 1;
     int autos = 1;
     for (unsigned c = 0; c < nc; c++) autos = autos && is_auto_name(t0->ch_name[c], c);
     if (autos) return 0;
