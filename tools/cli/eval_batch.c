@@ -176,15 +176,12 @@ static void on_step(void *user, size_t done, size_t n_steps, unsigned fold, emgs
     cli_progress_text(&b->prog, text);
 }
 
-/* Build the units' trials and configurations. 0 or 1 (printed). */
-static int batch_setup(const eval_args *a, cli_trial *t, size_t n, cli_eval_by by, batch_run *b)
+/* Build the units' trials and configurations (after units_of and the pooled trials' match). 0 or
+ * 1 (printed). */
+static int batch_setup(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by by, batch_run *b)
 {
-    if (units_of(t, n, by, &b->u)) return 1;
     const size_t nu = b->u.n_units; /* >= 1: n >= 1 */
     if (nu == 0) return 1;
-    /* a subject's trials are pooled: their channels by name, in the originals (b->t copies them) */
-    for (size_t u = 0; u < nu; u++)
-        if (cli_match_pooled(t, b->u.order + b->u.first[u], b->u.first[u + 1] - b->u.first[u])) return 1;
     b->n = n;
     b->kind = by == CLI_BY_SUBJECT ? "subject" : "trial";
     b->t = malloc((n ? n : 1) * sizeof *b->t);
@@ -431,6 +428,10 @@ int cli_eval_batch(const eval_args *a, cli_trial *t, size_t n, cli_eval_by by)
             fprintf(stderr, "emgss: note: evaluate: --by subject: no trial has a subject (a manifest column "
                     "`subject`): each trial is its own subject\n");
     }
+    if (units_of(t, n, by, &b.u)) goto done;
+    /* a subject's trials are pooled: their channels by name, in t (batch_setup copies them) */
+    for (size_t u = 0; u < b.u.n_units; u++)
+        if (cli_match_pooled(t, b.u.order + b.u.first[u], b.u.first[u + 1] - b.u.first[u])) goto done;
     if (batch_setup(a, t, n, by, &b)) goto done;
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
