@@ -93,6 +93,7 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
                         x->rec[(x->rec_n * nj + j) * 2 + 1] = (double)ok->angle_var[j];
                     }
                 }
+                if (rec && x->rec_blk) x->rec_blk[x->rec_n] = (unsigned)(4 * t + f);
                 x->rec_n += (size_t)rec;
             }
         }

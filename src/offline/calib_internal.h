@@ -206,6 +206,7 @@ typedef struct emgss__calib_cv {
     const unsigned *jcol;   /* [nj] per joint the column of the fold read-outs (NULL: col) */
     double *rec;            /* non-NULL: (e^2, angle_var) per joint of every scored frame,
                                [rec_n][nj][2] (calib_var.c), at most rec_cap frames */
+    unsigned *rec_blk;      /* with rec: [rec_n] the frame's CV block, trial t quarter f: 4 t + f */
     size_t rec_n, rec_cap;
 } emgss__calib_cv;
 
@@ -223,9 +224,13 @@ emgss_status emgss__calib_select_lead(emgss__calib_cv *x, emgss_est_cfg *out, em
 /* The (a, b) of v = a P + b minimising the mean Gaussian NLL of the n pairs (e^2, P) at
  * rec[i stride], rec[i stride + 1]. */
 void emgss__calib_var_model(const double *rec, size_t n, size_t stride, double *a_out, double *b_out);
-/* The c^2 by which (a, b) must be scaled for 95.45 % of the n pairs' errors to lie inside
- * +-2 sqrt(a P + b) (1 when undefined); tmp [n] scratch. */
-double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, double a, double b, double *tmp);
+/* The c^2 by which (a, b) must be scaled for 95.45 % of the errors of a new CV block to lie
+ * inside +-2 sqrt(a P + b) (1 when undefined): the n pairs' errors, frame i of block blk[i]
+ * (NULL: one block), each block's level spread as the predictive of a block not among them
+ * (calib_var.c); tmp [2 * EMGSS__CALIB_VAR_NODES * n] scratch. */
+#define EMGSS__CALIB_VAR_NODES 5u
+double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, const unsigned *blk, double a, double b,
+                              double *tmp);
 /* Step 9: out's var_scale and var_floor_rad2 from one more blocked-CV run of out, joint j with
  * the fold read-outs of column jcol[j]. @return EMGSS_OK, EMGSS_ENOMEM or emgss_est_init's. */
 emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,

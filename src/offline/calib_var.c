@@ -15,8 +15,11 @@
  * mean squared error (0 included), a by golden-section search on ln a for each, the floor then
  * refined. The errors have heavier tails than a Gaussian (a read-out that is off stays off for
  * a while), so the NLL fit alone leaves too few frames inside +-2 sd; both terms are then
- * scaled by c^2, c = the 95.45 % quantile of |e| / sqrt(a P + b) over the same frames over 2,
- * so the CV frames' share inside +-2 sd is that of a Gaussian. */
+ * scaled by c^2, c = the 95.45 % quantile of |e| / sqrt(a P + b) over 2, so that 95.45 % of a
+ * new block's errors lie inside +-2 sd: the errors come in episodes, each CV block (a trial's
+ * quarter) at its own level, and a test block's level is one more draw, so the quantile is
+ * that of the CV frames with their log level spread by the variance the pooled frames lack
+ * (level_sd: 2 tau^2 / K over K blocks, a normal spread, 5 Gauss-Hermite nodes). */
 
 #define VAR_MIN_FRAMES 50u   /* fewer scored CV frames of a joint: its UKF variance is kept */
 #define VAR_NB 25u           /* floor grid: 0 and mean(e^2) 10^(-3 + 3.5 i / (VAR_NB - 2)) */
@@ -24,6 +27,7 @@
 #define VAR_LNA_LO (-9.0)    /* ln a searched in [VAR_LNA_LO, VAR_LNA_HI] */
 #define VAR_LNA_HI 12.0
 #define VAR_COVER2 0.9545 /* the Gaussian share inside +-2 sd */
+#define VAR_BLK_MIN 10u    /* fewer scored frames in a CV block: its level is not counted */
 
 /* Mean of ln v + e^2 / v over the n (e^2, P) pairs rec[2 i], rec[2 i + 1] (stride 2 nj). */
 static double mean_nll(const double *rec, size_t n, size_t stride, double a, double b)
@@ -85,19 +89,66 @@ void emgss__calib_var_model(const double *rec, size_t n, size_t stride, double *
     }
 }
 
-static int cmp_double(const void *a, const void *b)
+/* Pairs (value, weight) by value. */
+static int cmp_pair(const void *a, const void *b)
 {
     const double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
 }
 
-double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, double a, double b, double *tmp)
+/* The spread sd of a new block's log level about the pooled frames': the levels u_k (log mean
+ * of z = e^2 / v over each run of frames of one block with at least VAR_BLK_MIN) vary with
+ * variance tau^2 (unbiased over the K blocks); a new block's u - mean(u) has variance
+ * tau^2 (1 + 1/K), the pooled frames' blocks (K - 1)/K tau^2 about their mean: 2 tau^2 / K is
+ * missing. 0 with fewer than 2 blocks. z in tmp[0..n). */
+static double level_sd(const double *z, size_t n, const unsigned *blk)
 {
+    double su = 0, su2 = 0;
+    unsigned k = 0;
+    for (size_t i = 0; blk && i < n;) {
+        size_t e = i;
+        double s = 0;
+        while (e < n && blk[e] == blk[i]) s += z[e++];
+        if (e - i >= VAR_BLK_MIN && s > 0) {
+            const double u = log(s / (double)(e - i));
+            su += u; su2 += u * u; k++;
+        }
+        i = e;
+    }
+    if (k < 2) return 0.0;
+    const double tau2 = fmax(0.0, (su2 - su * su / k) / (k - 1));
+    return sqrt(2.0 * tau2 / k);
+}
+
+double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, const unsigned *blk, double a, double b,
+                              double *tmp)
+{
+    /* Gauss-Hermite nodes and weights of int f(x) exp(-x^2) dx: the level's normal spread */
+    static const double gx[EMGSS__CALIB_VAR_NODES] = {-2.0201828704560856, -0.9585724646138185, 0.0,
+                                                      0.9585724646138185, 2.0201828704560856};
+    static const double gw[EMGSS__CALIB_VAR_NODES] = {0.019953242059045913, 0.3936193231522412, 0.9453087204829419,
+                                                      0.3936193231522412, 0.019953242059045913};
+    if (n == 0) return 1.0;
     for (size_t i = 0; i < n; i++) tmp[i] = rec[i * stride] / (a * rec[i * stride + 1] + b);
-    qsort(tmp, n, sizeof *tmp, cmp_double);
-    size_t k = (size_t)ceil(VAR_COVER2 * (double)n);
-    if (k > 0) k--;
-    const double c2 = tmp[k < n ? k : n - 1] / 4.0;
+    const double sd = level_sd(tmp, n, blk);
+    /* in place from the end: tmp[i] is read before pairs (2 NODES i ...) overwrite it */
+    double wsum = 0;
+    for (unsigned g = 0; g < EMGSS__CALIB_VAR_NODES; g++) wsum += gw[g];
+    for (size_t i = n; i-- > 0;) {
+        const double z = tmp[i];
+        for (unsigned g = 0; g < EMGSS__CALIB_VAR_NODES; g++) {
+            tmp[2 * (EMGSS__CALIB_VAR_NODES * i + g)] = z * exp(1.4142135623730951 * gx[g] * sd);
+            tmp[2 * (EMGSS__CALIB_VAR_NODES * i + g) + 1] = gw[g] / wsum;
+        }
+    }
+    const size_t m = EMGSS__CALIB_VAR_NODES * n;
+    qsort(tmp, m, 2 * sizeof *tmp, cmp_pair);
+    double acc = 0, q = tmp[2 * (m - 1)];
+    for (size_t i = 0; i < m; i++) {
+        acc += tmp[2 * i + 1];
+        if (acc >= VAR_COVER2 * (double)n - 1e-9 * (double)n) { q = tmp[2 * i]; break; }
+    }
+    const double c2 = q / 4.0;
     return c2 > 0 && isfinite(c2) ? c2 : 1.0;
 }
 
@@ -108,18 +159,21 @@ emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss_
     size_t cap = 0;
     for (size_t t = 0; t < x->n_trials; t++) cap += x->td[t].nf;
     double *rec = emgss__calib_malloc((cap ? cap : 1) * nj * 2, sizeof *rec);
-    double *tmp = emgss__calib_malloc(cap ? cap : 1, sizeof *tmp);
-    if (!rec || !tmp) { free(rec); free(tmp); return EMGSS_ENOMEM; }
+    double *tmp = emgss__calib_malloc((cap ? cap : 1) * 2 * EMGSS__CALIB_VAR_NODES, sizeof *tmp);
+    unsigned *blk = emgss__calib_malloc(cap ? cap : 1, sizeof *blk);
+    if (!rec || !tmp || !blk) { free(rec); free(tmp); free(blk); return EMGSS_ENOMEM; }
     double err[EMGSS__CALIB_NJ] = {0};
     *x->c = *out;
     for (unsigned j = 0; j < nj; j++) { x->c->var_scale[j] = 0; x->c->var_floor_rad2[j] = 0; }
     x->c->unsure_sd_rad = 0;
     x->rec = rec;
+    x->rec_blk = blk;
     x->rec_cap = cap;
     x->rec_n = 0;
     x->jcol = jcol;
     emgss_status st = emgss__calib_cv_run(x, rf->fold_a, rf->fold_v, 0, err);
     x->rec = NULL;
+    x->rec_blk = NULL;
     x->jcol = NULL;
     if (st == EMGSS_OK) {
         for (unsigned j = 0; j < nj; j++) {
@@ -129,12 +183,13 @@ emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss_
             }
             double a, b;
             emgss__calib_var_model(rec + 2 * j, x->rec_n, 2u * nj, &a, &b);
-            const double c2 = emgss__calib_var_cover(rec + 2 * j, x->rec_n, 2u * nj, a, b, tmp);
+            const double c2 = emgss__calib_var_cover(rec + 2 * j, x->rec_n, 2u * nj, blk, a, b, tmp);
             out->var_scale[j] = (emgss_real)(c2 * a);
             out->var_floor_rad2[j] = (emgss_real)(c2 * b);
         }
     }
     free(rec);
     free(tmp);
+    free(blk);
     return st;
 }

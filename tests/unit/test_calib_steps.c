@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /* test_calib_steps.c: the steps of emgss_calib_run (calib_internal.h) on constructed data with known answers. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -273,8 +274,50 @@ static void test_var_model(void)
     free(rec);
 }
 
+/* The 2-sd scale for a new CV block (calib_var.c emgss__calib_var_cover): errors whose level
+ * varies from block to block (log variance N(0, 1) per block, 4 blocks of 200 frames, a = 1,
+ * b = 0, P = 1) give a c^2 with which, over many draws, a fifth block's errors lie inside
+ * +-2 sd nearer 95.45 % than with the pooled quantile. Without the blocks (blk NULL: the pooled quantile, as before issue 16 point
+ * 3) the fifth block holds fewer: the pooled frames understate the spread of a new block's level. */
+static void test_var_cover_blocks(void)
+{
+    enum { K = 4, NB = 200, REPS = 400 };
+    double *rec = malloc((K + 1) * NB * 2 * sizeof *rec);
+    double *tmp = malloc(K * NB * 2 * EMGSS__CALIB_VAR_NODES * sizeof *tmp);
+    unsigned blk[K * NB];
+    XT_REQUIRE(rec && tmp);
+    for (unsigned i = 0; i < K * NB; i++) blk[i] = i / NB;
+    xt_rng r = {4242};
+    double cov[2] = {0, 0};
+    for (unsigned it = 0; it < REPS; it++) {
+        for (unsigned k = 0; k <= K; k++) {
+            const double sd = exp(0.5 * xt_rng_normal(&r));
+            for (unsigned i = 0; i < NB; i++) {
+                const double e = sd * xt_rng_normal(&r);
+                rec[2 * (k * NB + i)] = e * e;
+                rec[2 * (k * NB + i) + 1] = 1.0;
+            }
+        }
+        for (int w = 0; w < 2; w++) {
+            const double c2 = emgss__calib_var_cover(rec, K * NB, 2, w ? blk : NULL, 1.0, 0.0, tmp);
+            unsigned in = 0;
+            for (unsigned i = 0; i < NB; i++) in += rec[2 * (K * NB + i)] <= 4.0 * c2;
+            cov[w] += (double)in / NB / REPS;
+        }
+    }
+    printf("new block inside +-2 sd: pooled %.4f, with the level spread %.4f\n", cov[0], cov[1]);
+    /* the normal level model with the unbiased tau^2 from 4 levels recovers most, not all,
+     * of the shortfall (0.943 here): at least half of it, and never beyond the Gaussian share */
+    XT_CHECK_MSG(cov[0] < 0.9545 - 0.015, "pooled quantile, new block inside +-2 sd: %.4f (expected short)", cov[0]);
+    XT_CHECK_MSG(cov[1] - cov[0] >= 0.5 * (0.9545 - cov[0]) && cov[1] < 0.9545 + 0.01,
+                 "with the level spread, new block inside +-2 sd: %.4f (pooled %.4f, Gaussian 0.9545)", cov[1], cov[0]);
+    free(rec);
+    free(tmp);
+}
+
 int main(void)
 {
+    test_var_cover_blocks();
     test_var_model();
     test_normalise_many_trials();
     test_cv_refused();
