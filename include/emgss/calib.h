@@ -88,6 +88,11 @@ typedef struct emgss_calib_opts {
                                     run from the first frame after init, their history filled
                                     with it); the blocked-CV runs of the Q, Hill and lead choices
                                     run without it, on histories of real frames */
+    int meas_select;           /**< EMGSS model with q_select: the blocked-CV runs fit eq. 18
+                                    and R without each quarter (like the read-outs), and R's
+                                    eq. 18 block is scaled by the factor of {1, 10, 10^4} with
+                                    the least blocked-CV angle error (default 1; 0 = the eq. 18
+                                    fit on all frames in those runs, no scaling) */
 } emgss_calib_opts;
 
 /** Room for the fallback notes of emgss_calib_report (further notes are dropped). */
@@ -106,6 +111,8 @@ typedef struct emgss_calib_report {
     double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
     double q_scale[EMGSS_EST_MAX_JOINTS]; /**< the Q scale chosen per joint (1 = none) */
     int hill[EMGSS_EST_MAX_JOINTS];       /**< 1: the joint keeps its Hill terms (hill_select) */
+    double meas_scale;         /**< the factor R's eq. 18 block was scaled by (meas_select; 1 =
+                                    as fitted) */
     unsigned ridge_lead[EMGSS_EST_MAX_JOINTS]; /**< frames ahead the joint's read-outs were fitted
                                           to (ridge_lead), 0 = the current angle */
     double act_gain_per_kg[EMGSS_EST_MAX_JOINTS]; /**< load_dyn: the activation gain per kg

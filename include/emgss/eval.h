@@ -104,6 +104,8 @@ typedef struct emgss_eval_opts {
     int irl;                   /**< IRL of the ridge and emgss methods: -1 auto, 0 off, 1 on */
     int baselines;             /**< 1 (default): also the Table IV baselines grnn, bpnn, narx;
                                     0: not run (ran[] 0, no estimate) */
+    int meas_select;           /**< the emgss method's emgss_calib_opts.meas_select (default 0:
+                                    off; 1: R's eq. 18 block scaled by blocked CV) */
 } emgss_eval_opts;
 
 /** The guard and start-skip lengths of a protocol, in frames. */

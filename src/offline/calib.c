@@ -24,6 +24,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->limit_margin = 0.02;
     o->load_dyn = 1;
     o->ridge_pad = 1;
+    o->meas_select = 0;
 }
 
 void emgss_calib_frame_angle(const double *angle_rad, size_t n_samples, unsigned nj, size_t fl,
@@ -126,6 +127,7 @@ static emgss_status fit_all(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__cali
     out->ridge.gate = out->ridge.n_lags ? EMGSS_R(5.0) : EMGSS_R(0.0);
     /* the read-outs' power-on history (docs/calibration.md 2.11) */
     out->ridge.pad = (uint8_t)(out->ridge.n_lags && opt->ridge_pad ? 1 : 0);
+    rep->meas_scale = 1.0;
     for (unsigned j = 0; j < c->nj; j++) { rep->q_scale[j] = 1.0; rep->hill[j] = 1; rep->ridge_lead[j] = 0; }
     if (out->ridge.n_lags && opt->q_select) return emgss__calib_cv_select(c, out, *rf);
     return EMGSS_OK;

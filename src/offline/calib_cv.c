@@ -25,6 +25,16 @@ static void zero_hill(emgss_est_cfg *c, unsigned j)
     c->s5_per_kg[j] = 0;
 }
 
+/* Fold f's eq. 18 coefficients and R's eq. 18 block (times x->meas_scale) into x->c. */
+static void meas_put(emgss__calib_cv *x, unsigned f)
+{
+    emgss_est_cfg *c = x->c;
+    const size_t nz = (size_t)c->n_ch * c->n_feat, m = emgss_est_meas_len(c);
+    for (unsigned ch = 0; ch < c->n_ch; ch++) memcpy(c->channels[ch].c, x->mf->c[f][ch], sizeof c->channels[ch].c);
+    for (size_t i = 0; i < nz; i++)
+        for (size_t j = 0; j < nz; j++) c->R[i * m + j] = (emgss_real)((double)x->mf->R[f][i][j] * x->meas_scale);
+}
+
 void emgss__calib_cv_free(emgss__calib_cv *x)
 {
     free(x->o);
@@ -70,6 +80,7 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
             emgss__calib_ridge_put(fw_a[f][cj * nj + j], c->ridge.w[j], c->ridge.wq[j]);
             if (c->ridge.vel) emgss__calib_ridge_put(fw_v[f][cj * nj + j], c->ridge.wv[j], NULL);
         }
+        if (x->mf) meas_put(x, f);
         for (size_t t = 0; t < x->n_trials; t++) {
             const emgss__calib_td *d = &x->td[t];
             const size_t nf = d->nf, lo = f * nf / 4, hi = (f + 1) * nf / 4;
@@ -88,6 +99,7 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
                 for (unsigned j = 0; j < nj; j++) {
                     double e = (double)ok->angle_rad[j] - d->th[k * nj + j];
                     err[j] += e * e;
+                    if (x->qerr) x->qerr[f] += e * e;
                     if (rec) {
                         x->rec[(x->rec_n * nj + j) * 2] = e * e;
                         x->rec[(x->rec_n * nj + j) * 2 + 1] = (double)ok->angle_var[j];
@@ -140,6 +152,50 @@ emgss_status emgss__calib_select_q(emgss__calib_cv *x, emgss_est_cfg *out, emgss
         for (unsigned a = 0; a < 3; a++)
             out->Q[(3 * j + a) * n + 3 * j + a] = (emgss_real)((double)out->Q[(3 * j + a) * n + 3 * j + a] * s);
     }
+    return EMGSS_OK;
+}
+
+/* The scales of R's eq. 18 block the measurement choice scores: as fitted, 10 times (the
+ * features trusted less than their frame-to-frame scatter says: their residuals are slow), and
+ * 10^4 times (the joint model and read-outs alone). */
+const double emgss__calib_msel_grid[EMGSS__CALIB_MSEL_N] = {1.0, 10.0, 1e4};
+
+unsigned emgss__calib_pick_meas(const double (*qerr)[4], unsigned nc)
+{
+    unsigned bh = 0; /* as fitted on ties */
+    double best = qerr[0][0] + qerr[0][1] + qerr[0][2] + qerr[0][3];
+    for (unsigned h = 1; h < nc; h++) {
+        const double e = qerr[h][0] + qerr[h][1] + qerr[h][2] + qerr[h][3];
+        if (e < best) { best = e; bh = h; }
+    }
+    return bh;
+}
+
+/* How much the estimator trusts the eq. 18 features against the joint model and the
+ * read-outs (opt.meas_select): with the Q scale and Hill choice in out, the blocked-CV runs,
+ * each fold with its own held-out eq. 18 and R (x->mf), with R's eq. 18 block times each
+ * scale of the grid; the least squared angle error summed over the joints and quarters wins
+ * (as fitted on ties). */
+emgss_status emgss__calib_select_meas(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
+                                      double *scale_out)
+{
+    const size_t m = emgss_est_meas_len(out), nz = (size_t)out->n_ch * out->n_feat;
+    double err[EMGSS__CALIB_NJ], qerr[EMGSS__CALIB_MSEL_N][4];
+    memset(qerr, 0, sizeof qerr);
+    for (unsigned h = 0; h < EMGSS__CALIB_MSEL_N; h++) {
+        *x->c = *out;
+        x->meas_scale = emgss__calib_msel_grid[h];
+        x->qerr = qerr[h];
+        memset(err, 0, sizeof err);   /* per joint: not used, the quarters' sums are */
+        emgss_status st = emgss__calib_cv_run(x, rf->fold_a, rf->fold_v, 0, err);
+        x->qerr = NULL;
+        if (st != EMGSS_OK) return st;
+    }
+    const double s = emgss__calib_msel_grid[emgss__calib_pick_meas((const double (*)[4])qerr, EMGSS__CALIB_MSEL_N)];
+    x->meas_scale = s;
+    *scale_out = s;
+    for (size_t i = 0; i < nz; i++)
+        for (size_t j = 0; j < nz; j++) out->R[i * m + j] = (emgss_real)((double)out->R[i * m + j] * s);
     return EMGSS_OK;
 }
 
@@ -198,10 +254,29 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
     emgss_status st = emgss__calib_cv_open(&cx, c, out);
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "cv selection: out of memory (estimator runs)", -1);
     cx.skip = rf->skip;
+    cx.meas_scale = 1.0;
+    emgss__calib_meas_cv *mf = NULL;
+    if (c->opt.meas_select) {
+        mf = emgss__calib_malloc(1, sizeof *mf);
+        const size_t span = (size_t)(out->ridge.n_lags - 1u) * out->ridge.lag_step + 1u;
+        st = mf ? emgss__calib_meas_folds(c, out, span, mf) : EMGSS_ENOMEM;
+        if (st != EMGSS_OK) {
+            free(mf);
+            emgss__calib_cv_free(&cx);
+            return emgss__calib_fail(c, st, "cv selection: out of memory (held-out eq. 18 fits)", -1);
+        }
+    }
     st = emgss__calib_select_q(&cx, out, rf, c->opt.hill_select, rep->q_scale, rep->hill);
-    if (st != EMGSS_OK) {
-        emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a Q-scale candidate cfg", -1);
-    } else if (rf->lead) {
+    emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a Q-scale candidate cfg", -1);
+    if (st == EMGSS_OK && mf) {
+        /* only these runs take the held-out eq. 18 fits; the Q, lead and variance runs keep
+         * the eq. 18 fit on all training frames (out's, its R block scaled by the choice) */
+        cx.mf = mf;
+        st = emgss__calib_select_meas(&cx, out, rf, &rep->meas_scale);
+        cx.mf = NULL;
+        emgss__calib_fail(c, st, "cv selection: emgss_est_init refused an eq. 18 R-scale candidate cfg", -1);
+    }
+    if (st == EMGSS_OK && rf->lead) {
         st = emgss__calib_select_lead(&cx, out, rf, rep->ridge_lead);
         emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a read-out lead candidate cfg", -1);
     }
@@ -214,5 +289,6 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
                                                     : "angle sd: emgss_est_init refused the calibrated cfg", -1);
     }
     emgss__calib_cv_free(&cx);
+    free(mf);
     return st;
 }

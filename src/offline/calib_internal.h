@@ -153,6 +153,18 @@ emgss_status emgss__calib_dynamics(emgss__calib_ctx *c, emgss_est_cfg *out);
 /* Eq. 18 per channel and feature by least squares into out->channels; R (stride
  * emgss_est_meas_len(out): set out->ridge first) the covariance of the residuals. */
 emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out);
+/* Eq. 18 and R's eq. 18 block refitted without each CV quarter and the frames within a
+ * read-out span of it (calib_ridge.c's rule), so that the CV runs (calib_cv.c) score the
+ * measurement model held out like the read-outs. */
+typedef struct emgss__calib_meas_cv {
+    emgss_real c[4][EMGSS__CALIB_NCH][EMGSS_DYN_MAX_FEAT][EMGSS_DYN_CH_NCOEF]; /* channels[].c of fold f */
+    emgss_real R[4][2 * EMGSS__CALIB_NCH][2 * EMGSS__CALIB_NCH];            /* R's eq. 18 block, nz x nz */
+    uint8_t ok[4];   /* 0: too few frames or a singular fit: the full fit stands in */
+} emgss__calib_meas_cv;
+/* The four folds' eq. 18 and R (out: the full fit, its layout). @return EMGSS_OK or
+ * EMGSS_ENOMEM (a fold that cannot be fitted takes the full fit, ok[f] = 0). */
+emgss_status emgss__calib_meas_folds(emgss__calib_ctx *c, const emgss_est_cfg *out, size_t span,
+                                     emgss__calib_meas_cv *mf);
 /* Q (diagonal): the acceleration residual variance (rep->dyn_rmse_rad_s2), the velocity and
  * angle integration residuals of the smoothed angle. */
 void emgss__calib_noise(const emgss__calib_ctx *c, emgss_est_cfg *out);
@@ -190,6 +202,12 @@ extern const double emgss__calib_qsel_grid[2][EMGSS__CALIB_QSEL_N];
  * (ties: scale 1 with the Hill model, then the first). */
 void emgss__calib_pick_q(const double (*err)[EMGSS__CALIB_QSEL_N][EMGSS__CALIB_NJ], unsigned n_h, unsigned nj,
                          unsigned *h_out, unsigned *qi_out);
+#define EMGSS__CALIB_MSEL_N 3
+/* The scales of R's eq. 18 block scored by the measurement choice ({1, 10, 1e4}). */
+extern const double emgss__calib_msel_grid[EMGSS__CALIB_MSEL_N];
+/* The candidate h < nc of qerr[h][f] (the squared angle error of CV quarter f, summed over
+ * the joints) with the least total over the quarters (ties: the first). */
+unsigned emgss__calib_pick_meas(const double (*qerr)[4], unsigned nc);
 /* Per joint the lead candidate of err[h][j] (h < nc) with the least error (ties: lead 0). */
 void emgss__calib_pick_lead(const double (*err)[EMGSS__CALIB_NJ], unsigned nc, unsigned nj, unsigned *h_out);
 
@@ -204,6 +222,9 @@ typedef struct emgss__calib_cv {
     emgss_est_out *o;
     const uint8_t *skip;    /* [4] quarters not scored (readout_fits.skip), NULL: none */
     const unsigned *jcol;   /* [nj] per joint the column of the fold read-outs (NULL: col) */
+    const emgss__calib_meas_cv *mf; /* non-NULL: fold f's eq. 18 and R block replace the cfg's */
+    double meas_scale;      /* with mf: R's eq. 18 block times this (calib_cv.c select_meas) */
+    double *qerr;           /* non-NULL: [4] the squared errors per quarter (all joints) added */
     double *rec;            /* non-NULL: (e^2, angle_var) per joint of every scored frame,
                                [rec_n][nj][2] (calib_var.c), at most rec_cap frames */
     size_t rec_n, rec_cap;
@@ -217,6 +238,8 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
                                  emgss__calib_wrow (*fw_v)[EMGSS__CALIB_NJ], unsigned col, double *err);
 emgss_status emgss__calib_select_q(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
                                    int hill_select, double *scale_out, int *hill_out);
+emgss_status emgss__calib_select_meas(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
+                                      double *scale_out);
 emgss_status emgss__calib_select_lead(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
                                       unsigned *lead_out);
 /* ---- the angle sd (calib_var.c) ---- */

@@ -16,8 +16,21 @@ static size_t meas_row(const emgss_dyn_channel *dc, const emgss__calib_td *t, si
     return two ? 12u : 6u;
 }
 
-/* Eq. 18 of every channel and feature by least squares: cw[ch nfe + f][12] and out->channels. */
-static emgss_status fit_eq18(emgss__calib_ctx *c, emgss_est_cfg *out, emgss_lsq *ma, double (*cw)[12])
+/* 1: frame k of trial t is a training frame of CV fold f: usable and neither in quarter f nor
+ * within span frames of it (the read-outs' blocked-CV rule, calib_ridge.c); f < 0: usable. */
+static int meas_use(const emgss__calib_td *t, size_t k, int f, size_t span)
+{
+    if (!t->use[k]) return 0;
+    if (f < 0) return 1;
+    const size_t lo = (size_t)f * t->nf / 4u, hi = ((size_t)f + 1u) * t->nf / 4u;
+    return !(k + span >= lo && k < hi + span);
+}
+
+/* Eq. 18 of every channel and feature by least squares over the training frames of fold f
+ * (f < 0: all usable frames; then the report's R^2 too, and a failure is named):
+ * cw[ch nfe + f][12] and out->channels. */
+static emgss_status fit_eq18(emgss__calib_ctx *c, emgss_est_cfg *out, emgss_lsq *ma, double (*cw)[12], int fold,
+                             size_t span)
 {
     const unsigned nj = c->nj, nfe = c->nfe;
     const size_t nz = c->nz;
@@ -31,7 +44,7 @@ static emgss_status fit_eq18(emgss__calib_ctx *c, emgss_est_cfg *out, emgss_lsq 
             size_t n = 0;
             for (size_t t = 0; t < c->n_trials; t++)
                 for (size_t k = 0; k < c->td[t].nf; k++) {
-                    if (!c->td[t].use[k]) continue;
+                    if (!meas_use(&c->td[t], k, fold, span)) continue;
                     double row[12];
                     meas_row(dc, &c->td[t], k, nj, row);
                     double y = c->td[t].z[k * nz + ch * nfe + f];
@@ -39,30 +52,32 @@ static emgss_status fit_eq18(emgss__calib_ctx *c, emgss_est_cfg *out, emgss_lsq 
                     sy += y; syy += y * y; n++;
                 }
             double rss = 0;
-            emgss_status st = emgss__lsq_solve(ma, 1e-8, cw[ch * nfe + f], &rss);
+            emgss_status st = n > p ? emgss__lsq_solve(ma, 1e-8, cw[ch * nfe + f], &rss) : EMGSS_ENUMERIC;
+            if (fold >= 0 && st != EMGSS_OK) return st;
             if (st == EMGSS_ENOMEM) return emgss__calib_fail(c, st, "measurement: out of memory (solver)", (long)ch);
             if (st != EMGSS_OK)
                 return emgss__calib_fail(c, EMGSS_ENUMERIC, "measurement: eq. 18 normal equations singular (channel)",
                                          (long)ch);
             for (size_t i = 0; i < 12; i++) dc->c[f][i] = i < p ? (emgss_real)cw[ch * nfe + f][i] : EMGSS_R(0.0);
             double tss = syy - sy * sy / (double)n;
-            c->rep->meas_r2[ch][f] = tss > 0 ? 1.0 - rss / tss : 0.0;
+            if (fold < 0) c->rep->meas_r2[ch][f] = tss > 0 ? 1.0 - rss / tss : 0.0;
         }
     }
     return EMGSS_OK;
 }
 
-/* R's eq. 18 block: the covariance of the eq. 18 residuals (diagonal >= 1e-8), at stride
- * emgss_est_meas_len(out); the rest of R zero. */
-static void residual_cov(const emgss__calib_ctx *c, emgss_est_cfg *out, const double (*cw)[12], double *res_sum,
-                         double *res_cross)
+/* R's eq. 18 block: the covariance of the eq. 18 residuals over the training frames of fold f
+ * (meas_use; diagonal >= 1e-8), at stride emgss_est_meas_len(out); the rest of R zero.
+ * @return 0 if fewer than 2 frames. */
+static int residual_cov(const emgss__calib_ctx *c, emgss_est_cfg *out, const double (*cw)[12], double *res_sum,
+                        double *res_cross, int fold, size_t span)
 {
     const unsigned nj = c->nj, nfe = c->nfe;
     const size_t nz = c->nz, m_meas = nz;
     size_t n = 0;
     for (size_t t = 0; t < c->n_trials; t++)
         for (size_t k = 0; k < c->td[t].nf; k++) {
-            if (!c->td[t].use[k]) continue;
+            if (!meas_use(&c->td[t], k, fold, span)) continue;
             double r[2 * EMGSS__CALIB_NCH] = {0};
             for (unsigned ch = 0; ch < c->n_ch; ch++) {
                 double row[12];
@@ -79,6 +94,7 @@ static void residual_cov(const emgss__calib_ctx *c, emgss_est_cfg *out, const do
             }
             n++;
         }
+    if (n < 2) return 0;
     const size_t m = emgss_est_meas_len(out);
     memset(out->R, 0, sizeof out->R);
     for (size_t i = 0; i < m_meas; i++)
@@ -87,6 +103,7 @@ static void residual_cov(const emgss__calib_ctx *c, emgss_est_cfg *out, const do
             if (i == j2) cov = cov > 1e-8 ? cov : 1e-8;
             out->R[i * m + j2] = (emgss_real)cov;
         }
+    return 1;
 }
 
 /* 1 when the leading m x m block of R (stride ld) is positive definite with every pivot at
@@ -110,7 +127,7 @@ static int r_block_pd(const emgss_real *R, size_t m, size_t ld, double *work)
 /* R's eq. 18 block not positive definite (collinear features, e.g. two channels recording the
  * same muscle): its off-diagonal kept at 1/2, then 1/5, then 0: the diagonal (always
  * positive definite: its floor is 1e-8). Only where the check fails (docs/calibration.md 2.12). */
-static emgss_status shrink_r(emgss__calib_ctx *c, emgss_est_cfg *out, double *work)
+static emgss_status shrink_r(emgss__calib_ctx *c, emgss_est_cfg *out, double *work, int fold)
 {
     static const double keep[] = {0.5, 0.2, 0.0};   /* of the original off-diagonal */
     const size_t mz = c->nz, m = emgss_est_meas_len(out);
@@ -121,7 +138,8 @@ static emgss_status shrink_r(emgss__calib_ctx *c, emgss_est_cfg *out, double *wo
             for (size_t j = 0; j < mz; j++)
                 if (i != j) out->R[i * m + j] = (emgss_real)((double)out->R[i * m + j] * f);
         if (keep[s] == 0.0 || r_block_pd(out->R, mz, m, work)) {
-            emgss__calib_note(c, keep[s] == 0.0 ? "measurement: R not positive definite (collinear features): diagonal"
+            if (fold < 0)
+                emgss__calib_note(c, keep[s] == 0.0 ? "measurement: R not positive definite (collinear features): diagonal"
                                                 : "measurement: R not positive definite (collinear features): shrunk");
             return EMGSS_OK;
         }
@@ -141,11 +159,10 @@ emgss_status emgss__calib_meas(emgss__calib_ctx *c, emgss_est_cfg *out)
     if (!res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12, 1) != EMGSS_OK) {
         st = emgss__calib_fail(c, EMGSS_ENOMEM, "measurement: out of memory (eq. 18 sums)", -1);
     } else {
-        st = fit_eq18(c, out, &ma, cw);
-        if (st == EMGSS_OK) {
-            residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross);
-            st = shrink_r(c, out, res_cross);   /* res_cross: m_meas^2 scratch now */
-        }
+        st = fit_eq18(c, out, &ma, cw, -1, 0);
+        if (st == EMGSS_OK && !residual_cov(c, out, (const double (*)[12])cw, res_sum, res_cross, -1, 0))
+            st = emgss__calib_fail(c, EMGSS_ENUMERIC, "measurement: fewer than 2 usable frames for R", -1);
+        if (st == EMGSS_OK) st = shrink_r(c, out, res_cross, -1);   /* res_cross: m_meas^2 scratch now */
     }
     if (ma.xtx) emgss__lsq_free(&ma);
     free(res_sum); free(res_cross); free(cw);
@@ -212,4 +229,34 @@ void emgss__calib_init_state(emgss__calib_ctx *c, emgss_est_cfg *out)
         double q = cnt ? emgss__calib_quantile(c->tmp, cnt, 0.05, c->tmp + cnt) : 0.0;
         out->act_rest[ch] = (emgss_real)(q < 0 ? 0 : (q > 1 ? 1 : q));
     }
+}
+
+emgss_status emgss__calib_meas_folds(emgss__calib_ctx *c, const emgss_est_cfg *out, size_t span,
+                                     emgss__calib_meas_cv *mf)
+{
+    const size_t nz = c->nz, m = emgss_est_meas_len(out);
+    emgss_est_cfg *tmp = emgss__calib_malloc(1, sizeof *tmp);
+    double *res_sum = emgss__calib_calloc(nz, sizeof *res_sum);
+    double *res_cross = emgss__calib_calloc(nz * nz, sizeof *res_cross);
+    double (*cw)[12] = emgss__calib_calloc(nz, sizeof *cw);
+    emgss_lsq ma;
+    memset(&ma, 0, sizeof ma);
+    emgss_status st = EMGSS_OK;
+    if (!tmp || !res_sum || !res_cross || !cw || emgss__lsq_init(&ma, 12, 1) != EMGSS_OK) st = EMGSS_ENOMEM;
+    for (int f = 0; f < 4 && st == EMGSS_OK; f++) {
+        *tmp = *out;
+        memset(res_sum, 0, nz * sizeof *res_sum);
+        memset(res_cross, 0, nz * nz * sizeof *res_cross);
+        emgss_status sf = fit_eq18(c, tmp, &ma, cw, f, span);
+        if (sf == EMGSS_ENOMEM) { st = sf; break; }
+        mf->ok[f] = (uint8_t)(sf == EMGSS_OK && residual_cov(c, tmp, (const double (*)[12])cw, res_sum, res_cross, f, span)
+                              && shrink_r(c, tmp, res_cross, f) == EMGSS_OK);
+        const emgss_est_cfg *src = mf->ok[f] ? tmp : out;   /* too few frames: the full fit stands in */
+        for (unsigned ch = 0; ch < c->n_ch; ch++) memcpy(mf->c[f][ch], src->channels[ch].c, sizeof mf->c[f][ch]);
+        for (size_t i = 0; i < nz; i++)
+            for (size_t j = 0; j < nz; j++) mf->R[f][i][j] = src->R[i * m + j];
+    }
+    if (ma.xtx) emgss__lsq_free(&ma);
+    free(tmp); free(res_sum); free(res_cross); free(cw);
+    return st;
 }

@@ -202,6 +202,7 @@ static emgss_status calibrate(eval_ctx *c, emgss_eval_method m, emgss_eval_fold_
         o.ridge_quad = 0;
         o.ridge_lead = 0;
     }
+    if (m == EMGSS_EVAL_EMGSS) o.meas_select = c->opt->meas_select;
     emgss_calib_report rep;
     emgss_status st = emgss_calib_run(c->base, &o, c->trn, c->n_trn, c->cfg, &rep);
     info->why = rep.why;

@@ -14,6 +14,7 @@ void emgss_eval_opts_default(emgss_eval_opts *opt)
     opt->init = EMGSS_EVAL_INIT_PRIOR;
     opt->irl = -1;
     opt->baselines = 1;
+    opt->meas_select = 0;
 }
 
 const char *emgss_eval_method_name(emgss_eval_method m)

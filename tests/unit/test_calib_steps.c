@@ -157,6 +157,71 @@ static void test_cv_picks(void)
     XT_EQ_INT(lb[0], 1); XT_EQ_INT(lb[1], 0); XT_EQ_INT(lb[2], 2);
     emgss__calib_pick_lead((const double (*)[EMGSS__CALIB_NJ])el, 2, 3, lb);
     XT_EQ_INT(lb[2], 0);
+    /* the eq. 18 scale: the least total over the quarters, not the most quarters won */
+    const double qe[3][4] = {{4, 4, 4, 4}, {3, 3, 3, 8}, {1, 5, 5, 4.5}};
+    XT_EQ_INT(emgss__calib_pick_meas(qe, 3), 2);
+    XT_EQ_INT(emgss__calib_pick_meas(qe, 2), 0);   /* 17 against 16: as fitted */
+    const double qt[2][4] = {{1, 2, 3, 4}, {4, 3, 2, 1}};
+    XT_EQ_INT(emgss__calib_pick_meas(qt, 2), 0);   /* a tie: as fitted */
+    XT_NEAR(emgss__calib_msel_grid[0], 1.0, 0, 0);
+}
+
+/* The held-out eq. 18 fits of the CV (calib_meas.c): z = 0.3 + 0.2 th except in quarter 2,
+ * where z = 0.9 + 0.2 th. Fold 2's fit (without quarter 2 and the frames within span of it)
+ * recovers the line exactly and its R is the floor; the other folds and the full fit see the
+ * shift. On a trial too short for a fold's training frames, that fold takes the full fit. */
+static void test_meas_folds(void)
+{
+    const size_t nf = 400, span = 10;
+    emgss__calib_td d;
+    td_make(&d, nf, 1, 1);
+    for (size_t k = 0; k < nf; k++) {
+        d.th[k] = 0.2 + 1.2 * sin(0.05 * (double)k);
+        d.thd[k] = 0.06 * cos(0.05 * (double)k);
+        d.z[k] = (k >= 200 && k < 300 ? 0.9 : 0.3) + 0.2 * d.th[k];
+    }
+    emgss_est_cfg out;
+    emgss_est_cfg_default(&out, 1, 1, 2000.0);
+    out.n_feat = 1;
+    out.channels[0].n_feat = 1;
+    out.ridge.n_lags = 0;
+    emgss_calib_report rep;
+    memset(&rep, 0, sizeof rep);
+    emgss__calib_ctx c;
+    memset(&c, 0, sizeof c);
+    c.base = &out;
+    emgss_calib_opts_default(&c.opt, EMGSS_CALIB_EMGSS);
+    c.td = &d; c.n_trials = 1;
+    c.n_ch = 1; c.nj = 1; c.nfe = 1; c.nz = 1; c.frame_s = 0.01;
+    c.rep = &rep;
+    XT_REQUIRE(emgss__calib_meas(&c, &out) == EMGSS_OK);
+    emgss__calib_meas_cv *mf = calloc(1, sizeof *mf);
+    XT_REQUIRE(mf != NULL);
+    XT_REQUIRE(emgss__calib_meas_folds(&c, &out, span, mf) == EMGSS_OK);
+    double row[12];
+    emgss_dyn_meas_regressor(d.thd[10], d.th[10], row);   /* a training frame of fold 2 */
+    double zh[4], zfull = 0;
+    for (unsigned f = 0; f < 4; f++) {
+        XT_EQ_INT(mf->ok[f], 1);
+        zh[f] = 0;
+        for (unsigned i = 0; i < 6; i++) zh[f] += (double)mf->c[f][0][0][i] * row[i];
+    }
+    for (unsigned i = 0; i < 6; i++) zfull += (double)out.channels[0].c[0][i] * row[i];
+    XT_NEAR(zh[2], 0.3 + 0.2 * d.th[10], 1e-5, 0);
+    XT_NEAR((double)mf->R[2][0][0], 1e-8, 1e-9, 0);
+    for (unsigned f = 0; f < 4; f++)
+        if (f != 2) XT_CHECK_MSG(zh[f] > 0.3 + 0.2 * d.th[10] + 0.05 && (double)mf->R[f][0][0] > 0.01, "fold %u: %g, R %g", f, zh[f], (double)mf->R[f][0][0]);
+    XT_CHECK(zfull > 0.3 + 0.2 * d.th[10] + 0.05 && (double)out.R[0] > 0.01);
+    /* 40 frames, span 15: fold 1 (frames 10-19) keeps only frames 35-39, too few for 6 columns */
+    d.nf = 40;
+    XT_REQUIRE(emgss__calib_meas(&c, &out) == EMGSS_OK);
+    XT_REQUIRE(emgss__calib_meas_folds(&c, &out, 15, mf) == EMGSS_OK);
+    XT_EQ_INT(mf->ok[1], 0);
+    XT_CHECK(memcmp(mf->c[1][0], out.channels[0].c, sizeof mf->c[1][0]) == 0);
+    XT_CHECK(mf->R[1][0][0] == out.R[0]);
+    d.nf = nf;
+    free(mf);
+    td_free(&d);
 }
 
 /* Normalisation over more than 1,024 trials: the reference is the mean peak of every trial
@@ -282,5 +347,6 @@ int main(void)
     test_smooth_angle();
     test_fit_ridge();
     test_cv_picks();
+    test_meas_folds();
     return XT_DONE();
 }

@@ -10,7 +10,8 @@
 
 static const char help_head[] =
     "usage: emgss calibrate TRIAL... [--model emgss|paper] [--irl auto|on|off] [--map MAP]\n"
-    "                       [--wc-window N] [--input raw|envelope|activation] [trial options] -o MODEL\n"
+    "                       [--wc-window N] [--input raw|envelope|activation] [--meas-select on|off]\n"
+    "                       [trial options] -o MODEL\n"
     "\n"
     "Fits a subject's model from trials with measured angles (docs/calibration.md) and writes\n"
     "a versioned, human-readable MODEL file (docs/model-file.md). --model paper is Xi et al.\n"
@@ -21,7 +22,9 @@ static const char help_head[] =
     "on stderr. The model stores the trials' channel and joint names. --wc-window N: WC window in samples\n"
     "(default: the frame, as the paper). --input envelope|activation: the EMG columns hold\n"
     "normalised envelopes or activations, one row per frame (e.g. OpenSim .sto files; the frame\n"
-    "rate is the file's row rate), instead of raw samples.\n\n";
+    "rate is the file's row rate), instead of raw samples. --meas-select on: R's eq. 18 block\n"
+    "scaled by 1, 10 or 10^4, whichever the blocked CV of the estimator prefers, each fold with\n"
+    "its own held-out eq. 18 fit (docs/calibration.md 2.9; default off).\n\n";
 
 /* The trial's EMG column and joint names for the model file (the model's channel order). 0, or
  * 1 for a channel name too long for the file (printed). */
@@ -103,7 +106,7 @@ int cmd_calibrate(int argc, char **argv)
     int rc = 1;
     if (!base || !cfg || !names) { cli_error("out of memory"); goto done; }
     if (cli_base_cfg(&t[0], mo.map, mo.wc_window, mo.input, base)) goto done;
-    if (cli_calibrate(t, n, base, mo.model, mo.irl, cfg, &rep)) goto done;
+    if (cli_calibrate(t, n, base, mo.model, mo.irl, mo.meas_select, cfg, &rep)) goto done;
     char prov[16384]; /* the fit report, then the trials' ids */
     int len = snprintf(prov, sizeof prov,
                        "calibrated by emgss %s from %zu trial(s), %zu frames; model %s; IRL %s\n"

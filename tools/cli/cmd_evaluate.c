@@ -11,7 +11,7 @@ static const char help_head[] =
     "usage: emgss evaluate TRIAL... [--by pool|trial|subject] [--folds K] [--split blocks|trials]\n"
     "                      [--init prior|measured] [--format text|json] [--map J,J,..] [--wc-window N]\n"
     "                      [--input raw|envelope|activation] [--dump FILE.csv] [--blocks]\n"
-    "                      [--baselines on|off]\n"
+    "                      [--baselines on|off] [--meas-select on|off]\n"
     "                      [trial options]\n"
     "\n"
     "K-fold cross-validation (default 5 folds, docs/evaluation.md). --split blocks (default):\n"
@@ -23,6 +23,7 @@ static const char help_head[] =
     "trials, RMSE (deg) and Pearson CC per joint, for:\n";
 static const char help_by[] =
     "--baselines off leaves out grnn, bpnn and narx (on by default; they about double the time).\n"
+    "--meas-select on: emgss's calibration scales R's eq. 18 block by CV (calibrate's option).\n"
     "--by pool (the default without subjects): all trials are calibrated together, as one\n"
     "subject's session (the output says so, and warns when the trials' angle ranges disagree:\n"
     "their 5-95th percentiles overlap by less than half the narrower one, a sign of different\n"
@@ -507,6 +508,7 @@ static int evaluate(const eval_args *a, const cli_trial *t, size_t n)
     if (n > 1 && (disagree = cli_eval_pool_check(t, et, n, NULL, &warn)) < 0) goto done;
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
+    eo.meas_select = a->mo.meas_select;
     emgss_status st = emgss_eval_run(base, &eo, et, n, &res);
     cli_eval_fold_notes(&res, NULL);
     if (st != EMGSS_OK) {

@@ -425,6 +425,7 @@ int cli_eval_batch(const eval_args *a, const cli_trial *t, size_t n, cli_eval_by
     if (batch_setup(a, t, n, by, &b)) goto done;
     emgss_eval_opts eo = a->eo;
     eo.irl = a->mo.irl;
+    eo.meas_select = a->mo.meas_select;
     cli_progress_start(&b.prog);
     emgss_status st = emgss_eval_batch_run(b.unit, b.u.n_units, &eo, on_unit, &b, &eb);
     cli_progress_end(&b.prog);

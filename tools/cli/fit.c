@@ -14,6 +14,7 @@ void cli_model_opts_default(cli_model_opts *o)
     o->map = NULL;
     o->wc_window = 0;
     o->input = EMGSS_EST_RAW;
+    o->meas_select = 0;
 }
 
 int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o)
@@ -33,6 +34,10 @@ int cli_parse_model_opts(int argc, char **argv, int *i, cli_model_opts *o)
         else if (val && !strcmp(val, "on")) o->irl = 1;
         else if (val && !strcmp(val, "off")) o->irl = 0;
         else { cli_error("--irl: '%s' is not auto, on or off", val ? val : ""); return 2; }
+    } else if (!strcmp(a, "--meas-select")) {
+        if (val && !strcmp(val, "on")) o->meas_select = 1;
+        else if (val && !strcmp(val, "off")) o->meas_select = 0;
+        else { cli_error("--meas-select: '%s' is not on or off", val ? val : ""); return 2; }
     } else if (!strcmp(a, "--map")) {
         if (!val) { cli_error("--map needs a value"); return 2; }
         o->map = val;
@@ -205,12 +210,13 @@ emgss_real *cli_emg_real(const cli_trial *t)
     return e;
 }
 
-int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
+int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl, int meas_select,
                   emgss_est_cfg *out, emgss_calib_report *rep)
 {
     emgss_calib_opts opt;
     emgss_calib_opts_default(&opt, model);
     opt.irl = irl;
+    opt.meas_select = meas_select;
     emgss_calib_trial *ct = calloc(n, sizeof *ct);
     emgss_real **emg = calloc(n, sizeof *emg);
     int rc = 1;

@@ -13,6 +13,7 @@ typedef struct cli_model_opts {
     const char *map;          /**< --map J,J,..: joint index per channel (NULL: halves) */
     unsigned wc_window;       /**< --wc-window N: samples (0: the frame) */
     emgss_est_input input;    /**< --input raw|envelope|activation */
+    int meas_select;          /**< --meas-select on|off: emgss_calib_opts.meas_select (off) */
 } cli_model_opts;
 
 /** Defaults: model emgss, IRL auto, no map, WC window 0, raw input. */
@@ -43,7 +44,7 @@ int cli_base_cfg(const cli_trial *t, const char *map, unsigned wc_window, emgss_
 /** A trial's EMG as emgss_real (malloc'd; NULL when out of memory). */
 emgss_real *cli_emg_real(const cli_trial *t);
 /** Calibrate on every frame of the trials. 0 or 1 (error printed). */
-int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl,
+int cli_calibrate(const cli_trial *t, size_t n, const emgss_est_cfg *base, emgss_calib_model model, int irl, int meas_select,
                   emgss_est_cfg *out, emgss_calib_report *rep);
 
 #endif
