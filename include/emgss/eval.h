@@ -116,6 +116,8 @@ typedef struct emgss_eval_opts {
                                     0: not run (ran[] 0, no estimate) */
     emgss_eval_step_fn progress; /**< NULL (default): none; else called after each fold's method */
     void *progress_user;       /**< passed to progress, not touched by the run */
+    int meas_select;           /**< the emgss method's emgss_calib_opts.meas_select (default 0:
+                                    off; 1: R's eq. 18 block scaled by blocked CV) */
 } emgss_eval_opts;
 
 /** The guard and start-skip lengths of a protocol, in frames. */

@@ -16,6 +16,7 @@ void emgss_eval_opts_default(emgss_eval_opts *opt)
     opt->baselines = 1;
     opt->progress = NULL;
     opt->progress_user = NULL;
+    opt->meas_select = 0;
 }
 
 const char *emgss_eval_method_name(emgss_eval_method m)

@@ -437,6 +437,7 @@ int cli_eval_batch(const eval_args *a, cli_trial *t, size_t n, cli_eval_by by)
     eo.irl = a->mo.irl;
     eo.progress = on_step;
     eo.progress_user = &b;
+    eo.meas_select = a->mo.meas_select;
     cli_progress_start(&b.prog);
     emgss_status st = emgss_eval_batch_run(b.unit, b.u.n_units, &eo, on_unit, &b, &eb);
     cli_progress_end(&b.prog);
