@@ -135,6 +135,7 @@ void cli_eval_json_head(const eval_args *a, cli_eval_by by)
     cli_eval_json_num(a->to.has_load ? a->to.load_kg : CLI_NAN);
     printf(",\"block_table\":%s", a->blocks ? "true" : "false");
     printf(",\"baselines\":%s", a->eo.baselines ? "true" : "false");
+    printf(",\"meas_select\":%s", a->mo.meas_select ? "true" : "false");
     json_opt_str("dump", a->dump);
     fputs("},\n", stdout);
 }
