@@ -134,7 +134,7 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
     L->act = o;
     if (c->input != EMGSS_EST_ACTIVATION) o += EMGSS_ACT_STATE_LEN(n_ch, c->act_delay_frames);
     L->ridge = o;
-    o += emgss_ridge_buf_len(&c->ridge, n_ch * c->n_feat);
+    o += emgss_ridge_buf_len(&c->ridge, c->n_joints, n_ch * c->n_feat);
     L->total = o;
 }
 

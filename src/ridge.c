@@ -53,9 +53,9 @@ EMGSS_COLD emgss_status emgss_ridge_check(const emgss_ridge_cfg *c, size_t n_joi
     return EMGSS_OK;
 }
 
-size_t emgss_ridge_buf_len(const emgss_ridge_cfg *cfg, size_t n_in)
+size_t emgss_ridge_buf_len(const emgss_ridge_cfg *cfg, size_t n_joints, size_t n_in)
 {
-    return cfg ? EMGSS_RIDGE_BUF_LEN(cfg->n_lags, cfg->lag_step, n_in) : 0u;
+    return cfg ? EMGSS_RIDGE_BUF_LEN(cfg->n_lags, cfg->lag_step, cfg->vel ? 1u : 0u, n_joints, n_in) : 0u;
 }
 
 EMGSS_COLD emgss_status emgss_ridge_init(emgss_ridge *r, const emgss_ridge_cfg *cfg, size_t n_joints,
@@ -64,89 +64,129 @@ EMGSS_COLD emgss_status emgss_ridge_init(emgss_ridge *r, const emgss_ridge_cfg *
     if (!r) return EMGSS_EINVAL;
     emgss_status st = emgss_ridge_check(cfg, n_joints, n_in, NULL);
     if (st != EMGSS_OK) return st;
-    const size_t need = emgss_ridge_buf_len(cfg, n_in);
+    const size_t need = emgss_ridge_buf_len(cfg, n_joints, n_in);
     if (need > 0 && (!buf || buf_len < need)) return EMGSS_ESIZE;
     memset(r, 0, sizeof *r);
     r->cfg = cfg;
     r->n_in = n_in;
     r->n_joints = (uint8_t)n_joints;
+    r->n_out = (uint8_t)(n_joints * (cfg->vel ? 2u : 1u));
     r->span = EMGSS_RIDGE_SPAN(cfg->n_lags, cfg->lag_step);
-    r->hist = need ? buf : NULL;
+    r->step = cfg->lag_step ? cfg->lag_step : 1u;
+    r->lf = need ? buf : NULL;
+    r->acc = need ? buf + n_in : NULL;
     emgss_ridge_reset(r);
     return EMGSS_OK;
+}
+
+/* Start the accumulators of one output frame (slot): the biases w[j][0] (angles), wv[j][0]
+ * (velocities). */
+static void start_slot(const emgss_ridge *r, size_t slot)
+{
+    emgss_real *a = r->acc + slot * r->n_out;
+    for (unsigned j = 0; j < r->n_joints; j++) {
+        a[j] = r->cfg->w[j][0];
+        if (r->cfg->vel) a[r->n_joints + j] = r->cfg->wv[j][0];
+    }
 }
 
 EMGSS_COLD void emgss_ridge_reset(emgss_ridge *r)
 {
     EMGSS_ASSERT(r != NULL);
-    if (r->hist) memset(r->hist, 0, r->span * r->n_in * sizeof *r->hist);
+    if (r->acc) {
+        memset(r->lf, 0, r->n_in * sizeof *r->lf);
+        for (size_t s = 0; s < r->span; s++) start_slot(r, s);
+    }
     r->pos = r->filled = r->clean = r->newest = 0;
 }
 
-/* pad: the first frame after init or reset fills every other slot of the history with its
- * log-features (once: span copies) and counts the history as clean but for this frame, so
- * the read-outs run from this frame. */
-EMGSS_COLD static void pad_history(emgss_ridge *r, const emgss_real *row)
+/* The contributions of the log-features lf (r->lf) at lag l to each output (angles, then
+ * velocities): c[o] = w_l . lf (+ wq_l . lf^2 for the n_quad most recent lags). One pass over
+ * lf per joint (each sum keeps its own accumulator, in feature order). */
+static void lag_terms(const emgss_ridge *r, size_t l, emgss_real *c)
 {
-    for (size_t s = 0; s < r->span; s++)
-        if (s != r->pos) memcpy(r->hist + s * r->n_in, row, r->n_in * sizeof *row);
-    r->clean = r->span - 1u;
+    const emgss_ridge_cfg *cf = r->cfg;
+    const size_t nf = r->n_in, nj = r->n_joints;
+    const emgss_real *h = r->lf;
+    const int quad = l < cf->n_quad, vel = cf->vel;
+    for (size_t j = 0; j < nj; j++) {
+        const emgss_real *wl = cf->w[j] + 1 + l * nf;
+        emgss_real a = EMGSS_R(0.0), q = EMGSS_R(0.0), v = EMGSS_R(0.0);
+        if (quad && vel) {   /* the default read-out: the three sums in one pass */
+            const emgss_real *ql = cf->wq[j] + l * nf, *vl = cf->wv[j] + 1 + l * nf;
+            for (size_t i = 0; i < nf; i++) {
+                const emgss_real x = h[i];
+                a += wl[i] * x;
+                q += ql[i] * x * x;
+                v += vl[i] * x;
+            }
+        } else {
+            for (size_t i = 0; i < nf; i++) a += wl[i] * h[i];
+            if (quad) {
+                const emgss_real *ql = cf->wq[j] + l * nf;
+                for (size_t i = 0; i < nf; i++) q += ql[i] * h[i] * h[i];
+            }
+            if (vel) {
+                const emgss_real *vl = cf->wv[j] + 1 + l * nf;
+                for (size_t i = 0; i < nf; i++) v += vl[i] * h[i];
+            }
+        }
+        c[j] = quad ? a + q : a;
+        if (vel) c[nj + j] = v;
+    }
 }
 
+/* Add c[0..n_out-1] to the accumulators of slot. */
+static void add_to_slot(const emgss_ridge *r, size_t slot, const emgss_real *c)
+{
+    emgss_real *a = r->acc + slot * r->n_out;
+    for (unsigned o = 0; o < r->n_out; o++) a[o] += c[o];
+}
+
+/* The transposed (direct-form II-transposed FIR) read-out: the output of frame t is
+ *     y(t) = bias + sum_l c_l(lf(t - l step)),
+ * a sum over lags of a function of one frame, so each new frame s adds c_l(lf(s)) to the
+ * accumulators of output s + l step (slot (pos + l step) mod span) instead of keeping span
+ * frames of features: span x n_out partial sums, the same multiply-adds. The output
+ * s + span - 1 gets its first term (lag n_lags - 1) from frame s: its slot, the one of output
+ * s - 1 (read), restarts at the bias. pad: frame s is also every earlier frame, so its lag-l
+ * term goes to the outputs s .. s + l step - 1 too (once, at the first frame). */
 void emgss_ridge_push(emgss_ridge *r, const emgss_real *feat, int clean)
 {
     EMGSS_ASSERT(r != NULL && feat != NULL);
     if (!r->span) return;
-    const size_t nf = r->n_in;
-    emgss_real *row = r->hist + r->pos * nf;
-    for (size_t i = 0; i < nf; i++) row[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
-    if (r->filled == 0 && r->cfg->pad) pad_history(r, row);
-    if (r->filled < r->span) r->filled++;
-    r->newest = r->pos;
-    r->pos = (r->pos + 1u) % r->span;
+    const size_t nf = r->n_in, span = r->span, pos = r->pos;
+    for (size_t i = 0; i < nf; i++) r->lf[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
+    const int pad = r->filled == 0 && r->cfg->pad;
+    start_slot(r, (pos + span - 1u) % span);
+    emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS];
+    for (size_t l = 0, slot = pos; l < r->cfg->n_lags; l++) {
+        lag_terms(r, l, c);
+        add_to_slot(r, slot, c);
+        if (pad)
+            for (size_t d = 0; d < l * r->step; d++) add_to_slot(r, (pos + d) % span, c);
+        slot += r->step;
+        if (slot >= span) slot -= span;
+    }
+    /* pad: the history counts as clean but for this frame, so the read-outs run from it */
+    if (pad) r->clean = span - 1u;
+    if (r->filled < span) r->filled++;
+    r->newest = pos;
+    r->pos = pos + 1u < span ? pos + 1u : 0u;
     if (!clean) r->clean = 0;
-    else if (r->clean < r->span) r->clean++;
-}
-
-/* One read-out: w[0] + sum over lags and features of w[1 + l nf + i] hist(l)[i]. */
-static emgss_real ridge_dot(const emgss_ridge *r, const emgss_real *w, size_t step)
-{
-    const size_t nf = r->n_in;
-    emgss_real acc = w[0];
-    for (size_t l = 0; l < r->cfg->n_lags; l++) {
-        size_t slot = (r->newest + r->span - l * step) % r->span;
-        const emgss_real *h = r->hist + slot * nf, *wl = w + 1 + l * nf;
-        for (size_t i = 0; i < nf; i++) acc += wl[i] * h[i];
-    }
-    return acc;
-}
-
-/* The quadratic part of an angle read-out: sum of wq[l nf + i] hist(l)[i]^2 over the n_quad
- * most recent lags. */
-static emgss_real ridge_quad(const emgss_ridge *r, const emgss_real *wq, size_t step)
-{
-    const size_t nf = r->n_in;
-    emgss_real acc = EMGSS_R(0.0);
-    for (size_t l = 0; l < r->cfg->n_quad; l++) {
-        size_t slot = (r->newest + r->span - l * step) % r->span;
-        const emgss_real *h = r->hist + slot * nf, *wl = wq + l * nf;
-        for (size_t i = 0; i < nf; i++) acc += wl[i] * h[i] * h[i];
-    }
-    return acc;
+    else if (r->clean < span) r->clean++;
 }
 
 unsigned emgss_ridge_read(const emgss_ridge *r, emgss_real *th, emgss_real *vel)
 {
     EMGSS_ASSERT(r != NULL && th != NULL && vel != NULL);
-    const emgss_ridge_cfg *c = r->cfg;
     if (!r->span || r->filled == 0) return 0;
     const int real = r->filled >= r->span;
-    if (!real && !c->pad) return 0;
-    const size_t step = c->lag_step ? c->lag_step : 1u;
+    if (!real && !r->cfg->pad) return 0;
+    const emgss_real *a = r->acc + r->newest * r->n_out;
     for (unsigned j = 0; j < r->n_joints; j++) {
-        th[j] = ridge_dot(r, c->w[j], step);
-        if (c->n_quad) th[j] += ridge_quad(r, c->wq[j], step);
-        vel[j] = c->vel ? ridge_dot(r, c->wv[j], step) : EMGSS_R(0.0);
+        th[j] = a[j];
+        vel[j] = r->cfg->vel ? a[r->n_joints + j] : EMGSS_R(0.0);
     }
     /* a read-out that is not finite (absurd features) is not usable (fuzz finding F3) */
     for (unsigned j = 0; j < r->n_joints; j++)

@@ -15,18 +15,22 @@
  * most recent lags only. Calibration fits the weights (calib.h); the estimator fuses the
  * read-outs as measurements of theta_j and thd_j (estimator.h).
  *
- * The object emgss_ridge keeps the history: a ring of span = (n_lags - 1) lag_step + 1 frames
- * of n_in log-features in a caller buffer (EMGSS_RIDGE_BUF_LEN), the number of frames pushed
- * (capped at span), and the number of consecutive clean frames (capped at span). A read-out
- * is:
+ * The object emgss_ridge keeps the history in transposed (direct-form II-transposed FIR) form:
+ * a read-out is a sum over lags of a function of one frame, so each pushed frame adds its
+ * terms to the partial sums of the span = (n_lags - 1) lag_step + 1 outputs it is part of (a
+ * ring of span x n_out accumulators, n_out = n_joints (1 + vel), in a caller buffer,
+ * EMGSS_RIDGE_BUF_LEN, with one row of n_in log-features), rather than span frames of
+ * features; the result equals the sum above but for the order of summation (oldest lag
+ * first, rounding only). It also keeps the number of frames pushed (capped at span) and the
+ * number of consecutive clean frames (capped at span). A read-out is:
  *   - computed once the history is full, or from the first frame with pad = 1 (the other
  *     slots then hold copies of the first frame);
  *   - valid (EMGSS_RIDGE_VALID) when computed from span real frames and finite;
  *   - fusable (EMGSS_RIDGE_FUSE) when computed, finite, and the last span frames were all
  *     clean (the caller says whether a frame is clean, e.g. every EMG channel in use; with pad
  *     the first frame counts for the whole fill).
- * Cost per frame: n_in logs; per read-out n_joints (1 + vel) (n_lags n_in) + n_joints n_quad
- * n_in multiply-adds; no heap, no double.
+ * Cost per frame: n_in logs, n_joints (1 + vel) (n_lags n_in) + n_joints n_quad n_in
+ * multiply-adds; no heap, no double.
  */
 
 #include "emgss/types.h"
@@ -73,8 +77,13 @@ typedef struct emgss_ridge_cfg {
  *  n_lags == 0. */
 #define EMGSS_RIDGE_SPAN(n_lags, lag_step) \
     ((n_lags) ? ((size_t)(n_lags) - 1u) * ((lag_step) ? (size_t)(lag_step) : 1u) + 1u : (size_t)0)
-/** History buffer length in elements for n_in features per frame. */
-#define EMGSS_RIDGE_BUF_LEN(n_lags, lag_step, n_in) (EMGSS_RIDGE_SPAN(n_lags, lag_step) * (size_t)(n_in))
+/** Buffer length in elements for n_joints joints, vel (0/1) and n_in features per frame:
+ *  n_in (the newest frame's log-features) + span n_joints (1 + vel) accumulators; 0 when
+ *  n_lags == 0. */
+#define EMGSS_RIDGE_BUF_LEN(n_lags, lag_step, vel, n_joints, n_in)                              \
+    ((n_lags) ? (size_t)(n_in) + EMGSS_RIDGE_SPAN(n_lags, lag_step) * (size_t)(n_joints) *         \
+                    ((vel) ? 2u : 1u)                                                          \
+              : (size_t)0)
 
 /** Result bits of emgss_ridge_read. */
 #define EMGSS_RIDGE_COMPUTED 0x1u /**< th (and vel) written */
@@ -85,9 +94,11 @@ typedef struct emgss_ridge_cfg {
  *  it holds). A struct copy shares the caller buffer: init another object instead. */
 typedef struct emgss_ridge {
     const emgss_ridge_cfg *cfg; /* borrowed */
-    emgss_real *hist;           /* caller buffer: span rows of n_in log-features */
-    size_t n_in, span, pos, filled, clean, newest;
-    uint8_t n_joints;
+    emgss_real *lf;             /* caller buffer: the newest frame's n_in log-features, */
+    emgss_real *acc;            /* then span slots of n_out partial read-outs (slot = frame
+                                   mod span; angles, then velocities) */
+    size_t n_in, span, step, pos, filled, clean, newest;
+    uint8_t n_joints, n_out;
 } emgss_ridge;
 
 /** Which cfg field emgss_ridge_check refused (static strings). */
@@ -107,27 +118,31 @@ typedef struct emgss_ridge_error {
 emgss_status emgss_ridge_check(const emgss_ridge_cfg *cfg, size_t n_joints, size_t n_in,
                                emgss_ridge_error *err);
 
-/** Buffer length in elements for cfg and n_in (EMGSS_RIDGE_BUF_LEN). */
-size_t emgss_ridge_buf_len(const emgss_ridge_cfg *cfg, size_t n_in);
+/** Buffer length in elements for cfg, n_joints joints and n_in features per frame
+ *  (EMGSS_RIDGE_BUF_LEN); 0 when cfg is NULL or n_lags == 0. */
+size_t emgss_ridge_buf_len(const emgss_ridge_cfg *cfg, size_t n_joints, size_t n_in);
 
 /** Validate (emgss_ridge_check), borrow cfg (it must outlive r) and buf, and reset.
- *  @param[in] buf [buf_len] >= emgss_ridge_buf_len(cfg, n_in) elements (may be NULL when
+ *  @param[in] buf [buf_len] >= emgss_ridge_buf_len(cfg, n_joints, n_in) elements (may be NULL when
  *             that is 0, i.e. n_lags == 0: the object is then inert and reads compute nothing).
  *  @return EMGSS_OK; emgss_ridge_check's codes; EMGSS_ESIZE (buf NULL or too short). */
 emgss_status emgss_ridge_init(emgss_ridge *r, const emgss_ridge_cfg *cfg, size_t n_joints,
                               size_t n_in, emgss_real *buf, size_t buf_len);
 
-/** Back to just-initialised: empty history (zeros), no clean frames. */
+/** Back to just-initialised: empty history (accumulators at the biases), no clean frames. */
 void emgss_ridge_reset(emgss_ridge *r);
 
-/** Push one frame: lf_i = log(max(feat[i], 1e-6)) into the history (the first frame after
- *  init/reset fills the other slots too when cfg->pad), and count the frame clean or not.
+/** Push one frame: lf_i = log(max(feat[i], 1e-6)), its terms added to the read-outs of the
+ *  span outputs it is part of (the first frame after init/reset also stands for every earlier
+ *  frame when cfg->pad), and count the frame clean or not.
  *  @param[in] feat  [n_in] features (the estimator's normalised measurement features).
  *  @param[in] clean nonzero: a clean frame (counts towards EMGSS_RIDGE_FUSE); 0 restarts the
- *             count. Cost: n_in logs. */
+ *             count. Cost: n_in logs, n_joints (1 + vel) n_lags n_in + n_joints n_quad n_in
+ *             multiply-adds (the first frame with pad: up to span times the additions). */
 void emgss_ridge_push(emgss_ridge *r, const emgss_real *feat, int clean);
 
-/** Evaluate the read-outs of the history's newest frame (after a push).
+/** The read-outs of the history's newest frame (after a push; O(n_joints), the sums were
+ *  formed by the pushes).
  *  @param[out] th  [n_joints] angle read-outs, rad (written when COMPUTED)
  *  @param[out] vel [n_joints] velocity read-outs, rad/s; 0 when cfg->vel == 0 (written when
  *              COMPUTED)
