@@ -2,7 +2,8 @@
 # It implies the firmware build: emgss_real = float (EMGSS_REAL_FLOAT=ON) and the capacities
 # of the deployed default model (`emgss calibrate` defaults on 8 channels with two features
 # each and 2 joints with angle and velocity read-outs of 16 lags: UKF n = 6, m = 20; 8
-# channels, 2 joints, 256 linear and 256 quadratic read-out weights per joint). A header from
+# channels, 2 joints, 256 linear and 256 quadratic read-out weights per joint, 8 muscle-joint
+# pairs: one per channel). A header from
 # `emgss export-c --real float` states the capacities it needs (its <NAME>_CAPS macro: the
 # exact -D options) and refuses a build with smaller ones; pass them to fit another model
 # (docs/firmware.md).
@@ -22,3 +23,4 @@ set(EMGSS_MAX_CH 8 CACHE STRING "estimator capacity: EMG channels (1..16)")
 set(EMGSS_MAX_JOINTS 2 CACHE STRING "estimator capacity: joints (1..4)")
 set(EMGSS_RIDGE_MAX 256 CACHE STRING "ridge read-out capacity: linear weights per joint (>= 1)")
 set(EMGSS_RIDGE_QMAX 256 CACHE STRING "ridge read-out capacity: quadratic weights per joint (>= 1)")
+set(EMGSS_MAX_PAIRS 8 CACHE STRING "estimator capacity: muscle-joint pairs of the joint model (1..32)")

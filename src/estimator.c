@@ -64,7 +64,7 @@ void emgss_est_cfg_default(emgss_est_cfg *c, uint16_t n_ch, uint8_t n_joints, do
         /* a weak, placeholder measurement model: feature = 0.1 + 0.1 theta */
         for (unsigned f = 0; f < 2; f++) { dc->c[f][0] = EMGSS_R(0.1); dc->c[f][2] = EMGSS_R(0.1); }
         /* one pair per channel on its joint; zero gain until calibrated */
-        if (c->n_pairs < EMGSS_DYN_MAX_PAIRS) {
+        if (c->n_pairs < EMGSS_EST_MAX_PAIRS) {
             emgss_dyn_pair *p = &c->pairs[c->n_pairs++];
             memset(p, 0, sizeof *p);
             p->muscle = (uint8_t)ch;
@@ -459,6 +459,8 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cf
         return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "not in 1..EMGSS_EST_MAX_JOINTS");
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N)
         return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "3 n_joints exceeds EMGSS_UKF_MAX_N");
+    if (c->n_pairs > EMGSS_EST_MAX_PAIRS)   /* the cfg holds no more (0: emgss_dyn_init, "pairs") */
+        return bad(err, EMGSS_EINVAL, "n_pairs", -1, -1, "more than EMGSS_EST_MAX_PAIRS");
     emgss_ridge_error re;
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) == EMGSS_EINVAL)
         return bad(err, st, re.field, re.index, re.entry, "outside ridge.h's ranges");

@@ -77,6 +77,9 @@ extern "C" {
 /** Ridge read-out: at most this many quadratic weights per joint (ridge_n_quad x channels x
  *  features). */
 #define EMGSS_EST_RIDGE_QMAX EMGSS_RIDGE_QMAX
+/** Muscle-joint pairs of the joint model: the build's capacity (emgss_config.h; host default
+ *  32 = EMGSS_DYN_MAX_PAIRS, at most that). */
+#define EMGSS_EST_MAX_PAIRS EMGSS_MAX_PAIRS
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */
@@ -128,7 +131,7 @@ typedef struct emgss_est_cfg {
     /* model (dynamics.h): n_joints 1..4, pairs, joints; channels = the measurement model */
     uint8_t n_joints;
     uint8_t n_pairs;
-    emgss_dyn_pair pairs[EMGSS_DYN_MAX_PAIRS];
+    emgss_dyn_pair pairs[EMGSS_EST_MAX_PAIRS]; /**< n_pairs 1..EMGSS_EST_MAX_PAIRS of them */
     emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
     emgss_dyn_channel channels[EMGSS_EST_MAX_CH]; /**< n_ch of them, n_feat features each */
     /* load dependence of the joint model (calibration's EMGSS model, trials at >= 2 loads;

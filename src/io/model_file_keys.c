@@ -110,7 +110,7 @@ const emgss__mf_key emgss__mf_keys[] = {
     /* ---- joint model ---- */
     SCALAR(n_joints, T(U8), 1, EMGSS_EST_MAX_JOINTS, 0u, "joint model (dynamics.h, eqs. 12, 14)",
            "joints 1..4; the state is 3 n_joints long"),
-    SCALAR(n_pairs, T(U8), 1, EMGSS_DYN_MAX_PAIRS, 0u, NULL, "muscle-joint pairs 1..32"),
+    SCALAR(n_pairs, T(U8), 1, EMGSS_EST_MAX_PAIRS, 0u, NULL, "muscle-joint pairs 1..32"),
     SCALAR(integrator, T(INTEG), 0, 1, 0u, NULL, "euler_paper (eq. 14) | semi_implicit"),
     {"pair", "pairs[%u]", {D(PAIR), D(NONE)}, OFF(pairs), {sizeof(emgss_dyn_pair), 0}, pair_cols,
      (unsigned)EMGSS_ARRAY_LEN(pair_cols), NOCOL, D(NONE), 2, 1, NULL,
@@ -267,7 +267,7 @@ size_t emgss__mf_dim_cap(emgss__mf_dim d)
     case EMGSS__MF_D_NONE: return 1;
     case EMGSS__MF_D_CH: return EMGSS_EST_MAX_CH;
     case EMGSS__MF_D_JOINT: return EMGSS_EST_MAX_JOINTS;
-    case EMGSS__MF_D_PAIR: return EMGSS_DYN_MAX_PAIRS;
+    case EMGSS__MF_D_PAIR: return EMGSS_EST_MAX_PAIRS;
     case EMGSS__MF_D_STATE: return EMGSS_UKF_MAX_N;
     case EMGSS__MF_D_MEAS: return EMGSS_UKF_MAX_M;
     case EMGSS__MF_D_NF: return EMGSS_EST_NF;

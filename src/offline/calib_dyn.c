@@ -43,18 +43,21 @@ emgss_status emgss__calib_activation(const emgss_est_cfg *base, const emgss__cal
     return EMGSS_OK;
 }
 
-void emgss__calib_make_pairs(const emgss_est_cfg *b, emgss__calib_pairs *pm)
+unsigned emgss__calib_make_pairs(const emgss_est_cfg *b, emgss__calib_pairs *pm)
 {
+    unsigned want = 0;
     pm->n = 0;
     for (unsigned ch = 0; ch < b->n_ch; ch++) {
         const emgss_dyn_channel *dc = &b->channels[ch];
         unsigned nj = dc->n_joints == 2 ? 2u : 1u;
-        for (unsigned i = 0; i < nj && pm->n < EMGSS_DYN_MAX_PAIRS; i++) {
+        for (unsigned i = 0; i < nj; i++, want++) {
+            if (pm->n >= EMGSS_EST_MAX_PAIRS) continue;   /* the caller refuses (want > n) */
             pm->ch[pm->n] = ch;
             pm->joint[pm->n] = dc->joint[i] < b->n_joints ? dc->joint[i] : 0u;
             pm->n++;
         }
     }
+    return want;
 }
 
 /* The model whose regressor is fitted: the pairs of pm with exponent s4, every other
@@ -303,7 +306,9 @@ static emgss_status dynamics_with(emgss__calib_ctx *c, emgss_est_cfg *out, emgss
 emgss_status emgss__calib_dynamics(emgss__calib_ctx *c, emgss_est_cfg *out)
 {
     emgss_lsq acc[EMGSS__CALIB_NJ];
-    emgss__calib_make_pairs(c->base, &c->pm);
+    const unsigned want = emgss__calib_make_pairs(c->base, &c->pm);
+    if (want > c->pm.n)
+        return emgss__calib_fail(c, EMGSS_EINVAL, "dynamics: the model has more muscle-joint pairs than this build's EMGSS_MAX_PAIRS", (long)want);
     for (unsigned j = 0; j < c->nj; j++) {
         if (emgss__lsq_init(&acc[j], EMGSS_LSQ_MAX_P, 1) != EMGSS_OK) {
             for (unsigned i = 0; i < j; i++) emgss__lsq_free(&acc[i]);

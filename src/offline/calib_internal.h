@@ -125,7 +125,9 @@ emgss_status emgss__calib_features(emgss__calib_ctx *c, emgss_est *fe);
 emgss_status emgss__calib_normalise(emgss__calib_ctx *c, emgss_est_cfg *out);
 
 /* ---- dynamics (calib_dyn.c) ---- */
-void emgss__calib_make_pairs(const emgss_est_cfg *b, emgss__calib_pairs *pm);
+/* The muscle-joint pairs of b (one per channel and joint it acts on) into pm, at most
+ * EMGSS_EST_MAX_PAIRS. @return the number b has: more than pm->n = refuse the model. */
+unsigned emgss__calib_make_pairs(const emgss_est_cfg *b, emgss__calib_pairs *pm);
 /* td[t].a for (A, g, d) (ACTIVATION input: the clipped rows). @return EMGSS_OK, EMGSS_ENOMEM,
  * or the activation object's init status. */
 emgss_status emgss__calib_activation(const emgss_est_cfg *base, const emgss__calib_td *t, unsigned n_ch, double A,

@@ -556,7 +556,7 @@ static void fz_est_patch(fz_bytes *b, emgss_est_cfg *c)
         size_t i = fz_u16(b) % a->count;
         fz_put(base + a->off + i * a->esize, a->esize, a->kind, fz_real(b, a->lo, a->hi), 0);
     } else if (mode == 3) { /* a muscle-joint pair */
-        emgss_dyn_pair *p = &c->pairs[fz_u8(b) % EMGSS_DYN_MAX_PAIRS];
+        emgss_dyn_pair *p = &c->pairs[fz_u8(b) % EMGSS_EST_MAX_PAIRS];
         uint8_t w = fz_u8(b) % 13;
         emgss_real v = (emgss_real)fz_real(b, -50, 50);
         switch (w) {

@@ -757,6 +757,12 @@ static void test_cfg_check_fields(void)
     emgss_est_cfg_default(&c, 4, 1, 2000.0);
     c.pairs[0].joint = 3;
     XT_CHECK(refused_as(&c, EMGSS_EINVAL, "pairs", -1, -1));
+    /* more pairs than the cfg holds (EMGSS_EST_MAX_PAIRS): refused before any is read, and the
+     * structure is invalid (no buffer length) */
+    emgss_est_cfg_default(&c, 4, 1, 2000.0);
+    c.n_pairs = (uint8_t)(EMGSS_EST_MAX_PAIRS + 1u);
+    XT_CHECK(refused_as(&c, EMGSS_EINVAL, "n_pairs", -1, -1));
+    XT_EQ_INT(emgss_est_buf_len(&c), 0);
     emgss_est_cfg_default(&c, 4, 1, 2000.0);
     c.ridge.n_lags = 2;
     c.ridge.n_quad = 3;

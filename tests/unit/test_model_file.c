@@ -168,7 +168,7 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
     c->n_joints = (uint8_t)xt_rng_int(r, 1, (int)MAX_JOINTS_FIT);
     c->n_ch = (uint16_t)xt_rng_int(r, 1, (int)EMGSS_EST_MAX_CH);
     c->n_feat = (uint8_t)xt_rng_int(r, 1, 2);
-    c->n_pairs = (uint8_t)xt_rng_int(r, 1, (int)EMGSS_DYN_MAX_PAIRS);
+    c->n_pairs = (uint8_t)xt_rng_int(r, 1, (int)EMGSS_EST_MAX_PAIRS);
     c->ridge.n_lags = (uint8_t)(xt_rng_int(r, 0, 2) ? xt_rng_int(r, 0, 8) : 0);
     c->ridge.vel = (uint8_t)xt_rng_int(r, 0, 1);
     while ((size_t)c->n_ch * c->n_feat + (c->ridge.n_lags ? c->n_joints * (1u + c->ridge.vel) : 0u) > EMGSS_UKF_MAX_M ||
@@ -846,6 +846,9 @@ static int test_export_c(void)
         XT_CHECK(strstr(h, "    .pairs[1].muscle = 1,\n"));
         XT_CHECK(strstr(h, "emgss " EMGSS_VERSION));
         XT_CHECK(strstr(h, "#define KNEE_MODEL_N_CH 2u\n"));
+        /* the pairs capacity: in the capacities macro and checked (cfg_default: one per channel) */
+        XT_CHECK(strstr(h, " -DEMGSS_MAX_PAIRS=2\"\n"));
+        XT_CHECK(strstr(h, "|| EMGSS_EST_MAX_PAIRS < 2\n#error"));
         {
             char want[64];
             snprintf(want, sizeof want, "#define KNEE_MODEL_BUF_LEN %zuu\n", emgss_est_buf_len(a));
