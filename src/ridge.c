@@ -159,7 +159,7 @@ void emgss_ridge_push(emgss_ridge *r, const emgss_real *feat, int clean)
     for (size_t i = 0; i < nf; i++) r->lf[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
     const int pad = r->filled == 0 && r->cfg->pad;
     start_slot(r, (pos + span - 1u) % span);
-    emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS];
+    emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS] = {0};   /* n_out <= 2 n_joints of them written per lag */
     for (size_t l = 0, slot = pos; l < r->cfg->n_lags; l++) {
         lag_terms(r, l, c);
         add_to_slot(r, slot, c);
