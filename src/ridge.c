@@ -101,7 +101,7 @@ EMGSS_COLD void emgss_ridge_reset(emgss_ridge *r)
 }
 
 /* The contributions of the log-features lf (r->lf) at lag l to each output (angles, then
- * velocities): c[o] = w_l . lf (+ wq_l . lf^2 for the n_quad most recent lags). One pass over
+ * velocities): c[o] += w_l . lf (+ wq_l . lf^2 for the n_quad most recent lags). One pass over
  * lf per joint (each sum keeps its own accumulator, in feature order). */
 static void lag_terms(const emgss_ridge *r, size_t l, emgss_real *c)
 {
@@ -131,8 +131,8 @@ static void lag_terms(const emgss_ridge *r, size_t l, emgss_real *c)
                 for (size_t i = 0; i < nf; i++) v += vl[i] * h[i];
             }
         }
-        c[j] = quad ? a + q : a;
-        if (vel) c[nj + j] = v;
+        c[j] += quad ? a + q : a;
+        if (vel) c[nj + j] += v;
     }
 }
 
@@ -159,12 +159,14 @@ void emgss_ridge_push(emgss_ridge *r, const emgss_real *feat, int clean)
     for (size_t i = 0; i < nf; i++) r->lf[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
     const int pad = r->filled == 0 && r->cfg->pad;
     start_slot(r, (pos + span - 1u) % span);
-    emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS] = {0};   /* n_out <= 2 n_joints of them written per lag */
+    emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS];
     for (size_t l = 0, slot = pos; l < r->cfg->n_lags; l++) {
-        lag_terms(r, l, c);
-        add_to_slot(r, slot, c);
+        /* pad: this lag's terms also stand for the frames before this one (into c, then to
+         * the outputs s .. s + l step) */
+        if (pad) memset(c, 0, sizeof c);
+        lag_terms(r, l, pad ? c : r->acc + slot * r->n_out);
         if (pad)
-            for (size_t d = 0; d < l * r->step; d++) add_to_slot(r, (pos + d) % span, c);
+            for (size_t d = 0; d <= l * r->step; d++) add_to_slot(r, (pos + d) % span, c);
         slot += r->step;
         if (slot >= span) slot -= span;
     }
