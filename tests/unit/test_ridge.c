@@ -114,7 +114,7 @@ static void test_pad(void)
     make_cfg(&c);
     c.pad = 1;
     emgss_ridge r;
-    emgss_real buf[6];
+    emgss_real buf[8];
     XT_REQUIRE(emgss_ridge_init(&r, &c, 1, 2, buf, 8) == EMGSS_OK);
     emgss_real th[1], vel[1];
     double eth, evel;
