@@ -155,6 +155,21 @@ static int run_init(est_run *r)
     return 0;
 }
 
+/* The trial's measured joints jn[n] (angle columns cn[n]) against the model's stored joint
+ * names, by name (cli_match_joints): perm as it fills it (identity when the model stores none
+ * or the trial has more angle columns than the model joints). 0 or 1 (printed). */
+static int joints_of_model(const est_run *r, char *const *jn, char *const *cn, unsigned n, unsigned *perm)
+{
+    const char *ref[CLI_MAX_JOINTS];
+    const unsigned nj = r->mnames->n_joints;
+    char what[EMGSS_IO_PATH_MAX + 16];
+    for (unsigned j = 0; j < CLI_MAX_JOINTS; j++) perm[j] = j;
+    if (nj == 0 || nj != r->cfg->n_joints || n == 0 || n > nj) return 0;
+    for (unsigned j = 0; j < nj; j++) ref[j] = r->mnames->joint[j];
+    snprintf(what, sizeof what, "the model %s", r->a->model);
+    return cli_match_joints(r->a->file, what, "the model's", ref, nj, jn, cn, n, perm);
+}
+
 /* Rows stream from the file in blocks of 1 s: memory does not grow with the file (only --plot
  * and the scores of a trial with a measured angle keep three values per frame and joint). --angles and manifests load the trial first. The rate is --fs,
  * else the time column, else the header, else (the file states none) the model's; any other
@@ -172,6 +187,8 @@ static int open_input(est_run *r)
         if (cli_match_channels(r->a->file, r->a->model, r->st.ch_name, cfg->n_ch, r->mnames, perm))
             return 1;
         cli_stream_permute(&r->st, perm);
+        if (joints_of_model(r, r->st.joint_name, r->st.coord_name, (unsigned)r->st.n_ang, perm)) return 1;
+        cli_stream_permute_joints(&r->st, perm);
         r->n_ang = r->st.n_ang;
         r->jnames = (const char *const *)r->st.joint_name;
         r->cnames = (const char *const *)r->st.coord_name;
@@ -187,7 +204,10 @@ static int open_input(est_run *r)
     if (cli_match_channels(r->a->file, r->a->model, r->t[0].ch_name, cfg->n_ch, r->mnames, perm) ||
         cli_trial_permute(&r->t[0], perm))
         return 1;
-    r->n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
+    const unsigned n_ang = r->t[0].angle_rad ? r->t[0].n_joints : 0;
+    if (joints_of_model(r, r->t[0].joint_name, r->t[0].coord_name, n_ang, perm)) return 1;
+    if (n_ang) cli_trial_permute_joints(&r->t[0], perm);
+    r->n_ang = n_ang;
     r->jnames = (const char *const *)r->t[0].joint_name;
     r->cnames = (const char *const *)r->t[0].coord_name;
     return cli_check_rate(r->a->file, r->t[0].fs_hz, r->t[0].fs_from, r->a->model, to.model_fs_hz);
@@ -255,8 +275,7 @@ static void write_header(const est_run *r, emgss_io_writer *w)
 {
     const char d[2] = {r->delim, '\0'};
     if (r->delim == '\t') {
-        const char *b = strrchr(r->a->file, '/');
-        emgss_io_writer_sto_header(w, b ? b + 1 : r->a->file, 1 + 4u * r->cfg->n_joints + 2 + n_meas(r), 1);
+        emgss_io_writer_sto_header(w, cli_base_name(r->a->file), 1 + 4u * r->cfg->n_joints + 2 + n_meas(r), 1);
     }
     emgss_io_writer_puts(w, r->delim == '\t' ? "time" : "time_s");
     for (unsigned j = 0; j < r->cfg->n_joints; j++) {
@@ -506,8 +525,7 @@ static void sample_note(est_run *r)
 {
     char name[256];
     size_t n_ids;
-    const char *slash = strrchr(r->a->model, '/');
-    const char *model = slash ? slash + 1 : r->a->model;
+    const char *model = cli_base_name(r->a->model);
     if (cli_trial_id_find(r->a->model, &r->id, &n_ids, name, sizeof name)) {
         snprintf(r->sample_note, sizeof r->sample_note, "IN-SAMPLE: %s was calibrated on this trial's EMG (%s): "
                  "a fit, not a prediction", model, name);
@@ -549,9 +567,8 @@ static void print_scores(const est_run *r, size_t skip, double *rmse, double *cc
 static int write_plot(const est_run *r, size_t skip, const double *rmse, const double *cc)
 {
     char sub[512];
-    const char *slash = strrchr(r->a->model, '/');
     const int meas = n_meas(r) == r->cfg->n_joints;
-    snprintf(sub, sizeof sub, "estimated by %s (causal, streaming; init %s)%s%s", slash ? slash + 1 : r->a->model,
+    snprintf(sub, sizeof sub, "estimated by %s (causal, streaming; init %s)%s%s", cli_base_name(r->a->model),
              r->a->init_measured ? "measured" : "prior", meas ? "; " : "", meas ? r->sample_short : "");
     const char *jn[CLI_MAX_JOINTS];
     for (unsigned j = 0; j < r->cfg->n_joints; j++) jn[j] = joint_name(r, j);
