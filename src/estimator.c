@@ -351,8 +351,8 @@ EMGSS_COLD static emgss_status check_cov(const emgss_real *A, size_t n, int pd, 
     }
     const emgss_real eps = pd ? EMGSS_R(0.0) : EMGSS_R(1e-6) * dmax;
     for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j <= i; j++) L[i * n + j] = A[i * n + j] + (i == j ? eps : EMGSS_R(0.0));
-    if (emgss__chol_lower(L, n, n, NULL) != EMGSS_OK)
+        for (size_t j = 0; j <= i; j++) L[j * n + i] = A[i * n + j] + (i == j ? eps : EMGSS_R(0.0));
+    if (emgss__chol(L, n, n, NULL) != EMGSS_OK)
         return bad(err, EMGSS_ENUMERIC, name, -1, -1, pd ? "not positive definite" : "not positive semi-definite");
     return EMGSS_OK;
 }
@@ -800,7 +800,8 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
     /* RIDGE_USED only while some joint's read-outs pass the gate */
     if (c->ridge.gate > 0 && c->ridge.n_lags && gate_ridge(est, z, present) == 0) flags &= (uint16_t)~EMGSS_EST_FLAG_RIDGE_USED;
     if (!c->open_loop) {
-        st = emgss_ukf_update_masked(&est->ukf, z, c->R, EMGSS_UKF_R_FULL, present);
+        /* R_SYM: init checked R exactly symmetric (check_cov) */
+        st = emgss_ukf_update_masked(&est->ukf, z, c->R, EMGSS_UKF_R_SYM, present);
         if (st != EMGSS_OK) { flags |= EMGSS_EST_FLAG_UPDATE_FAILED; failed = 1; }
     }
     if (failed) {

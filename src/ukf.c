@@ -54,26 +54,32 @@ static int all_finite(const emgss_real *v, size_t len)
     return emgss_isfinite(chk) ? 1 : 0;
 }
 
-/* dst (n*n) <- lower triangle of src, mirrored: an exactly symmetric copy. */
-static void copy_sym_lower(emgss_real *dst, const emgss_real *src, size_t n)
+/* dst (n*n) <- the lower (upper = 0) or upper (upper = 1) triangle of src, mirrored: an
+ * exactly symmetric copy. */
+static void copy_sym(emgss_real *dst, const emgss_real *src, size_t n, int upper)
 {
     for (size_t i = 0; i < n; i++)
         for (size_t j = 0; j <= i; j++) {
-            dst[i * n + j] = src[i * n + j];
-            dst[j * n + i] = src[i * n + j];
+            const emgss_real v = upper ? src[j * n + i] : src[i * n + j];
+            dst[i * n + j] = v;
+            dst[j * n + i] = v;
         }
 }
 
-/* Ln <- chol(lower triangle of A), both n*n compact. */
-static emgss_status factor_into(emgss_real *Ln, const emgss_real *A, size_t n)
+/* Ln <- the factor of the symmetric A given by its lower (upper = 0) or upper (upper = 1)
+ * triangle, transposed: U = L^T in Ln's upper triangle (the strict lower one is not
+ * written), both n*n compact. */
+static emgss_status factor_into(emgss_real *Ln, const emgss_real *A, size_t n, int upper)
 {
     for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j <= i; j++) Ln[i * n + j] = A[i * n + j];
-    return emgss__chol_lower(Ln, n, n, NULL);
+        for (size_t j = i; j < n; j++) Ln[i * n + j] = upper ? A[i * n + j] : A[j * n + i];
+    return emgss__chol(Ln, n, n, NULL);
 }
 
 /* sigmas <- X_0 = x, X_{k+1} = x + gamma L[:,k], X_{n+k+1} = x - gamma L[:,k], every row
- * computed as filterpy does (L's strict upper triangle is 0: for r < k the point is x + 0). */
+ * computed as filterpy does: column k of L is row k of U = L^T, whose strict lower triangle
+ * is 0 (zeroed at init and reset, never written: factor_into writes the upper one), so for
+ * r < k the point is x + 0 resp. x - 0. */
 static void draw_sigmas(emgss_ukf *k)
 {
     const size_t n = k->n;
@@ -81,9 +87,10 @@ static void draw_sigmas(emgss_ukf *k)
     emgss_real *X = k->sigmas;
     for (size_t r = 0; r < n; r++) X[r] = k->x[r];
     for (size_t c = 0; c < n; c++) {
+        const emgss_real *uc = k->L + c * n;
         emgss_real *xp = X + (1 + c) * n, *xm = X + (1 + n + c) * n;
         for (size_t r = 0; r < n; r++) {
-            const emgss_real d = g * k->L[r * n + c];
+            const emgss_real d = g * uc[r];
             xp[r] = k->x[r] + d;
             xm[r] = k->x[r] - d;
         }
@@ -106,39 +113,42 @@ static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, si
     for (size_t r = 0; r < len; r++) out[r] = w0 * Y[r] + w1 * out[r];
 }
 
-/* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), lower triangle.
+/* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), upper triangle
+ * (each product d_r d_c is d_c d_r: the same numbers as the lower triangle's).
  * The first pass adds to 0 instead of C (0 + t == t): one loop body for both (less code). */
-static void rank4_lower(emgss_real *C, size_t ld, size_t len, const emgss_real *d,
-                        const emgss_real *e, const emgss_real *f, const emgss_real *g, int first)
+static void rank4_upper(emgss_real *restrict C, size_t ld, size_t len, const emgss_real *restrict d,
+                        const emgss_real *restrict e, const emgss_real *restrict f,
+                        const emgss_real *restrict g, int first)
 {
     for (size_t r = 0; r < len; r++) {
         emgss_real *cr = C + r * ld;
         const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
-        for (size_t c = 0; c <= r; c++)
+        for (size_t c = r; c < len; c++)
             cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + ((dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]));
     }
 }
 
 /* The same for the rank-2 term d d^T + e e^T. */
-static void rank2_lower(emgss_real *C, size_t ld, size_t len, const emgss_real *d,
-                        const emgss_real *e, int first)
+static void rank2_upper(emgss_real *restrict C, size_t ld, size_t len, const emgss_real *restrict d,
+                        const emgss_real *restrict e, int first)
 {
     for (size_t r = 0; r < len; r++) {
         emgss_real *cr = C + r * ld;
         const emgss_real dr = d[r], er = e[r];
-        for (size_t c = 0; c <= r; c++) cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + (dr * d[c] + er * e[c]);
+        for (size_t c = r; c < len; c++) cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + (dr * d[c] + er * e[c]);
     }
 }
 
-/* Lower triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
- * with d_i = Y_i - mean and A (lower triangle, stride lda) the noise covariance, or NULL.
+/* Upper triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
+ * with d_i = Y_i - mean and A (lower triangle, stride lda; a_sym: A is exactly symmetric, its
+ * upper triangle is read along rows) the noise covariance, or NULL.
  * Points 1..2n four at a time (a last pair when 2n % 4 == 2): one load/store of C per four
  * rank-1 terms; this is the UKF's largest loop (2n m^2/2 multiply-adds for S). The four
  * deviation rows live in k->dev (scratch). A is added in the last pass, as the last term of
  * each entry (the same sums as adding it afterwards, without another pass over C). */
-static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
+static void weighted_cov_upper(emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
                                const emgss_real *mean, emgss_real *C, size_t ld,
-                               const emgss_real *A, size_t lda)
+                               const emgss_real *A, size_t lda, int a_sym)
 {
     const size_t cap = EMGSS_ARRAY_LEN(k->dev) / 4u;
     emgss_real *d = k->dev, *e = d + cap, *f = e + cap, *g = f + cap;
@@ -154,7 +164,7 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
             f[r] = y2[r] - mean[r];
             g[r] = y3[r] - mean[r];
         }
-        rank4_lower(C, ld, len, d, e, f, g, first);
+        rank4_upper(C, ld, len, d, e, f, g, first);
     }
     if (i + 1 < ns) {   /* ns - 1 = 2n is even: at most one pair is left */
         const emgss_real *y0 = Y + i * len, *y1 = y0 + len;
@@ -162,30 +172,37 @@ static void weighted_cov_lower(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
             d[r] = y0[r] - mean[r];
             e[r] = y1[r] - mean[r];
         }
-        rank2_lower(C, ld, len, d, e, first);
+        rank2_upper(C, ld, len, d, e, first);
     }
+    /* entry (r, c), r <= c, is the lower triangle's (c, r): (Wc_0 d_c) d_r (Wc_0 weighs the
+     * larger index's deviation, as there), plus A's lower (c, r) */
     const emgss_real w0 = k->Wc[0], w1 = k->Wc[1];
-    for (size_t r = 0; r < len; r++) d[r] = Y[r] - mean[r];
+    for (size_t r = 0; r < len; r++) {
+        d[r] = Y[r] - mean[r];
+        e[r] = w0 * d[r];
+    }
     for (size_t r = 0; r < len; r++) {
         emgss_real *cr = C + r * ld;
-        const emgss_real dr = w0 * d[r];
-        if (A) {
+        const emgss_real dr = d[r];
+        if (A && a_sym) {
             const emgss_real *ar = A + r * lda;
-            for (size_t c = 0; c <= r; c++) cr[c] = (w1 * cr[c] + dr * d[c]) + ar[c];
+            for (size_t c = r; c < len; c++) cr[c] = (w1 * cr[c] + e[c] * dr) + ar[c];
+        } else if (A) {
+            for (size_t c = r; c < len; c++) cr[c] = (w1 * cr[c] + e[c] * dr) + A[c * lda + r];
         } else {
-            for (size_t c = 0; c <= r; c++) cr[c] = w1 * cr[c] + dr * d[c];
+            for (size_t c = r; c < len; c++) cr[c] = w1 * cr[c] + e[c] * dr;
         }
     }
 }
 
-/* Commit the candidate (xn, lower Pn, lower Ln) as the new estimate. */
+/* Commit the candidate (xn, upper Pn, upper Ln) as the new estimate. */
 static void commit(emgss_ukf *k, int have_factor)
 {
     const size_t n = k->n;
     memcpy(k->x, k->xn, n * sizeof k->x[0]);
-    copy_sym_lower(k->P, k->Pn, n);
-    /* one block copy: Ln's strict upper triangle is never written (factor_into and the
-     * Cholesky touch the lower one only), so it stays the zero of init, as L's must */
+    copy_sym(k->P, k->Pn, n, 1);
+    /* one block copy: Ln's strict lower triangle is never written (factor_into writes the
+     * upper one), so it stays the zero of init, as L's must (draw_sigmas reads it) */
     if (have_factor) memcpy(k->L, k->Ln, n * n * sizeof k->L[0]);
     k->chol_ok = (uint8_t)(have_factor ? 1 : 0);
 }
@@ -194,7 +211,7 @@ static void commit(emgss_ukf *k, int have_factor)
 static emgss_status ensure_factor(emgss_ukf *k)
 {
     if (k->chol_ok) return EMGSS_OK;
-    emgss_status st = factor_into(k->Ln, k->P, k->n);
+    emgss_status st = factor_into(k->Ln, k->P, k->n, 1);
     if (st != EMGSS_OK) return st;
     memcpy(k->L, k->Ln, k->n * k->n * sizeof k->L[0]);
     k->chol_ok = 1;
@@ -264,7 +281,7 @@ EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, c
 
     /* Factorise P0 before touching k, so that a rejected P0 leaves k alone. */
     emgss_real Ltmp[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
-    if (factor_into(Ltmp, P0, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+    if (factor_into(Ltmp, P0, n, 0) != EMGSS_OK) return EMGSS_ENUMERIC;
 
     memset(k, 0, sizeof *k);
     k->n = n;
@@ -295,7 +312,7 @@ EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, c
     k->Wc[0] = (emgss_real)wc0;
     k->cg = (emgss_real)(c * gam);
     memcpy(k->x0, x0, n * sizeof k->x0[0]);
-    copy_sym_lower(k->P0, P0, n);
+    copy_sym(k->P0, P0, n, 0);
     emgss_ukf_reset(k);
     return EMGSS_OK;
 }
@@ -312,7 +329,7 @@ void emgss_ukf_reset(emgss_ukf *k)
     k->sigf_ok = 0;
     /* Cannot fail: P0 was factorised at init; the same operations give the same factor. */
     memset(k->L, 0, sizeof k->L);
-    k->chol_ok = (uint8_t)(factor_into(k->L, k->P, n) == EMGSS_OK);
+    k->chol_ok = (uint8_t)(factor_into(k->L, k->P, n, 1) == EMGSS_OK);
 }
 
 EMGSS_COLD emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_real *P)
@@ -324,8 +341,8 @@ EMGSS_COLD emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, c
         for (size_t i = 0; i < n; i++)
             for (size_t j = 0; j <= i; j++)
                 if (!emgss_isfinite(P[i * n + j])) return EMGSS_ENUMERIC;
-        if (factor_into(k->Ln, P, n) != EMGSS_OK) return EMGSS_ENUMERIC;
-        copy_sym_lower(k->P, P, n);
+        if (factor_into(k->Ln, P, n, 0) != EMGSS_OK) return EMGSS_ENUMERIC;
+        copy_sym(k->P, P, n, 0);
         memcpy(k->L, k->Ln, n * n * sizeof k->L[0]);
         k->chol_ok = 1;
     }
@@ -359,19 +376,19 @@ emgss_status emgss_ukf_predict(emgss_ukf *k, const emgss_real *u, const emgss_re
         }
     }
 
-    /* x- = sum Wm_i Y_i; P- = sum Wc_i (Y_i - x-)(Y_i - x-)^T + Q (lower triangle). */
+    /* x- = sum Wm_i Y_i; P- = sum Wc_i (Y_i - x-)(Y_i - x-)^T + Q (upper triangle). */
     weighted_mean(k, k->sigmas_f, ns, n, k->xn);
     if (!all_finite(k->xn, n)) return EMGSS_ENUMERIC;
-    weighted_cov_lower(k, k->sigmas_f, ns, n, k->xn, k->Pn, n, Q, n);
+    weighted_cov_upper(k, k->sigmas_f, ns, n, k->xn, k->Pn, n, Q, n, 0);
 
     if (k->sigma_mode == EMGSS_UKF_SIGMA_REDRAW) {
         /* The update re-draws from (x-, P-): factorise P- now (this also validates it). */
-        if (factor_into(k->Ln, k->Pn, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+        if (factor_into(k->Ln, k->Pn, n, 1) != EMGSS_OK) return EMGSS_ENUMERIC;
         commit(k, 1);
     } else {
         for (size_t i = 0; i < n; i++) {
             if (!(k->Pn[i * n + i] > EMGSS_R(0.0))) return EMGSS_ENUMERIC;
-            for (size_t j = 0; j <= i; j++)
+            for (size_t j = i; j < n; j++)
                 if (!emgss_isfinite(k->Pn[i * n + j])) return EMGSS_ENUMERIC;
         }
         commit(k, 0);
@@ -422,24 +439,24 @@ static emgss_status eval_h(emgss_ukf *k, const emgss_real *X, size_t mu, int par
     return EMGSS_OK;
 }
 
-/* Update step 3: S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, lower triangle of k->S (stride mu),
+/* Update step 3: S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, upper triangle of k->S (stride mu),
  * factorised in place (S itself is not kept: emgss_ukf_get_S rebuilds it from the factor). */
 static emgss_status innovation_cov(emgss_ukf *k, size_t mu, const emgss_real *R, emgss_ukf_rform rform)
 {
     const size_t m = k->m, ns = 2 * k->n + 1;
     emgss_real *S = k->S;
     /* + R: the full R of all channels in the covariance's last pass, else afterwards */
-    const int r_in = (rform == EMGSS_UKF_R_FULL) && mu == m;
-    weighted_cov_lower(k, k->sigmas_h, ns, mu, k->zp, S, mu, r_in ? R : NULL, m);
+    const int r_in = (rform != EMGSS_UKF_R_DIAG) && mu == m;
+    weighted_cov_upper(k, k->sigmas_h, ns, mu, k->zp, S, mu, r_in ? R : NULL, m, rform == EMGSS_UKF_R_SYM);
     if (rform == EMGSS_UKF_R_DIAG) {
         for (size_t a = 0; a < mu; a++) S[a * mu + a] += R[k->idx[a]];
     } else if (!r_in) {
-        for (size_t a = 0; a < mu; a++) {
+        for (size_t a = 0; a < mu; a++) {   /* S's (b, a) is the lower (a, b) */
             const emgss_real *Ra = R + (size_t)k->idx[a] * m;
-            for (size_t b = 0; b <= a; b++) S[a * mu + b] += Ra[k->idx[b]];
+            for (size_t b = 0; b <= a; b++) S[b * mu + a] += Ra[k->idx[b]];
         }
     }
-    return emgss__chol_lower(S, mu, mu, k->S_inv_diag) != EMGSS_OK ? EMGSS_ENUMERIC : EMGSS_OK;
+    return emgss__chol(S, mu, mu, k->S_inv_diag) != EMGSS_OK ? EMGSS_ENUMERIC : EMGSS_OK;
 }
 
 /* Update step 4: Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T into k->Pxz (n rows of mu). */
@@ -457,8 +474,9 @@ static void cross_cov(emgss_ukf *k, const emgss_real *X, size_t mu, int reuse)
         for (size_t c = 0; c < n; c++) {
             const emgss_real *zpl = Z + (1 + c) * mu, *zmi = Z + (1 + n + c) * mu;
             for (size_t jj = 0; jj < mu; jj++) dz[jj] = zpl[jj] - zmi[jj];
+            const emgss_real *uc = k->L + c * n;   /* column c of L */
             for (size_t r = c; r < n; r++) {
-                const emgss_real l = k->L[r * n + c];
+                const emgss_real l = uc[r];
                 emgss_real *pr = Pxz + r * mu;
                 for (size_t jj = 0; jj < mu; jj++) pr[jj] += l * dz[jj];
             }
@@ -497,14 +515,14 @@ static emgss_real solve_gain(emgss_ukf *k, size_t mu)
          * which keep them +0 (0 - l*0 = +0, 0 * 1/Ls_ii = +0) */
     }
     size_t cb = 0;
-    for (; cb + 8 <= ld; cb += 8) emgss__solve_lower8(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
-    for (; cb < ld; cb += 4) emgss__solve_lower4(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
+    for (; cb + 8 <= ld; cb += 8) emgss__solve_fwd8(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
+    for (; cb < ld; cb += 4) emgss__solve_fwd4(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
     for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];
     return nis;
 }
 
-/* Update step 6: the candidate posterior x+ = x- + W v into k->xn and the lower triangle of
+/* Update step 6: the candidate posterior x+ = x- + W v into k->xn and the upper triangle of
  * P+ = P- - W W^T into k->Pn. Returns EMGSS_ENUMERIC when x+ or nis is not finite. */
 static emgss_status posterior(emgss_ukf *k, size_t mu, emgss_real nis)
 {
@@ -520,7 +538,8 @@ static emgss_status posterior(emgss_ukf *k, size_t mu, emgss_real nis)
     }
     for (size_t r = 0; r < n; r++) s[r] = k->x[r] + s[r];
     if (!all_finite(k->xn, n) || !emgss_isfinite(nis)) return EMGSS_ENUMERIC;
-    /* P+ = P- - W W^T (lower triangle, then mirrored: exactly symmetric). (W W^T)_rc is summed
+    /* P+ = P- - W W^T (element (r, c), c <= r, stored at (c, r) in the upper triangle, then
+     * mirrored: exactly symmetric). (W W^T)_rc is summed
      * over jj in order, four columns c at a time (a block may reach past r or into the zero
      * columns: computed, not stored). */
     for (size_t r = 0; r < n; r++) {
@@ -536,7 +555,7 @@ static emgss_status posterior(emgss_ukf *k, size_t mu, emgss_real nis)
             }
             const emgss_real t[4] = {t0, t1, t2, t3};
             const size_t ce = (r + 1 < c0 + 4) ? r + 1 : c0 + 4;
-            for (size_t c = c0; c < ce; c++) k->Pn[r * n + c] = k->P[r * n + c] - t[c - c0];
+            for (size_t c = c0; c < ce; c++) k->Pn[c * n + r] = k->P[r * n + c] - t[c - c0];
         }
     }
     return EMGSS_OK;
@@ -583,7 +602,7 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     const emgss_real nis = solve_gain(k, mu);
     if (posterior(k, mu, nis) != EMGSS_OK) return EMGSS_ENUMERIC;
     /* Factorise P+ now: validates it and is the factor the next predict needs. */
-    if (factor_into(k->Ln, k->Pn, n) != EMGSS_OK) return EMGSS_ENUMERIC;
+    if (factor_into(k->Ln, k->Pn, n, 1) != EMGSS_OK) return EMGSS_ENUMERIC;
     commit(k, 1);
     k->sigf_ok = 0;
     k->m_used = mu;
@@ -597,11 +616,11 @@ size_t emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
     EMGSS_ASSERT(k != NULL && S_out != NULL);
     if (!k->diag_ok) return 0;
     const size_t mu = k->m_used;
-    const emgss_real *L = k->S;   /* lower factor, stride mu */
+    const emgss_real *U = k->S;   /* U = L^T in the upper triangle, stride mu */
     for (size_t a = 0; a < mu; a++)
         for (size_t b = 0; b <= a; b++) {
             emgss_real s = EMGSS_R(0.0);
-            for (size_t c = 0; c <= b; c++) s += L[a * mu + c] * L[b * mu + c];
+            for (size_t c = 0; c <= b; c++) s += U[c * mu + a] * U[c * mu + b];
             S_out[a * mu + b] = s;
             S_out[b * mu + a] = s;
         }
@@ -613,11 +632,11 @@ size_t emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
     EMGSS_ASSERT(k != NULL && K_out != NULL);
     if (!k->diag_ok) return 0;
     const size_t n = k->n, mu = k->m_used;
-    /* K = W Ls^-1: row r solves Ls^T k_r = w_r (w_r is column r of k->Wt). */
+    /* K = W Ls^-1: row r solves Ls^T k_r = w_r (w_r is column r of k->Wt; Ls^T = U). */
     const size_t ld = EMGSS_UKF_WT_LD(n);
     for (size_t r = 0; r < n; r++) {
         for (size_t jj = 0; jj < mu; jj++) K_out[r * mu + jj] = k->Wt[jj * ld + r];
-        emgss__solve_lower_t(k->S, mu, mu, k->S_inv_diag, K_out + r * mu);
+        emgss__solve_bwd(k->S, mu, mu, k->S_inv_diag, K_out + r * mu);
     }
     return mu;
 }

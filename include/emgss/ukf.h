@@ -99,7 +99,11 @@ typedef enum emgss_ukf_sigma_mode {
 /** Form of the R argument of emgss_ukf_update_masked. */
 typedef enum emgss_ukf_rform {
     EMGSS_UKF_R_FULL = 0,  /**< R is m*m row-major (lower triangle read) */
-    EMGSS_UKF_R_DIAG = 1   /**< R is the m diagonal entries (uncorrelated noise) */
+    EMGSS_UKF_R_DIAG = 1,  /**< R is the m diagonal entries (uncorrelated noise) */
+    /** R is m*m row-major and exactly symmetric (R_ij == R_ji bit for bit, e.g. a cfg
+     *  validated so): its upper triangle is read, along rows. Same results as
+     *  EMGSS_UKF_R_FULL, fewer instructions (the filter keeps S's upper triangle). */
+    EMGSS_UKF_R_SYM = 2
 } emgss_ukf_rform;
 
 /** Configuration; init copies every field (nothing is borrowed). */
@@ -167,11 +171,12 @@ typedef struct emgss_ukf {
     emgss_real Wt[EMGSS_UKF_MAX_M * EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N)];
     /* scratch: deviations of four sigma points, 4 rows of max(MAX_N, MAX_M) */
     emgss_real dev[4 * (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)];
-    emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* lower: chol(S); strict upper unused */
+    emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* S's lower triangle, factorised in place
+                                                           into the upper one: U = chol(S)^T */
     emgss_real S_inv_diag[EMGSS_UKF_MAX_M];             /* 1 / chol(S)_ii */
-    emgss_real L[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];    /* lower chol(P) when chol_ok */
+    emgss_real L[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];    /* chol(P)^T (upper) when chol_ok */
     emgss_real Pn[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: candidate P */
-    emgss_real Ln[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: its factor */
+    emgss_real Ln[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: its factor (upper, as L) */
     emgss_real xn[EMGSS_UKF_MAX_N];                     /* scratch: candidate x */
     emgss_real x0[EMGSS_UKF_MAX_N];                     /* for reset */
     emgss_real P0[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
@@ -264,7 +269,8 @@ emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_rea
  * others are ignored (their z may be NaN, e.g. a dead EMG electrode).
  * @param[in] z       [m] measurements (used entries must be finite).
  * @param[in] R       measurement-noise covariance: [m*m] (EMGSS_UKF_R_FULL, lower triangle
- *                    read) or [m] diagonal (EMGSS_UKF_R_DIAG).
+ *                    read; EMGSS_UKF_R_SYM, exactly symmetric, upper triangle read) or [m]
+ *                    diagonal (EMGSS_UKF_R_DIAG).
  * @param[in] present [m] mask or NULL.
  * @return EMGSS_OK (also when no channel is present: then nothing changes, m_used = 0,
  *           nis = 0);

@@ -3,67 +3,102 @@
 #include "internal/linalg.h"
 #include "internal/math.h"
 
-emgss_status emgss__chol_lower(emgss_real *A, size_t n, size_t ld, emgss_real *inv_diag)
+/* Row j of U (held in r) minus the w rows k0..k0+w-1 of U (u0 = row k0) scaled by their
+ * column j, over the columns i = i0..n-1, then (scale) times s:
+ *   r_i = ((r_i - U_k0j U_k0i) - U_k1j U_k1i) - ...   [* s]
+ * The w rows (w <= 4) are read once per element of r: one load and store of r per w updates.
+ * w and scale are constants after inlining. */
+static inline void upd_row(emgss_real *restrict r, const emgss_real *restrict u0, size_t ld,
+                           size_t j, size_t i0, size_t n, const unsigned w, const int scale,
+                           emgss_real s)
+{
+    const emgss_real *restrict u1 = u0 + ld, *restrict u2 = u1 + ld, *restrict u3 = u2 + ld;
+    const emgss_real c0 = w > 0 ? u0[j] : EMGSS_R(0.0), c1 = w > 1 ? u1[j] : EMGSS_R(0.0);
+    const emgss_real c2 = w > 2 ? u2[j] : EMGSS_R(0.0), c3 = w > 3 ? u3[j] : EMGSS_R(0.0);
+    for (size_t i = i0; i < n; i++) {
+        emgss_real a = r[i];
+        if (w > 0) a -= c0 * u0[i];
+        if (w > 1) a -= c1 * u1[i];
+        if (w > 2) a -= c2 * u2[i];
+        if (w > 3) a -= c3 * u3[i];
+        r[i] = scale ? a * s : a;
+    }
+}
+
+/* The last pass of row j (w = 0..4 rows from u0), fused with the pivot: element j first, its
+ * square root and reciprocal, then the rest of the row scaled by it. */
+static inline emgss_status last_pass(emgss_real *r, const emgss_real *u0, size_t ld, size_t j,
+                                     size_t n, const unsigned w, emgss_real *inv_diag)
+{
+    upd_row(r, u0, ld, j, j, j + 1, w, 0, EMGSS_R(0.0));
+    /* U_jj = sqrt(A_jj - sum_k L_jk^2). "!(d > 0)" also rejects NaN; the isfinite test
+     * rejects +Inf (which would otherwise give U_ji = x/Inf = 0 and hide the problem). */
+    const emgss_real d = r[j];
+    if (!(d > EMGSS_R(0.0)) || !emgss_isfinite(d)) return EMGSS_ENUMERIC;
+    const emgss_real ujj = emgss_sqrt(d);
+    const emgss_real inv = EMGSS_R(1.0) / ujj;
+    r[j] = ujj;
+    if (inv_diag) inv_diag[j] = inv;
+    upd_row(r, u0, ld, j, j + 1, n, w, 1, inv);
+    return EMGSS_OK;
+}
+
+emgss_status emgss__chol(emgss_real *A, size_t n, size_t ld, emgss_real *inv_diag)
 {
     for (size_t j = 0; j < n; j++) {
-        emgss_real *aj = A + j * ld;
-        /* L_jj = sqrt(A_jj - sum_k L_jk^2). "!(d > 0)" also rejects NaN; the isfinite test
-         * rejects +Inf (which would otherwise give L_ij = x/Inf = 0 and hide the problem). */
-        emgss_real d = aj[j];
-        for (size_t k = 0; k < j; k++) d -= aj[k] * aj[k];
-        if (!(d > EMGSS_R(0.0)) || !emgss_isfinite(d)) return EMGSS_ENUMERIC;
-        const emgss_real ljj = emgss_sqrt(d);
-        const emgss_real inv = EMGSS_R(1.0) / ljj;
-        aj[j] = ljj;
-        if (inv_diag) inv_diag[j] = inv;
-        /* L_ij = (A_ij - sum_k L_ik L_jk) / L_jj for i > j: rows i and j are contiguous. */
-        for (size_t i = j + 1; i < n; i++) {
-            emgss_real *ai = A + i * ld;
-            emgss_real s = ai[j];
-            for (size_t k = 0; k < j; k++) s -= ai[k] * aj[k];
-            ai[j] = s * inv;
+        emgss_real *r = A + j * ld;   /* row j: A_ji, i >= j, becomes U_ji */
+        /* minus the rows k < j, in the order k = 0, 1, ...: Crout's sums, element by element;
+         * four rows per pass, the last pass (1..4 rows, or none for j = 0) with the pivot */
+        size_t k = 0;
+        for (; j - k > 4; k += 4) upd_row(r, A + k * ld, ld, j, j, n, 4, 0, EMGSS_R(0.0));
+        const emgss_real *u0 = A + k * ld;
+        emgss_status st;
+        switch (j - k) {
+        case 0: st = last_pass(r, u0, ld, j, n, 0, inv_diag); break;
+        case 1: st = last_pass(r, u0, ld, j, n, 1, inv_diag); break;
+        case 2: st = last_pass(r, u0, ld, j, n, 2, inv_diag); break;
+        case 3: st = last_pass(r, u0, ld, j, n, 3, inv_diag); break;
+        default: st = last_pass(r, u0, ld, j, n, 4, inv_diag); break;
         }
+        if (st != EMGSS_OK) return st;
     }
     return EMGSS_OK;
 }
 
-void emgss__solve_lower(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
-                        emgss_real *b)
+void emgss__solve_fwd(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
+                      emgss_real *b)
 {
     for (size_t i = 0; i < n; i++) {
-        const emgss_real *li = L + i * ld;
         emgss_real s = b[i];
-        for (size_t k = 0; k < i; k++) s -= li[k] * b[k];
+        for (size_t k = 0; k < i; k++) s -= U[k * ld + i] * b[k];
         b[i] = s * inv_diag[i];
     }
 }
 
-void emgss__solve_lower_t(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
-                          emgss_real *b)
+void emgss__solve_bwd(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
+                      emgss_real *b)
 {
-    /* Column-oriented: once y_i is known, remove its contribution L_ik y_i (k < i) from the
-     * remaining right-hand side; this walks L by rows (contiguous). */
+    /* Column-oriented: once y_i is known, remove its contribution U_ki y_i (k < i) from the
+     * remaining right-hand side (column i of U). */
     for (size_t ii = n; ii-- > 0;) {
-        const emgss_real *li = L + ii * ld;
         const emgss_real yi = b[ii] * inv_diag[ii];
         b[ii] = yi;
-        for (size_t k = 0; k < ii; k++) b[k] -= li[k] * yi;
+        for (size_t k = 0; k < ii; k++) b[k] -= U[k * ld + ii] * yi;
     }
 }
 
 /* Forward substitution on W columns of B at once (W = 4 or 8, a constant after inlining, so the
- * accumulators live in registers): each column gets emgss__solve_lower's operations in the same
- * order (bit-identical results), but each L_ik is loaded once for the W columns. */
-static inline void solve_lower_cols(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
-                                    emgss_real *B, size_t ldb, const unsigned w)
+ * accumulators live in registers): each column gets emgss__solve_fwd's operations in the same
+ * order (bit-identical results), but each U_ki is loaded once for the W columns. */
+static inline void solve_fwd_cols(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
+                                  emgss_real *B, size_t ldb, const unsigned w)
 {
     for (size_t i = 0; i < n; i++) {
-        const emgss_real *li = L + i * ld;
         emgss_real *bi = B + i * ldb;
         emgss_real s[8];
         for (unsigned c = 0; c < w; c++) s[c] = bi[c];
         for (size_t k = 0; k < i; k++) {
-            const emgss_real l = li[k];
+            const emgss_real l = U[k * ld + i];
             const emgss_real *bk = B + k * ldb;
             for (unsigned c = 0; c < w; c++) s[c] -= l * bk[c];
         }
@@ -72,15 +107,14 @@ static inline void solve_lower_cols(const emgss_real *L, size_t n, size_t ld, co
     }
 }
 
-void emgss__solve_lower4(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
-                         emgss_real *B, size_t ldb)
+void emgss__solve_fwd4(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
+                       emgss_real *B, size_t ldb)
 {
-    solve_lower_cols(L, n, ld, inv_diag, B, ldb, 4);
+    solve_fwd_cols(U, n, ld, inv_diag, B, ldb, 4);
 }
 
-void emgss__solve_lower8(const emgss_real *L, size_t n, size_t ld, const emgss_real *inv_diag,
-                         emgss_real *B, size_t ldb)
+void emgss__solve_fwd8(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
+                       emgss_real *B, size_t ldb)
 {
-    solve_lower_cols(L, n, ld, inv_diag, B, ldb, 8);
+    solve_fwd_cols(U, n, ld, inv_diag, B, ldb, 8);
 }
-

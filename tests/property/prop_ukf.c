@@ -273,7 +273,7 @@ static void prop_spd(void)
                     for (size_t j = 0; j < i; j++) if (k.P[i * n + j] != k.P[j * n + i]) sym = 0;
                 emgss_real Lc[NM * NM];
                 memcpy(Lc, k.P, n * n * sizeof Lc[0]);
-                const int pd = emgss__chol_lower(Lc, n, n, NULL) == EMGSS_OK;
+                const int pd = emgss__chol(Lc, n, n, NULL) == EMGSS_OK;
                 XT_CHECK_MSG(sym && pd, "seed %llu step %d phase %d", (unsigned long long)seed, s, phase);
                 if (phase == 0)
                     XT_CHECK_MSG(emgss_ukf_update(&k, zr, Rr) == EMGSS_OK, "seed %llu step %d", (unsigned long long)seed, s);

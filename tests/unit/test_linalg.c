@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
-/* test_linalg.c: Cholesky (reconstruction, failure detection, strides, untouched upper triangle),
- * triangular solves, mirror and symmetrisation. */
+/* test_linalg.c: Cholesky (reconstruction, bit-identity with Cholesky-Crout, failure detection,
+ * strides, in place, untouched lower triangle), triangular solves. */
 #include <string.h>
 #include "internal/linalg.h"
 #include "rng.h"
@@ -25,46 +25,78 @@ static double rand_spd(xt_rng *g, size_t n, emgss_real *A)
     return mx;
 }
 
+/* The textbook Cholesky-Crout, column by column, on the lower triangle (in place): the
+ * reference the transposed, row-updating emgss__chol must equal bit for bit. */
+static int crout_lower(emgss_real *A, size_t n, size_t ld)
+{
+    for (size_t j = 0; j < n; j++) {
+        emgss_real *aj = A + j * ld;
+        emgss_real d = aj[j];
+        for (size_t k = 0; k < j; k++) d -= aj[k] * aj[k];
+        if (!(d > 0)) return 0;
+        const emgss_real ljj = (emgss_real)sqrt((double)d), inv = EMGSS_R(1.0) / ljj;
+        aj[j] = ljj;
+        for (size_t i = j + 1; i < n; i++) {
+            emgss_real *ai = A + i * ld;
+            emgss_real s = ai[j];
+            for (size_t k = 0; k < j; k++) s -= ai[k] * aj[k];
+            ai[j] = s * inv;
+        }
+    }
+    return 1;
+}
+
 int main(void)
 {
     xt_rng g = {20240611u};
     const emgss_real CAN = EMGSS_R(-777.25);
     for (int trial = 0; trial < 200; trial++) {
         size_t n = (size_t)xt_rng_int(&g, 1, NMAX);
-        emgss_real A[NMAX * LD], L[NMAX * LD + 8], inv[NMAX + 8];
+        emgss_real A[NMAX * LD], U[NMAX * LD + 8], inv[NMAX + 8];
         double mx = rand_spd(&g, n, A);
-        for (size_t i = 0; i < EMGSS_ARRAY_LEN(L); i++) L[i] = CAN;
+        for (size_t i = 0; i < EMGSS_ARRAY_LEN(U); i++) U[i] = CAN;
         for (size_t i = 0; i < n; i++)
-            for (size_t j = 0; j <= i; j++) L[i * LD + j] = A[i * LD + j];
+            for (size_t j = i; j < n; j++) U[i * LD + j] = A[i * LD + j];
         for (size_t i = 0; i < EMGSS_ARRAY_LEN(inv); i++) inv[i] = CAN;
-        XT_REQUIRE(emgss__chol_lower(L, n, LD, inv) == EMGSS_OK);
-        /* strict upper triangle, row padding and the tail untouched; inv_diag only n long */
+        XT_REQUIRE(emgss__chol(U, n, LD, inv) == EMGSS_OK);
+        /* strict lower triangle, row padding and the tail untouched; inv_diag only n long */
         int untouched = 1;
         for (size_t i = 0; i < NMAX; i++)
             for (size_t j = 0; j < LD; j++)
-                if ((i >= n || j > i) && L[i * LD + j] != CAN) untouched = 0;
-        for (size_t i = NMAX * LD; i < EMGSS_ARRAY_LEN(L); i++) if (L[i] != CAN) untouched = 0;
+                if ((i >= n || j < i || j >= n) && U[i * LD + j] != CAN) untouched = 0;
+        for (size_t i = NMAX * LD; i < EMGSS_ARRAY_LEN(U); i++) if (U[i] != CAN) untouched = 0;
         for (size_t i = n; i < EMGSS_ARRAY_LEN(inv); i++) if (inv[i] != CAN) untouched = 0;
         XT_CHECK_MSG(untouched, "trial %d n %zu", trial, n);
-        /* L L^T == A, diag positive, inv_diag = 1/L_ii */
+        /* U^T U == A, diag positive, inv_diag = 1/U_ii */
         double err = 0;
         for (size_t i = 0; i < n; i++) {
-            XT_CHECK(L[i * LD + i] > 0);
-            XT_NEAR(inv[i] * L[i * LD + i], 1.0, XT_TOL(1e-15, 1e-6), 0);
+            XT_CHECK(U[i * LD + i] > 0);
+            XT_NEAR(inv[i] * U[i * LD + i], 1.0, XT_TOL(1e-15, 1e-6), 0);
             for (size_t j = 0; j <= i; j++) {
                 double s = 0;
-                for (size_t k = 0; k <= j; k++) s += (double)L[i * LD + k] * (double)L[j * LD + k];
+                for (size_t k = 0; k <= j; k++) s += (double)U[k * LD + i] * (double)U[k * LD + j];
                 double d = fabs(s - (double)A[i * LD + j]);
                 if (d > err) err = d;
             }
         }
-        XT_CHECK_MSG(err <= XT_TOL(1e-14, 1e-5) * mx, "trial %d: |LL^T - A| = %g", trial, err);
+        XT_CHECK_MSG(err <= XT_TOL(1e-14, 1e-5) * mx, "trial %d: |U^T U - A| = %g", trial, err);
+        /* bit-identical to Cholesky-Crout's lower factor, transposed */
+        {
+            emgss_real C[NMAX * LD];
+            memcpy(C, A, sizeof C);
+            XT_REQUIRE(crout_lower(C, n, LD));
+            int same = 1;
+            for (size_t i = 0; i < n; i++)
+                for (size_t j = 0; j <= i; j++)
+                    if (memcmp(&C[i * LD + j], &U[j * LD + i], sizeof C[0]) != 0) same = 0;
+            XT_CHECK_MSG(same, "trial %d n %zu: not Crout's factor bit for bit", trial, n);
+        }
 
         /* solves: L y = b then L^T x = y solves A x = b */
         emgss_real b[NMAX], xs[NMAX];
         for (size_t i = 0; i < n; i++) b[i] = xs[i] = (emgss_real)xt_rng_range(&g, -2, 2);
-        emgss__solve_lower(L, n, LD, inv, xs);
-        emgss__solve_lower_t(L, n, LD, inv, xs);
+        emgss__solve_fwd(U, n, LD, inv, xs);
+        emgss__solve_bwd(U, n, LD, inv, xs);
         double rmax = 0, bmax = 0;
         for (size_t i = 0; i < n; i++) {
             double s = 0;
@@ -85,10 +117,10 @@ int main(void)
             for (size_t i = 0; i < NMAX * LDB; i++) B4[i] = B8[i] = CAN;
             for (size_t i = 0; i < n; i++)
                 for (size_t c = 0; c < 8; c++) B4[i * LDB + c] = B8[i * LDB + c] = col[c][i] = (emgss_real)xt_rng_range(&g, -2, 2);
-            for (size_t c = 0; c < 8; c++) emgss__solve_lower(L, n, LD, inv, col[c]);
-            emgss__solve_lower4(L, n, LD, inv, B4, LDB);
-            emgss__solve_lower4(L, n, LD, inv, B4 + 4, LDB);
-            emgss__solve_lower8(L, n, LD, inv, B8, LDB);
+            for (size_t c = 0; c < 8; c++) emgss__solve_fwd(U, n, LD, inv, col[c]);
+            emgss__solve_fwd4(U, n, LD, inv, B4, LDB);
+            emgss__solve_fwd4(U, n, LD, inv, B4 + 4, LDB);
+            emgss__solve_fwd8(U, n, LD, inv, B8, LDB);
             int same4 = 1, same8 = 1, pad = 1;
             for (size_t i = 0; i < n; i++) {
                 for (size_t c = 0; c < 8; c++) {
@@ -101,39 +133,38 @@ int main(void)
         }
 
         /* without inv_diag, same factor bit for bit */
-        emgss_real L2[NMAX * LD];
-        for (size_t i = 0; i < n; i++)
-            for (size_t j = 0; j <= i; j++) L2[i * LD + j] = A[i * LD + j];
-        XT_REQUIRE(emgss__chol_lower(L2, n, LD, NULL) == EMGSS_OK);
+        emgss_real U2[NMAX * LD];
+        memcpy(U2, A, sizeof U2);
+        XT_REQUIRE(emgss__chol(U2, n, LD, NULL) == EMGSS_OK);
         int same = 1;
         for (size_t i = 0; i < n; i++)
-            for (size_t j = 0; j <= i; j++) if (L2[i * LD + j] != L[i * LD + j]) same = 0;
+            for (size_t j = i; j < n; j++) if (U2[i * LD + j] != U[i * LD + j]) same = 0;
         XT_CHECK(same);
     }
 
-    /* failure detection: not PD, semi-definite, NaN anywhere in the lower triangle, +Inf */
+    /* failure detection: not PD, semi-definite, NaN anywhere in the upper triangle, +Inf */
     {
-        emgss_real A[9] = {4, 0, 0, 2, 1, 0, 1, 3, 2};  /* lower: [[4],[2,1],[1,3,2]] -> d = -8 */
-        XT_EQ_INT(emgss__chol_lower(A, 3, 3, NULL), EMGSS_ENUMERIC);
-        emgss_real Z[4] = {1, 0, 1, 1};                 /* [[1,1],[1,1]] singular */
-        XT_EQ_INT(emgss__chol_lower(Z, 2, 2, NULL), EMGSS_ENUMERIC);
+        emgss_real A[9] = {4, 2, 1, 0, 1, 3, 0, 0, 2};  /* upper: [[4,2,1],[1,3],[2]] -> d = -8 */
+        XT_EQ_INT(emgss__chol(A, 3, 3, NULL), EMGSS_ENUMERIC);
+        emgss_real Z[4] = {1, 1, 0, 1};                 /* [[1,1],[1,1]] singular */
+        XT_EQ_INT(emgss__chol(Z, 2, 2, NULL), EMGSS_ENUMERIC);
         emgss_real Ng[1] = {-1};
-        XT_EQ_INT(emgss__chol_lower(Ng, 1, 1, NULL), EMGSS_ENUMERIC);
+        XT_EQ_INT(emgss__chol(Ng, 1, 1, NULL), EMGSS_ENUMERIC);
         emgss_real Zero[1] = {0};
-        XT_EQ_INT(emgss__chol_lower(Zero, 1, 1, NULL), EMGSS_ENUMERIC);
+        XT_EQ_INT(emgss__chol(Zero, 1, 1, NULL), EMGSS_ENUMERIC);
         for (size_t pos = 0; pos < 6; pos++) {
-            const size_t ii[6] = {0, 1, 1, 2, 2, 2}, jj[6] = {0, 0, 1, 0, 1, 2};
-            emgss_real B[9] = {2, 0, 0, 0.5, 2, 0, 0.125, 0.25, 2};
+            const size_t ii[6] = {0, 0, 1, 0, 1, 2}, jj[6] = {0, 1, 1, 2, 2, 2};
+            emgss_real B[9] = {2, 0.5, 0.125, 0, 2, 0.25, 0, 0, 2};
             B[ii[pos] * 3 + jj[pos]] = (emgss_real)NAN;
-            XT_EQ_INT(emgss__chol_lower(B, 3, 3, NULL), EMGSS_ENUMERIC);
-            emgss_real C[9] = {2, 0, 0, 0.5, 2, 0, 0.125, 0.25, 2};
+            XT_EQ_INT(emgss__chol(B, 3, 3, NULL), EMGSS_ENUMERIC);
+            emgss_real C[9] = {2, 0.5, 0.125, 0, 2, 0.25, 0, 0, 2};
             C[ii[pos] * 3 + jj[pos]] = (emgss_real)INFINITY;
-            XT_EQ_INT(emgss__chol_lower(C, 3, 3, NULL), EMGSS_ENUMERIC);
+            XT_EQ_INT(emgss__chol(C, 3, 3, NULL), EMGSS_ENUMERIC);
         }
         emgss_real I1[1] = {EMGSS_R(2.25)}, inv1[1];
-        XT_EQ_INT(emgss__chol_lower(I1, 1, 1, inv1), EMGSS_OK);
+        XT_EQ_INT(emgss__chol(I1, 1, 1, inv1), EMGSS_OK);
         XT_CHECK(I1[0] == EMGSS_R(1.5));
-        XT_EQ_INT(emgss__chol_lower(I1, 0, 1, NULL), EMGSS_OK);  /* n = 0: nothing to do */
+        XT_EQ_INT(emgss__chol(I1, 0, 1, NULL), EMGSS_OK);  /* n = 0: nothing to do */
     }
 
     return XT_DONE();

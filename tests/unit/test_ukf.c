@@ -285,6 +285,32 @@ static void test_masks_and_forms(void)
     XT_EQ_INT(b.m_used, 0);
 }
 
+/* EMGSS_UKF_R_SYM (an exactly symmetric R, upper triangle read) gives R_FULL's results bit
+ * for bit; R_FULL reads only the lower triangle (its upper one is garbage here), with all
+ * channels and with a mask. */
+static void test_r_sym(void)
+{
+    tmodel t = {0};
+    static emgss_ukf a, b;
+    emgss_ukf_cfg c = make_cfg(&t);
+    emgss_real Rlow[M * M];
+    for (size_t i = 0; i < M; i++)
+        for (size_t j = 0; j < M; j++) Rlow[i * M + j] = j <= i ? R[i * M + j] : EMGSS_R(-1e30);
+    XT_REQUIRE(emgss_ukf_init(&a, &c, X0, P0) == EMGSS_OK);
+    XT_REQUIRE(emgss_ukf_init(&b, &c, X0, P0) == EMGSS_OK);
+    const uint8_t mask[M] = {1, 0, 1, 1};
+    for (int s = 0; s < 40; s++) {
+        emgss_real u[1], z[M];
+        step_data(s, u, z);
+        XT_REQUIRE(emgss_ukf_predict(&a, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+        XT_REQUIRE(emgss_ukf_predict(&b, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+        const uint8_t *pr = (s % 3 == 2) ? mask : NULL;
+        XT_REQUIRE(emgss_ukf_update_masked(&a, z, Rlow, EMGSS_UKF_R_FULL, pr) == EMGSS_OK);
+        XT_REQUIRE(emgss_ukf_update_masked(&b, z, R, EMGSS_UKF_R_SYM, pr) == EMGSS_OK);
+        XT_CHECK_MSG(same_state(&a, &b), "step %d", s);
+    }
+}
+
 static void test_reuse_mode(void)
 {
     tmodel t = {0};
@@ -546,6 +572,7 @@ int main(void)
     test_weights_and_init();
     test_reset_and_copy();
     test_masks_and_forms();
+    test_r_sym();
     test_reuse_mode();
     test_nonfinite_and_failures();
     test_canaries();
