@@ -21,4 +21,13 @@
 #define EMGSS_NOINLINE
 #endif
 
+/* EMGSS_INLINE: a kernel written for constant parameters (block widths, flags) that must be
+ * inlined into each caller to become the specialised loop, also at -Os (where GCC otherwise
+ * keeps one copy and tests the parameters per element: linalg.c's row updates and solves). */
+#if defined(__GNUC__)
+#define EMGSS_INLINE inline __attribute__((always_inline))
+#else
+#define EMGSS_INLINE inline
+#endif
+
 #endif

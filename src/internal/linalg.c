@@ -2,13 +2,14 @@
 /* internal/linalg.c: Cholesky with failure detection and triangular solves. */
 #include "internal/linalg.h"
 #include "internal/math.h"
+#include "internal/attr.h"
 
 /* Row j of U (held in r) minus the w rows k0..k0+w-1 of U (u0 = row k0) scaled by their
  * column j, over the columns i = i0..n-1, then (scale) times s:
  *   r_i = ((r_i - U_k0j U_k0i) - U_k1j U_k1i) - ...   [* s]
  * The w rows (w <= 4) are read once per element of r: one load and store of r per w updates.
  * w and scale are constants after inlining. */
-static inline void upd_row(emgss_real *restrict r, const emgss_real *restrict u0, size_t ld,
+static EMGSS_INLINE void upd_row(emgss_real *restrict r, const emgss_real *restrict u0, size_t ld,
                            size_t j, size_t i0, size_t n, const unsigned w, const int scale,
                            emgss_real s)
 {
@@ -27,7 +28,7 @@ static inline void upd_row(emgss_real *restrict r, const emgss_real *restrict u0
 
 /* The last pass of row j (w = 0..4 rows from u0), fused with the pivot: element j first, its
  * square root and reciprocal, then the rest of the row scaled by it. */
-static inline emgss_status last_pass(emgss_real *r, const emgss_real *u0, size_t ld, size_t j,
+static EMGSS_INLINE emgss_status last_pass(emgss_real *r, const emgss_real *u0, size_t ld, size_t j,
                                      size_t n, const unsigned w, emgss_real *inv_diag)
 {
     upd_row(r, u0, ld, j, j, j + 1, w, 0, EMGSS_R(0.0));
@@ -90,7 +91,7 @@ void emgss__solve_bwd(const emgss_real *U, size_t n, size_t ld, const emgss_real
 /* Forward substitution on W columns of B at once (W = 4 or 8, a constant after inlining, so the
  * accumulators live in registers): each column gets emgss__solve_fwd's operations in the same
  * order (bit-identical results), but each U_ki is loaded once for the W columns. */
-static inline void solve_fwd_cols(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
+static EMGSS_INLINE void solve_fwd_cols(const emgss_real *U, size_t n, size_t ld, const emgss_real *inv_diag,
                                   emgss_real *B, size_t ldb, const unsigned w)
 {
     for (size_t i = 0; i < n; i++) {
