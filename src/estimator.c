@@ -332,11 +332,15 @@ EMGSS_COLD static emgss_status check_raw(const emgss_est_cfg *c, emgss_est_cfg_e
 /* A symmetric matrix A (n x n, row-major) of the cfg: finite, exactly symmetric, diagonal
  * >= 0, and positive definite (pd) or semi-definite: Cholesky of A (+ 1e-6 max A_ii I for
  * semi-definite) succeeds. */
+/* Scratch for check_cov's factor: n^2 elements for every checked n (n, m <= the capacities). */
+#define CHECK_SCRATCH_LEN (EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M > EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N \
+                               ? EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M : EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N)
+
+/* L: CHECK_SCRATCH_LEN elements of scratch (the caller's: emgss_est_init lends the object's
+ * UKF storage, so that its path does not carry 1.6 KB of stack at m = 20). */
 EMGSS_COLD static emgss_status check_cov(const emgss_real *A, size_t n, int pd, const char *name,
-                                         emgss_est_cfg_error *err)
+                                         emgss_est_cfg_error *err, emgss_real *L)
 {
-    emgss_real L[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M > EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N
-                     ? EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M : EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
     emgss_real dmax = EMGSS_R(0.0);
     for (size_t i = 0; i < n; i++)
         for (size_t j = 0; j < n; j++)
@@ -358,17 +362,17 @@ EMGSS_COLD static emgss_status check_cov(const emgss_real *A, size_t n, int pd, 
 }
 
 /* The UKF's matrices and numbers: Q (semi-definite), R and P0 (definite), x0, alpha/beta/kappa. */
-EMGSS_COLD static emgss_status check_ukf(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+EMGSS_COLD static emgss_status check_ukf(const emgss_est_cfg *c, emgss_est_cfg_error *err, emgss_real *L)
 {
     const size_t n = emgss_est_state_len(c), m = emgss_est_meas_len(c);
     emgss_status st;
     for (size_t i = 0; i < n; i++)
         if (!emgss_isfinite(c->x0[i])) return bad(err, EMGSS_ENUMERIC, "x0", (int)i, -1, "not finite");
-    if ((st = check_cov(c->Q, n, 0, "Q", err)) != EMGSS_OK) return st;
+    if ((st = check_cov(c->Q, n, 0, "Q", err, L)) != EMGSS_OK) return st;
     /* R: only when updates run (open_loop = 1 never reads it: calibration's front end runs
      * such a cfg before it has an R) */
-    if (!c->open_loop && (st = check_cov(c->R, m, 1, "R", err)) != EMGSS_OK) return st;
-    if ((st = check_cov(c->P0, n, 1, "P0", err)) != EMGSS_OK) return st;
+    if (!c->open_loop && (st = check_cov(c->R, m, 1, "R", err, L)) != EMGSS_OK) return st;
+    if ((st = check_cov(c->P0, n, 1, "P0", err, L)) != EMGSS_OK) return st;
     emgss_ukf_cfg uc;
     ukf_cfg_of(c, NULL, &uc);
     if (emgss_ukf_cfg_check(&uc) != EMGSS_OK)
@@ -467,7 +471,9 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cf
     return EMGSS_OK;
 }
 
-EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+/* emgss_est_cfg_check with the covariance checks' scratch (CHECK_SCRATCH_LEN elements). */
+EMGSS_COLD EMGSS_NOINLINE static emgss_status check_all(const emgss_est_cfg *c, emgss_est_cfg_error *err,
+                                                        emgss_real *scratch)
 {
     emgss_status st = check_structure(c, err);
     if (st != EMGSS_OK) return st;
@@ -475,8 +481,21 @@ EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cf
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
         return bad(err, st, re.field, re.index, re.entry, "not finite");
     if ((st = check_model(c, err)) != EMGSS_OK) return st;
-    return check_ukf(c, err);
+    return check_ukf(c, err, scratch);
 }
+
+EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cfg_error *err)
+{
+    emgss_real scratch[CHECK_SCRATCH_LEN];
+    return check_all(c, err, scratch);
+}
+
+/* The object's storage init lends check_all: CHECK_SCRATCH_LEN elements of the UKF's. */
+#if EMGSS_UKF_MAX_M >= EMGSS_UKF_MAX_N
+#define INIT_SCRATCH(est) ((est)->ukf.S)            /* MAX_M^2 */
+#else
+#define INIT_SCRATCH(est) ((est)->ukf.sigmas)       /* (2 MAX_N + 1) MAX_N >= MAX_N^2 */
+#endif
 
 #if EMGSS_FILTER_DESIGN
 /* 1 when the cfg's designed sections a equal this build's design d up to rounding: relative
@@ -593,7 +612,8 @@ EMGSS_COLD static emgss_status init_ukf(emgss_est *est, const emgss_est_cfg *c)
 EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
 {
     if (!est || !c) return EMGSS_EINVAL;
-    emgss_status st = emgss_est_cfg_check(c, NULL);
+    /* validated with the object's UKF storage as scratch (overwritten below anyway) */
+    emgss_status st = check_all(c, NULL, INIT_SCRATCH(est));
     if (st != EMGSS_OK) return st;
     buf_layout L;
     layout_of(c, &L);

@@ -27,8 +27,9 @@ static EMGSS_INLINE void upd_row(emgss_real *restrict r, const emgss_real *restr
 }
 
 /* The last pass of row j (w = 0..4 rows from u0), fused with the pivot: element j first, its
- * square root and reciprocal, then the rest of the row scaled by it. */
-static EMGSS_INLINE emgss_status last_pass(emgss_real *r, const emgss_real *u0, size_t ld, size_t j,
+ * square root and reciprocal, then the rest of the row scaled by it. Not forced inline: one
+ * copy per w would cost 1.2 KB of flash at -Os and the stack of the deepest init path. */
+static emgss_status last_pass(emgss_real *r, const emgss_real *u0, size_t ld, size_t j,
                                      size_t n, const unsigned w, emgss_real *inv_diag)
 {
     upd_row(r, u0, ld, j, j, j + 1, w, 0, EMGSS_R(0.0));
