@@ -201,32 +201,24 @@ static void test_simpler_readouts(void)
 static void test_meas_select(void)
 {
     emgss_sim_cfg sc;
-    emgss_sim_layout lay;
     emgss_sim_cfg_default(&sc, EMGSS_SIM_KNEE);
     sc.fs_hz = 1000;
     sc.duration_s = 8;
     sc.cycle_s = 1.1;
     sc.seed = 16;
-    XT_REQUIRE(emgss_sim_layout_of(&sc, &lay) == EMGSS_OK);
-    const size_t ns = lay.n_samples, nch = lay.n_ch;
-    double *emg = malloc(ns * nch * sizeof *emg), *ang = malloc(ns * sizeof *ang);
-    emgss_real *emg_r = malloc(ns * nch * sizeof *emg_r);
+    segment g;
+    segment_make(&g, &sc, 0, 800);   /* every frame of the 8 s usable */
+    const size_t nch = g.nch;
     emgss_est_cfg *cf = malloc(2 * sizeof *cf);
-    XT_REQUIRE(emg && ang && emg_r && cf);
-    emgss_sim_out so = {emg, ang, NULL, NULL, NULL};
-    XT_REQUIRE(emgss_sim_run(&sc, &so) == EMGSS_OK);
-    for (size_t i = 0; i < ns * nch; i++) emg_r[i] = (emgss_real)emg[i];
-    emgss_est_cfg base;
-    emgss_est_cfg_default(&base, (uint16_t)nch, 1, sc.fs_hz);
-    emgss_calib_trial t = {emg_r, ns, ang, 0.0, NULL};
+    XT_REQUIRE(cf);
     emgss_calib_opts o;
     emgss_calib_opts_default(&o, EMGSS_CALIB_EMGSS);
     XT_EQ_INT(o.meas_select, 0);
     emgss_calib_report rep[2];
-    XT_REQUIRE(emgss_calib_run(&base, &o, &t, 1, &cf[0], &rep[0]) == EMGSS_OK);
+    XT_REQUIRE(emgss_calib_run(&g.base, &o, &g.t, 1, &cf[0], &rep[0]) == EMGSS_OK);
     XT_NEAR(rep[0].meas_scale, 1.0, 0, 0);
     o.meas_select = 1;
-    emgss_status st = emgss_calib_run(&base, &o, &t, 1, &cf[1], &rep[1]);
+    emgss_status st = emgss_calib_run(&g.base, &o, &g.t, 1, &cf[1], &rep[1]);
     XT_CHECK_MSG(st == EMGSS_OK, "%s", rep[1].why ? rep[1].why : "-");
     const double s = rep[1].meas_scale;
     XT_CHECK_MSG(s == 1.0 || s == 10.0 || s == 1e4, "scale %g", s);
@@ -242,12 +234,9 @@ static void test_meas_select(void)
     XT_CHECK_MSG(worst < 1e-6, "R's eq. 18 block: relative difference %g from the default's times %g", worst, s);
     XT_CHECK(memcmp(cf[0].channels, cf[1].channels, sizeof cf[0].channels) == 0);
     XT_CHECK(memcmp(cf[0].Q, cf[1].Q, sizeof cf[0].Q) == 0);   /* chosen before the scale */
-    size_t bl = emgss_est_buf_len(&cf[1]);
-    emgss_real *buf = malloc(bl * sizeof *buf);
-    emgss_est *est = malloc(sizeof *est);
-    XT_REQUIRE(buf && est);
-    XT_EQ_INT(emgss_est_init(est, &cf[1], buf, bl), EMGSS_OK);
-    free(buf); free(est); free(cf); free(emg); free(ang); free(emg_r);
+    XT_CHECK(inits(&cf[1]));
+    free(cf);
+    segment_free(&g);
 }
 
 int main(void)
