@@ -653,6 +653,14 @@ EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, e
     return EMGSS_OK;
 }
 
+/* The model's input before the first frame: each channel's rest activation at the current gain. */
+EMGSS_COLD static void rest_input(emgss_est *est)
+{
+    const emgss_est_cfg *c = est->cfg;
+    for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++)
+        est->a_prev[ch] = ch < c->n_ch ? c->act_rest[ch] * est->act_gain[ch] : 0;
+}
+
 EMGSS_COLD void emgss_est_reset(emgss_est *est)
 {
     EMGSS_ASSERT(est->self == est);   /* a struct copy: init another object (estimator.h) */
@@ -668,10 +676,10 @@ EMGSS_COLD void emgss_est_reset(emgss_est *est)
     emgss_ridge_reset(&est->ridge);
     for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++) {
         est->mav_acc[ch] = 0;
-        est->a_prev[ch] = ch < c->n_ch ? c->act_rest[ch] * est->act_gain[ch] : 0;
         est->sat_count[ch] = 0;
         est->hold[ch] = 0;
     }
+    rest_input(est);
     est->nonfinite_mask = 0;
     est->pos = 0;
     est->frame = 0;
@@ -696,10 +704,9 @@ EMGSS_COLD emgss_status emgss_est_set_load(emgss_est *est, double load_kg)
     memcpy(est->inv_scale, inv, sizeof inv);
     memcpy(est->act_gain, gain, sizeof gain);
     memcpy(est->joints_at_load, joints, est->cfg->n_joints * sizeof *joints);
-    /* before the first frame the model's previous input is still the rest activation, at the
-     * new gain (as emgss_est_reset would set it): set_load right after init = init at the load */
-    if (est->frame == 0)
-        for (unsigned ch = 0; ch < est->cfg->n_ch; ch++) est->a_prev[ch] = est->cfg->act_rest[ch] * gain[ch];
+    /* before the first frame the model's previous input is still the rest input, now at the new
+     * gain: set_load right after init = init at the load */
+    if (est->frame == 0) rest_input(est);
     return EMGSS_OK;
 }
 
