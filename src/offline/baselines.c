@@ -5,16 +5,13 @@
 #include <string.h>
 
 #include "baselines_internal.h"
+#include "splitmix.h"
 
 const double emgss_bl_grnn_sigma[EMGSS_BL_GRNN_N_SIGMA] = {0.02, 0.03, 0.05, 0.07, 0.1, 0.14, 0.2, 0.3, 0.5, 0.8};
 
 double emgss__bl_uniform(emgss__bl_rng *r)
 {
-    uint64_t z = (r->s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+    return (double)(emgss__splitmix64(&r->s) >> 11) * (1.0 / 9007199254740992.0);
 }
 
 size_t emgss__bl_below(emgss__bl_rng *r, size_t n)

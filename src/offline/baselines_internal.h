@@ -5,7 +5,7 @@
 
 #include "emgss/baselines.h"
 
-/* The fit's RNG: splitmix64 (Steele et al. 2014), state in the caller. */
+/* The fit's RNG: splitmix64 (splitmix.h), state in the caller. */
 typedef struct emgss__bl_rng {
     uint64_t s;
 } emgss__bl_rng;

@@ -7,6 +7,7 @@
 
 #include "emgss/filter.h"
 #include "emgss/hill.h"
+#include "splitmix.h"
 
 #define PI 3.14159265358979323846
 #define T_START_S 0.5   /* rest before the first cycle */
@@ -181,15 +182,8 @@ emgss_status emgss_sim_true_model(const emgss_sim_cfg *c, emgss_sim_model *model
     return EMGSS_OK;
 }
 
-/* ---- PRNG: splitmix64; normals by Box-Muller, two uniforms per normal ---- */
-static uint64_t rng_u64(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-static double rng_unif(uint64_t *s) { return ((double)(rng_u64(s) >> 11) + 0.5) * 0x1.0p-53; }
+/* ---- PRNG: splitmix64 (splitmix.h); normals by Box-Muller, two uniforms per normal ---- */
+static double rng_unif(uint64_t *s) { return ((double)(emgss__splitmix64(s) >> 11) + 0.5) * 0x1.0p-53; }
 static double rng_normal(uint64_t *s)
 {
     double u1 = rng_unif(s), u2 = rng_unif(s);
