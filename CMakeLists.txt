@@ -10,6 +10,7 @@ option(EMGSS_BUILD_BENCH "build the benchmarks in bench/ (not run by ctest)" ON)
 option(EMGSS_SANITIZE    "build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(EMGSS_WERROR      "treat warnings as errors" ON)
 option(EMGSS_FILTER_DESIGN "emgss_est_init designs the filters (OFF: the cfg carries them, export-c)" ON)
+option(EMGSS_FULL_CFG_CHECK "emgss_est_init checks every value (OFF: firmware, the structure and export-c's seal)" ON)
 set(EMGSS_UKF_MAX_N 12 CACHE STRING "UKF state capacity")
 set(EMGSS_UKF_MAX_M 32 CACHE STRING "UKF measurement capacity")
 set(EMGSS_MAX_CH 16 CACHE STRING "estimator capacity: EMG channels (1..16)")
@@ -20,6 +21,10 @@ set(EMGSS_MAX_PAIRS 32 CACHE STRING "estimator capacity: muscle-joint pairs of t
 if(NOT EMGSS_FILTER_DESIGN AND NOT CMAKE_CROSSCOMPILING AND (EMGSS_BUILD_CLI OR EMGSS_BUILD_TESTS))
   message(FATAL_ERROR "EMGSS_FILTER_DESIGN=OFF is for a firmware library: the CLI (calibration) and the tests "
           "design filters at init; configure with -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF")
+endif()
+if(NOT EMGSS_FULL_CFG_CHECK AND NOT CMAKE_CROSSCOMPILING AND (EMGSS_BUILD_CLI OR EMGSS_BUILD_TESTS))
+  message(FATAL_ERROR "EMGSS_FULL_CFG_CHECK=OFF is for a firmware library: the CLI and the tests run the full "
+          "check; configure with -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF")
 endif()
 foreach(cap_ EMGSS_UKF_MAX_N EMGSS_UKF_MAX_M EMGSS_MAX_CH EMGSS_MAX_JOINTS EMGSS_RIDGE_MAX EMGSS_RIDGE_QMAX EMGSS_MAX_PAIRS)
   if(NOT ${cap_} MATCHES "^[1-9][0-9]*$")

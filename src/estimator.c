@@ -114,6 +114,14 @@ static unsigned bp_sections(const emgss_est_cfg *c)
     return c->bp_order ? (unsigned)EMGSS_BUTTER_N_SEC(c->bp_order, EMGSS_BAND_PASS) : 0u;
 }
 
+/* 1 when the WC window is the frame (the paper's and calibration's default): the WC ring then
+ * holds exactly the pending frame's samples, and the front end filters them straight into it
+ * (emgss_wc_frame_ring) instead of into a scratch frame of its own. */
+static int wc_shares_frame(const emgss_est_cfg *c)
+{
+    return c->input == EMGSS_EST_RAW && c->n_feat >= 2 && wc_window_of(c, frame_len_of(c)) == frame_len_of(c);
+}
+
 static void layout_of(const emgss_est_cfg *c, buf_layout *L)
 {
     memset(L, 0, sizeof *L);
@@ -129,7 +137,8 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
         L->wc = o;
         o += c->n_feat >= 2 ? EMGSS_WC_BUF_LEN(n_ch, wc_window_of(c, frame_len_of(c))) : 0u;
         L->scratch = o;
-        o += frame_len_of(c) * n_ch;
+        /* the frame of filtered samples: in the WC ring itself when the window is the frame */
+        if (!wc_shares_frame(c)) o += frame_len_of(c) * n_ch;
     }
     L->act = o;
     if (c->input != EMGSS_EST_ACTIVATION) o += EMGSS_ACT_STATE_LEN(n_ch, c->act_delay_frames);
@@ -278,8 +287,15 @@ static void ukf_cfg_of(const emgss_est_cfg *c, emgss_est *est, emgss_ukf_cfg *uc
 }
 
 /* ---- validation (emgss_est_cfg_check): each refusal names its field ---- */
-static emgss_status bad(emgss_est_cfg_error *err, emgss_status st, const char *field, int index, int col,
-                        const char *msg)
+/* The messages: in a build with EMGSS_FULL_CFG_CHECK OFF (firmware) the status and the field
+ * name say what is wrong, and no message string is compiled in (about 1.5 KB of flash). */
+#if EMGSS_FULL_CFG_CHECK
+#define bad(err, st, field, index, col, msg) refuse(err, st, field, index, col, msg)
+#else
+#define bad(err, st, field, index, col, msg) refuse(err, st, field, index, col, "")
+#endif
+static emgss_status refuse(emgss_est_cfg_error *err, emgss_status st, const char *field, int index, int col,
+                           const char *msg)
 {
     if (err) {
         err->status = st;
@@ -473,12 +489,27 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cf
     return EMGSS_OK;
 }
 
+/* The seal (cfg->seal, export-c): 0, or the fingerprint of the values; required = 1 refuses 0.
+ * Run after check_structure (the fingerprint reads the arrays over the cfg's counts). */
+EMGSS_COLD static emgss_status check_seal(const emgss_est_cfg *c, emgss_est_cfg_error *err, int required)
+{
+    if (!c->seal && !required) return EMGSS_OK;
+    if (!c->seal)
+        return bad(err, EMGSS_EINVAL, "seal", -1, -1,
+                   "0: this build (EMGSS_FULL_CFG_CHECK OFF) needs a cfg sealed by emgss export-c");
+    if (c->seal != emgss_est_cfg_fingerprint(c, EMGSS_REAL_IS_FLOAT))
+        return bad(err, EMGSS_EINVAL, "seal", -1, -1,
+                   "not the fingerprint of the values: changed after emgss export-c checked and sealed them");
+    return EMGSS_OK;
+}
+
 /* emgss_est_cfg_check with the covariance checks' scratch (CHECK_SCRATCH_LEN elements). */
 EMGSS_COLD EMGSS_NOINLINE static emgss_status check_all(const emgss_est_cfg *c, emgss_est_cfg_error *err,
                                                         emgss_real *scratch)
 {
     emgss_status st = check_structure(c, err);
     if (st != EMGSS_OK) return st;
+    if ((st = check_seal(c, err, 0)) != EMGSS_OK) return st;
     emgss_ridge_error re;
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
         return bad(err, st, re.field, re.index, re.entry, "not finite");
@@ -588,8 +619,8 @@ EMGSS_COLD static emgss_status init_frontend(emgss_est *est, const emgss_est_cfg
         st = emgss_wc_init(&est->wc, &wcfg, buf + L->wc, EMGSS_WC_BUF_LEN(c->n_ch, wcfg.window_len));
         if (st != EMGSS_OK) return st;
     }
-    est->scratch = buf + L->scratch;
-    return EMGSS_OK;
+    est->scratch = wc_shares_frame(c) ? emgss_wc_frame_ring(&est->wc) : buf + L->scratch;
+    return est->scratch ? EMGSS_OK : EMGSS_EINVAL;
 }
 
 /* The UKF, with the measurement structure: each feature depends on its channel's joints'
@@ -614,8 +645,15 @@ EMGSS_COLD static emgss_status init_ukf(emgss_est *est, const emgss_est_cfg *c)
 EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, emgss_real *buf, size_t buf_len)
 {
     if (!est || !c) return EMGSS_EINVAL;
+#if EMGSS_FULL_CFG_CHECK
     /* validated with the object's UKF storage as scratch (overwritten below anyway) */
     emgss_status st = check_all(c, NULL, INIT_SCRATCH(est));
+#else
+    /* firmware: the structure (what keeps every index inside its array), and the seal that
+     * says emgss export-c ran emgss_est_cfg_check on exactly these values (estimator.h) */
+    emgss_status st = check_structure(c, NULL);
+    if (st == EMGSS_OK) st = check_seal(c, NULL, 1);
+#endif
     if (st != EMGSS_OK) return st;
     buf_layout L;
     layout_of(c, &L);
@@ -905,7 +943,9 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
         /* a chunk up to the end of the pending frame: sanitise, filter, accumulate */
         size_t chunk = est->frame_len - est->pos;
         if (chunk > n_rows) chunk = n_rows;
-        emgss_real *x = est->scratch;
+        /* the chunk's filtered samples go to their place in the frame (in the WC ring when
+         * shared: emgss_wc_process then copies nothing) */
+        emgss_real *x = est->scratch + est->pos * n_ch;
         const size_t nv = chunk * n_ch;
         /* one finiteness test for the whole chunk (v - v is 0 for a finite v, NaN otherwise);
          * only a chunk with a non-finite sample is copied with those samples set to 0, and the

@@ -704,6 +704,8 @@ size_t emgss_wc_first_full_row(const emgss_wc *w) { return w->first_full; }
 
 int emgss_wc_uses_matrix(const emgss_wc *w) { return w->matrix != 0; }
 
+emgss_real *emgss_wc_frame_ring(emgss_wc *w) { return w->window_len == w->frame_len ? w->ring : NULL; }
+
 size_t emgss_wc_matrix_len(const emgss_wc *w) { return w->mat_len; }
 
 /* numpy's pairwise summation (pairwise_sum in numpy's loops, block 128, 8 accumulators), which
@@ -900,7 +902,8 @@ size_t emgss_wc_process(emgss_wc *w, const emgss_real *in, size_t n_frames, emgs
         size_t step = n_frames - t;
         if (step > w->frame_len - w->phase) step = w->frame_len - w->phase;
         if (step > w->window_len - w->pos) step = w->window_len - w->pos;
-        memcpy(w->ring + w->pos * n_ch, in + t * n_ch, step * n_ch * sizeof *in);
+        emgss_real *slot = w->ring + w->pos * n_ch;
+        if (in + t * n_ch != slot) memcpy(slot, in + t * n_ch, step * n_ch * sizeof *in);   /* else in place */
         t += step;
         w->pos += step;
         if (w->pos == w->window_len) w->pos = 0;

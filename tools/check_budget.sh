@@ -84,7 +84,7 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   # shellcheck disable=SC2086
   cmake -S . -B "$dir" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DCMAKE_C_FLAGS="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections -fdata-sections -fstack-usage" \
-    -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_FILTER_DESIGN=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
+    -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_FILTER_DESIGN=OFF -DEMGSS_FULL_CFG_CHECK=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
     -DEMGSS_WERROR=OFF >/dev/null
   cmake --build "$dir" -j2 --target emgss_core >/dev/null
   # A firmware-like main: the estimator object, its buffer and one frame of samples in RAM,

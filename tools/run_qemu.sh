@@ -55,11 +55,13 @@ NCH=$(hv N_CH); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS)
 cc -std=c11 -O2 -Wall -Wextra -Werror "$Q/csv2c.c" -o "$W/csv2c"
 "$W/csv2c" "$W/trial.csv" 1 "$NCH" 1000000 "$W/fw_trial.c" "$W/fw_trial.h"
 
-# ---- the firmware image (the library at the capacities the header asks for) ----
+# ---- the firmware image (the library at the capacities the header asks for; init checks the
+# structure and the export seal, EMGSS_FULL_CFG_CHECK OFF, as deployed: the target recomputes
+# the host's fingerprint of the model) ----
 M4=$W/m4-$OPT
 cmake -S . -B "$M4" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DEMGSS_UKF_MAX_N="$NSTATE" -DEMGSS_UKF_MAX_M="$NMEAS" \
-  -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF >/dev/null
+  -DEMGSS_FULL_CFG_CHECK=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF >/dev/null
 cmake --build "$M4" -j2 --target emgss_core >/dev/null
 AFL="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -$OPT -std=c11 -ffp-contract=off -ffunction-sections -fdata-sections -Wall -Wextra -Werror"
 INC="-I$Q -I$W -Iinclude -I$M4/include"

@@ -173,7 +173,28 @@ typedef struct emgss_est_cfg {
     emgss_real var_floor_rad2[EMGSS_EST_MAX_JOINTS]; /**< >= 0, rad^2 */
     emgss_real unsure_sd_rad;  /**< >= 0: EMGSS_EST_FLAG_UNSURE when some joint's reported sd
                                     (sqrt angle_var) exceeds it; 0 = off */
+    /* the seal `emgss export-c` writes after emgss_est_cfg_check passed on the exported values:
+     * emgss_est_cfg_fingerprint(cfg, EMGSS_REAL_IS_FLOAT of the target). 0 = not sealed (a cfg
+     * built at run time, a model file). Init refuses a nonzero seal that is not the cfg's
+     * fingerprint (field "seal": the constant was edited or corrupted after the export); a
+     * firmware build with EMGSS_FULL_CFG_CHECK OFF (emgss_config.h) needs it: its init checks
+     * the structure (counts, sizes, capacities) and the seal instead of every value. */
+    uint32_t seal;
 } emgss_est_cfg;
+
+/**
+ * The fingerprint of a cfg: a CRC-32 (IEEE 802.3) of every value `emgss export-c` writes (the
+ * fields above up to the seal, arrays over the counts the cfg uses: n_ch, n_joints, n_pairs,
+ * n = 3 n_joints, m = emgss_est_meas_len, the read-outs' weights; the designed filters),
+ * integers as 32-bit words and reals by their IEEE bits, least significant byte first: the same
+ * number in every build of any capacities, layout and byte order that holds the same values.
+ * @param as_float 1: emgss_real values are hashed as float (what a float build holds; a double
+ *        build rounds each to float first, as export-c --real float does), 0: as double.
+ * @return the fingerprint, never 0; 0 when cfg is NULL, its structure is invalid
+ *         (emgss_est_buf_len's first stage: counts beyond the capacities), or as_float is 0 in a
+ *         float build. The seal field itself is not hashed. Cost: O(values), init time.
+ */
+uint32_t emgss_est_cfg_fingerprint(const emgss_est_cfg *cfg, int as_float);
 
 #if EMGSS_FILTER_DESIGN
 /** Design the cfg's band-pass and notch now (bp_n_sec / bp_sos, notch_designed / notch_sos,
@@ -253,7 +274,8 @@ typedef struct emgss_est {
     uint16_t fail_run;
     emgss_real dt_s;         /* frame_s in emgss_real */
     uint8_t has_notch;
-    emgss_real *scratch;     /* in buf: one frame of filtered samples */
+    emgss_real *scratch;     /* in buf: one frame of filtered samples (the WC ring when the
+                                WC window is the frame) */
 } emgss_est;
 
 /** A default configuration for n_ch channels and n_joints joints at fs_hz (RAW): paper

@@ -437,6 +437,13 @@ void emgss_wc_reset(emgss_wc *w);
 /** 1 when init took the matrix path, 0 for the cascade. */
 int emgss_wc_uses_matrix(const emgss_wc *w);
 
+/** The window ring when W == frame_len (the paper's WC), else NULL: frame_len * n_ch elements,
+ *  interleaved by time, sample i of every frame (counted from init/reset) in row i. A caller
+ *  may write a frame's samples straight into their rows and pass in = ring + i n_ch (i the
+ *  frame's samples pushed so far) to emgss_wc_process, which then copies nothing: the same
+ *  rows, without a frame buffer of the caller's own (the estimator does). */
+emgss_real *emgss_wc_frame_ring(emgss_wc *w);
+
 /** Stored elements of M's bands (sum_k len_k = multiply-adds per frame and channel); 0 for the
  *  cascade path. */
 size_t emgss_wc_matrix_len(const emgss_wc *w);
@@ -459,7 +466,8 @@ size_t emgss_wc_first_full_row(const emgss_wc *w);
  * @param[out] out  [out_cap_rows * row_len]. Room for EMGSS_WC_MAX_ROWS(n_frames, frame_len)
  *                  rows guarantees nothing is lost (EMGSS_ASSERT on overflow); rows past
  *                  out_cap_rows are computed and dropped.
- * in and out must not overlap. Any split of a signal into calls gives bit-identical rows.
+ * in and out must not overlap; in may be the ring itself (emgss_wc_frame_ring). Any split of
+ * a signal into calls gives bit-identical rows.
  * Cost per frame: the copy of frame_len * n_ch samples into the ring (memcpy runs), then per
  * channel sum_k len_k multiply-adds (matrix path) or the cascade above. Measured with
  * bench/run_bench.sh (x86-64, gcc 12 -O3, callgrind): 8 ch, 2 kHz, W = 20: 2,574 instructions

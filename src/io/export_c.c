@@ -154,6 +154,46 @@ static int round_line(void *vctx, const emgss__mf_key *k, size_t i0, size_t i1)
     return 0;
 }
 
+/* Copies every value the header writes from src into the cfg being visited (the seal's input:
+ * what the constant holds, zero elsewhere). */
+typedef struct copy_ctx {
+    emgss_est_cfg *dst;
+    const emgss_est_cfg *src;
+} copy_ctx;
+
+static int copy_line(void *vctx, const emgss__mf_key *k, size_t i0, size_t i1)
+{
+    copy_ctx *x = vctx;
+    size_t nv = emgss__mf_n_values(k, x->src, i0);
+    for (size_t v = 0; v < nv; v++) {
+        const emgss__mf_col *col = emgss__mf_col_of(k, v);
+        size_t off = emgss__mf_offset(k, x->src, i0, i1, v);
+        emgss__mf_set(col->t, (char *)x->dst + off, emgss__mf_get(col->t, (const char *)x->src + off));
+    }
+    return 0;
+}
+
+/* The seal of what the header holds (estimator.h, emgss_est_cfg.seal): the fingerprint of a
+ * cfg made of exactly the written values (src rounded, with its filters), hashed in the
+ * target's type, when emgss_est_cfg_check accepts them; else 0 (no seal: a model file may hold
+ * a cfg the estimator refuses, and a float build cannot hash for double). EMGSS_ENOMEM. */
+static emgss_status seal_of(const emgss_est_cfg *src, int to_float, uint32_t *seal)
+{
+    copy_ctx x;
+    x.src = src;
+    x.dst = calloc(1, sizeof *x.dst);
+    if (!x.dst) return EMGSS_ENOMEM;
+    /* the visitor sizes arrays from the cfg it visits (src); the offsets are the same in both */
+    emgss__mf_visit(src, -1, copy_line, &x);
+    x.dst->bp_n_sec = src->bp_n_sec;
+    x.dst->notch_designed = src->notch_designed;
+    memcpy(x.dst->bp_sos, src->bp_sos, sizeof src->bp_sos);
+    memcpy(x.dst->notch_sos, src->notch_sos, sizeof src->notch_sos);
+    *seal = emgss_est_cfg_check(x.dst, NULL) == EMGSS_OK ? emgss_est_cfg_fingerprint(x.dst, to_float) : 0u;
+    free(x.dst);
+    return EMGSS_OK;
+}
+
 /* The fixed part of the header: what it is, how to use it, and the checks that refuse a build
  * it does not fit (real type, cfg version, capacities). */
 static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const char *base, const char *var,
@@ -310,6 +350,7 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
     round_ctx r;
     char guard[80], bname[201];
     emgss_status st;
+    uint32_t seal = 0;
     int to_float = real == EMGSS_MODEL_REAL_BUILD ? EMGSS_REAL_IS_FLOAT : real == EMGSS_MODEL_REAL_FLOAT;
     if (!var_name) var_name = "emgss_model";
     if (!path || !*path) {
@@ -384,6 +425,11 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
         memcpy(r.c->notch_sos, d->notch_sos, sizeof d->notch_sos);
         free(d);
     }
+    if (seal_of(r.c, to_float, &seal) != EMGSS_OK) {
+        emgss__io_errf(err, path, 0, 0, "out of memory");
+        free(r.c);
+        return EMGSS_ENOMEM;
+    }
     st = emgss_io_writer_open(&w, path, err);
     if (st != EMGSS_OK) {
         free(r.c);
@@ -399,6 +445,15 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
     x.to_float = to_float;
     emgss__mf_visit(r.c, -1, export_line, &x);
     export_filters(&x, r.c);
+    {
+        /* the seal: emgss_est_cfg_check accepted these values; init verifies it */
+        char lit[96];
+        snprintf(lit, sizeof lit, "    /* ---- checked by emgss_est_cfg_check at export ---- */\n"
+                                  "    .seal = 0x%08lxu,\n", (unsigned long)seal);
+        if (seal) emgss_io_writer_puts(&w, lit);
+        else emgss_io_writer_puts(&w, "    /* not sealed (.seal 0): emgss_est_cfg_check refuses it, or this build cannot hash\n"
+                                      "     * the target's type; a build with EMGSS_FULL_CFG_CHECK OFF refuses it */\n");
+    }
     emgss_io_writer_puts(&w, "};\n\n#endif /* ");
     emgss_io_writer_puts(&w, guard);
     emgss_io_writer_puts(&w, " */\n");

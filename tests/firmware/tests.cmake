@@ -17,3 +17,12 @@ endif()
 add_test(NAME firmware_example_in_sync
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/estimator.md -DEXAMPLE=${CMAKE_CURRENT_LIST_DIR}/example.c
           -P ${PROJECT_SOURCE_DIR}/tests/readme/check_sync.cmake)
+# The firmware's reduced configuration check (EMGSS_FULL_CFG_CHECK OFF, docs/firmware.md): the
+# estimator compiled at that level, linked ahead of emgss_core's own estimator (whose archive
+# member is then not pulled in); everything else is the library's.
+add_executable(firmware_sealed_init ${CMAKE_CURRENT_LIST_DIR}/sealed_init.c ${PROJECT_SOURCE_DIR}/src/estimator.c)
+target_compile_definitions(firmware_sealed_init PRIVATE EMGSS_FULL_CFG_CHECK=0)
+target_include_directories(firmware_sealed_init PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(firmware_sealed_init PRIVATE emgss_core)
+target_compile_options(firmware_sealed_init PRIVATE ${EMGSS_WARNINGS})
+add_test(NAME firmware_sealed_init COMMAND firmware_sealed_init)

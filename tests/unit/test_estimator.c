@@ -810,8 +810,26 @@ static void test_self_and_accessors(void)
     XT_CHECK(emgss_est_feat_scale(&est, 3, EMGSS_EST_F_WC) == EMGSS_R(0.25));
 }
 
+/* The frame of filtered samples lives in the WC ring when the WC window is the frame (the
+ * default): the buffer has no scratch frame of its own then, and one otherwise. */
+static void test_buf_shares_wc_frame(void)
+{
+    static emgss_est_cfg c;
+    emgss_est_cfg_default(&c, 8, 2, 2000.0);   /* 20 samples per frame */
+    const size_t base = emgss_est_buf_len(&c), frame = 20u * 8u;
+    c.wc_window = 20;                          /* the frame, given explicitly */
+    XT_EQ_INT(emgss_est_buf_len(&c), base);
+    c.wc_window = 40;                          /* a longer window: its ring plus a scratch frame */
+    XT_EQ_INT(emgss_est_buf_len(&c), base + EMGSS_WC_BUF_LEN(8, 40) - EMGSS_WC_BUF_LEN(8, 20) + frame);
+    c.wc_window = 0;
+    c.n_feat = 1;                              /* no WC: a scratch frame */
+    for (unsigned ch = 0; ch < 8; ch++) c.channels[ch].n_feat = 1;
+    XT_EQ_INT(emgss_est_buf_len(&c), base - EMGSS_WC_BUF_LEN(8, 20) + frame);
+}
+
 int main(void)
 {
+    test_buf_shares_wc_frame();
     test_cfg_default_capacity();
     test_cfg_check_fields();
     test_angle_sd();

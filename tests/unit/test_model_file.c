@@ -756,6 +756,15 @@ static int test_export_c(void)
         XT_EQ_INT(n, sizeof *b);
         memcpy(b, bytes, sizeof *b < n ? sizeof *b : n);
         free(bytes);
+        /* sealed when emgss_est_cfg_check accepts it (the default cfg: always), with the
+         * fingerprint of exactly the values it holds (estimator.h); else no seal */
+        if (emgss_est_cfg_check(b, NULL) == EMGSS_OK)
+            XT_CHECK_MSG(b->seal != 0u && b->seal == emgss_est_cfg_fingerprint(b, EMGSS_REAL_IS_FLOAT),
+                         "iteration %d: seal %08lx", it, (unsigned long)b->seal);
+        else
+            XT_CHECK_MSG(b->seal == 0u, "iteration %d: a cfg the check refuses has seal %08lx", it,
+                         (unsigned long)b->seal);
+        XT_CHECK(it != 0 || b->seal != 0u);
         XT_REQUIRE(emgss_model_canonical(canon, a) == EMGSS_OK);
         XT_CHECK_MSG(emgss_model_canonical(b, b) == EMGSS_OK, "iteration %d: compiled cfg fails the check", it);
         XT_CHECK_MSG(first_diff(b, canon) < 0, "iteration %d: compiled cfg differs at byte %ld", it, first_diff(b, canon));

@@ -639,8 +639,49 @@ static void test_wc(int big)
     }
 }
 
+/* In place (emgss_wc_frame_ring): samples written straight into the ring's rows give the
+ * rows of copying them in, bit for bit, on both paths and for any split of a frame; a window
+ * longer than the frame has no frame ring. */
+static void test_wc_in_place(int big)
+{
+    xt_rng r = {4242};
+    wc_big = big;
+    enum { NCH = 3, FL = 20, NF = 12 };
+    emgss_real x[NF * FL * NCH], o1[NF * NCH], o2[NF * NCH];
+    randn(&r, x, NF * FL * NCH);
+    emgss_wc_cfg c;
+    emgss_wc_cfg_default(&c, NCH, FL);
+    c.mode = big ? EMGSS_DWT_MODE_SYMMETRIC : EMGSS_DWT_MODE_PERIODIZATION;
+    wc_fix a, b;
+    wc_make(&a, &c);
+    wc_make(&b, &c);
+    XT_EQ_INT(emgss_wc_process(&a.w, x, NF * FL, o1, NF), NF);
+    emgss_real *ring = emgss_wc_frame_ring(&b.w);
+    XT_REQUIRE(ring != NULL);
+    size_t rows = 0, t = 0, i = 0;
+    const size_t split[] = {7, 13, 1, 19, 20, 3, 17};
+    for (size_t k = 0; t < NF * FL; k++) {
+        size_t n = split[k % EMGSS_ARRAY_LEN(split)];
+        if (n > FL - i) n = FL - i;   /* the caller's chunk ends at the frame end */
+        memcpy(ring + i * NCH, x + t * NCH, n * NCH * sizeof *x);
+        rows += emgss_wc_process(&b.w, ring + i * NCH, n, o2 + rows * NCH, NF - rows);
+        t += n;
+        i = (i + n) % FL;
+    }
+    XT_EQ_INT(rows, NF);
+    XT_CHECK(memcmp(o1, o2, sizeof o1) == 0);
+    free(a.buf);
+    free(b.buf);
+    c.window_len = 2 * FL;
+    wc_make(&a, &c);
+    XT_CHECK(emgss_wc_frame_ring(&a.w) == NULL);
+    free(a.buf);
+}
+
 int main(void)
 {
+    test_wc_in_place(0);
+    test_wc_in_place(1);
     test_tables();
     test_lengths();
     test_wavedec_api();

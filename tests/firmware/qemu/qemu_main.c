@@ -79,6 +79,11 @@ static int fault_init(void)
     fault_cfg = fw_model;
     fault_cfg.flat_rms = EMGSS_R(0.002);
     fault_cfg.sat_abs = EMGSS_R(1.0);
+    /* changed at run time: the export's seal no longer holds (init would refuse it). Checked
+     * in full here, then sealed again (docs/firmware.md, "The configuration check on firmware") */
+    fault_cfg.seal = 0;
+    if (emgss_est_cfg_check(&fault_cfg, NULL) != EMGSS_OK) return -1;
+    fault_cfg.seal = emgss_est_cfg_fingerprint(&fault_cfg, EMGSS_REAL_IS_FLOAT);
     return emgss_est_init(&est, &fault_cfg, est_buf, FW_MODEL_BUF_LEN) == EMGSS_OK ? 0 : -1;
 }
 
