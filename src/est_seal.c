@@ -147,6 +147,8 @@ EMGSS_COLD uint32_t emgss_est_cfg_fingerprint(const emgss_est_cfg *c, int as_flo
     put_u32(&a, (uint32_t)c->bp_n_sec | (uint32_t)c->notch_designed << 8);
     if (c->bp_n_sec <= EMGSS_SOS_MAX_SEC) put_reals(&a, c->bp_sos, EMGSS_SOS_COEF_LEN(c->bp_n_sec));
     if (c->notch_designed) put_reals(&a, c->notch_sos, EMGSS_SOS_COEF_LEN(1));
+    put_u32(&a, c->wc_table_len);
+    put_reals(&a, c->wc_table, c->wc_table_len);   /* <= EMGSS_EST_WC_TABLE_MAX: the structure */
     put_reals(&a, &c->feat_ref[0][0], (size_t)c->n_ch * EMGSS_EST_NF);
     put_f64s(&a, &c->irl_lambda[0][0][0], (size_t)c->n_ch * EMGSS_EST_NF * 3u);
     put_reals(&a, c->act_rest, c->n_ch);

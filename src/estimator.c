@@ -9,6 +9,7 @@
 #include "internal/linalg.h"
 #include "internal/math.h"
 #include "internal/attr.h"
+#include "internal/est_layout.h"
 
 /* Fraction of a frame's samples at or beyond sat_abs that marks the frame saturated. */
 #define SAT_FRACTION_NUM 1u
@@ -95,6 +96,16 @@ static size_t wc_window_of(const emgss_est_cfg *c, size_t frame_len)
     return c->wc_window ? c->wc_window : frame_len;
 }
 
+static size_t frame_len_of(const emgss_est_cfg *c);
+
+/* The WC object's cfg for n_ch channels (the estimator's, or one for the design) */
+static void wc_cfg_of(const emgss_est_cfg *c, uint16_t n_ch, emgss_wc_cfg *wcfg)
+{
+    const size_t fl = frame_len_of(c);
+    emgss_wc_cfg_default(wcfg, n_ch, (uint32_t)fl);
+    wcfg->window_len = (uint32_t)wc_window_of(c, fl);
+}
+
 static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error *err);
 
 /* ---- layout of the caller buffer ---- */
@@ -122,7 +133,16 @@ static int wc_shares_frame(const emgss_est_cfg *c)
     return c->input == EMGSS_EST_RAW && c->n_feat >= 2 && wc_window_of(c, frame_len_of(c)) == frame_len_of(c);
 }
 
-static void layout_of(const emgss_est_cfg *c, buf_layout *L)
+/* The WC object's part of the buffer: its window ring alone when it takes the exported
+ * matrix (a build without the design code), else room to build the matrix. */
+static size_t wc_buf_len_of(const emgss_est_cfg *c, int design)
+{
+    const size_t w = wc_window_of(c, frame_len_of(c));
+    return !design && c->wc_table_len ? (size_t)c->n_ch * w : EMGSS_WC_BUF_LEN(c->n_ch, w);
+}
+
+/* design: the layout of a build with (1) or without (0) the design code */
+static void layout_of(const emgss_est_cfg *c, buf_layout *L, int design)
 {
     memset(L, 0, sizeof *L);
     size_t o = 0;
@@ -135,7 +155,7 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
         L->rms = o;
         o += EMGSS_RMS_STATE_LEN(n_ch);
         L->wc = o;
-        o += c->n_feat >= 2 ? EMGSS_WC_BUF_LEN(n_ch, wc_window_of(c, frame_len_of(c))) : 0u;
+        o += c->n_feat >= 2 ? wc_buf_len_of(c, design) : 0u;
         L->scratch = o;
         /* the frame of filtered samples: in the WC ring itself when the window is the frame */
         if (!wc_shares_frame(c)) o += frame_len_of(c) * n_ch;
@@ -147,14 +167,18 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
     L->total = o;
 }
 
-size_t emgss_est_buf_len(const emgss_est_cfg *cfg)
+static size_t buf_len_for(const emgss_est_cfg *cfg, int design)
 {
     /* validate first: the layout converts fs_hz * frame_s to a size (fuzz finding F1) */
     if (!cfg || check_structure(cfg, NULL) != EMGSS_OK) return 0;
     buf_layout L;
-    layout_of(cfg, &L);
+    layout_of(cfg, &L, design);
     return L.total;
 }
+
+size_t emgss_est_buf_len(const emgss_est_cfg *cfg) { return buf_len_for(cfg, EMGSS_FILTER_DESIGN); }
+
+size_t emgss__est_buf_len_no_design(const emgss_est_cfg *cfg) { return buf_len_for(cfg, 0); }
 
 size_t emgss_est_frame_len(const emgss_est_cfg *cfg)
 {
@@ -332,6 +356,10 @@ EMGSS_COLD static emgss_status check_raw(const emgss_est_cfg *c, emgss_est_cfg_e
         return bad(err, EMGSS_EINVAL, "bp_n_sec", -1, -1,
                    "filters not designed and this build has no design code (EMGSS_FILTER_DESIGN OFF): "
                    "export the model with emgss export-c");
+    if (c->n_feat >= 2 && !c->wc_table_len)
+        return bad(err, EMGSS_EINVAL, "wc_table_len", -1, -1,
+                   "no WC matrix and this build has no design code (EMGSS_FILTER_DESIGN OFF): "
+                   "export the model with emgss export-c");
 #endif
     if (c->notch_hz < 0.0 || !isfinite(c->notch_hz)) return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "negative or not finite");
     if (c->notch_hz > 0.0 && !(c->notch_hz < c->fs_hz / 2))
@@ -475,6 +503,8 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cf
     } else if (c->n_feat != 1) {
         return bad(err, EMGSS_EINVAL, "n_feat", -1, -1, "not 1 for ENVELOPE or ACTIVATION input");
     }
+    if (c->wc_table_len > EMGSS_EST_WC_TABLE_MAX)
+        return bad(err, EMGSS_EINVAL, "wc_table_len", -1, -1, "above EMGSS_EST_WC_TABLE_MAX");
     if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS)
         return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "not in 1..EMGSS_EST_MAX_JOINTS");
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N)
@@ -543,12 +573,50 @@ EMGSS_COLD static emgss_status design_bp(const emgss_est_cfg *c, emgss_real *coe
                                EMGSS_SOS_COEF_LEN(EMGSS_SOS_MAX_SEC), n_sec);
 }
 
+/* 1 when the cfg's WC table is the matrix wc built (the same bands, values equal up to
+ * rounding: relative 1e-5 of the largest |entry|, as same_design) */
+EMGSS_COLD static int same_table(const emgss_est_cfg *c, const emgss_wc *wc)
+{
+    size_t len = 0;
+    const emgss_real *d = emgss_wc_table(wc, &len);
+    const size_t ca = emgss_wc_ca_len(wc);
+    emgss_real big = EMGSS_R(0.0);
+    if (!d || len != c->wc_table_len) return 0;
+    for (size_t i = 2u * ca; i < len; i++)
+        if (emgss_fabs(d[i]) > big) big = emgss_fabs(d[i]);
+    for (size_t i = 0; i < len; i++)
+        if (!(emgss_fabs(c->wc_table[i] - d[i]) <= (i < 2u * ca ? EMGSS_R(0.0) : EMGSS_R(1e-5) * big))) return 0;
+    return 1;
+}
+
+/* The WC matrix into c->wc_table (none when it does not fit): built as init builds it, for
+ * one channel (the matrix does not depend on the channels), in scratch of its own. */
+#define WC_DESIGN_SCRATCH 1024u
+EMGSS_COLD static void design_wc(emgss_est_cfg *c)
+{
+    emgss_real scratch[WC_DESIGN_SCRATCH];
+    emgss_wc_cfg wcfg;
+    emgss_wc wc;
+    size_t len = 0;
+    const emgss_real *t = NULL;
+    c->wc_table_len = 0;
+    if (c->input != EMGSS_EST_RAW || c->n_feat < 2) return;
+    wc_cfg_of(c, 1, &wcfg);
+    const size_t need = emgss_wc_buf_len(&wcfg);
+    if (need == 0 || need > WC_DESIGN_SCRATCH || emgss_wc_init(&wc, &wcfg, scratch, need) != EMGSS_OK) return;
+    t = emgss_wc_table(&wc, &len);
+    if (!t || len > EMGSS_EST_WC_TABLE_MAX) return;
+    memcpy(c->wc_table, t, len * sizeof *t);
+    c->wc_table_len = (uint16_t)len;
+}
+
 EMGSS_COLD emgss_status emgss_est_cfg_design_filters(emgss_est_cfg *c)
 {
     emgss_status st = check_structure(c, NULL);
     if (st != EMGSS_OK) return st;
     c->bp_n_sec = 0;   /* designed from scratch (and nothing for frame-rate inputs) */
     c->notch_designed = 0;
+    design_wc(c);
     if (c->input != EMGSS_EST_RAW) return EMGSS_OK;
     if (c->bp_order) {
         uint16_t n_sec = 0;
@@ -614,9 +682,13 @@ EMGSS_COLD static emgss_status init_frontend(emgss_est *est, const emgss_est_cfg
     if (st != EMGSS_OK) return st;
     if (c->n_feat >= 2) {
         emgss_wc_cfg wcfg;
-        emgss_wc_cfg_default(&wcfg, c->n_ch, (uint32_t)est->frame_len);
-        wcfg.window_len = (uint32_t)wc_window_of(c, est->frame_len);
-        st = emgss_wc_init(&est->wc, &wcfg, buf + L->wc, EMGSS_WC_BUF_LEN(c->n_ch, wcfg.window_len));
+        wc_cfg_of(c, c->n_ch, &wcfg);
+#if EMGSS_FILTER_DESIGN
+        st = emgss_wc_init(&est->wc, &wcfg, buf + L->wc, wc_buf_len_of(c, 1));
+        if (st == EMGSS_OK && c->wc_table_len && !same_table(c, &est->wc)) st = EMGSS_EINVAL;
+#else
+        st = emgss_wc_init_table(&est->wc, &wcfg, c->wc_table, c->wc_table_len, buf + L->wc, wc_buf_len_of(c, 0));
+#endif
         if (st != EMGSS_OK) return st;
     }
     est->scratch = wc_shares_frame(c) ? emgss_wc_frame_ring(&est->wc) : buf + L->scratch;
@@ -656,7 +728,7 @@ EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, e
 #endif
     if (st != EMGSS_OK) return st;
     buf_layout L;
-    layout_of(c, &L);
+    layout_of(c, &L, EMGSS_FILTER_DESIGN);
     if (L.total > 0 && (!buf || buf_len < L.total)) return EMGSS_ESIZE;
     memset(est, 0, sizeof *est);
     est->self = est;

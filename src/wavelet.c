@@ -678,6 +678,9 @@ EMGSS_COLD emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgs
     w->cA_len = wc_ca_len_of(win, wv, levels, cfg->mode);
     w->first_full = (win + w->frame_len - 1u) / w->frame_len - 1u;
     if (!wc_build_matrix(w, buf, buf_len)) {
+#if !EMGSS_FILTER_DESIGN
+        return EMGSS_ESIZE;   /* this build's emgss_wc_process has only the matrix path */
+#endif
         /* the cascade: buf = [ring: n_ch * W | scratch] */
         w->matrix = 0;
         w->band = w->mat = NULL;
@@ -685,6 +688,57 @@ EMGSS_COLD emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgs
         w->ring = buf;
         w->scratch = buf + (size_t)cfg->n_ch * win;
     }
+    emgss_wc_reset(w);
+    return EMGSS_OK;
+}
+
+const emgss_real *emgss_wc_table(const emgss_wc *w, size_t *len)
+{
+    *len = w->matrix ? 2u * w->cA_len + w->mat_len : 0u;
+    return w->matrix ? w->band : NULL;
+}
+
+/* A table's bands: cA_len rows of integer lo_k, len_k with lo_k + len_k <= W, and the values
+ * after them (sum len_k of them); returns that sum, or (size_t)-1 when the table is not one. */
+static size_t table_values(const emgss_real *t, size_t table_len, size_t ca, size_t win)
+{
+    size_t nnz = 0;
+    if (ca == 0 || table_len < 2u * ca) return (size_t)-1;
+    for (size_t k = 0; k < ca; k++) {
+        const emgss_real lo = t[2u * k], len = t[2u * k + 1u];
+        if (!(lo >= 0 && len >= 0 && lo + len <= (emgss_real)win)) return (size_t)-1;
+        if ((emgss_real)(size_t)lo != lo || (emgss_real)(size_t)len != len) return (size_t)-1;
+        nnz += (size_t)len;
+    }
+    return nnz == table_len - 2u * ca ? nnz : (size_t)-1;
+}
+
+EMGSS_COLD emgss_status emgss_wc_init_table(emgss_wc *w, const emgss_wc_cfg *cfg, const emgss_real *table,
+                                            size_t table_len, emgss_real *buf, size_t buf_len)
+{
+    if (!w || !cfg || !table || !buf) return EMGSS_EINVAL;
+    const emgss_wavelet *wv;
+    unsigned levels;
+    size_t win;
+    if (!wc_cfg_ok(cfg, &wv, &levels, &win) || win > EMGSS_WC_MATRIX_MAX_WINDOW) return EMGSS_EINVAL;
+    const size_t ca = wc_ca_len_of(win, wv, levels, cfg->mode), nnz = table_values(table, table_len, ca, win);
+    if (nnz == (size_t)-1) return EMGSS_EINVAL;
+    if (buf_len < (size_t)cfg->n_ch * win) return EMGSS_ESIZE;
+    memset(w, 0, sizeof *w);
+    w->w = wv;
+    w->window_len = win;
+    w->frame_len = cfg->frame_len;
+    w->mode = cfg->mode;
+    w->n_ch = cfg->n_ch;
+    w->levels = (uint8_t)levels;
+    w->emit_max = cfg->emit_max;
+    w->cA_len = ca;
+    w->first_full = (win + w->frame_len - 1u) / w->frame_len - 1u;
+    w->band = table;
+    w->mat = table + 2u * ca;
+    w->mat_len = nnz;
+    w->ring = buf;
+    w->matrix = 1u;
     emgss_wc_reset(w);
     return EMGSS_OK;
 }
@@ -708,6 +762,7 @@ emgss_real *emgss_wc_frame_ring(emgss_wc *w) { return w->window_len == w->frame_
 
 size_t emgss_wc_matrix_len(const emgss_wc *w) { return w->mat_len; }
 
+#if EMGSS_FILTER_DESIGN   /* the cascade path (emgss_wc_process) */
 /* numpy's pairwise summation (pairwise_sum in numpy's loops, block 128, 8 accumulators), which
  * numpy.mean uses; summing the same way makes WC equal to the reference's mean to the bit.
  * The recursion depth is log2(n / 128), fixed by the cfg. */
@@ -763,6 +818,8 @@ static void wc_channel(const emgss_wc *w, size_t ch, emgss_real *mean, emgss_rea
     *mean = pairwise_sum(xe, cur) / (emgss_real)cur;
     *mx = m;
 }
+
+#endif
 
 /* Matrix path. For a group of nl channels (ch .. ch + nl - 1) and each row k: cA_J[k] =
  * sum over the band of M[k][i] * x[i], i ascending from lo_k, with one accumulator per channel
@@ -930,12 +987,14 @@ size_t emgss_wc_process(emgss_wc *w, const emgss_real *in, size_t n_frames, emgs
                 if (w->emit_max) row[n_ch + ch] = mxl[0];
             }
         } else {
+#if EMGSS_FILTER_DESIGN   /* without the design code init never takes the cascade */
             for (size_t ch = 0; ch < n_ch; ch++) {
                 emgss_real mean, mx;
                 wc_channel(w, ch, &mean, &mx);
                 row[ch] = mean;
                 if (w->emit_max) row[n_ch + ch] = mx;
             }
+#endif
         }
         rows++;
     }

@@ -57,7 +57,8 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   "$host/emgss" calibrate "$md/cal.csv" -o "$md/fw.model" 2>"$md/calibrate.log"
   "$host/emgss" export-c "$md/fw.model" --real float --name fw_model -o "$md/fw_model.h"
   hv() { sed -n "s/^#define FW_MODEL_$1 \([0-9]*\)u\$/\1/p" "$md/fw_model.h"; }
-  BUF_LEN=$(hv BUF_LEN); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS); NCH=$(hv N_CH)
+  # BUF_LEN: the second definition, a library without the design code (the WC matrix from the constant)
+  BUF_LEN=$(hv BUF_LEN | tail -1); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS); NCH=$(hv N_CH)
   echo "  n = $NSTATE states, m = $NMEAS measurements, buf_len = $BUF_LEN elements"
   # ---- 5. host instructions per frame (callgrind) ----
   "$host/emgss" simulate --joint "$JOINT" --fs "$FS" --duration 5 --seed 4 -o "$md/trial.csv"

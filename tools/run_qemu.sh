@@ -61,7 +61,7 @@ cc -std=c11 -O2 -Wall -Wextra -Werror "$Q/csv2c.c" -o "$W/csv2c"
 M4=$W/m4-$OPT
 cmake -S . -B "$M4" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DEMGSS_UKF_MAX_N="$NSTATE" -DEMGSS_UKF_MAX_M="$NMEAS" \
-  -DEMGSS_FULL_CFG_CHECK=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF >/dev/null
+  -DEMGSS_FULL_CFG_CHECK=OFF -DEMGSS_FILTER_DESIGN=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF >/dev/null
 cmake --build "$M4" -j2 --target emgss_core >/dev/null
 AFL="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -$OPT -std=c11 -ffp-contract=off -ffunction-sections -fdata-sections -Wall -Wextra -Werror"
 INC="-I$Q -I$W -Iinclude -I$M4/include"

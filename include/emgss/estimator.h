@@ -80,6 +80,9 @@ extern "C" {
 /** Muscle-joint pairs of the joint model: the build's capacity (emgss_config.h; host default
  *  32 = EMGSS_DYN_MAX_PAIRS, at most that). */
 #define EMGSS_EST_MAX_PAIRS EMGSS_MAX_PAIRS
+/** Values of the WC matrix a cfg can carry (wc_table): db3, 4 levels and a window of up to
+ *  20 samples (the 10 ms frame at 2 kHz: 110 values). */
+#define EMGSS_EST_WC_TABLE_MAX 128u
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */
@@ -117,6 +120,13 @@ typedef struct emgss_est_cfg {
                                     {b0 b1 b2 1 a1 a2} (emgss_butter_design) */
     uint8_t notch_designed;    /**< 1: notch_sos holds the notch (notch_hz > 0); 0 = design */
     emgss_real notch_sos[EMGSS_SOS_COEF_LEN(1)]; /**< {b0 b1 b2 1 a1 a2} (emgss_notch_design) */
+    /* The WC feature's matrix designed ahead of init (n_feat 2; `emgss export-c` writes it):
+     * emgss_wc_table's layout, cA_len pairs lo_k, len_k then the bands' values. A build without
+     * the design code (EMGSS_FILTER_DESIGN OFF) needs it and uses it (no DWT code, no room in
+     * the buffer to build it); a build with it builds its own and refuses a table that differs
+     * from it by more than rounding (relative 1e-5 of the largest entry). */
+    uint16_t wc_table_len;     /**< values in wc_table, 0..EMGSS_EST_WC_TABLE_MAX; 0 = none */
+    emgss_real wc_table[EMGSS_EST_WC_TABLE_MAX];
     /* normalisation */
     emgss_real feat_ref[EMGSS_EST_MAX_CH][EMGSS_EST_NF]; /**< feature / ref (> 0), used when
                                     irl_enabled == 0 */
@@ -198,9 +208,11 @@ uint32_t emgss_est_cfg_fingerprint(const emgss_est_cfg *cfg, int as_float);
 
 #if EMGSS_FILTER_DESIGN
 /** Design the cfg's band-pass and notch now (bp_n_sec / bp_sos, notch_designed / notch_sos,
- *  emgss_butter_design and emgss_notch_design in this build's emgss_real), as init would:
- *  init then uses them, so a firmware build given this cfg needs no design code. Only in
- *  builds with EMGSS_FILTER_DESIGN (`emgss export-c` calls it).
+ *  emgss_butter_design and emgss_notch_design in this build's emgss_real), and the WC matrix
+ *  (wc_table_len / wc_table, emgss_wc_table of the WC init builds; none when it has more than
+ *  EMGSS_EST_WC_TABLE_MAX values), as init would: init then uses them, so a firmware build
+ *  given this cfg needs no design code. Only in builds with EMGSS_FILTER_DESIGN (`emgss
+ *  export-c` calls it).
  *  @return EMGSS_OK (nothing to design for ENVELOPE / ACTIVATION input); the codes of
  *          emgss_est_cfg_check's first stage (structure, sampling and filter fields); the
  *          design's codes (EMGSS_EUNSTABLE, ...). c is changed only in these fields. */
@@ -316,10 +328,12 @@ typedef struct emgss_est_cfg_error {
  */
 emgss_status emgss_est_cfg_check(const emgss_est_cfg *cfg, emgss_est_cfg_error *err);
 
-/** Buffer length in elements that init needs for cfg; 0 if cfg's structure is invalid (the
- *  first stage of emgss_est_cfg_check: version, input, counts, fs_hz, frame_s, filters, the
- *  read-outs' sizes, capacities). Numbers (matrices, weights, model coefficients) are not
- *  checked here: init checks them. */
+/** Buffer length in elements that init needs for cfg in this build; 0 if cfg's structure is
+ *  invalid (the first stage of emgss_est_cfg_check: version, input, counts, fs_hz, frame_s,
+ *  filters, the read-outs' sizes, capacities). Numbers (matrices, weights, model coefficients)
+ *  are not checked here: init checks them. A cfg with a WC matrix (wc_table) needs less in a
+ *  build without the design code (the window ring only: the header export-c writes gives
+ *  both). */
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg);
 
 /** Input rows per frame for cfg: round(fs_hz frame_s) samples for RAW input, 1 for frame-rate

@@ -437,6 +437,21 @@ void emgss_wc_reset(emgss_wc *w);
 /** 1 when init took the matrix path, 0 for the cascade. */
 int emgss_wc_uses_matrix(const emgss_wc *w);
 
+/** The matrix init built (matrix path; NULL for the cascade): *len values, cA_len pairs
+ *  lo_k, len_k (exact integers: row k's band of window columns) then the bands' values, row
+ *  after row, as emgss_wc_init_table takes them (emgss export-c stores it in the model). */
+const emgss_real *emgss_wc_table(const emgss_wc *w, size_t *len);
+
+/** Initialise (and reset) a WC object on the matrix path with a table emgss_wc_table gave
+ *  for the same cfg (borrowed: it must outlive the object, e.g. a const in flash), so no
+ *  matrix is built: no DWT code, and buf holds only the window ring.
+ *  @param buf [buf_len] >= n_ch * W. @return EMGSS_OK; EMGSS_EINVAL (a NULL pointer, a cfg
+ *  emgss_wc_init refuses, W > EMGSS_WC_MATRIX_MAX_WINDOW, or a table that is not one for
+ *  this cfg: its length, a band not of integers inside the window); EMGSS_ESIZE. The values
+ *  are not checked (the seal of the estimator's cfg covers them, estimator.h). O(cA_len). */
+emgss_status emgss_wc_init_table(emgss_wc *w, const emgss_wc_cfg *cfg, const emgss_real *table, size_t table_len,
+                                 emgss_real *buf, size_t buf_len);
+
 /** The window ring when W == frame_len (the paper's WC), else NULL: frame_len * n_ch elements,
  *  interleaved by time, sample i of every frame (counted from init/reset) in row i. A caller
  *  may write a frame's samples straight into their rows and pass in = ring + i n_ch (i the

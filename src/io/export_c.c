@@ -7,6 +7,7 @@
 #include <string.h>
 #include "io_internal.h"
 #include "model_file_internal.h"
+#include "internal/est_layout.h"
 
 #define VALUES_PER_LINE 4u
 
@@ -189,6 +190,8 @@ static emgss_status seal_of(const emgss_est_cfg *src, int to_float, uint32_t *se
     x.dst->notch_designed = src->notch_designed;
     memcpy(x.dst->bp_sos, src->bp_sos, sizeof src->bp_sos);
     memcpy(x.dst->notch_sos, src->notch_sos, sizeof src->notch_sos);
+    x.dst->wc_table_len = src->wc_table_len;
+    memcpy(x.dst->wc_table, src->wc_table, sizeof src->wc_table);
     *seal = emgss_est_cfg_check(x.dst, NULL) == EMGSS_OK ? emgss_est_cfg_fingerprint(x.dst, to_float) : 0u;
     free(x.dst);
     return EMGSS_OK;
@@ -245,7 +248,8 @@ static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const cha
              "#endif\n\n"
              "/* Sizes of this model, in elements (emgss_est_buf_len, emgss_est_frame_len, n = 3 n_joints,\n"
              " * m = emgss_est_meas_len): static arrays in firmware can use them. */\n"
-             "#define %.*s_BUF_LEN %zuu\n#define %.*s_FRAME_LEN %zuu\n#define %.*s_N_CH %uu\n"
+             "#if EMGSS_FILTER_DESIGN\n#define %.*s_BUF_LEN %zuu\n#else /* the WC matrix from the constant: no room to build it */\n"
+             "#define %.*s_BUF_LEN %zuu\n#endif\n#define %.*s_FRAME_LEN %zuu\n#define %.*s_N_CH %uu\n"
              "#define %.*s_N_JOINTS %uu\n#define %.*s_N_STATE %zuu\n#define %.*s_N_MEAS %zuu\n"
              "/* The capacities it needs (emgss_config.h): EMGSS_UKF_MAX_N, _M, EMGSS_MAX_CH, _JOINTS,\n"
              " * EMGSS_RIDGE_MAX, _QMAX, EMGSS_MAX_PAIRS. */\n"
@@ -254,7 +258,7 @@ static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const cha
              to_float ? "ON" : "OFF", caps, guard, guard, to_float, base, rt, to_float, to_float ? "ON" : "OFF", rt,
              (unsigned)EMGSS_EST_CFG_VERSION, base, (unsigned)EMGSS_EST_CFG_VERSION, n, m, base, n, m, n, m,
              (unsigned)c->n_ch, (unsigned)c->n_joints, nr, nq, np, base, (unsigned)c->n_ch, (unsigned)c->n_joints, nr, nq, np,
-             gl, guard, emgss_est_buf_len(c), gl, guard, emgss_est_frame_len(c), gl, guard, (unsigned)c->n_ch, gl,
+             gl, guard, emgss_est_buf_len(c), gl, guard, emgss__est_buf_len_no_design(c), gl, guard, emgss_est_frame_len(c), gl, guard, (unsigned)c->n_ch, gl,
              guard, (unsigned)c->n_joints, gl, guard, n, gl, guard, m, gl, guard, caps);
     emgss_io_writer_puts(w, buf);
 }
@@ -292,14 +296,14 @@ static void write_names(emgss_io_writer *w, const emgss_model_names *names, cons
     emgss_io_writer_puts(w, "\n");
 }
 
-/* One designed filter: a count line, then its coefficients (EMGSS_SOS_COEF_LEN(n_sec)). */
+/* One designed array: a count line, then its n values (rounded to the target's type). */
 static void export_sos(export_ctx *x, const char *count, unsigned cnt, const char *arr, const emgss_real *sos,
-                       size_t n_sec)
+                       size_t n)
 {
     char lit[96];
     snprintf(lit, sizeof lit, "    .%s = %u,\n    .%s[0] =", count, cnt, arr);
     emgss_io_writer_puts(x->w, lit);
-    for (size_t v = 0; v < EMGSS_SOS_COEF_LEN(n_sec); v++) {
+    for (size_t v = 0; v < n; v++) {
         if (v && v % VALUES_PER_LINE == 0) emgss_io_writer_puts(x->w, "\n       ");
         double val = x->to_float ? (double)(float)sos[v] : (double)sos[v];
         c_literal(EMGSS__MF_REAL, val, lit, sizeof lit);
@@ -316,9 +320,11 @@ static void export_sos(export_ctx *x, const char *count, unsigned cnt, const cha
  * designs nothing (no filter, frame-rate input) gets no lines. */
 static void export_filters(export_ctx *x, const emgss_est_cfg *d)
 {
-    if (d->bp_n_sec || d->notch_designed) emgss_io_writer_puts(x->w, "    /* ---- filters designed at export ---- */\n");
-    if (d->bp_n_sec) export_sos(x, "bp_n_sec", d->bp_n_sec, "bp_sos", d->bp_sos, d->bp_n_sec);
-    if (d->notch_designed) export_sos(x, "notch_designed", 1u, "notch_sos", d->notch_sos, 1);
+    if (d->bp_n_sec || d->notch_designed || d->wc_table_len)
+        emgss_io_writer_puts(x->w, "    /* ---- filters and the WC matrix designed at export ---- */\n");
+    if (d->bp_n_sec) export_sos(x, "bp_n_sec", d->bp_n_sec, "bp_sos", d->bp_sos, EMGSS_SOS_COEF_LEN(d->bp_n_sec));
+    if (d->notch_designed) export_sos(x, "notch_designed", 1u, "notch_sos", d->notch_sos, EMGSS_SOS_COEF_LEN(1));
+    if (d->wc_table_len) export_sos(x, "wc_table_len", d->wc_table_len, "wc_table", d->wc_table, d->wc_table_len);
 }
 
 /* The file name goes into comments and #error strings: keep it plain. */
@@ -418,11 +424,13 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
         memcpy(d, cfg, sizeof *d);
         /* a model init cannot design for (it would refuse it the same way) is exported
          * without designed filters: a build without the design code refuses it at init */
-        if (emgss_est_cfg_design_filters(d) != EMGSS_OK) d->bp_n_sec = d->notch_designed = 0;
+        if (emgss_est_cfg_design_filters(d) != EMGSS_OK) d->bp_n_sec = d->notch_designed = 0, d->wc_table_len = 0;
         r.c->bp_n_sec = d->bp_n_sec;
         r.c->notch_designed = d->notch_designed;
         memcpy(r.c->bp_sos, d->bp_sos, sizeof d->bp_sos);
         memcpy(r.c->notch_sos, d->notch_sos, sizeof d->notch_sos);
+        r.c->wc_table_len = d->wc_table_len;
+        memcpy(r.c->wc_table, d->wc_table, sizeof d->wc_table);
         free(d);
     }
     if (seal_of(r.c, to_float, &seal) != EMGSS_OK) {

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "emgss/estimator.h"
+#include "internal/est_layout.h"
 #include "io/model_file_internal.h"
 #include "xt.h"
 XT_MAIN_DEFS
@@ -104,6 +105,13 @@ static void test_covers_every_value(void)
         XT_CHECK(fp(c, 1) != x.base[1]);
         c->bp_sos[i] = old;
     }
+    XT_CHECK(c->wc_table_len > 0);
+    for (size_t i = 0; i < c->wc_table_len; i++) {
+        const emgss_real old = c->wc_table[i];
+        c->wc_table[i] = old * EMGSS_R(1.5) + EMGSS_R(0.25);
+        XT_CHECK_MSG(fp(c, 1) != x.base[1], "wc_table[%zu] is not in the fingerprint", i);
+        c->wc_table[i] = old;
+    }
     c->notch_sos[4] += EMGSS_R(0.125);
     XT_CHECK(fp(c, 1) != x.base[1]);
     c->notch_sos[4] -= EMGSS_R(0.125);
@@ -143,15 +151,17 @@ static void test_ignores_unused_room(void)
     full_cfg(c);
     const uint32_t base = fp(c, 1);
     const size_t m = emgss_est_meas_len(c), n = emgss_est_state_len(c);
-    c->R[m * m] = EMGSS_R(7.0);
-    c->Q[n * n] = EMGSS_R(7.0);
+    if (m * m < EMGSS_ARRAY_LEN(c->R)) c->R[m * m] = EMGSS_R(7.0);   /* (any capacities) */
+    if (n * n < EMGSS_ARRAY_LEN(c->Q)) c->Q[n * n] = EMGSS_R(7.0);
     c->ridge.w[0][1 + 2 * 8] = EMGSS_R(7.0);
     c->ridge.wq[1][8] = EMGSS_R(7.0);
-    c->feat_ref[4][0] = EMGSS_R(7.0);
-    c->irl_lambda[5][0][0] = 7.0;
+    if (EMGSS_EST_MAX_CH > 5) {
+        c->feat_ref[4][0] = EMGSS_R(7.0);
+        c->irl_lambda[5][0][0] = 7.0;
+    }
     c->channels[0].c[0][6] = EMGSS_R(7.0);   /* a one-joint channel: entries 6..11 unused */
-    c->pairs[c->n_pairs].s0 = EMGSS_R(7.0);
-    c->theta_max_rad[2] = EMGSS_R(7.0);
+    if (c->n_pairs < EMGSS_EST_MAX_PAIRS) c->pairs[c->n_pairs].s0 = EMGSS_R(7.0);
+    if (EMGSS_EST_MAX_JOINTS > 2) c->theta_max_rad[2] = EMGSS_R(7.0);
     c->seal = 0x12345678u;
     XT_EQ_INT(fp(c, 1), base);
     /* a structure beyond the capacities has none */
@@ -193,8 +203,55 @@ static void test_init_verifies_seal(void)
     free(c);
 }
 
+/* The WC matrix designed ahead of init (emgss_est_cfg_design_filters, export-c): the matrix
+ * init builds; a build with the design code refuses a table that is not its own; a build
+ * without it needs the ring alone (emgss__est_buf_len_no_design, the header's second
+ * BUF_LEN). */
+static void test_wc_table(void)
+{
+    emgss_est_cfg *c = malloc(sizeof *c);
+    emgss_est *est = malloc(sizeof *est);
+    emgss_est_cfg_error e;
+    XT_REQUIRE(c && est);
+    emgss_est_cfg_default(c, 8, 2, 2000.0);   /* the deployed model's front end: W = 20 */
+    XT_EQ_INT(emgss_est_cfg_design_filters(c), EMGSS_OK);
+    XT_EQ_INT(c->wc_table_len, 2 * 5 + 100);   /* cA_len 5, dense bands of 20 */
+    const size_t len = emgss_est_buf_len(c);
+    XT_EQ_INT(emgss__est_buf_len_no_design(c), len - (EMGSS_WC_BUF_LEN(8, 20) - 8 * 20));
+    emgss_real *buf = malloc(len * sizeof *buf);
+    XT_REQUIRE(buf);
+    XT_EQ_INT(emgss_est_init(est, c, buf, len), EMGSS_OK);
+    const emgss_real keep = c->wc_table[40];
+    c->wc_table[40] = keep * EMGSS_R(1.001) + EMGSS_R(1e-3);   /* not the design */
+    XT_EQ_INT(emgss_est_init(est, c, buf, len), EMGSS_EINVAL);
+    c->wc_table[40] = keep;
+    c->wc_table[1] -= 1;                      /* a band one column shorter */
+    XT_EQ_INT(emgss_est_init(est, c, buf, len), EMGSS_EINVAL);
+    c->wc_table[1] += 1;
+    XT_EQ_INT(emgss_est_init(est, c, buf, len), EMGSS_OK);
+    c->wc_table_len = EMGSS_EST_WC_TABLE_MAX + 1u;   /* beyond the capacity: the structure */
+    XT_EQ_INT(emgss_est_buf_len(c), 0);
+    XT_EQ_INT(emgss_est_cfg_check(c, &e), EMGSS_EINVAL);
+    XT_CHECK(e.field && strcmp(e.field, "wc_table_len") == 0);
+    /* a window whose matrix does not fit the capacity: no table (init builds it) */
+    c->wc_table_len = 0;
+    c->wc_window = 64;
+    XT_EQ_INT(emgss_est_cfg_design_filters(c), EMGSS_OK);
+    XT_EQ_INT(c->wc_table_len, 0);
+    /* no WC feature: none */
+    c->wc_window = 0;
+    c->n_feat = 1;
+    for (unsigned ch = 0; ch < 8; ch++) c->channels[ch].n_feat = 1;
+    XT_EQ_INT(emgss_est_cfg_design_filters(c), EMGSS_OK);
+    XT_EQ_INT(c->wc_table_len, 0);
+    free(buf);
+    free(est);
+    free(c);
+}
+
 int main(void)
 {
+    test_wc_table();
     test_covers_every_value();
     test_ignores_unused_room();
     test_init_verifies_seal();

@@ -678,8 +678,54 @@ static void test_wc_in_place(int big)
     free(a.buf);
 }
 
+/* emgss_wc_init_table with the table emgss_wc_table gives: the same rows, bit for bit, from
+ * a buffer holding only the ring; tables that are not one for the cfg are refused. */
+static void test_wc_table(void)
+{
+    xt_rng r = {99};
+    enum { NCH = 5, FL = 20, NF = 9 };
+    emgss_real x[NF * FL * NCH], o1[NF * NCH * 2], o2[NF * NCH * 2], t[256];
+    randn(&r, x, NF * FL * NCH);
+    for (uint32_t win = 10; win <= 30; win += 10) {
+        emgss_wc_cfg c;
+        emgss_wc_cfg_default(&c, NCH, FL);
+        c.window_len = win;
+        c.emit_max = 1;
+        wc_big = 1;
+        wc_fix a;
+        wc_make(&a, &c);
+        size_t len = 0;
+        const emgss_real *tab = emgss_wc_table(&a.w, &len);
+        XT_REQUIRE(tab && len == 2u * emgss_wc_ca_len(&a.w) + emgss_wc_matrix_len(&a.w) && len <= 256);
+        memcpy(t, tab, len * sizeof *t);
+        emgss_wc b;
+        emgss_real *rg = malloc((size_t)NCH * win * sizeof *rg);
+        XT_REQUIRE(rg);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win - 1), EMGSS_ESIZE);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_OK);
+        XT_CHECK(emgss_wc_uses_matrix(&b) && emgss_wc_ca_len(&b) == emgss_wc_ca_len(&a.w));
+        XT_EQ_INT(emgss_wc_process(&a.w, x, NF * FL, o1, NF), NF);
+        XT_EQ_INT(emgss_wc_process(&b, x, NF * FL, o2, NF), NF);
+        XT_CHECK_MSG(memcmp(o1, o2, sizeof o1) == 0, "window %u: table rows differ", (unsigned)win);
+        /* not a table of this cfg */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len - 1, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, 2, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        t[1] += 1;   /* row 0 one column longer: the lengths no longer add up */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        t[1] -= 1;
+        t[0] = EMGSS_R(0.5);   /* not an integer */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        t[0] = (emgss_real)win;   /* beyond the window */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, NULL, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        free(rg);
+        free(a.buf);
+    }
+}
+
 int main(void)
 {
+    test_wc_table();
     test_wc_in_place(0);
     test_wc_in_place(1);
     test_tables();
