@@ -332,9 +332,9 @@ EMGSS_COLD static emgss_status check_raw(const emgss_est_cfg *c, emgss_est_cfg_e
 /* A symmetric matrix A (n x n, row-major) of the cfg: finite, exactly symmetric, diagonal
  * >= 0, and positive definite (pd) or semi-definite: Cholesky of A (+ 1e-6 max A_ii I for
  * semi-definite) succeeds. */
-/* Scratch for check_cov's factor: n^2 elements for every checked n (n, m <= the capacities). */
-#define CHECK_SCRATCH_LEN (EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M > EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N \
-                               ? EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M : EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N)
+/* Scratch for check_cov's factor (packed): n (n + 1)/2 elements for every checked n (n, m <=
+ * the capacities). */
+#define CHECK_SCRATCH_LEN EMGSS__PACKED_LEN(EMGSS_UKF_MAX_M > EMGSS_UKF_MAX_N ? EMGSS_UKF_MAX_M : EMGSS_UKF_MAX_N)
 
 /* L: CHECK_SCRATCH_LEN elements of scratch (the caller's: emgss_est_init lends the object's
  * UKF storage, so that its path does not carry 1.6 KB of stack at m = 20). */
@@ -355,8 +355,9 @@ EMGSS_COLD static emgss_status check_cov(const emgss_real *A, size_t n, int pd, 
     }
     const emgss_real eps = pd ? EMGSS_R(0.0) : EMGSS_R(1e-6) * dmax;
     for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j <= i; j++) L[j * n + i] = A[i * n + j] + (i == j ? eps : EMGSS_R(0.0));
-    if (emgss__chol(L, n, n, NULL) != EMGSS_OK)
+        for (size_t j = 0; j <= i; j++)
+            L[emgss__row_off(j, n, EMGSS__PACKED) + i] = A[i * n + j] + (i == j ? eps : EMGSS_R(0.0));
+    if (emgss__chol(L, n, EMGSS__PACKED, NULL) != EMGSS_OK)
         return bad(err, EMGSS_ENUMERIC, name, -1, -1, pd ? "not positive definite" : "not positive semi-definite");
     return EMGSS_OK;
 }
@@ -494,9 +495,9 @@ EMGSS_COLD emgss_status emgss_est_cfg_check(const emgss_est_cfg *c, emgss_est_cf
 
 /* The object's storage init lends check_all: CHECK_SCRATCH_LEN elements of the UKF's. */
 #if EMGSS_UKF_MAX_M >= EMGSS_UKF_MAX_N
-#define INIT_SCRATCH(est) ((est)->ukf.S)            /* MAX_M^2 */
+#define INIT_SCRATCH(est) ((est)->ukf.S)            /* MAX_M (MAX_M + 1)/2 */
 #else
-#define INIT_SCRATCH(est) ((est)->ukf.sigmas)       /* (2 MAX_N + 1) MAX_N >= MAX_N^2 */
+#define INIT_SCRATCH(est) ((est)->ukf.sigmas)       /* (2 MAX_N + 1) MAX_N >= MAX_N (MAX_N + 1)/2 */
 #endif
 
 #if EMGSS_FILTER_DESIGN

@@ -66,15 +66,18 @@ static void copy_sym(emgss_real *dst, const emgss_real *src, size_t n, int upper
         }
 }
 
-/* Ln <- the factor of the symmetric A given by its lower (upper = 0) or upper (upper = 1)
- * triangle, transposed: U = L^T in Ln's upper triangle (the strict lower one is not
- * written), both n*n compact. */
-static emgss_status factor_into(emgss_real *Ln, const emgss_real *A, size_t n, int upper)
+/* Ln (row stride ld) <- the factor of the symmetric A (n*n compact) given by its lower
+ * (upper = 0) or upper (upper = 1) triangle, transposed: U = L^T in Ln's upper triangle (the
+ * strict lower one and the columns n..ld-1 are not written). */
+static emgss_status factor_into(emgss_real *Ln, size_t ld, const emgss_real *A, size_t n, int upper)
 {
     for (size_t i = 0; i < n; i++)
-        for (size_t j = i; j < n; j++) Ln[i * n + j] = upper ? A[i * n + j] : A[j * n + i];
-    return emgss__chol(Ln, n, n, NULL);
+        for (size_t j = i; j < n; j++) Ln[i * ld + j] = upper ? A[i * n + j] : A[j * n + i];
+    return emgss__chol(Ln, n, ld, NULL);
 }
+
+/* Row stride of k->L: EMGSS_UKF_WT_LD(n), rows padded with zeros (cross_cov's blocks of 4). */
+#define L_LD(n) EMGSS_UKF_WT_LD(n)
 
 /* sigmas <- X_0 = x, X_{k+1} = x + gamma L[:,k], X_{n+k+1} = x - gamma L[:,k], every row
  * computed as filterpy does: column k of L is row k of U = L^T, whose strict lower triangle
@@ -87,7 +90,7 @@ static void draw_sigmas(emgss_ukf *k)
     emgss_real *X = k->sigmas;
     for (size_t r = 0; r < n; r++) X[r] = k->x[r];
     for (size_t c = 0; c < n; c++) {
-        const emgss_real *uc = k->L + c * n;
+        const emgss_real *uc = k->L + c * L_LD(n);
         emgss_real *xp = X + (1 + c) * n, *xm = X + (1 + n + c) * n;
         for (size_t r = 0; r < n; r++) {
             const emgss_real d = g * uc[r];
@@ -114,14 +117,15 @@ static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, si
 }
 
 /* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), upper triangle
- * (each product d_r d_c is d_c d_r: the same numbers as the lower triangle's).
+ * (each product d_r d_c is d_c d_r: the same numbers as the lower triangle's); C's rows at
+ * emgss__row_off(r, len, ld) (stride ld, or packed when ld == EMGSS__PACKED).
  * The first pass adds to 0 instead of C (0 + t == t): one loop body for both (less code). */
 static void rank4_upper(emgss_real *restrict C, size_t ld, size_t len, const emgss_real *restrict d,
                         const emgss_real *restrict e, const emgss_real *restrict f,
                         const emgss_real *restrict g, int first)
 {
     for (size_t r = 0; r < len; r++) {
-        emgss_real *cr = C + r * ld;
+        emgss_real *cr = C + emgss__row_off(r, len, ld);
         const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
         for (size_t c = r; c < len; c++)
             cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + ((dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]));
@@ -133,25 +137,26 @@ static void rank2_upper(emgss_real *restrict C, size_t ld, size_t len, const emg
                         const emgss_real *restrict e, int first)
 {
     for (size_t r = 0; r < len; r++) {
-        emgss_real *cr = C + r * ld;
+        emgss_real *cr = C + emgss__row_off(r, len, ld);
         const emgss_real dr = d[r], er = e[r];
         for (size_t c = r; c < len; c++) cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + (dr * d[c] + er * e[c]);
     }
 }
 
-/* Upper triangle of C (len x len, stride ld) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
+/* Upper triangle of C (len x len, rows as in rank4_upper: stride ld or packed) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
  * with d_i = Y_i - mean and A (lower triangle, stride lda; a_sym: A is exactly symmetric, its
  * upper triangle is read along rows) the noise covariance, or NULL.
  * Points 1..2n four at a time (a last pair when 2n % 4 == 2): one load/store of C per four
  * rank-1 terms; this is the UKF's largest loop (2n m^2/2 multiply-adds for S). The four
- * deviation rows live in k->dev (scratch). A is added in the last pass, as the last term of
+ * deviation rows live in dev (scratch, 4 rows of EMGSS_UKF_DEV_LD >= len: a constant stride,
+ * so that the rows sit at fixed offsets from one pointer). A is added in the last pass, as the last term of
  * each entry (the same sums as adding it afterwards, without another pass over C). */
-static void weighted_cov_upper(emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
+EMGSS_NOINLINE static void weighted_cov_upper(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
                                const emgss_real *mean, emgss_real *C, size_t ld,
-                               const emgss_real *A, size_t lda, int a_sym)
+                               const emgss_real *A, size_t lda, int a_sym, emgss_real *dev)
 {
-    const size_t cap = EMGSS_ARRAY_LEN(k->dev) / 4u;
-    emgss_real *d = k->dev, *e = d + cap, *f = e + cap, *g = f + cap;
+    const size_t cap = EMGSS_UKF_DEV_LD;
+    emgss_real *d = dev, *e = d + cap, *f = e + cap, *g = f + cap;
     /* The first block of points assigns C, later blocks add (0 + t == t: the same sums as
      * starting from a zeroed C, without the zeroing pass). */
     int first = 1;
@@ -182,7 +187,7 @@ static void weighted_cov_upper(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
         e[r] = w0 * d[r];
     }
     for (size_t r = 0; r < len; r++) {
-        emgss_real *cr = C + r * ld;
+        emgss_real *cr = C + emgss__row_off(r, len, ld);
         const emgss_real dr = d[r];
         if (A && a_sym) {
             const emgss_real *ar = A + r * lda;
@@ -195,15 +200,23 @@ static void weighted_cov_upper(emgss_ukf *k, const emgss_real *Y, size_t ns, siz
     }
 }
 
-/* Commit the candidate (xn, upper Pn, upper Ln) as the new estimate. */
+/* Factorise the candidate Pn (upper triangle) into L, which is dead by then (its strict
+ * lower triangle is never written: factor_into writes the upper one, so it stays the zero of
+ * init, as draw_sigmas needs). On failure L is partly overwritten: chol_ok = 0, and the next
+ * step factorises the unchanged P again (ensure_factor). */
+static emgss_status factor_candidate(emgss_ukf *k)
+{
+    k->chol_ok = 0;
+    if (factor_into(k->L, L_LD(k->n), k->Pn, k->n, 1) != EMGSS_OK) return EMGSS_ENUMERIC;
+    return EMGSS_OK;
+}
+
+/* Commit the candidate (xn, upper Pn; have_factor: L is its factor) as the new estimate. */
 static void commit(emgss_ukf *k, int have_factor)
 {
     const size_t n = k->n;
     memcpy(k->x, k->xn, n * sizeof k->x[0]);
     copy_sym(k->P, k->Pn, n, 1);
-    /* one block copy: Ln's strict lower triangle is never written (factor_into writes the
-     * upper one), so it stays the zero of init, as L's must (draw_sigmas reads it) */
-    if (have_factor) memcpy(k->L, k->Ln, n * n * sizeof k->L[0]);
     k->chol_ok = (uint8_t)(have_factor ? 1 : 0);
 }
 
@@ -211,9 +224,8 @@ static void commit(emgss_ukf *k, int have_factor)
 static emgss_status ensure_factor(emgss_ukf *k)
 {
     if (k->chol_ok) return EMGSS_OK;
-    emgss_status st = factor_into(k->Ln, k->P, k->n, 1);
+    emgss_status st = factor_into(k->L, L_LD(k->n), k->P, k->n, 1);
     if (st != EMGSS_OK) return st;
-    memcpy(k->L, k->Ln, k->n * k->n * sizeof k->L[0]);
     k->chol_ok = 1;
     return EMGSS_OK;
 }
@@ -281,7 +293,7 @@ EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, c
 
     /* Factorise P0 before touching k, so that a rejected P0 leaves k alone. */
     emgss_real Ltmp[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
-    if (factor_into(Ltmp, P0, n, 0) != EMGSS_OK) return EMGSS_ENUMERIC;
+    if (factor_into(Ltmp, n, P0, n, 0) != EMGSS_OK) return EMGSS_ENUMERIC;
 
     memset(k, 0, sizeof *k);
     k->n = n;
@@ -329,7 +341,7 @@ void emgss_ukf_reset(emgss_ukf *k)
     k->sigf_ok = 0;
     /* Cannot fail: P0 was factorised at init; the same operations give the same factor. */
     memset(k->L, 0, sizeof k->L);
-    k->chol_ok = (uint8_t)(factor_into(k->L, k->P, n, 1) == EMGSS_OK);
+    k->chol_ok = (uint8_t)(factor_into(k->L, L_LD(n), k->P, n, 1) == EMGSS_OK);
 }
 
 EMGSS_COLD emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, const emgss_real *P)
@@ -341,9 +353,10 @@ EMGSS_COLD emgss_status emgss_ukf_set_state(emgss_ukf *k, const emgss_real *x, c
         for (size_t i = 0; i < n; i++)
             for (size_t j = 0; j <= i; j++)
                 if (!emgss_isfinite(P[i * n + j])) return EMGSS_ENUMERIC;
-        if (factor_into(k->Ln, P, n, 0) != EMGSS_OK) return EMGSS_ENUMERIC;
+        /* into L (a refused P leaves chol_ok = 0: the next step factorises P again) */
+        k->chol_ok = 0;
+        if (factor_into(k->L, L_LD(n), P, n, 0) != EMGSS_OK) return EMGSS_ENUMERIC;
         copy_sym(k->P, P, n, 0);
-        memcpy(k->L, k->Ln, n * n * sizeof k->L[0]);
         k->chol_ok = 1;
     }
     if (x) memcpy(k->x, x, n * sizeof k->x[0]);
@@ -364,26 +377,28 @@ emgss_status emgss_ukf_predict(emgss_ukf *k, const emgss_real *u, const emgss_re
     k->sigf_ok = 0;
     for (size_t i = 0; i < ns; i++) {
         const emgss_real *xi = k->sigmas + i * n;
-        emgss_real *yi = k->sigmas_f + i * n;
+        emgss_real *yi = k->sigmas_fh + i * n;
         if (i > 0 && k->f_part) {
             /* point i moves the states c.. only: the outputs that depend on earlier states
              * are f(X_0)'s (row 0, computed first), the rest comes from f_part */
             const size_t c = i <= n ? i - 1 : i - 1 - n;
             if (k->f_part(k->user, xi, u, dt_s, c, yi) != EMGSS_OK) return EMGSS_EMODEL;
-            for (size_t t = 0; t < k->f_cnt[c]; t++) yi[k->f_order[t]] = k->sigmas_f[k->f_order[t]];
+            for (size_t t = 0; t < k->f_cnt[c]; t++) yi[k->f_order[t]] = k->sigmas_fh[k->f_order[t]];
         } else if (k->f(k->user, xi, u, dt_s, yi) != EMGSS_OK) {
             return EMGSS_EMODEL;
         }
     }
 
     /* x- = sum Wm_i Y_i; P- = sum Wc_i (Y_i - x-)(Y_i - x-)^T + Q (upper triangle). */
-    weighted_mean(k, k->sigmas_f, ns, n, k->xn);
+    weighted_mean(k, k->sigmas_fh, ns, n, k->xn);
     if (!all_finite(k->xn, n)) return EMGSS_ENUMERIC;
-    weighted_cov_upper(k, k->sigmas_f, ns, n, k->xn, k->Pn, n, Q, n, 0);
+    /* the deviation rows: the scratch after the propagated points (EMGSS_UKF_FH_LEN) */
+    weighted_cov_upper(k, k->sigmas_fh, ns, n, k->xn, k->Pn, n, Q, n, 0,
+                       k->sigmas_fh + EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N);
 
     if (k->sigma_mode == EMGSS_UKF_SIGMA_REDRAW) {
         /* The update re-draws from (x-, P-): factorise P- now (this also validates it). */
-        if (factor_into(k->Ln, k->Pn, n, 1) != EMGSS_OK) return EMGSS_ENUMERIC;
+        if (factor_candidate(k) != EMGSS_OK) return EMGSS_ENUMERIC;
         commit(k, 1);
     } else {
         for (size_t i = 0; i < n; i++) {
@@ -415,13 +430,13 @@ static size_t used_channels(emgss_ukf *k, const emgss_real *z, const uint8_t *pr
     return mu;
 }
 
-/* Update step 2: Z_i = h(X_i) into k->sigmas_h. h writes all m channels into row i (stride
+/* Update step 2: Z_i = h(X_i) into k->sigmas_fh. h writes all m channels into row i (stride
  * m), then the used channels are packed to stride mu. Packing in place is safe: destinations
  * never pass their sources. part: use h_part (the re-drawn points have the structure). */
 static emgss_status eval_h(emgss_ukf *k, const emgss_real *X, size_t mu, int part)
 {
     const size_t n = k->n, m = k->m, ns = 2 * n + 1;
-    emgss_real *Z = k->sigmas_h;
+    emgss_real *Z = k->sigmas_fh;
     for (size_t i = 0; i < ns; i++) {
         emgss_real *zi = Z + i * m;
         if (i > 0 && part) {   /* as in predict: the skipped outputs are h(X_0)'s */
@@ -439,60 +454,85 @@ static emgss_status eval_h(emgss_ukf *k, const emgss_real *X, size_t mu, int par
     return EMGSS_OK;
 }
 
-/* Update step 3: S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, upper triangle of k->S (stride mu),
- * factorised in place (S itself is not kept: emgss_ukf_get_S rebuilds it from the factor). */
+/* Update step 3: S = sum Wc_i (Z_i - zp)(Z_i - zp)^T + R, upper triangle of k->S (packed,
+ * mu rows), factorised in place (S itself is not kept: emgss_ukf_get_S rebuilds it from the
+ * factor). The deviation rows live in k->Wt (not yet in use; EMGSS_UKF_WT_LEN). */
 static emgss_status innovation_cov(emgss_ukf *k, size_t mu, const emgss_real *R, emgss_ukf_rform rform)
 {
     const size_t m = k->m, ns = 2 * k->n + 1;
     emgss_real *S = k->S;
     /* + R: the full R of all channels in the covariance's last pass, else afterwards */
     const int r_in = (rform != EMGSS_UKF_R_DIAG) && mu == m;
-    weighted_cov_upper(k, k->sigmas_h, ns, mu, k->zp, S, mu, r_in ? R : NULL, m, rform == EMGSS_UKF_R_SYM);
+    weighted_cov_upper(k, k->sigmas_fh, ns, mu, k->zp, S, EMGSS__PACKED, r_in ? R : NULL, m,
+                       rform == EMGSS_UKF_R_SYM, k->Wt);
     if (rform == EMGSS_UKF_R_DIAG) {
-        for (size_t a = 0; a < mu; a++) S[a * mu + a] += R[k->idx[a]];
+        for (size_t a = 0; a < mu; a++) S[emgss__row_off(a, mu, EMGSS__PACKED) + a] += R[k->idx[a]];
     } else if (!r_in) {
         for (size_t a = 0; a < mu; a++) {   /* S's (b, a) is the lower (a, b) */
             const emgss_real *Ra = R + (size_t)k->idx[a] * m;
-            for (size_t b = 0; b <= a; b++) S[b * mu + a] += Ra[k->idx[b]];
+            for (size_t b = 0; b <= a; b++) S[emgss__row_off(b, mu, EMGSS__PACKED) + a] += Ra[k->idx[b]];
         }
     }
-    return emgss__chol(S, mu, mu, k->S_inv_diag) != EMGSS_OK ? EMGSS_ENUMERIC : EMGSS_OK;
+    return emgss__chol(S, mu, EMGSS__PACKED, k->S_inv_diag) != EMGSS_OK ? EMGSS_ENUMERIC : EMGSS_OK;
 }
 
-/* Update step 4: Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T into k->Pxz (n rows of mu). */
+/* Rows jj of B (stride w = EMGSS_UKF_WT_LD(n)) <- cg sum_c dz_c[jj] L[:,c] with
+ * dz_c = Z_{c+1} - Z_{n+c+1}: Pxz's column jj, then zeros. The w accumulators of a row stay in
+ * registers (w is a constant after inlining for w = 4 and 8). L's row c (U = L^T) is zero in
+ * the elements r < c and r >= n: adding their +-0 products changes no bit (an accumulator
+ * starts at +0 and only sums, so it is never -0; dz is finite, as y is), so every element is
+ * the exact sum over c in order, times cg. For the same reason a dz of exactly 0 (an output
+ * both points copied from the mean point: the model structure's zeros) is skipped. */
+static EMGSS_INLINE void pxz_rows(emgss_real *restrict B, const emgss_real *restrict U,
+                                  const emgss_real *restrict Z, size_t n, size_t mu, emgss_real cg,
+                                  const size_t w)
+{
+    for (size_t jj = 0; jj < mu; jj++) {
+        emgss_real acc[EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N)];
+        for (size_t t = 0; t < w; t++) acc[t] = EMGSS_R(0.0);
+        for (size_t c = 0; c < n; c++) {
+            const emgss_real dz = Z[(1 + c) * mu + jj] - Z[(1 + n + c) * mu + jj];
+            if (dz == EMGSS_R(0.0)) continue;
+            /* from the block of four holding c (the elements before it are zero) */
+            const emgss_real *uc = U + c * w;
+            for (size_t t = c & ~(size_t)3u; t < w; t += 4) {
+                acc[t] += uc[t] * dz;
+                acc[t + 1] += uc[t + 1] * dz;
+                acc[t + 2] += uc[t + 2] * dz;
+                acc[t + 3] += uc[t + 3] * dz;
+            }
+        }
+        for (size_t t = 0; t < w; t++) B[jj * w + t] = acc[t] * cg;
+    }
+}
+
+/* Update step 4: Pxz = sum Wc_i (X_i - x-)(Z_i - zp)^T, transposed, into k->Wt: row jj
+ * (stride EMGSS_UKF_WT_LD(n)) holds Pxz's column jj in its elements 0..n-1, then zeros (the
+ * columns up to the stride, for solve_gain; element n is set there). */
 static void cross_cov(emgss_ukf *k, const emgss_real *X, size_t mu, int reuse)
 {
-    const size_t n = k->n, ns = 2 * n + 1;
-    const emgss_real *Z = k->sigmas_h;
-    emgss_real *Pxz = k->Pxz;
+    const size_t n = k->n, ns = 2 * n + 1, ld = EMGSS_UKF_WT_LD(n);
+    const emgss_real *Z = k->sigmas_fh;
+    emgss_real *B = k->Wt;
     if (!reuse) {
         /* Re-drawn points: X_0 - x- = 0 and X_{c+1} - x- = -(X_{n+c+1} - x-) = gamma L[:,c], so
          * Pxz = Wc_1 gamma sum_c L[:,c] (Z_{c+1} - Z_{n+c+1})^T (zp cancels): n^2 m/2 MACs
-         * instead of (2n+1) n m. dz lives in the scratch k->dev (no stack array). */
-        emgss_real *dz = k->dev;
-        for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
-        for (size_t c = 0; c < n; c++) {
-            const emgss_real *zpl = Z + (1 + c) * mu, *zmi = Z + (1 + n + c) * mu;
-            for (size_t jj = 0; jj < mu; jj++) dz[jj] = zpl[jj] - zmi[jj];
-            const emgss_real *uc = k->L + c * n;   /* column c of L */
-            for (size_t r = c; r < n; r++) {
-                const emgss_real l = uc[r];
-                emgss_real *pr = Pxz + r * mu;
-                for (size_t jj = 0; jj < mu; jj++) pr[jj] += l * dz[jj];
-            }
-        }
+         * instead of (2n+1) n m. Each element sums over c in order, then is scaled. */
         const emgss_real cg = k->cg;
-        for (size_t r = 0; r < n * mu; r++) Pxz[r] *= cg;
+        if (ld == 4) pxz_rows(B, k->L, Z, n, mu, cg, 4);
+        else if (ld == 8) pxz_rows(B, k->L, Z, n, mu, cg, 8);
+        else pxz_rows(B, k->L, Z, n, mu, cg, ld);
     } else {
-        emgss_real *dx = k->dev;
-        for (size_t r = 0; r < n * mu; r++) Pxz[r] = EMGSS_R(0.0);
+        for (size_t t = 0; t < mu * ld; t++) B[t] = EMGSS_R(0.0);
+        emgss_real *dx = k->xn;   /* scratch until posterior writes x+ */
         for (size_t i = 0; i < ns; i++) {
             const emgss_real w = k->Wc[i];
             for (size_t r = 0; r < n; r++) dx[r] = w * (X[i * n + r] - k->x[r]);
             const emgss_real *zi = Z + i * mu;
-            for (size_t r = 0; r < n; r++) {
-                emgss_real *pr = Pxz + r * mu;
-                for (size_t jj = 0; jj < mu; jj++) pr[jj] += dx[r] * (zi[jj] - k->zp[jj]);
+            for (size_t jj = 0; jj < mu; jj++) {
+                const emgss_real dzj = zi[jj] - k->zp[jj];
+                emgss_real *bj = B + jj * ld;
+                for (size_t r = 0; r < n; r++) bj[r] += dx[r] * dzj;
             }
         }
     }
@@ -500,23 +540,17 @@ static void cross_cov(emgss_ukf *k, const emgss_real *X, size_t mu, int reuse)
 
 /* Update step 5: W = Pxz Ls^-T (row r: Ls w = Pxz_r), v = Ls^-1 y. Then K y = W v,
  * K S K^T = W W^T. The n + 1 right-hand sides are solved together, four per sweep over Ls:
- * B = [Pxz^T | y | 0] (mu rows of ld, zero columns up to a multiple of 4) becomes
- * [W^T | v | 0] in k->Wt. Each column sees the operations of a single solve, in the same
- * order (bit-identical). Returns NIS = v^T v. */
+ * B = [Pxz^T | y | 0] in k->Wt (cross_cov wrote all of it but y) becomes [W^T | v | 0]. Each
+ * column sees the operations of a single solve, in the same order (bit-identical). The zero
+ * columns stay +0 (0 - l*0 = +0, 0 * 1/Ls_ii = +0). Returns NIS = v^T v. */
 static emgss_real solve_gain(emgss_ukf *k, size_t mu)
 {
     const size_t n = k->n, ld = EMGSS_UKF_WT_LD(n);
     emgss_real *B = k->Wt;
-    for (size_t jj = 0; jj < mu; jj++) {
-        emgss_real *bj = B + jj * ld;
-        for (size_t r = 0; r < n; r++) bj[r] = k->Pxz[r * mu + jj];
-        bj[n] = k->y[jj];
-        /* columns n+1..ld-1 stay zero: zeroed at init, never written but by the solves,
-         * which keep them +0 (0 - l*0 = +0, 0 * 1/Ls_ii = +0) */
-    }
+    for (size_t jj = 0; jj < mu; jj++) B[jj * ld + n] = k->y[jj];
     size_t cb = 0;
-    for (; cb + 8 <= ld; cb += 8) emgss__solve_fwd8(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
-    for (; cb < ld; cb += 4) emgss__solve_fwd4(k->S, mu, mu, k->S_inv_diag, B + cb, ld);
+    for (; cb + 8 <= ld; cb += 8) emgss__solve_fwd8(k->S, mu, EMGSS__PACKED, k->S_inv_diag, B + cb, ld);
+    for (; cb < ld; cb += 4) emgss__solve_fwd4(k->S, mu, EMGSS__PACKED, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
     for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];
     return nis;
@@ -579,7 +613,10 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     const int reuse = (k->sigma_mode == EMGSS_UKF_SIGMA_REUSE) && k->sigf_ok;
     const emgss_real *X;
     if (reuse) {
-        X = k->sigmas_f;
+        /* the propagated points move to sigmas first: h's outputs overwrite them */
+        if (k->sigf_ok == 1) memcpy(k->sigmas, k->sigmas_fh, ns * n * sizeof k->sigmas[0]);
+        k->sigf_ok = 2;
+        X = k->sigmas;
     } else {
         emgss_status st = ensure_factor(k);
         if (st != EMGSS_OK) return st;
@@ -590,7 +627,7 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     if (st != EMGSS_OK) return st;
 
     /* zp, y = z - zp. */
-    weighted_mean(k, k->sigmas_h, ns, mu, k->zp);
+    weighted_mean(k, k->sigmas_fh, ns, mu, k->zp);
     for (size_t jj = 0; jj < mu; jj++) k->y[jj] = z[k->idx[jj]] - k->zp[jj];
     if (!all_finite(k->y, mu)) return EMGSS_ENUMERIC;
 
@@ -602,7 +639,7 @@ emgss_status emgss_ukf_update_masked(emgss_ukf *k, const emgss_real *z, const em
     const emgss_real nis = solve_gain(k, mu);
     if (posterior(k, mu, nis) != EMGSS_OK) return EMGSS_ENUMERIC;
     /* Factorise P+ now: validates it and is the factor the next predict needs. */
-    if (factor_into(k->Ln, k->Pn, n, 1) != EMGSS_OK) return EMGSS_ENUMERIC;
+    if (factor_candidate(k) != EMGSS_OK) return EMGSS_ENUMERIC;
     commit(k, 1);
     k->sigf_ok = 0;
     k->m_used = mu;
@@ -616,11 +653,14 @@ size_t emgss_ukf_get_S(const emgss_ukf *k, emgss_real *S_out)
     EMGSS_ASSERT(k != NULL && S_out != NULL);
     if (!k->diag_ok) return 0;
     const size_t mu = k->m_used;
-    const emgss_real *U = k->S;   /* U = L^T in the upper triangle, stride mu */
+    const emgss_real *U = k->S;   /* U = L^T in the upper triangle, packed */
     for (size_t a = 0; a < mu; a++)
         for (size_t b = 0; b <= a; b++) {
             emgss_real s = EMGSS_R(0.0);
-            for (size_t c = 0; c <= b; c++) s += U[c * mu + a] * U[c * mu + b];
+            for (size_t c = 0; c <= b; c++) {
+                const emgss_real *uc = U + emgss__row_off(c, mu, EMGSS__PACKED);
+                s += uc[a] * uc[b];
+            }
             S_out[a * mu + b] = s;
             S_out[b * mu + a] = s;
         }
@@ -636,7 +676,7 @@ size_t emgss_ukf_get_gain(const emgss_ukf *k, emgss_real *K_out)
     const size_t ld = EMGSS_UKF_WT_LD(n);
     for (size_t r = 0; r < n; r++) {
         for (size_t jj = 0; jj < mu; jj++) K_out[r * mu + jj] = k->Wt[jj * ld + r];
-        emgss__solve_bwd(k->S, mu, mu, k->S_inv_diag, K_out + r * mu);
+        emgss__solve_bwd(k->S, mu, EMGSS__PACKED, k->S_inv_diag, K_out + r * mu);
     }
     return mu;
 }

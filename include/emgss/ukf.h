@@ -55,6 +55,22 @@ extern "C" {
 /** Number of sigma points for capacity EMGSS_UKF_MAX_N. */
 #define EMGSS_UKF_MAX_SIGMA (2 * EMGSS_UKF_MAX_N + 1)
 
+/** Row stride of the covariances' four deviation rows (scratch): max(MAX_N, MAX_M), one
+ *  constant for both covariances (the rows are then at fixed offsets from one pointer). */
+#define EMGSS_UKF_DEV_LD (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)
+
+/** Length of emgss_ukf.sigmas_fh: h of the sigma points (MAX_SIGMA rows of MAX_M) or f of
+ *  them (MAX_SIGMA rows of MAX_N) plus four deviation rows, whichever is longer. */
+#define EMGSS_UKF_FH_LEN                                                                      \
+    (EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_M > EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N + 4 * EMGSS_UKF_DEV_LD \
+         ? EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_M                                              \
+         : EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N + 4 * EMGSS_UKF_DEV_LD)
+
+/** Length of the update's [W^T | v | 0] array, which first holds the deviation rows of S. */
+#define EMGSS_UKF_WT_LEN                                                                      \
+    (EMGSS_UKF_MAX_M * EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N) > 4 * EMGSS_UKF_DEV_LD                \
+         ? EMGSS_UKF_MAX_M * EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N) : 4 * EMGSS_UKF_DEV_LD)
+
 /**
  * Process model x_next = f(x, u, dt_s). Must write exactly n elements of x_next and return
  * EMGSS_OK; any other return makes emgss_ukf_predict fail with EMGSS_EMODEL.
@@ -154,29 +170,34 @@ typedef struct emgss_ukf {
 
     /* --- read-only diagnostics of the last call (scratch) --- */
     /** sigma points drawn by the last predict (of x, P before it) or, in REDRAW mode, by the
-     *  last update (of x-, P-); (2n+1) rows of n */
+     *  last update (of x-, P-); (2n+1) rows of n. A REUSE update copies the propagated points
+     *  (from sigmas_fh) here and uses them from here. */
     emgss_real sigmas[EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N];
-    /** f of the predict's sigma points, (2n+1) rows of n (filterpy's sigmas_f before re-draw) */
-    emgss_real sigmas_f[EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_N];
-    /** h of the update's sigma points, (2n+1) rows of m_used (used channels only) */
-    emgss_real sigmas_h[EMGSS_UKF_MAX_SIGMA * EMGSS_UKF_MAX_M];
+    /** One array for the predict's and the update's points (each is dead during the other
+     *  call): after a predict, f of its sigma points, (2n+1) rows of n (filterpy's sigmas_f
+     *  before re-draw), followed by scratch; after an update, h of its sigma points, (2n+1)
+     *  rows of m_used (used channels only, filterpy's sigmas_h). */
+    emgss_real sigmas_fh[EMGSS_UKF_FH_LEN];
     emgss_real zp[EMGSS_UKF_MAX_M];       /**< predicted measurement, m_used */
     emgss_real y[EMGSS_UKF_MAX_M];        /**< innovation z - zp, m_used */
-    emgss_real Pxz[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M];  /**< cross covariance, n rows of m_used */
     uint16_t idx[EMGSS_UKF_MAX_M];        /**< channel of each used measurement, m_used */
 
     /* --- private --- */
     /* [W^T | v | 0]: m_used rows of EMGSS_UKF_WT_LD(n) (W = Pxz Ls^-T, v = Ls^-1 y; the
-     * columns padded with zeros to a multiple of 4 for the four-column solves) */
-    emgss_real Wt[EMGSS_UKF_MAX_M * EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N)];
-    /* scratch: deviations of four sigma points, 4 rows of max(MAX_N, MAX_M) */
-    emgss_real dev[4 * (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)];
-    emgss_real S[EMGSS_UKF_MAX_M * EMGSS_UKF_MAX_M];    /* S's lower triangle, factorised in place
-                                                           into the upper one: U = chol(S)^T */
+     * columns padded with zeros to a multiple of 4 for the four-column solves). The cross
+     * covariance Pxz is formed here, transposed ([Pxz^T | y | 0]), and solved in place; before
+     * that, in the same update, it holds the deviations of four sigma points for S (4 rows of
+     * EMGSS_UKF_DEV_LD). */
+    emgss_real Wt[EMGSS_UKF_WT_LEN];
+    /* S's upper triangle, packed (row a's elements a..m_used-1, rows one after the other),
+     * factorised in place: U = chol(S)^T, same storage */
+    emgss_real S[EMGSS_UKF_MAX_M * (EMGSS_UKF_MAX_M + 1) / 2];
     emgss_real S_inv_diag[EMGSS_UKF_MAX_M];             /* 1 / chol(S)_ii */
-    emgss_real L[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];    /* chol(P)^T (upper) when chol_ok */
+    /* chol(P)^T (upper; strict lower triangle and row padding 0) when chol_ok; the candidate P's factor is
+     * formed here (L is dead by then): a refused candidate leaves chol_ok = 0, and the next
+     * step factorises P again (the same operations: the same factor) */
+    emgss_real L[EMGSS_UKF_MAX_N * EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N)];   /* row stride WT_LD(n) */
     emgss_real Pn[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: candidate P */
-    emgss_real Ln[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];   /* scratch: its factor (upper, as L) */
     emgss_real xn[EMGSS_UKF_MAX_N];                     /* scratch: candidate x */
     emgss_real x0[EMGSS_UKF_MAX_N];                     /* for reset */
     emgss_real P0[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_N];
@@ -195,7 +216,8 @@ typedef struct emgss_ukf {
     uint16_t f_cnt[EMGSS_UKF_MAX_N];
     uint8_t chol_ok;   /* L is the factor of P */
     uint8_t diag_ok;   /* S, S_inv_diag and Wt hold the last successful update's (m_used > 0) */
-    uint8_t sigf_ok;   /* sigmas_f belong to the current (x, P) (REUSE mode) */
+    uint8_t sigf_ok;   /* REUSE mode: the propagated points of the current (x, P) are in
+                          sigmas_fh (1) or were copied to sigmas by an update that failed (2) */
 } emgss_ukf;
 
 /** Fill cfg with defaults: n = m = 0, alpha = 0.5, beta = 2, kappa = 0, f = h = user = NULL,
@@ -279,9 +301,10 @@ emgss_status emgss_ukf_update(emgss_ukf *k, const emgss_real *z, const emgss_rea
  *           S or the updated P is not positive definite (e.g. R with a negative diagonal).
  *         On failure x, P, nis, m_used are unchanged.
  * After success: x, P posterior; nis = y^T S^-1 y (chi-square with m_used degrees of freedom
- * when the filter is consistent); zp, y, Pxz, sigmas_h, idx hold the step's internals (scratch:
- * a later refused update may overwrite them; emgss_ukf_get_S / get_gain say whether their S
- * and gain are still the last successful update's).
+ * when the filter is consistent); zp, y, sigmas_fh (h), idx hold the step's internals
+ * (scratch: a later refused update may overwrite them, a predict overwrites sigmas_fh;
+ * emgss_ukf_get_S / get_gain say whether their S and gain are still the last successful
+ * update's). The cross covariance is not kept: Pxz = K S (get_gain, get_S).
  * Cost (m' = used channels): (2n+1) calls of h (with h_part: 1 of h, 2n of h_part),
  * ~ (2n+1) m'^2/2 + m'^3/6 + n m'^2/2 + n^2 m' + n^3/6 multiply-adds, n + m' square roots.
  */

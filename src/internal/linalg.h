@@ -6,6 +6,20 @@
 #include <stddef.h>
 #include "emgss/types.h"
 
+/** The ld of packed upper-triangular storage (see emgss__chol). */
+#define EMGSS__PACKED ((size_t)0)
+
+/** Elements of an n x n upper triangle in packed storage. */
+#define EMGSS__PACKED_LEN(n) ((size_t)(n) * ((size_t)(n) + 1u) / 2u)
+
+/** Row k of an n x n upper triangle as an index base: element (k, i), i >= k, is at
+ *  emgss__row_off(k, n, ld) + i. Row stride ld, or packed (ld == EMGSS__PACKED: row k's
+ *  elements k..n-1, rows one after the other, EMGSS__PACKED_LEN(n) in all). */
+static inline size_t emgss__row_off(size_t k, size_t n, size_t ld)
+{
+    return ld ? k * ld : k * n - k * (k + 1u) / 2u;
+}
+
 /*
  * Conventions: matrices are row-major with a row stride `ld` (in elements, ld >= n); element
  * (i, j) is A[i*ld + j]. "Lower" means i >= j, "upper" i <= j. The Cholesky factor is kept
@@ -23,7 +37,10 @@
  * per pass (the updates vectorise along the row); every element gets exactly Cholesky-Crout's
  * operations in the same order (A_ij - L_i0 L_j0 - L_i1 L_j1 - ..., then times 1/L_jj), so the
  * factor is bit-identical to the textbook column-by-column one.
- * @param[in,out] A         n x n, stride ld.
+ * @param[in,out] A         n x n, stride ld; or packed (ld = EMGSS__PACKED): the upper
+ *                          triangle by rows, row k's elements k..n-1 one after the other,
+ *                          element (k, i) at k n - k (k + 1)/2 + i, n (n + 1)/2 in all.
+ *                          The solves below take U in the same storage (the same ld).
  * @param[out]    inv_diag  [n] receives 1/U_ii (used by the solves below), or NULL.
  * @return EMGSS_OK; EMGSS_ENUMERIC when a pivot is not > 0 or not finite (A not positive
  *         definite, or it holds a NaN/Inf: every upper element reaches some pivot). On failure

@@ -276,11 +276,13 @@ static void run_case(const char *steps_name)
         double eP = xt_nw_err(dbl(k.P, n * n), &st.data[s * st.cols + 1 + n], n * n, 1, 1);
         if (s == 0 && have_s1) {
             double e_sig = nw_block(k.sigmas, n, &s1, 0, n);
-            double e_f = nw_block(k.sigmas_f, n, &s1, n, n);
+            double e_f = nw_block(k.sigmas_fh, n, &s1, n, n);
             double t1 = XT_TOL(tol_of(&s1), F32_TOL_STEP1);
             printf("%-44s step1    sigmas %.2e f %.2e", stem, e_sig, e_f);
             if (check) XT_CHECK_MSG(e_sig <= t1 && e_f <= t1, "%s step1 sigmas/f", stem);
         }
+        emgss_real x_prior[EMGSS_UKF_MAX_N];
+        memcpy(x_prior, k.x, n * sizeof x_prior[0]);
         rc = emgss_ukf_update(&k, z, R);
         if (rc != EMGSS_OK) { failed_steps++; fail_at = s + 1; fail_rc = rc; break; }
         double ex2 = xt_nw_err(dbl(k.x, n), &st.data[s * st.cols + 1 + n + n * n], n, 1, 1);
@@ -292,14 +294,25 @@ static void run_case(const char *steps_name)
             double t1 = XT_TOL(have_s1 ? tol_of(&s1) : 1e-8, F32_TOL_STEP1);
             if (have_s1) {
                 double e_pr = nw_block(k.sigmas, n, &s1, 2 * n, n);
-                double e_h = nw_block(k.sigmas_h, m, &s1, 3 * n, m);
+                double e_h = nw_block(k.sigmas_fh, m, &s1, 3 * n, m);
                 printf(" prior %.2e h %.2e", e_pr, e_h);
                 if (check) XT_CHECK_MSG(e_pr <= t1 && e_h <= t1, "%s step1 prior/h", stem);
             }
             if (have_un) {
                 emgss_real K[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M];
                 emgss_ukf_get_gain(&k, K);
-                double e_pxz = nw_block(k.Pxz, m, &un, 0, m), e_k = nw_block(K, m, &un, m, m);
+                /* the filter keeps no Pxz: filterpy's formula on its update's points and h
+                 * (the gain K, compared next, is what the filter formed from its Pxz) */
+                emgss_real Pxz[EMGSS_UKF_MAX_N * EMGSS_UKF_MAX_M];
+                for (size_t r = 0; r < n; r++)
+                    for (size_t j = 0; j < m; j++) {
+                        double sum = 0;
+                        for (size_t i = 0; i < 2 * n + 1; i++)
+                            sum += (double)k.Wc[i] * ((double)k.sigmas[i * n + r] - (double)x_prior[r]) *
+                                   ((double)k.sigmas_fh[i * m + j] - (double)k.zp[j]);
+                        Pxz[r * m + j] = (emgss_real)sum;
+                    }
+                double e_pxz = nw_block(Pxz, m, &un, 0, m), e_k = nw_block(K, m, &un, m, m);
                 printf(" Pxz %.2e K %.2e", e_pxz, e_k);
                 if (check) XT_CHECK_MSG(e_pxz <= t1 && e_k <= t1, "%s step1 Pxz/K", stem);
             }

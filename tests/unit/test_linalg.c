@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /* test_linalg.c: Cholesky (reconstruction, bit-identity with Cholesky-Crout, failure detection,
- * strides, in place, untouched lower triangle), triangular solves. */
+ * strides, in place, untouched lower triangle, packed storage), triangular solves. */
 #include <string.h>
 #include "internal/linalg.h"
 #include "rng.h"
@@ -140,6 +140,42 @@ int main(void)
         for (size_t i = 0; i < n; i++)
             for (size_t j = i; j < n; j++) if (U2[i * LD + j] != U[i * LD + j]) same = 0;
         XT_CHECK(same);
+
+        /* packed storage (EMGSS__PACKED, as the UKF keeps S): the same factor, inv_diag and
+         * solves bit for bit, nothing written past the n (n + 1)/2 elements */
+        {
+            emgss_real Up[EMGSS__PACKED_LEN(NMAX) + 4], invp[NMAX];
+            const size_t np = EMGSS__PACKED_LEN(n);
+            for (size_t i = 0; i < EMGSS_ARRAY_LEN(Up); i++) Up[i] = CAN;
+            for (size_t i = 0, t = 0; i < n; i++)
+                for (size_t j = i; j < n; j++) Up[t++] = A[i * LD + j];
+            XT_REQUIRE(emgss__chol(Up, n, EMGSS__PACKED, invp) == EMGSS_OK);
+            int psame = 1, ptail = 1;
+            for (size_t i = 0, t = 0; i < n; i++) {
+                if (memcmp(&invp[i], &inv[i], sizeof inv[i]) != 0) psame = 0;
+                for (size_t j = i; j < n; j++, t++)
+                    if (memcmp(&Up[t], &U[i * LD + j], sizeof U[0]) != 0) psame = 0;
+            }
+            for (size_t i = np; i < EMGSS_ARRAY_LEN(Up); i++) if (Up[i] != CAN) ptail = 0;
+            XT_CHECK_MSG(psame && ptail, "trial %d n %zu: packed factor same %d tail %d", trial, n, psame, ptail);
+            enum { LDB = 9 };
+            emgss_real Bf[NMAX * LDB], Bp[NMAX * LDB], bf[NMAX], bp[NMAX], bb[NMAX], bq[NMAX];
+            for (size_t i = 0; i < n; i++) {
+                bf[i] = bp[i] = bb[i] = bq[i] = (emgss_real)xt_rng_range(&g, -2, 2);
+                for (size_t c = 0; c < LDB; c++) Bf[i * LDB + c] = Bp[i * LDB + c] = (emgss_real)xt_rng_range(&g, -2, 2);
+            }
+            emgss__solve_fwd(U, n, LD, inv, bf);
+            emgss__solve_fwd(Up, n, EMGSS__PACKED, invp, bp);
+            emgss__solve_bwd(U, n, LD, inv, bb);
+            emgss__solve_bwd(Up, n, EMGSS__PACKED, invp, bq);
+            emgss__solve_fwd8(U, n, LD, inv, Bf, LDB);
+            emgss__solve_fwd8(Up, n, EMGSS__PACKED, invp, Bp, LDB);
+            emgss__solve_fwd4(U, n, LD, inv, Bf + 4, LDB);
+            emgss__solve_fwd4(Up, n, EMGSS__PACKED, invp, Bp + 4, LDB);
+            XT_CHECK_MSG(memcmp(bf, bp, n * sizeof bf[0]) == 0 && memcmp(bb, bq, n * sizeof bb[0]) == 0 &&
+                             memcmp(Bf, Bp, n * LDB * sizeof Bf[0]) == 0,
+                         "trial %d n %zu: packed solves differ", trial, n);
+        }
     }
 
     /* failure detection: not PD, semi-definite, NaN anywhere in the upper triangle, +Inf */

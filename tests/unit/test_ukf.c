@@ -268,12 +268,16 @@ static void test_masks_and_forms(void)
         emgss_ukf_get_gain(&a, K);
         /* S = Sh + R_sub: its R part shows in the off-diagonal (0,2) <-> R[1][2] is dropped */
         XT_CHECK(S[0 * 3 + 1] == S[1 * 3 + 0]);
-        /* K S = Pxz */
+        /* K S = Pxz = sum_i Wc_i (X_i - x-)(Z_i - zp)^T (the update's points and h, the
+         * prior x- = b.x; formed here in double: the filter does not keep Pxz) */
         for (size_t r = 0; r < N; r++)
             for (size_t j = 0; j < 3; j++) {
-                double ks = 0;
+                double ks = 0, pxz = 0;
                 for (size_t l = 0; l < 3; l++) ks += (double)K[r * 3 + l] * (double)S[l * 3 + j];
-                XT_NEAR(ks, a.Pxz[r * 3 + j], XT_TOL(1e-14, 1e-6), XT_TOL(1e-10, 1e-4));
+                for (size_t i = 0; i < 2 * N + 1; i++)
+                    pxz += (double)a.Wc[i] * ((double)a.sigmas[i * N + r] - (double)b.x[r]) *
+                           ((double)a.sigmas_fh[i * 3 + j] - (double)a.zp[j]);
+                XT_NEAR(ks, pxz, XT_TOL(1e-14, 1e-6), XT_TOL(1e-10, 1e-4));
             }
     }
     /* No channel present: nothing changes. */
@@ -411,9 +415,17 @@ static void test_nonfinite_and_failures(void)
     memcpy(Qbad, Q, sizeof Qbad); Qbad[1 * N + 1] = -EMGSS_R(100.0);
     XT_EQ_INT(emgss_ukf_predict(&k, u, Qbad, EMGSS_R(0.01)), EMGSS_ENUMERIC);
     XT_CHECK(state_equal(&k, &before));
-    /* ... and the filter works on afterwards. */
-    XT_EQ_INT(emgss_ukf_predict(&k, u, Q, EMGSS_R(0.01)), EMGSS_OK);
-    XT_EQ_INT(emgss_ukf_update(&k, z, R), EMGSS_OK);
+    /* ... and the filter works on afterwards, bit for bit as if the refused calls had not
+     * happened (a refused candidate's factor is not kept: the next step factorises P again). */
+    {
+        static emgss_ukf ref;
+        ref = before;
+        XT_EQ_INT(emgss_ukf_predict(&k, u, Q, EMGSS_R(0.01)), EMGSS_OK);
+        XT_EQ_INT(emgss_ukf_update(&k, z, R), EMGSS_OK);
+        XT_REQUIRE(emgss_ukf_predict(&ref, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+        XT_REQUIRE(emgss_ukf_update(&ref, z, R) == EMGSS_OK);
+        XT_CHECK(state_equal(&k, &ref));
+    }
 
     /* set_state rejects a non-PD P and a NaN x, unchanged; accepts an inflated P. */
     before = k;
@@ -423,6 +435,14 @@ static void test_nonfinite_and_failures(void)
     XT_EQ_INT(emgss_ukf_set_state(&k, xbad, NULL), EMGSS_ENUMERIC);
     XT_EQ_INT(emgss_ukf_set_state(&k, xbad, P0), EMGSS_ENUMERIC);
     XT_CHECK(state_equal(&k, &before));
+    {   /* the rejected P's factor is not kept either */
+        static emgss_ukf kk, ref;
+        kk = k;
+        ref = before;
+        XT_REQUIRE(emgss_ukf_predict(&kk, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+        XT_REQUIRE(emgss_ukf_predict(&ref, u, Q, EMGSS_R(0.01)) == EMGSS_OK);
+        XT_CHECK(state_equal(&kk, &ref));
+    }
     emgss_real Pinf[N * N];
     for (size_t i = 0; i < N * N; i++) Pinf[i] = EMGSS_R(10.0) * k.P[i];
     XT_EQ_INT(emgss_ukf_set_state(&k, NULL, Pinf), EMGSS_OK);

@@ -162,9 +162,11 @@ static void test_random_equal(void)
             const emgss_status ua = emgss_ukf_update_masked(&ka, z, R, EMGSS_UKF_R_FULL, mask);
             const emgss_status ub = emgss_ukf_update_masked(&kb, z, R, EMGSS_UKF_R_FULL, mask);
             XT_EQ_INT(ua, ub);
+            emgss_real Ka[NMAX * MMAX], Kb[NMAX * MMAX];
+            const size_t mka = emgss_ukf_get_gain(&ka, Ka), mkb = emgss_ukf_get_gain(&kb, Kb);
             if (!bits_equal(ka.x, kb.x, n) || !bits_equal(ka.P, kb.P, n * n) || ka.nis != kb.nis ||
-                ka.m_used != kb.m_used || !bits_equal(ka.zp, kb.zp, ka.m_used) ||
-                !bits_equal(ka.Pxz, kb.Pxz, n * ka.m_used))
+                ka.m_used != kb.m_used || !bits_equal(ka.zp, kb.zp, ka.m_used) || mka != mkb ||
+                !bits_equal(Ka, Kb, n * mka))
                 same = 0;
         }
         XT_CHECK_MSG(same, "trial %d n %zu m %zu: structured filter differs", trial, n, m);
