@@ -34,14 +34,14 @@ void emgss_ukf_cfg_default(emgss_ukf_cfg *cfg)
 
 /* Model structure: order <- 0..len-1 sorted by last[] (stable), cnt[c] <- how many have
  * last < c (c < n): the outputs the sigma points of column c take from the mean point. */
-static void struct_order(const uint8_t *last, size_t len, size_t n, uint16_t *order,
-                         uint16_t *cnt)
+static void struct_order(const uint8_t *last, size_t len, size_t n, emgss_ukf_index *order,
+                         emgss_ukf_index *cnt)
 {
     size_t t = 0;
     for (size_t c = 0; c < n; c++) {
-        cnt[c] = (uint16_t)t;   /* those with last <= c - 1 */
+        cnt[c] = (emgss_ukf_index)t;   /* those with last <= c - 1 */
         for (size_t j = 0; j < len; j++)
-            if (last[j] == c) order[t++] = (uint16_t)j;
+            if (last[j] == c) order[t++] = (emgss_ukf_index)j;
     }
 }
 
@@ -308,7 +308,7 @@ EMGSS_COLD emgss_status emgss_ukf_init(emgss_ukf *k, const emgss_ukf_cfg *cfg, c
         const uint8_t *last = w ? (cfg->h_part ? cfg->h_last_state : NULL)
                                 : (cfg->f_part ? cfg->f_last_state : NULL);
         if (!last) continue;
-        uint16_t *order = w ? k->h_order : k->f_order, *cnt = w ? k->h_cnt : k->f_cnt;
+        emgss_ukf_index *order = w ? k->h_order : k->f_order, *cnt = w ? k->h_cnt : k->f_cnt;
         struct_order(last, w ? m : n, n, order, cnt);
         if (cnt[n - 1] == 0) continue;
         if (w) k->h_part = cfg->h_part;
@@ -425,7 +425,7 @@ static size_t used_channels(emgss_ukf *k, const emgss_real *z, const uint8_t *pr
     for (size_t j = 0; j < k->m; j++) {
         if (present && !present[j]) continue;
         if (!emgss_isfinite(z[j])) return (size_t)-1;
-        k->idx[mu++] = (uint16_t)j;
+        k->idx[mu++] = (emgss_ukf_index)j;
     }
     return mu;
 }

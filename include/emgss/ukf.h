@@ -55,6 +55,14 @@ extern "C" {
 /** Number of sigma points for capacity EMGSS_UKF_MAX_N. */
 #define EMGSS_UKF_MAX_SIGMA (2 * EMGSS_UKF_MAX_N + 1)
 
+/** Type of the filter's channel and structure indices (emgss_ukf.idx): uint8_t when
+ *  EMGSS_UKF_MAX_M <= 255 (the firmware capacities), else uint16_t. */
+#if EMGSS_UKF_MAX_M <= 255
+typedef uint8_t emgss_ukf_index;
+#else
+typedef uint16_t emgss_ukf_index;
+#endif
+
 /** Row stride of the covariances' four deviation rows (scratch): max(MAX_N, MAX_M), one
  *  constant for both covariances (the rows are then at fixed offsets from one pointer). */
 #define EMGSS_UKF_DEV_LD (EMGSS_UKF_MAX_N > EMGSS_UKF_MAX_M ? EMGSS_UKF_MAX_N : EMGSS_UKF_MAX_M)
@@ -180,7 +188,7 @@ typedef struct emgss_ukf {
     emgss_real sigmas_fh[EMGSS_UKF_FH_LEN];
     emgss_real zp[EMGSS_UKF_MAX_M];       /**< predicted measurement, m_used */
     emgss_real y[EMGSS_UKF_MAX_M];        /**< innovation z - zp, m_used */
-    uint16_t idx[EMGSS_UKF_MAX_M];        /**< channel of each used measurement, m_used */
+    emgss_ukf_index idx[EMGSS_UKF_MAX_M];        /**< channel of each used measurement, m_used */
 
     /* --- private --- */
     /* [W^T | v | 0]: m_used rows of EMGSS_UKF_WT_LD(n) (W = Pxz Ls^-T, v = Ls^-1 y; the
@@ -210,10 +218,10 @@ typedef struct emgss_ukf {
      * number of them with last state < c, i.e. the outputs the points of column c copy */
     emgss_ukf_fx_part f_part;
     emgss_ukf_hx_part h_part;
-    uint16_t h_order[EMGSS_UKF_MAX_M];
-    uint16_t h_cnt[EMGSS_UKF_MAX_N];
-    uint16_t f_order[EMGSS_UKF_MAX_N];
-    uint16_t f_cnt[EMGSS_UKF_MAX_N];
+    emgss_ukf_index h_order[EMGSS_UKF_MAX_M];
+    emgss_ukf_index h_cnt[EMGSS_UKF_MAX_N];
+    emgss_ukf_index f_order[EMGSS_UKF_MAX_N];
+    emgss_ukf_index f_cnt[EMGSS_UKF_MAX_N];
     uint8_t chol_ok;   /* L is the factor of P */
     uint8_t diag_ok;   /* S, S_inv_diag and Wt hold the last successful update's (m_used > 0) */
     uint8_t sigf_ok;   /* REUSE mode: the propagated points of the current (x, P) are in
