@@ -495,7 +495,7 @@ static EMGSS_INLINE void pxz_rows(emgss_real *restrict B, const emgss_real *rest
             if (dz == EMGSS_R(0.0)) continue;
             /* from the block of four holding c (the elements before it are zero) */
             const emgss_real *uc = U + c * w;
-            for (size_t t = c & ~(size_t)3u; t < w; t += 4) {
+            for (size_t t = c & ~(size_t)3u; t + 3 < w; t += 4) {   /* w is a multiple of 4 */
                 acc[t] += uc[t] * dz;
                 acc[t + 1] += uc[t + 1] * dz;
                 acc[t + 2] += uc[t + 2] * dz;
