@@ -99,7 +99,7 @@ static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error 
 
 /* ---- layout of the caller buffer ---- */
 typedef struct buf_layout {
-    size_t bp, notch, rms, wc, act, ridge, scratch, total;
+    size_t bp, notch, rms, wc, act, ridge, kread, scratch, total;
 } buf_layout;
 
 static size_t frame_len_of(const emgss_est_cfg *c)
@@ -135,6 +135,8 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L)
     if (c->input != EMGSS_EST_ACTIVATION) o += EMGSS_ACT_STATE_LEN(n_ch, c->act_delay_frames);
     L->ridge = o;
     o += emgss_ridge_buf_len(&c->ridge, c->n_joints, n_ch * c->n_feat);
+    L->kread = o;
+    o += c->ridge.n_lags ? emgss_kread_buf_len(&c->kread, n_ch * c->n_feat) : 0u;
     L->total = o;
 }
 
@@ -468,6 +470,10 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cf
     emgss_ridge_error re;
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) == EMGSS_EINVAL)
         return bad(err, st, re.field, re.index, re.entry, "outside ridge.h's ranges");
+    emgss_kread_error ke;
+    if ((st = emgss_kread_check(&c->kread, c->n_joints, (size_t)c->n_ch * c->n_feat, &ke)) == EMGSS_EINVAL)
+        return bad(err, st, ke.field, ke.index, ke.entry, "outside kread.h's ranges");
+    if (c->kread.n_k && !c->ridge.n_lags) return bad(err, EMGSS_EINVAL, "kread.n_k", -1, -1, "needs the ridge sensor");
     if (emgss_est_meas_len(c) > EMGSS_UKF_MAX_M)
         return bad(err, EMGSS_EINVAL, "n_ch", -1, -1, "the measurement length n_ch n_feat (+ read-outs) exceeds EMGSS_UKF_MAX_M");
     return EMGSS_OK;
@@ -482,6 +488,9 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_all(const emgss_est_cfg *c, 
     emgss_ridge_error re;
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
         return bad(err, st, re.field, re.index, re.entry, "not finite");
+    emgss_kread_error ke;
+    if ((st = emgss_kread_check(&c->kread, c->n_joints, (size_t)c->n_ch * c->n_feat, &ke)) != EMGSS_OK)
+        return bad(err, st, ke.field, ke.index, ke.entry, "not finite, or a negative weight");
     if ((st = check_model(c, err)) != EMGSS_OK) return st;
     return check_ukf(c, err, scratch);
 }
@@ -646,7 +655,10 @@ EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, e
         if (st != EMGSS_OK) return st;
     }
     st = emgss_ridge_init(&est->ridge, &c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat,
-                          c->ridge.n_lags ? buf + L.ridge : NULL, c->ridge.n_lags ? L.total - L.ridge : 0u);
+                          c->ridge.n_lags ? buf + L.ridge : NULL, c->ridge.n_lags ? L.kread - L.ridge : 0u);
+    if (st != EMGSS_OK) return st;
+    st = emgss_kread_init(&est->kread, &c->kread, c->n_joints, (size_t)c->n_ch * c->n_feat, c->ridge.pad,
+                          L.total > L.kread ? buf + L.kread : NULL, L.total - L.kread);
     if (st != EMGSS_OK) return st;
     if ((st = init_ukf(est, c)) != EMGSS_OK) return st;
     emgss_est_reset(est);
@@ -674,6 +686,7 @@ EMGSS_COLD void emgss_est_reset(emgss_est *est)
     if (c->input != EMGSS_EST_ACTIVATION) emgss_act_reset(&est->act);
     emgss_ukf_reset(&est->ukf);
     emgss_ridge_reset(&est->ridge);
+    emgss_kread_reset(&est->kread);
     for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++) {
         est->mav_acc[ch] = 0;
         est->sat_count[ch] = 0;
@@ -767,6 +780,14 @@ static unsigned gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *p
     return kept;
 }
 
+/* The kernel read-out's angle in th (replacing the ridge one): the read-out bits are those
+ * both read-outs have (the ridge read-out still gives the velocity). */
+static unsigned kread_angle(emgss_est *est, const emgss_real *z, int clean, unsigned rb, emgss_real *th)
+{
+    emgss_kread_push(&est->kread, z, clean);
+    return rb & emgss_kread_read(&est->kread, th);
+}
+
 /* Everything that happens once per frame, given the frame's raw features. */
 static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real *wc,
                          const emgss_real *env, uint32_t flat, uint32_t sat, uint32_t nonfinite,
@@ -809,7 +830,8 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
          * fault-time feature (sanitised to 0) is in the read-out */
         const uint32_t all = (n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u);
         emgss_ridge_push(&est->ridge, z, in_use == all);
-        const unsigned rb = emgss_ridge_read(&est->ridge, th, vel);
+        unsigned rb = emgss_ridge_read(&est->ridge, th, vel);
+        if (c->kread.n_k) rb = kread_angle(est, z, in_use == all, rb, th);
         const int ok = (rb & EMGSS_RIDGE_FUSE) != 0;
         if (rb & EMGSS_RIDGE_VALID) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;

@@ -93,6 +93,11 @@ typedef struct emgss_calib_opts {
                                     eq. 18 block is scaled by the factor of {1, 10, 10^4} with
                                     the least blocked-CV angle error (default 1; 0 = the eq. 18
                                     fit on all frames in those runs, no scaling) */
+    int kread;                 /**< EMGSS model: 1 (default) = the kernel angle read-out
+                                    (kread.h) is a candidate: the read-out's blocked CV keeps
+                                    it (replacing or correcting the ridge angle read-out) when
+                                    its error over the held-out quarters is below the ridge
+                                    read-out's; 0 = the ridge read-out only */
 } emgss_calib_opts;
 
 /** Room for the fallback notes of emgss_calib_report (further notes are dropped). */
@@ -106,7 +111,11 @@ typedef struct emgss_calib_report {
     double dyn_r2[EMGSS_EST_MAX_JOINTS];
     double meas_r2[EMGSS_EST_MAX_CH][2];          /**< eq. 18 fit R^2 per channel, feature */
     double ridge_lambda;
-    double ridge_cv_rmse_rad[EMGSS_EST_MAX_JOINTS];
+    double ridge_cv_rmse_rad[EMGSS_EST_MAX_JOINTS]; /**< the angle read-out's CV RMSE (the
+                                    kernel read-out's when kread_k > 0) */
+    unsigned kread_k;          /**< prototypes of the kernel angle read-out kept (opt.kread);
+                                    0 = the ridge angle read-out kept */
+    double kread_sigma;        /**< its spread, standardised units per sqrt(input) (0: none) */
     double ridge_vel_lambda;   /**< velocity read-out (ridge_vel) */
     double ridge_vel_cv_rmse_rad_s[EMGSS_EST_MAX_JOINTS];
     double q_scale[EMGSS_EST_MAX_JOINTS]; /**< the Q scale chosen per joint (1 = none) */

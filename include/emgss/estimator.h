@@ -60,6 +60,7 @@
 #include "emgss/dynamics.h"
 #include "emgss/filter.h"
 #include "emgss/ridge.h"
+#include "emgss/kread.h"
 #include "emgss/rms.h"
 #include "emgss/ukf.h"
 #include "emgss/wavelet.h"
@@ -173,6 +174,10 @@ typedef struct emgss_est_cfg {
     emgss_real var_floor_rad2[EMGSS_EST_MAX_JOINTS]; /**< >= 0, rad^2 */
     emgss_real unsure_sd_rad;  /**< >= 0: EMGSS_EST_FLAG_UNSURE when some joint's reported sd
                                     (sqrt angle_var) exceeds it; 0 = off */
+    /* the kernel angle read-out (kread.h; needs the ridge sensor, ridge.n_lags > 0): its
+     * result replaces the ridge angle read-out, fused as the same measurement with the same R
+     * entry (and reported as ridge_angle_rad); kread.n_k = 0: off */
+    emgss_kread_cfg kread;
 } emgss_est_cfg;
 
 #if EMGSS_FILTER_DESIGN
@@ -243,6 +248,7 @@ typedef struct emgss_est {
     emgss_real act_gain[EMGSS_EST_MAX_CH];      /* 1 + act_gain_per_kg load_kg */
     emgss_dyn_joint joints_at_load[EMGSS_EST_MAX_JOINTS]; /* joints[] at load_kg: the model's */
     emgss_ridge ridge;       /* the read-outs' history (ridge.h), in buf */
+    emgss_kread kread;       /* the kernel read-out's history (kread.h), in buf */
     uint16_t sat_count[EMGSS_EST_MAX_CH];
     uint16_t hold[EMGSS_EST_MAX_CH];
     uint32_t nonfinite_mask;

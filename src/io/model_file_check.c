@@ -41,6 +41,15 @@ const char *emgss__mf_check_dims(const emgss_est_cfg *c, char *msg, size_t cap, 
                  (unsigned)EMGSS_EST_RIDGE_QMAX);
         return msg;
     }
+    if (c->kread.n_k && (c->kread.n_k > EMGSS_KREAD_MAX_K || c->kread.n_lags == 0 ||
+                         (size_t)c->kread.n_lags * c->n_ch * c->n_feat > EMGSS_KREAD_MAX_DIM)) {
+        *key_name = "kread_n_k";
+        snprintf(msg, cap, "kernel read-out: kread_n_k = %u must be <= EMGSS_KREAD_MAX_K = %u and kread_n_lags n_ch "
+                 "n_feat = %zu in 1..EMGSS_KREAD_MAX_DIM = %u (this build's capacities)", (unsigned)c->kread.n_k,
+                 (unsigned)EMGSS_KREAD_MAX_K, (size_t)c->kread.n_lags * c->n_ch * c->n_feat,
+                 (unsigned)EMGSS_KREAD_MAX_DIM);
+        return msg;
+    }
     if (c->input == EMGSS_EST_RAW && !(c->fs_hz >= 500.0 && c->fs_hz <= 4000.0)) {
         *key_name = "fs_hz";
         snprintf(msg, cap, "fs_hz = %.17g out of range [500, 4000] for raw input", c->fs_hz);

@@ -41,8 +41,13 @@ typedef enum emgss__mf_dim {
     EMGSS__MF_D_VJOINT,  /**< n_joints when the velocity read-out is on (ridge_n_lags and
                               ridge_vel), else 0 */
     EMGSS__MF_D_QUAD,    /**< ridge_n_quad n_ch n_feat (quadratic read-out weights) */
-    EMGSS__MF_D_QJOINT   /**< n_joints when the quadratic terms are on (ridge_n_lags and
+    EMGSS__MF_D_QJOINT,  /**< n_joints when the quadratic terms are on (ridge_n_lags and
                               ridge_n_quad), else 0 */
+    EMGSS__MF_D_KONE,    /**< 1 when the kernel read-out is on (kread_n_k > 0), else 0 */
+    EMGSS__MF_D_KLAG,    /**< kread_n_lags when it is on, else 0 */
+    EMGSS__MF_D_KCH,     /**< n_ch n_feat when it is on, else 0 */
+    EMGSS__MF_D_KIN,     /**< kread_n_lags n_ch n_feat when it is on, else 0 */
+    EMGSS__MF_D_KPROTO   /**< kread_n_k */
 } emgss__mf_dim;
 
 /** Range flags. */

@@ -193,6 +193,30 @@ const emgss__mf_key emgss__mf_keys[] = {
      {"ridge_pad", "", T(U8), 0, 0, 1, 0u, NULL}, D(NONE), 0, 5, NULL,
      "1: at init and reset the read-outs' history starts filled with the first frame, so they are "
      "fused from the first frame; 0: they wait for a full history (files before version 5: 0)"},
+    /* the kernel angle read-out (model-file version 8, kread.h) */
+    {"kread_n_k", "kread.n_k", NOIDX, OFF(kread.n_k), {0, 0}, NULL, 0,
+     {"kread_n_k", "", T(U8), 0, 0, 255, 0u, NULL}, D(NONE), 0, 8, NULL,
+     "prototypes of the kernel angle read-out, 0 = off (files before version 8: 0); it replaces the "
+     "ridge angle read-out (needs ridge_n_lags > 0)"},
+    {"kread_n_lags", "kread.n_lags", NOIDX, OFF(kread.n_lags), {0, 0}, NULL, 0,
+     {"kread_n_lags", "", T(U8), 0, 0, 255, 0u, NULL}, D(NONE), 0, 8, NULL,
+     "lags of its input (>= 1 when kread_n_k > 0)"},
+    {"kread_lag_step", "kread.lag_step", NOIDX, OFF(kread.lag_step), {0, 0}, NULL, 0,
+     {"kread_lag_step", "", T(U8), 0, 0, 255, 0u, NULL}, D(NONE), 0, 8, NULL, "frames between its lags"},
+    {"kread_wt", "kread.wt", {D(KLAG), D(NONE)}, OFF(kread.wt), {0, 0}, NULL, 0,
+     {"wt", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(KCH), 2, 8, NULL,
+     "kread_wt.L = n_ch n_feat weights of lag L (only when kread_n_k > 0): d_k = sum_i wt_i "
+     "(log(max(feature_i, 1e-6)) - c_k,i)^2, i lag-major over (lag, channel, feature)"},
+    {"kread_b", "kread.b", {D(KONE), D(NONE)}, OFF(kread.b), {0, 0}, NULL, 0,
+     {"b", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(KPROTO), 2, 8, NULL,
+     "kread_b.0 = b_0 .. b_{K-1} (only when kread_n_k > 0): the prototypes' log prior weights"},
+    {"kread_c", "kread.c[%u]", {D(KPROTO), D(NONE)}, OFF(kread.c), {sizeof(emgss_real) * EMGSS_KREAD_DIM_LEN, 0},
+     NULL, 0, {"c", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(KIN), 2, 8, NULL,
+     "kread_c.K = prototype K, kread_n_lags n_ch n_feat log-features, i as kread_wt"},
+    {"kread_y", "kread.y[%u]", {D(KPROTO), D(NONE)}, OFF(kread.y), {sizeof(emgss_real) * EMGSS_MAX_JOINTS, 0},
+     NULL, 0, {"y", "", T(REAL), 0, -BIG, BIG, 0u, NULL}, D(JOINT), 2, 8, NULL,
+     "kread_y.K = n_joints angles (rad) of prototype K: theta_j = sum_k exp(b_k - d_k) y_k,j / "
+     "sum_k exp(b_k - d_k)"},
     /* ---- joint limits ---- */
     VECTOR(theta_min_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, "joint limits", "rad, n_joints values"),
     VECTOR(theta_max_rad, T(REAL), D(JOINT), -BIG, BIG, 0u, NULL, "rad, n_joints values (> theta_min_rad)"),
@@ -256,6 +280,11 @@ size_t emgss__mf_dim_count(emgss__mf_dim d, const emgss_est_cfg *c, size_t i0)
     case EMGSS__MF_D_VJOINT: return vel_joints(c);
     case EMGSS__MF_D_QUAD: return quad_n(c);
     case EMGSS__MF_D_QJOINT: return quad_joints(c);
+    case EMGSS__MF_D_KONE: return c->kread.n_k ? 1u : 0u;
+    case EMGSS__MF_D_KLAG: return c->kread.n_k ? c->kread.n_lags : 0u;
+    case EMGSS__MF_D_KCH: return c->kread.n_k ? (size_t)c->n_ch * c->n_feat : 0u;
+    case EMGSS__MF_D_KIN: return c->kread.n_k ? (size_t)c->kread.n_lags * c->n_ch * c->n_feat : 0u;
+    case EMGSS__MF_D_KPROTO: return c->kread.n_k;
     }
     return 0;
 }
@@ -278,6 +307,11 @@ size_t emgss__mf_dim_cap(emgss__mf_dim d)
     case EMGSS__MF_D_VJOINT: return EMGSS_EST_MAX_JOINTS;
     case EMGSS__MF_D_QUAD: return EMGSS_EST_RIDGE_QMAX;
     case EMGSS__MF_D_QJOINT: return EMGSS_EST_MAX_JOINTS;
+    case EMGSS__MF_D_KONE: return 1;
+    case EMGSS__MF_D_KLAG: return EMGSS_KREAD_DIM_LEN;
+    case EMGSS__MF_D_KCH: return EMGSS_KREAD_DIM_LEN;
+    case EMGSS__MF_D_KIN: return EMGSS_KREAD_DIM_LEN;
+    case EMGSS__MF_D_KPROTO: return EMGSS_KREAD_K_LEN;
     }
     return 0;
 }
@@ -299,6 +333,11 @@ const char *emgss__mf_dim_what(emgss__mf_dim d)
     case EMGSS__MF_D_VJOINT: return "n_joints with ridge_vel = 1 and ridge_n_lags > 0, else 0";
     case EMGSS__MF_D_QUAD: return "ridge_n_quad n_ch n_feat";
     case EMGSS__MF_D_QJOINT: return "n_joints with ridge_n_quad > 0 and ridge_n_lags > 0, else 0";
+    case EMGSS__MF_D_KONE: return "1 with kread_n_k > 0, else 0";
+    case EMGSS__MF_D_KLAG: return "kread_n_lags with kread_n_k > 0, else 0";
+    case EMGSS__MF_D_KCH: return "n_ch n_feat with kread_n_k > 0, else 0";
+    case EMGSS__MF_D_KIN: return "kread_n_lags n_ch n_feat with kread_n_k > 0, else 0";
+    case EMGSS__MF_D_KPROTO: return "kread_n_k";
     case EMGSS__MF_D_NONE: break;
     }
     return "";

@@ -25,6 +25,7 @@ void emgss_calib_opts_default(emgss_calib_opts *o, emgss_calib_model model)
     o->load_dyn = 1;
     o->ridge_pad = 1;
     o->meas_select = 0;
+    o->kread = 1;
 }
 
 void emgss_calib_frame_angle(const double *angle_rad, size_t n_samples, unsigned nj, size_t fl,
@@ -105,6 +106,7 @@ static emgss_status fit_all(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__cali
     if (out->ridge.n_lags) {
         *rf = emgss__calib_malloc(1, sizeof **rf);
         if (!*rf) return emgss__calib_fail(c, EMGSS_ENOMEM, "read-outs: out of memory (fold read-outs)", -1);
+        (*rf)->fold_k = NULL;
         st = emgss__calib_readouts(c, out, *rf);
         if (st == EMGSS_ENUMERIC) {
             /* the last fallback: the model without read-outs (R re-laid without their rows) */
@@ -117,6 +119,7 @@ static emgss_status fit_all(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__cali
             if (st == EMGSS_OK) emgss__calib_note(c, "read-outs: not identifiable at any number of lags: dropped");
         }
         if (st != EMGSS_OK) return st;
+        if (out->ridge.n_lags && (st = emgss__calib_kread(c, out, *rf)) != EMGSS_OK) return st;
     }
     rep->ridge_lags = out->ridge.n_lags;
     emgss__calib_init_state(c, out);
@@ -167,6 +170,7 @@ emgss_status emgss_calib_run(const emgss_est_cfg *base, const emgss_calib_opts *
     else st = open_front_end(&c, fe_cfg, fe, &buf);
     if (st == EMGSS_OK) st = emgss__calib_features(&c, fe);
     if (st == EMGSS_OK) st = fit_all(&c, out, &rf);
+    if (rf) free(rf->fold_k);
     free(rf);
     free_td(c.td, n_trials);
     free(c.tmp);

@@ -80,6 +80,7 @@ emgss_status emgss__calib_cv_run(emgss__calib_cv *x, emgss__calib_wrow (*fw_a)[E
             emgss__calib_ridge_put(fw_a[f][cj * nj + j], c->ridge.w[j], c->ridge.wq[j]);
             if (c->ridge.vel) emgss__calib_ridge_put(fw_v[f][cj * nj + j], c->ridge.wv[j], NULL);
         }
+        if (x->fold_k) c->kread = x->fold_k[f];
         if (x->mf) meas_put(x, f);
         for (size_t t = 0; t < x->n_trials; t++) {
             const emgss__calib_td *d = &x->td[t];
@@ -255,6 +256,7 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
     emgss_status st = emgss__calib_cv_open(&cx, c, out);
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "cv selection: out of memory (estimator runs)", -1);
     cx.skip = rf->skip;
+    cx.fold_k = out->kread.n_k ? rf->fold_k : NULL;   /* the folds' kernel read-outs */
     cx.meas_scale = 1.0;
     emgss__calib_meas_cv *mf = NULL;
     if (c->opt.meas_select) {

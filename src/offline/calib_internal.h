@@ -69,6 +69,8 @@ typedef struct emgss__calib_readout_fits {
     double lead_var_a[EMGSS__CALIB_NJ], lead_var_v[EMGSS__CALIB_NJ];
     unsigned lead, n_lc;    /* lead frames (0: none), lead candidates 1..3 */
     uint8_t skip[4];        /* 1: quarter f left out of the CV (fallback: no training rows) */
+    emgss_kread_cfg *fold_k;/* [5] the kernel read-outs of the folds, then of all rows (NULL:
+                               none; calib_kread.c) */
 } emgss__calib_readout_fits;
 
 /* The whole calibration's state (emgss_calib_run fills it step by step). */
@@ -194,6 +196,14 @@ emgss_status emgss__calib_fit_ridge_ex(const emgss_est_cfg *b, const emgss__cali
 /* The read-out step (EMGSS model): the angle and velocity read-outs into out (and R's
  * read-out diagonal), the fold and lead read-outs into rf. */
 emgss_status emgss__calib_readouts(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf);
+/* The kernel angle read-out (calib_kread.c, after the ridge read-outs): its prototypes and
+ * spread by the read-out's blocked CV (the same quarters and margins as the ridge fit), kept
+ * in place of the ridge angle read-out when its CV error summed over the joints is below the
+ * ridge one's: then out->kread (all rows), rf->fold_k (allocated: the 4 folds', then all
+ * rows'), R's angle read-out diagonal and var_rad2 from its CV error, no lead candidates
+ * (rf->lead 0), the report's kread_k and kread_sigma; else out->kread off.
+ * @return EMGSS_OK (also when it is not kept); EMGSS_ENOMEM. */
+emgss_status emgss__calib_kread(emgss__calib_ctx *c, emgss_est_cfg *out, emgss__calib_readout_fits *rf);
 void emgss__calib_ridge_put(const emgss_real *src, emgss_real *w, emgss_real *wq);
 
 /* ---- CV selection (calib_cv.c) ---- */
@@ -224,6 +234,7 @@ typedef struct emgss__calib_cv {
     emgss_est_out *o;
     const uint8_t *skip;    /* [4] quarters not scored (readout_fits.skip), NULL: none */
     const unsigned *jcol;   /* [nj] per joint the column of the fold read-outs (NULL: col) */
+    const emgss_kread_cfg *fold_k; /* [4] non-NULL: fold f's kernel read-out replaces the cfg's */
     const emgss__calib_meas_cv *mf; /* non-NULL: fold f's eq. 18 and R block replace the cfg's */
     double meas_scale;      /* with mf: R's eq. 18 block times this (calib_cv.c select_meas) */
     double *qerr;           /* non-NULL: [4] the squared errors per quarter (all joints) added */

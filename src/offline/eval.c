@@ -202,6 +202,7 @@ static emgss_status calibrate(eval_ctx *c, emgss_eval_method m, emgss_eval_fold_
         o.ridge_lag_step = EMGSS_EVAL_RIDGE_STEP;
         o.ridge_quad = 0;
         o.ridge_lead = 0;
+        o.kread = 0;   /* the plain ridge regression: no kernel read-out */
     }
     if (m == EMGSS_EVAL_EMGSS) o.meas_select = c->opt->meas_select;
     emgss_calib_report rep;

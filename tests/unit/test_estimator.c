@@ -585,6 +585,47 @@ static void test_ridge_pad(void)
  * EMGSS_UKF_MAX_M. Regression: the diagonal loops bounded i by the capacity but not the flat
  * index i n + i, and wrote past Q into R and past R into x0 / P0. Now nothing is written past
  * any array and cfg_check / init refuse the cfg by name. */
+/* The kernel read-out replaces the ridge angle read-out: a one-prototype read-out (the constant
+ * 0.3 rad) is what ridge_angle_rad reports and pulls the fused angle towards it; a cfg with a
+ * kernel read-out but no ridge sensor is refused. */
+static void test_kread_fused(void)
+{
+    xt_session s;
+    XT_REQUIRE(xt_session_make(&s, EMGSS_SIM_KNEE, 0.0, 3, 6.0) == 0);
+    static emgss_est_cfg a, k;
+    XT_REQUIRE(xt_calibrate(&s, 1, EMGSS_CALIB_EMGSS, &a, NULL) == EMGSS_OK);
+    XT_REQUIRE(a.ridge.n_lags > 0);
+    memset(&a.kread, 0, sizeof a.kread);
+    k = a;
+    k.kread.n_k = 1;
+    k.kread.n_lags = 2;
+    k.kread.lag_step = 5;
+    k.kread.y[0][0] = EMGSS_R(0.3);
+    XT_REQUIRE(emgss_est_cfg_check(&k, NULL) == EMGSS_OK);
+    XT_CHECK(emgss_est_buf_len(&k) == emgss_est_buf_len(&a) + 6u * (size_t)a.n_ch * a.n_feat);
+    const size_t nf = s.lay.n_frames, span = (size_t)(a.ridge.n_lags - 1u) * a.ridge.lag_step + 1u;
+    emgss_est_out *oa = malloc(nf * sizeof *oa), *ok = malloc(nf * sizeof *ok);
+    XT_REQUIRE(oa && ok);
+    XT_EQ_INT((long)run(&a, &s, oa, 0), (long)nf);
+    XT_EQ_INT((long)run(&k, &s, ok, 7), (long)nf);
+    double ea = 0, ek = 0;
+    for (size_t f = span; f < nf; f++) {
+        XT_CHECK(ok[f].flags & EMGSS_EST_FLAG_RIDGE_VALID);
+        XT_CHECK(ok[f].ridge_angle_rad[0] == EMGSS_R(0.3));
+        XT_CHECK(oa[f].ridge_angle_rad[0] != EMGSS_R(0.3));
+        ea += fabs((double)oa[f].angle_rad[0] - 0.3);
+        ek += fabs((double)ok[f].angle_rad[0] - 0.3);
+    }
+    XT_CHECK_MSG(ek < 0.75 * ea, "mean |angle - 0.3| with the kernel read-out %g, without %g", ek, ea);
+    free(oa);
+    free(ok);
+    k.ridge.n_lags = 0;
+    emgss_est_cfg_error e;
+    XT_EQ_INT(emgss_est_cfg_check(&k, &e), EMGSS_EINVAL);
+    XT_CHECK(e.field && strcmp(e.field, "kread.n_k") == 0);
+    xt_session_free(&s);
+}
+
 static void test_cfg_default_capacity(void)
 {
     static emgss_est_cfg c;
@@ -817,6 +858,7 @@ int main(void)
     test_angle_sd();
     test_self_and_accessors();
     test_ridge_pad();
+    test_kread_fused();
     test_load_terms();
     test_frame_rate_inputs();
     test_rejection();

@@ -119,7 +119,7 @@ typedef struct fill_ctx { emgss_est_cfg *c; xt_rng *r; } fill_ctx;
 static int is_dim_key(const char *k)
 {
     static const char *const dims[] = {"n_ch", "n_joints", "n_pairs", "n_feat", "ridge_n_lags", "ridge_vel", "ridge_n_quad", "input", "fs_hz",
-                                       "version", "channel"};
+                                       "version", "channel", "kread_n_k", "kread_n_lags"};
     for (size_t i = 0; i < EMGSS_ARRAY_LEN(dims); i++)
         if (strcmp(k, dims[i]) == 0) return 1;
     return 0;
@@ -178,6 +178,11 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
     }
     c->ridge.n_quad = (uint8_t)xt_rng_int(r, 0, c->ridge.n_lags);
     while ((size_t)c->ridge.n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX) c->ridge.n_quad--;
+    /* the kernel read-out: at most 8 prototypes and 4 lags, within this build's capacities */
+    const int kl_max = (int)(EMGSS_KREAD_MAX_DIM / ((size_t)c->n_ch * c->n_feat));
+    c->kread.n_lags = (uint8_t)(kl_max > 0 ? xt_rng_int(r, 1, kl_max < 4 ? kl_max : 4) : 0);
+    c->kread.n_k = (uint8_t)(c->kread.n_lags && xt_rng_int(r, 0, 1)
+                                 ? xt_rng_int(r, 1, EMGSS_KREAD_MAX_K < 8 ? (int)EMGSS_KREAD_MAX_K : 8) : 0);
     for (unsigned ch = 0; ch < c->n_ch; ch++) {
         emgss_dyn_channel *d = &c->channels[ch];
         d->n_joints = (uint8_t)(c->n_joints >= 2 ? xt_rng_int(r, 1, 2) : 1);
@@ -233,7 +238,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 7\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 8\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -847,7 +852,8 @@ static int test_export_c(void)
         XT_CHECK(strstr(h, "emgss " EMGSS_VERSION));
         XT_CHECK(strstr(h, "#define KNEE_MODEL_N_CH 2u\n"));
         /* the pairs capacity: in the capacities macro and checked (cfg_default: one per channel) */
-        XT_CHECK(strstr(h, " -DEMGSS_MAX_PAIRS=2\"\n"));
+        XT_CHECK(strstr(h, " -DEMGSS_MAX_PAIRS=2 -DEMGSS_KREAD_MAX_K=0 -DEMGSS_KREAD_MAX_DIM=0\"\n"));
+        XT_CHECK(!strstr(h, "EMGSS_KREAD_MAX_K <"));   /* no kernel read-out: no check */
         XT_CHECK(strstr(h, "|| EMGSS_EST_MAX_PAIRS < 2\n#error"));
         {
             char want[64];

@@ -123,6 +123,10 @@ int cmd_calibrate(int argc, char **argv)
             len += snprintf(prov + len, sizeof prov - (size_t)len,
                             "fit: joint %u load terms: activation gain %+.3g /kg, s5 %+.3g rad/s^2 /kg, damping %+.3g 1/s /kg\n",
                             j, rep.act_gain_per_kg[j], (double)cfg->s5_per_kg[j], (double)cfg->damping_per_kg[j]);
+    if (rep.kread_k && len > 0 && (size_t)len < sizeof prov)
+        len += snprintf(prov + len, sizeof prov - (size_t)len,
+                        "fit: angle read-out: kernel, %u prototypes, spread %g sqrt(dim) (its CV RMSE above)\n",
+                        rep.kread_k, rep.kread_sigma);
     for (unsigned ch = 0; ch < cfg->n_ch && len > 0 && (size_t)len < sizeof prov; ch++)
         len += snprintf(prov + len, sizeof prov - (size_t)len, "fit: channel %u (%s): eq. 18 R^2 RMS %.3f WC %.3f\n", ch,
                         t[0].ch_name[ch], rep.meas_r2[ch][0], rep.meas_r2[ch][1]);
