@@ -596,6 +596,10 @@ static void test_kread_fused(void)
     XT_REQUIRE(xt_calibrate(&s, 1, EMGSS_CALIB_EMGSS, &a, NULL) == EMGSS_OK);
     XT_REQUIRE(a.ridge.n_lags > 0);
     memset(&a.kread, 0, sizeof a.kread);
+    /* the angle read-out trusted (R entry 1e-4 rad^2, no gate), so the fused angle follows it */
+    const size_t m = emgss_est_meas_len(&a), ir = (size_t)a.n_ch * a.n_feat;
+    a.R[ir * m + ir] = EMGSS_R(1e-4);
+    a.ridge.gate = 0;
     k = a;
     k.kread.n_k = 1;
     k.kread.n_lags = 2;
@@ -616,7 +620,7 @@ static void test_kread_fused(void)
         ea += fabs((double)oa[f].angle_rad[0] - 0.3);
         ek += fabs((double)ok[f].angle_rad[0] - 0.3);
     }
-    XT_CHECK_MSG(ek < 0.75 * ea, "mean |angle - 0.3| with the kernel read-out %g, without %g", ek, ea);
+    XT_CHECK_MSG(ek < 0.25 * ea, "mean |angle - 0.3| with the kernel read-out %g, without %g", ek, ea);
     free(oa);
     free(ok);
     k.ridge.n_lags = 0;
