@@ -57,7 +57,8 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   "$host/emgss" calibrate "$md/cal.csv" -o "$md/fw.model" 2>"$md/calibrate.log"
   "$host/emgss" export-c "$md/fw.model" --real float --name fw_model -o "$md/fw_model.h"
   hv() { sed -n "s/^#define FW_MODEL_$1 \([0-9]*\)u\$/\1/p" "$md/fw_model.h"; }
-  BUF_LEN=$(hv BUF_LEN); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS); NCH=$(hv N_CH)
+  # BUF_LEN: the second definition, a library without the design code (the WC matrix from the constant)
+  BUF_LEN=$(hv BUF_LEN | tail -1); NSTATE=$(hv N_STATE); NMEAS=$(hv N_MEAS); NCH=$(hv N_CH)
   echo "  n = $NSTATE states, m = $NMEAS measurements, buf_len = $BUF_LEN elements"
   # ---- 5. host instructions per frame (callgrind) ----
   "$host/emgss" simulate --joint "$JOINT" --fs "$FS" --duration 5 --seed 4 -o "$md/trial.csv"
@@ -84,7 +85,7 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   # shellcheck disable=SC2086
   cmake -S . -B "$dir" -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_C_FLAGS_RELEASE="-$OPT -DNDEBUG" -DCMAKE_C_FLAGS="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections -fdata-sections -fstack-usage" \
-    -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_FILTER_DESIGN=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
+    -DEMGSS_REAL_FLOAT=ON $CAPS -DEMGSS_FILTER_DESIGN=OFF -DEMGSS_FULL_CFG_CHECK=OFF -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF -DEMGSS_BUILD_BENCH=OFF \
     -DEMGSS_WERROR=OFF >/dev/null
   cmake --build "$dir" -j2 --target emgss_core >/dev/null
   # A firmware-like main: the estimator object, its buffer and one frame of samples in RAM,

@@ -81,6 +81,9 @@ extern "C" {
 /** Muscle-joint pairs of the joint model: the build's capacity (emgss_config.h; host default
  *  32 = EMGSS_DYN_MAX_PAIRS, at most that). */
 #define EMGSS_EST_MAX_PAIRS EMGSS_MAX_PAIRS
+/** Values of the WC matrix a cfg can carry (wc_table): db3, 4 levels and a window of up to
+ *  20 samples (the 10 ms frame at 2 kHz: 110 values). */
+#define EMGSS_EST_WC_TABLE_MAX 128u
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */
@@ -118,6 +121,13 @@ typedef struct emgss_est_cfg {
                                     {b0 b1 b2 1 a1 a2} (emgss_butter_design) */
     uint8_t notch_designed;    /**< 1: notch_sos holds the notch (notch_hz > 0); 0 = design */
     emgss_real notch_sos[EMGSS_SOS_COEF_LEN(1)]; /**< {b0 b1 b2 1 a1 a2} (emgss_notch_design) */
+    /* The WC feature's matrix designed ahead of init (n_feat 2; `emgss export-c` writes it):
+     * emgss_wc_table's layout, cA_len pairs lo_k, len_k then the bands' values. A build without
+     * the design code (EMGSS_FILTER_DESIGN OFF) needs it and uses it (no DWT code, no room in
+     * the buffer to build it); a build with it builds its own and refuses a table that differs
+     * from it by more than rounding (relative 1e-5 of the largest entry). */
+    uint16_t wc_table_len;     /**< values in wc_table, 0..EMGSS_EST_WC_TABLE_MAX; 0 = none */
+    emgss_real wc_table[EMGSS_EST_WC_TABLE_MAX];
     /* normalisation */
     emgss_real feat_ref[EMGSS_EST_MAX_CH][EMGSS_EST_NF]; /**< feature / ref (> 0), used when
                                     irl_enabled == 0 */
@@ -178,13 +188,36 @@ typedef struct emgss_est_cfg {
      * result replaces the ridge angle read-out, fused as the same measurement with the same R
      * entry (and reported as ridge_angle_rad); kread.n_k = 0: off */
     emgss_kread_cfg kread;
+    /* the seal `emgss export-c` writes after emgss_est_cfg_check passed on the exported values:
+     * emgss_est_cfg_fingerprint(cfg, EMGSS_REAL_IS_FLOAT of the target). 0 = not sealed (a cfg
+     * built at run time, a model file). Init refuses a nonzero seal that is not the cfg's
+     * fingerprint (field "seal": the constant was edited or corrupted after the export); a
+     * firmware build with EMGSS_FULL_CFG_CHECK OFF (emgss_config.h) needs it: its init checks
+     * the structure (counts, sizes, capacities) and the seal instead of every value. */
+    uint32_t seal;
 } emgss_est_cfg;
+
+/**
+ * The fingerprint of a cfg: a CRC-32 (IEEE 802.3) of every value `emgss export-c` writes (the
+ * fields above up to the seal, arrays over the counts the cfg uses: n_ch, n_joints, n_pairs,
+ * n = 3 n_joints, m = emgss_est_meas_len, the read-outs' weights; the designed filters),
+ * integers as 32-bit words and reals by their IEEE bits, least significant byte first: the same
+ * number in every build of any capacities, layout and byte order that holds the same values.
+ * @param as_float 1: emgss_real values are hashed as float (what a float build holds; a double
+ *        build rounds each to float first, as export-c --real float does), 0: as double.
+ * @return the fingerprint, never 0; 0 when cfg is NULL, its structure is invalid
+ *         (emgss_est_buf_len's first stage: counts beyond the capacities), or as_float is 0 in a
+ *         float build. The seal field itself is not hashed. Cost: O(values), init time.
+ */
+uint32_t emgss_est_cfg_fingerprint(const emgss_est_cfg *cfg, int as_float);
 
 #if EMGSS_FILTER_DESIGN
 /** Design the cfg's band-pass and notch now (bp_n_sec / bp_sos, notch_designed / notch_sos,
- *  emgss_butter_design and emgss_notch_design in this build's emgss_real), as init would:
- *  init then uses them, so a firmware build given this cfg needs no design code. Only in
- *  builds with EMGSS_FILTER_DESIGN (`emgss export-c` calls it).
+ *  emgss_butter_design and emgss_notch_design in this build's emgss_real), and the WC matrix
+ *  (wc_table_len / wc_table, emgss_wc_table of the WC init builds; none when it has more than
+ *  EMGSS_EST_WC_TABLE_MAX values), as init would: init then uses them, so a firmware build
+ *  given this cfg needs no design code. Only in builds with EMGSS_FILTER_DESIGN (`emgss
+ *  export-c` calls it).
  *  @return EMGSS_OK (nothing to design for ENVELOPE / ACTIVATION input); the codes of
  *          emgss_est_cfg_check's first stage (structure, sampling and filter fields); the
  *          design's codes (EMGSS_EUNSTABLE, ...). c is changed only in these fields. */
@@ -259,7 +292,8 @@ typedef struct emgss_est {
     uint16_t fail_run;
     emgss_real dt_s;         /* frame_s in emgss_real */
     uint8_t has_notch;
-    emgss_real *scratch;     /* in buf: one frame of filtered samples */
+    emgss_real *scratch;     /* in buf: one frame of filtered samples (the WC ring when the
+                                WC window is the frame) */
 } emgss_est;
 
 /** A default configuration for n_ch channels and n_joints joints at fs_hz (RAW): paper
@@ -300,10 +334,12 @@ typedef struct emgss_est_cfg_error {
  */
 emgss_status emgss_est_cfg_check(const emgss_est_cfg *cfg, emgss_est_cfg_error *err);
 
-/** Buffer length in elements that init needs for cfg; 0 if cfg's structure is invalid (the
- *  first stage of emgss_est_cfg_check: version, input, counts, fs_hz, frame_s, filters, the
- *  read-outs' sizes, capacities). Numbers (matrices, weights, model coefficients) are not
- *  checked here: init checks them. */
+/** Buffer length in elements that init needs for cfg in this build; 0 if cfg's structure is
+ *  invalid (the first stage of emgss_est_cfg_check: version, input, counts, fs_hz, frame_s,
+ *  filters, the read-outs' sizes, capacities). Numbers (matrices, weights, model coefficients)
+ *  are not checked here: init checks them. A cfg with a WC matrix (wc_table) needs less in a
+ *  build without the design code (the window ring only: the header export-c writes gives
+ *  both). */
 size_t emgss_est_buf_len(const emgss_est_cfg *cfg);
 
 /** Input rows per frame for cfg: round(fs_hz frame_s) samples for RAW input, 1 for frame-rate

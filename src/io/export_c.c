@@ -7,6 +7,7 @@
 #include <string.h>
 #include "io_internal.h"
 #include "model_file_internal.h"
+#include "internal/est_layout.h"
 
 #define VALUES_PER_LINE 4u
 
@@ -154,6 +155,48 @@ static int round_line(void *vctx, const emgss__mf_key *k, size_t i0, size_t i1)
     return 0;
 }
 
+/* Copies every value the header writes from src into the cfg being visited (the seal's input:
+ * what the constant holds, zero elsewhere). */
+typedef struct copy_ctx {
+    emgss_est_cfg *dst;
+    const emgss_est_cfg *src;
+} copy_ctx;
+
+static int copy_line(void *vctx, const emgss__mf_key *k, size_t i0, size_t i1)
+{
+    copy_ctx *x = vctx;
+    size_t nv = emgss__mf_n_values(k, x->src, i0);
+    for (size_t v = 0; v < nv; v++) {
+        const emgss__mf_col *col = emgss__mf_col_of(k, v);
+        size_t off = emgss__mf_offset(k, x->src, i0, i1, v);
+        emgss__mf_set(col->t, (char *)x->dst + off, emgss__mf_get(col->t, (const char *)x->src + off));
+    }
+    return 0;
+}
+
+/* The seal of what the header holds (estimator.h, emgss_est_cfg.seal): the fingerprint of a
+ * cfg made of exactly the written values (src rounded, with its filters), hashed in the
+ * target's type, when emgss_est_cfg_check accepts them; else 0 (no seal: a model file may hold
+ * a cfg the estimator refuses, and a float build cannot hash for double). EMGSS_ENOMEM. */
+static emgss_status seal_of(const emgss_est_cfg *src, int to_float, uint32_t *seal)
+{
+    copy_ctx x;
+    x.src = src;
+    x.dst = calloc(1, sizeof *x.dst);
+    if (!x.dst) return EMGSS_ENOMEM;
+    /* the visitor sizes arrays from the cfg it visits (src); the offsets are the same in both */
+    emgss__mf_visit(src, -1, copy_line, &x);
+    x.dst->bp_n_sec = src->bp_n_sec;
+    x.dst->notch_designed = src->notch_designed;
+    memcpy(x.dst->bp_sos, src->bp_sos, sizeof src->bp_sos);
+    memcpy(x.dst->notch_sos, src->notch_sos, sizeof src->notch_sos);
+    x.dst->wc_table_len = src->wc_table_len;
+    memcpy(x.dst->wc_table, src->wc_table, sizeof src->wc_table);
+    *seal = emgss_est_cfg_check(x.dst, NULL) == EMGSS_OK ? emgss_est_cfg_fingerprint(x.dst, to_float) : 0u;
+    free(x.dst);
+    return EMGSS_OK;
+}
+
 /* The fixed part of the header: what it is, how to use it, and the checks that refuse a build
  * it does not fit (real type, cfg version, capacities). */
 static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const char *base, const char *var,
@@ -207,7 +250,8 @@ static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const cha
              "#endif\n\n"
              "/* Sizes of this model, in elements (emgss_est_buf_len, emgss_est_frame_len, n = 3 n_joints,\n"
              " * m = emgss_est_meas_len): static arrays in firmware can use them. */\n"
-             "#define %.*s_BUF_LEN %zuu\n#define %.*s_FRAME_LEN %zuu\n#define %.*s_N_CH %uu\n"
+             "#if EMGSS_FILTER_DESIGN\n#define %.*s_BUF_LEN %zuu\n#else /* the WC matrix from the constant: no room to build it */\n"
+             "#define %.*s_BUF_LEN %zuu\n#endif\n#define %.*s_FRAME_LEN %zuu\n#define %.*s_N_CH %uu\n"
              "#define %.*s_N_JOINTS %uu\n#define %.*s_N_STATE %zuu\n#define %.*s_N_MEAS %zuu\n"
              "/* The capacities it needs (emgss_config.h): EMGSS_UKF_MAX_N, _M, EMGSS_MAX_CH, _JOINTS,\n"
              " * EMGSS_RIDGE_MAX, _QMAX, EMGSS_MAX_PAIRS, EMGSS_KREAD_MAX_K, _DIM (0: no kernel read-out). */\n"
@@ -216,7 +260,7 @@ static void write_preamble(emgss_io_writer *w, const emgss_est_cfg *c, const cha
              to_float ? "ON" : "OFF", caps, guard, guard, to_float, base, rt, to_float, to_float ? "ON" : "OFF", rt,
              (unsigned)EMGSS_EST_CFG_VERSION, base, (unsigned)EMGSS_EST_CFG_VERSION, n, m, base, n, m, n, m,
              (unsigned)c->n_ch, (unsigned)c->n_joints, nr, nq, np, base, (unsigned)c->n_ch, (unsigned)c->n_joints, nr, nq, np,
-             gl, guard, emgss_est_buf_len(c), gl, guard, emgss_est_frame_len(c), gl, guard, (unsigned)c->n_ch, gl,
+             gl, guard, emgss_est_buf_len(c), gl, guard, emgss__est_buf_len_no_design(c), gl, guard, emgss_est_frame_len(c), gl, guard, (unsigned)c->n_ch, gl,
              guard, (unsigned)c->n_joints, gl, guard, n, gl, guard, m, gl, guard, caps);
     emgss_io_writer_puts(w, buf);
     if (kk) {   /* the kernel read-out's capacities (kread.h) */
@@ -261,14 +305,14 @@ static void write_names(emgss_io_writer *w, const emgss_model_names *names, cons
     emgss_io_writer_puts(w, "\n");
 }
 
-/* One designed filter: a count line, then its coefficients (EMGSS_SOS_COEF_LEN(n_sec)). */
+/* One designed array: a count line, then its n values (rounded to the target's type). */
 static void export_sos(export_ctx *x, const char *count, unsigned cnt, const char *arr, const emgss_real *sos,
-                       size_t n_sec)
+                       size_t n)
 {
     char lit[96];
     snprintf(lit, sizeof lit, "    .%s = %u,\n    .%s[0] =", count, cnt, arr);
     emgss_io_writer_puts(x->w, lit);
-    for (size_t v = 0; v < EMGSS_SOS_COEF_LEN(n_sec); v++) {
+    for (size_t v = 0; v < n; v++) {
         if (v && v % VALUES_PER_LINE == 0) emgss_io_writer_puts(x->w, "\n       ");
         double val = x->to_float ? (double)(float)sos[v] : (double)sos[v];
         c_literal(EMGSS__MF_REAL, val, lit, sizeof lit);
@@ -285,9 +329,11 @@ static void export_sos(export_ctx *x, const char *count, unsigned cnt, const cha
  * designs nothing (no filter, frame-rate input) gets no lines. */
 static void export_filters(export_ctx *x, const emgss_est_cfg *d)
 {
-    if (d->bp_n_sec || d->notch_designed) emgss_io_writer_puts(x->w, "    /* ---- filters designed at export ---- */\n");
-    if (d->bp_n_sec) export_sos(x, "bp_n_sec", d->bp_n_sec, "bp_sos", d->bp_sos, d->bp_n_sec);
-    if (d->notch_designed) export_sos(x, "notch_designed", 1u, "notch_sos", d->notch_sos, 1);
+    if (d->bp_n_sec || d->notch_designed || d->wc_table_len)
+        emgss_io_writer_puts(x->w, "    /* ---- filters and the WC matrix designed at export ---- */\n");
+    if (d->bp_n_sec) export_sos(x, "bp_n_sec", d->bp_n_sec, "bp_sos", d->bp_sos, EMGSS_SOS_COEF_LEN(d->bp_n_sec));
+    if (d->notch_designed) export_sos(x, "notch_designed", 1u, "notch_sos", d->notch_sos, EMGSS_SOS_COEF_LEN(1));
+    if (d->wc_table_len) export_sos(x, "wc_table_len", d->wc_table_len, "wc_table", d->wc_table, d->wc_table_len);
 }
 
 /* The file name goes into comments and #error strings: keep it plain. */
@@ -319,6 +365,7 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
     round_ctx r;
     char guard[80], bname[201];
     emgss_status st;
+    uint32_t seal = 0;
     int to_float = real == EMGSS_MODEL_REAL_BUILD ? EMGSS_REAL_IS_FLOAT : real == EMGSS_MODEL_REAL_FLOAT;
     if (!var_name) var_name = "emgss_model";
     if (!path || !*path) {
@@ -386,12 +433,19 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
         memcpy(d, cfg, sizeof *d);
         /* a model init cannot design for (it would refuse it the same way) is exported
          * without designed filters: a build without the design code refuses it at init */
-        if (emgss_est_cfg_design_filters(d) != EMGSS_OK) d->bp_n_sec = d->notch_designed = 0;
+        if (emgss_est_cfg_design_filters(d) != EMGSS_OK) d->bp_n_sec = d->notch_designed = 0, d->wc_table_len = 0;
         r.c->bp_n_sec = d->bp_n_sec;
         r.c->notch_designed = d->notch_designed;
         memcpy(r.c->bp_sos, d->bp_sos, sizeof d->bp_sos);
         memcpy(r.c->notch_sos, d->notch_sos, sizeof d->notch_sos);
+        r.c->wc_table_len = d->wc_table_len;
+        memcpy(r.c->wc_table, d->wc_table, sizeof d->wc_table);
         free(d);
+    }
+    if (seal_of(r.c, to_float, &seal) != EMGSS_OK) {
+        emgss__io_errf(err, path, 0, 0, "out of memory");
+        free(r.c);
+        return EMGSS_ENOMEM;
     }
     st = emgss_io_writer_open(&w, path, err);
     if (st != EMGSS_OK) {
@@ -408,6 +462,15 @@ emgss_status emgss_model_export_c_names(const char *path, const emgss_est_cfg *c
     x.to_float = to_float;
     emgss__mf_visit(r.c, -1, export_line, &x);
     export_filters(&x, r.c);
+    {
+        /* the seal: emgss_est_cfg_check accepted these values; init verifies it */
+        char lit[96];
+        snprintf(lit, sizeof lit, "    /* ---- checked by emgss_est_cfg_check at export ---- */\n"
+                                  "    .seal = 0x%08lxu,\n", (unsigned long)seal);
+        if (seal) emgss_io_writer_puts(&w, lit);
+        else emgss_io_writer_puts(&w, "    /* not sealed (.seal 0): emgss_est_cfg_check refuses it, or this build cannot hash\n"
+                                      "     * the target's type; a build with EMGSS_FULL_CFG_CHECK OFF refuses it */\n");
+    }
     emgss_io_writer_puts(&w, "};\n\n#endif /* ");
     emgss_io_writer_puts(&w, guard);
     emgss_io_writer_puts(&w, " */\n");

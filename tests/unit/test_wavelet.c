@@ -639,8 +639,95 @@ static void test_wc(int big)
     }
 }
 
+/* In place (emgss_wc_frame_ring): samples written straight into the ring's rows give the
+ * rows of copying them in, bit for bit, on both paths and for any split of a frame; a window
+ * longer than the frame has no frame ring. */
+static void test_wc_in_place(int big)
+{
+    xt_rng r = {4242};
+    wc_big = big;
+    enum { NCH = 3, FL = 20, NF = 12 };
+    emgss_real x[NF * FL * NCH], o1[NF * NCH], o2[NF * NCH];
+    randn(&r, x, NF * FL * NCH);
+    emgss_wc_cfg c;
+    emgss_wc_cfg_default(&c, NCH, FL);
+    c.mode = big ? EMGSS_DWT_MODE_SYMMETRIC : EMGSS_DWT_MODE_PERIODIZATION;
+    wc_fix a, b;
+    wc_make(&a, &c);
+    wc_make(&b, &c);
+    XT_EQ_INT(emgss_wc_process(&a.w, x, NF * FL, o1, NF), NF);
+    emgss_real *ring = emgss_wc_frame_ring(&b.w);
+    XT_REQUIRE(ring != NULL);
+    size_t rows = 0, t = 0, i = 0;
+    const size_t split[] = {7, 13, 1, 19, 20, 3, 17};
+    for (size_t k = 0; t < NF * FL; k++) {
+        size_t n = split[k % EMGSS_ARRAY_LEN(split)];
+        if (n > FL - i) n = FL - i;   /* the caller's chunk ends at the frame end */
+        memcpy(ring + i * NCH, x + t * NCH, n * NCH * sizeof *x);
+        rows += emgss_wc_process(&b.w, ring + i * NCH, n, o2 + rows * NCH, NF - rows);
+        t += n;
+        i = (i + n) % FL;
+    }
+    XT_EQ_INT(rows, NF);
+    XT_CHECK(memcmp(o1, o2, sizeof o1) == 0);
+    free(a.buf);
+    free(b.buf);
+    c.window_len = 2 * FL;
+    wc_make(&a, &c);
+    XT_CHECK(emgss_wc_frame_ring(&a.w) == NULL);
+    free(a.buf);
+}
+
+/* emgss_wc_init_table with the table emgss_wc_table gives: the same rows, bit for bit, from
+ * a buffer holding only the ring; tables that are not one for the cfg are refused. */
+static void test_wc_table(void)
+{
+    xt_rng r = {99};
+    enum { NCH = 5, FL = 20, NF = 9 };
+    emgss_real x[NF * FL * NCH], o1[NF * NCH * 2], o2[NF * NCH * 2], t[256];
+    randn(&r, x, NF * FL * NCH);
+    for (uint32_t win = 10; win <= 30; win += 10) {
+        emgss_wc_cfg c;
+        emgss_wc_cfg_default(&c, NCH, FL);
+        c.window_len = win;
+        c.emit_max = 1;
+        wc_big = 1;
+        wc_fix a;
+        wc_make(&a, &c);
+        size_t len = 0;
+        const emgss_real *tab = emgss_wc_table(&a.w, &len);
+        XT_REQUIRE(tab && len == 2u * emgss_wc_ca_len(&a.w) + emgss_wc_matrix_len(&a.w) && len <= 256);
+        memcpy(t, tab, len * sizeof *t);
+        emgss_wc b;
+        emgss_real *rg = malloc((size_t)NCH * win * sizeof *rg);
+        XT_REQUIRE(rg);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win - 1), EMGSS_ESIZE);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_OK);
+        XT_CHECK(emgss_wc_uses_matrix(&b) && emgss_wc_ca_len(&b) == emgss_wc_ca_len(&a.w));
+        XT_EQ_INT(emgss_wc_process(&a.w, x, NF * FL, o1, NF), NF);
+        XT_EQ_INT(emgss_wc_process(&b, x, NF * FL, o2, NF), NF);
+        XT_CHECK_MSG(memcmp(o1, o2, sizeof o1) == 0, "window %u: table rows differ", (unsigned)win);
+        /* not a table of this cfg */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len - 1, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, 2, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        t[1] += 1;   /* row 0 one column longer: the lengths no longer add up */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        t[1] -= 1;
+        t[0] = EMGSS_R(0.5);   /* not an integer */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        t[0] = (emgss_real)win;   /* beyond the window */
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, t, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        XT_EQ_INT(emgss_wc_init_table(&b, &c, NULL, len, rg, (size_t)NCH * win), EMGSS_EINVAL);
+        free(rg);
+        free(a.buf);
+    }
+}
+
 int main(void)
 {
+    test_wc_table();
+    test_wc_in_place(0);
+    test_wc_in_place(1);
     test_tables();
     test_lengths();
     test_wavedec_api();
