@@ -120,6 +120,17 @@ static void put_ridge(crc_acc *a, const emgss_est_cfg *c)
         if (r->vel) put_reals(a, r->wv[j], nw);
         put_reals(a, r->wq[j], (size_t)r->n_quad * n_in);
     }
+    /* the kernel angle read-out (kread.h), only when on: a cfg without it hashes as before */
+    const emgss_kread_cfg *k = &c->kread;
+    if (!k->n_k || (size_t)k->n_lags * n_in > EMGSS_KREAD_MAX_DIM) return;
+    const size_t dim = (size_t)k->n_lags * n_in;
+    put_u32(a, (uint32_t)k->n_k | (uint32_t)k->n_lags << 8 | (uint32_t)k->lag_step << 16);
+    put_reals(a, k->wt, dim);
+    put_reals(a, k->b, k->n_k);
+    for (unsigned p = 0; p < k->n_k; p++) {
+        put_reals(a, k->c[p], dim);
+        put_reals(a, k->y[p], c->n_joints);
+    }
 }
 
 EMGSS_COLD uint32_t emgss_est_cfg_fingerprint(const emgss_est_cfg *c, int as_float)
