@@ -256,22 +256,20 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
     if (st != EMGSS_OK) return emgss__calib_fail(c, st, "cv selection: out of memory (estimator runs)", -1);
     cx.skip = rf->skip;
     cx.meas_scale = 1.0;
-    emgss__calib_meas_cv *mf = NULL;
-    if (c->opt.meas_select) {
-        mf = emgss__calib_malloc(1, sizeof *mf);
-        const size_t span = (size_t)(out->ridge.n_lags - 1u) * out->ridge.lag_step + 1u;
-        st = mf ? emgss__calib_meas_folds(c, out, span, mf) : EMGSS_ENOMEM;
-        if (st != EMGSS_OK) {
-            free(mf);
-            emgss__calib_cv_free(&cx);
-            return emgss__calib_fail(c, st, "cv selection: out of memory (held-out eq. 18 fits)", -1);
-        }
+    /* the held-out eq. 18 fits: for the eq. 18 R-scale choice (meas_select) and the angle sd */
+    emgss__calib_meas_cv *mf = emgss__calib_malloc(1, sizeof *mf);
+    const size_t span = (size_t)(out->ridge.n_lags - 1u) * out->ridge.lag_step + 1u;
+    st = mf ? emgss__calib_meas_folds(c, out, span, mf) : EMGSS_ENOMEM;
+    if (st != EMGSS_OK) {
+        free(mf);
+        emgss__calib_cv_free(&cx);
+        return emgss__calib_fail(c, st, "cv selection: out of memory (held-out eq. 18 fits)", -1);
     }
     st = emgss__calib_select_q(&cx, out, rf, c->opt.hill_select, rep->q_scale, rep->hill);
     emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a Q-scale candidate cfg", -1);
-    if (st == EMGSS_OK && mf) {
-        /* only these runs take the held-out eq. 18 fits; the Q, lead and variance runs keep
-         * the eq. 18 fit on all training frames (out's, its R block scaled by the choice) */
+    if (st == EMGSS_OK && c->opt.meas_select) {
+        /* these runs and the variance's take the held-out eq. 18 fits; the Q and lead runs
+         * keep the eq. 18 fit on all training frames (out's, its R block scaled by the choice) */
         cx.mf = mf;
         st = emgss__calib_select_meas(&cx, out, rf, &rep->meas_scale);
         cx.mf = NULL;
@@ -282,10 +280,15 @@ emgss_status emgss__calib_cv_select(emgss__calib_ctx *c, emgss_est_cfg *out, emg
         emgss__calib_fail(c, st, "cv selection: emgss_est_init refused a read-out lead candidate cfg", -1);
     }
     if (st == EMGSS_OK) {
-        /* step 9: the angle sd from the errors of the final cfg's CV runs (calib_var.c) */
+        /* step 9: the angle sd from the errors of the final cfg's CV runs (calib_var.c), with
+         * the eq. 18 fit held out of each quarter like the read-outs (its R block times the
+         * chosen scale): a fit that saw the quarter makes its errors optimistic */
         unsigned jcol[EMGSS__CALIB_NJ];
         for (unsigned j = 0; j < out->n_joints; j++) jcol[j] = rf->lead ? rep->ridge_lead[j] / rf->lead : 0u;
+        cx.mf = mf;
+        cx.meas_scale = rep->meas_scale;
         st = emgss__calib_var_fit(&cx, out, rf, jcol, c);
+        cx.mf = NULL;
         emgss__calib_fail(c, st, st == EMGSS_ENOMEM ? "angle sd: out of memory (CV errors)"
                                                     : "angle sd: emgss_est_init refused the calibrated cfg", -1);
     }
