@@ -34,3 +34,20 @@ if [ -f "$data/1Nmar.txt" ]; then
   grep -q '"fold_notes":\[{"fold":' "$work/m.json" || { echo "FAIL: 1Nmar: no fold_notes in the JSON"; exit 1; }
   grep -q '"emgss":{"rmse_deg":{"mean":[0-9]' "$work/m.json" || { echo "FAIL: 1Nmar: emgss not scored"; exit 1; }
 fi
+# issue 16 point 3: the calibrated angle sd holds out of sample on the standing trials (pie 1,
+# 3-10, docs/estimator.md 5.1): mean share inside +-2 sd 90-98 %, inside +-1 sd 60-76 %, RMS sd
+# 0.8-1.5 x the RMSE, no trial below 70 % at +-2 sd (it was 89 % at +-2 sd with the eq. 18 fit
+# seen by the CV quarters)
+: > "$work/cov.txt"
+for i in 1 3 4 5 6 7 8 9 10; do
+  f="$data/${i}Npie.txt"
+  [ -f "$f" ] || continue
+  "$emgss" evaluate "$f" --baselines off --format json > "$work/p.json" 2> "$work/p.err" ||
+    { echo "FAIL: ${i}Npie evaluate: $(cat "$work/p.err")"; exit 1; }
+  grep -o '"emgss":{"rmse_deg":[0-9.e+-]*,"cc":[^,]*,"coverage_1sd":[^,]*,"coverage_2sd":[^,]*,"rms_sd_deg":[^,]*' \
+    "$work/p.json" | head -1 | tr ':,' '  ' | awk '{ print $3, $7, $9, $11 }' >> "$work/cov.txt"
+done
+awk '{ n++; c1 += $2; c2 += $3; r += $4 / $1; if (n == 1 || $3 < lo) lo = $3 }
+     END { printf "pie: %d trials, inside +-1 sd %.3f, +-2 sd %.3f (lowest %.3f), RMS sd / RMSE %.2f\n", n, c1 / n, c2 / n, lo, r / n
+           exit !(n == 9 && c2 / n >= 0.90 && c2 / n <= 0.98 && c1 / n >= 0.60 && c1 / n <= 0.76 && r / n >= 0.8 && r / n <= 1.5 && lo >= 0.70) }' "$work/cov.txt" ||
+  { echo "FAIL: the angle sd's coverage on the pie trials is outside issue 16's targets"; exit 1; }
