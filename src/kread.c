@@ -125,7 +125,7 @@ unsigned emgss_kread_read(const emgss_kread *k, emgss_real *th)
     if (!real && !k->pad) return 0;
     const emgss_kread_cfg *c = k->cfg;
     const size_t newest = k->pos ? k->pos - 1u : k->span - 1u;
-    emgss_real d[EMGSS_KREAD_K_LEN], dmin = EMGSS_R(0.0);
+    emgss_real d[EMGSS_KREAD_K_LEN] = {0}, dmin = EMGSS_R(0.0); /* = {0}: gcc -Os at capacity 0 */
     for (size_t p = 0; p < c->n_k; p++) {
         d[p] = proto_dist(k, p, newest);
         if (p == 0 || d[p] < dmin) dmin = d[p];
