@@ -892,11 +892,18 @@ static unsigned gate_ridge(const emgss_est *est, const emgss_real *z, uint8_t *p
 }
 
 /* The kernel read-out's angle in th (replacing the ridge one): the read-out bits are those
- * both read-outs have (the ridge read-out still gives the velocity). */
+ * both read-outs have (the ridge read-out still gives the velocity). A build at kernel
+ * capacity 0 (EMGSS_KREAD_MAX_K, the firmware's for a ridge-only model) links none of it:
+ * its check refuses kread.n_k > 0, so rb is kept as it is. */
 static unsigned kread_angle(emgss_est *est, const emgss_real *z, int clean, unsigned rb, emgss_real *th)
 {
+#if EMGSS_KREAD_MAX_K
     emgss_kread_push(&est->kread, z, clean);
     return rb & emgss_kread_read(&est->kread, th);
+#else
+    (void)est, (void)z, (void)clean, (void)th;
+    return rb;
+#endif
 }
 
 /* Everything that happens once per frame, given the frame's raw features. */
