@@ -659,14 +659,10 @@ static int wc_build_matrix(emgss_wc *w, emgss_real *buf, size_t buf_len)
     return 1;
 }
 
-EMGSS_COLD emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgss_real *buf, size_t buf_len)
+/* The object's shape fields from a checked cfg (wc_cfg_ok): everything but the storage. */
+static void wc_set_shape(emgss_wc *w, const emgss_wc_cfg *cfg, const emgss_wavelet *wv, unsigned levels,
+                         size_t win, size_t ca)
 {
-    if (!w || !cfg || !buf) return EMGSS_EINVAL;
-    const emgss_wavelet *wv;
-    unsigned levels;
-    size_t win;
-    if (!wc_cfg_ok(cfg, &wv, &levels, &win)) return EMGSS_EINVAL;
-    if (buf_len < EMGSS_WC_BUF_LEN(cfg->n_ch, win)) return EMGSS_ESIZE;
     memset(w, 0, sizeof *w);
     w->w = wv;
     w->window_len = win;
@@ -675,8 +671,19 @@ EMGSS_COLD emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgs
     w->n_ch = cfg->n_ch;
     w->levels = (uint8_t)levels;
     w->emit_max = cfg->emit_max;
-    w->cA_len = wc_ca_len_of(win, wv, levels, cfg->mode);
+    w->cA_len = ca;
     w->first_full = (win + w->frame_len - 1u) / w->frame_len - 1u;
+}
+
+EMGSS_COLD emgss_status emgss_wc_init(emgss_wc *w, const emgss_wc_cfg *cfg, emgss_real *buf, size_t buf_len)
+{
+    if (!w || !cfg || !buf) return EMGSS_EINVAL;
+    const emgss_wavelet *wv;
+    unsigned levels;
+    size_t win;
+    if (!wc_cfg_ok(cfg, &wv, &levels, &win)) return EMGSS_EINVAL;
+    if (buf_len < EMGSS_WC_BUF_LEN(cfg->n_ch, win)) return EMGSS_ESIZE;
+    wc_set_shape(w, cfg, wv, levels, win, wc_ca_len_of(win, wv, levels, cfg->mode));
     if (!wc_build_matrix(w, buf, buf_len)) {
 #if !EMGSS_FILTER_DESIGN
         return EMGSS_ESIZE;   /* this build's emgss_wc_process has only the matrix path */
@@ -724,16 +731,7 @@ EMGSS_COLD emgss_status emgss_wc_init_table(emgss_wc *w, const emgss_wc_cfg *cfg
     const size_t ca = wc_ca_len_of(win, wv, levels, cfg->mode), nnz = table_values(table, table_len, ca, win);
     if (nnz == (size_t)-1) return EMGSS_EINVAL;
     if (buf_len < (size_t)cfg->n_ch * win) return EMGSS_ESIZE;
-    memset(w, 0, sizeof *w);
-    w->w = wv;
-    w->window_len = win;
-    w->frame_len = cfg->frame_len;
-    w->mode = cfg->mode;
-    w->n_ch = cfg->n_ch;
-    w->levels = (uint8_t)levels;
-    w->emit_max = cfg->emit_max;
-    w->cA_len = ca;
-    w->first_full = (win + w->frame_len - 1u) / w->frame_len - 1u;
+    wc_set_shape(w, cfg, wv, levels, win, ca);
     w->band = table;
     w->mat = table + 2u * ca;
     w->mat_len = nnz;
