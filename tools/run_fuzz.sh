@@ -7,7 +7,7 @@
 #
 #   tools/run_fuzz.sh [-t SECONDS] [-j PARALLEL] [-b BUILD_DIR] [TARGET...]
 #   tools/run_fuzz.sh -t 600 -j 2                 # the 10-minute run of docs/robustness.md
-#   tools/run_fuzz.sh -t 30 -j 2                  # CI smoke
+#   tools/run_fuzz.sh -t 12 -j 2                  # CI smoke (.ci/run step 9)
 # Targets: delim sto manifest model_file cfg (default: all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
