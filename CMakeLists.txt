@@ -20,6 +20,7 @@ set(EMGSS_RIDGE_QMAX 256 CACHE STRING "ridge read-out capacity: quadratic weight
 set(EMGSS_KREAD_MAX_K 64 CACHE STRING "kernel read-out capacity: prototypes (0 = none)")
 set(EMGSS_KREAD_MAX_DIM 128 CACHE STRING "kernel read-out capacity: inputs, lags x channels x features (0 = none)")
 set(EMGSS_MAX_PAIRS 32 CACHE STRING "estimator capacity: muscle-joint pairs of the joint model (1..32)")
+set(EMGSS_WC_TABLE_MAX 128 CACHE STRING "estimator capacity: values of the exported WC matrix (>= 1; 110 for the 10 ms frame at 2 kHz)")
 if(NOT EMGSS_FILTER_DESIGN AND NOT CMAKE_CROSSCOMPILING AND (EMGSS_BUILD_CLI OR EMGSS_BUILD_TESTS))
   message(FATAL_ERROR "EMGSS_FILTER_DESIGN=OFF is for a firmware library: the CLI (calibration) and the tests "
           "design filters at init; configure with -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF")
@@ -28,7 +29,8 @@ if(NOT EMGSS_FULL_CFG_CHECK AND NOT CMAKE_CROSSCOMPILING AND (EMGSS_BUILD_CLI OR
   message(FATAL_ERROR "EMGSS_FULL_CFG_CHECK=OFF is for a firmware library: the CLI and the tests run the full "
           "check; configure with -DEMGSS_BUILD_CLI=OFF -DEMGSS_BUILD_TESTS=OFF")
 endif()
-foreach(cap_ EMGSS_UKF_MAX_N EMGSS_UKF_MAX_M EMGSS_MAX_CH EMGSS_MAX_JOINTS EMGSS_RIDGE_MAX EMGSS_RIDGE_QMAX EMGSS_MAX_PAIRS)
+foreach(cap_ EMGSS_UKF_MAX_N EMGSS_UKF_MAX_M EMGSS_MAX_CH EMGSS_MAX_JOINTS EMGSS_RIDGE_MAX EMGSS_RIDGE_QMAX EMGSS_MAX_PAIRS
+        EMGSS_WC_TABLE_MAX)
   if(NOT ${cap_} MATCHES "^[1-9][0-9]*$")
     message(FATAL_ERROR "${cap_} = '${${cap_}}': expected a positive integer")
   endif()

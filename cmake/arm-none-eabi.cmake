@@ -26,3 +26,4 @@ set(EMGSS_RIDGE_QMAX 256 CACHE STRING "ridge read-out capacity: quadratic weight
 set(EMGSS_MAX_PAIRS 8 CACHE STRING "estimator capacity: muscle-joint pairs of the joint model (1..32)")
 set(EMGSS_KREAD_MAX_K 0 CACHE STRING "kernel read-out capacity: prototypes (0 = none; a model with one states its own, export-c CAPS)")
 set(EMGSS_KREAD_MAX_DIM 0 CACHE STRING "kernel read-out capacity: inputs (0 = none)")
+set(EMGSS_WC_TABLE_MAX 110 CACHE STRING "estimator capacity: values of the exported WC matrix (the 10 ms frame at 2 kHz: 110)")

@@ -16,6 +16,10 @@
 #define SAT_FRACTION_DEN 8u
 /* Consecutive refused UKF steps after which P is reset to P0. */
 #define FAIL_RESET_RUN 3u
+/* 1 when the build has room for a kernel read-out (kread.h): at capacity 0 (a firmware built
+ * for a model without one, the header's _CAPS) no kread code is linked, and a cfg with one is
+ * refused as emgss_kread_check refuses it there (field kread.n_k). */
+#define EST_KREAD (EMGSS_KREAD_MAX_K > 0 && EMGSS_KREAD_MAX_DIM > 0)
 
 size_t emgss_est_state_len(const emgss_est_cfg *cfg) { return 3u * (size_t)cfg->n_joints; }
 
@@ -165,7 +169,7 @@ static void layout_of(const emgss_est_cfg *c, buf_layout *L, int design)
     L->ridge = o;
     o += emgss_ridge_buf_len(&c->ridge, c->n_joints, n_ch * c->n_feat);
     L->kread = o;
-    o += c->ridge.n_lags ? emgss_kread_buf_len(&c->kread, n_ch * c->n_feat) : 0u;
+    o += EST_KREAD && c->ridge.n_lags ? emgss_kread_buf_len(&c->kread, n_ch * c->n_feat) : 0u;
     L->total = o;
 }
 
@@ -317,10 +321,12 @@ static void ukf_cfg_of(const emgss_est_cfg *c, emgss_est *est, emgss_ukf_cfg *uc
  * name say what is wrong, and no message string is compiled in (about 1.5 KB of flash). */
 #if EMGSS_FULL_CFG_CHECK
 #define bad(err, st, field, index, col, msg) refuse(err, st, field, index, col, msg)
+#define bad1(err, st, field, msg) refuse1(err, st, field, msg)
 #else
 #define bad(err, st, field, index, col, msg) refuse(err, st, field, index, col, "")
+#define bad1(err, st, field, msg) refuse1(err, st, field, "")
 #endif
-static emgss_status refuse(emgss_est_cfg_error *err, emgss_status st, const char *field, int index, int col,
+EMGSS_COLD EMGSS_NOINLINE static emgss_status refuse(emgss_est_cfg_error *err, emgss_status st, const char *field, int index, int col,
                            const char *msg)
 {
     if (err) {
@@ -333,46 +339,71 @@ static emgss_status refuse(emgss_est_cfg_error *err, emgss_status st, const char
     return st;
 }
 
+/* refuse without index and column (-1): most refusals; four arguments travel in registers, so
+ * each call site is smaller (init's structure check has about 30 of them) */
+EMGSS_COLD EMGSS_NOINLINE static emgss_status refuse1(emgss_est_cfg_error *err, emgss_status st, const char *field, const char *msg)
+{
+    return refuse(err, st, field, -1, -1, msg);
+}
+
+/* The RAW fields that are values, not sizes: the band edges (part 0), the notch and health
+ * thresholds (part 1). The full check runs them inside check_raw, in the field order; a
+ * firmware build without it (EMGSS_FULL_CFG_CHECK OFF: init trusts the seal for values) leaves
+ * them out of the structure check, and emgss_est_cfg_check runs them after it (the full check
+ * is the same set; 0.7 KB less at init: soft-double compares). */
+EMGSS_COLD static emgss_status check_raw_values(const emgss_est_cfg *c, emgss_est_cfg_error *err, int part)
+{
+    if (part == 0 && c->bp_order) {
+        const double hi = c->bp_hi_hz < 0.45 * c->fs_hz ? c->bp_hi_hz : 0.45 * c->fs_hz;
+        if (!(isfinite(c->bp_lo_hz) && c->bp_lo_hz > 0.0))
+            return bad1(err, EMGSS_EINVAL, "bp_lo_hz", "not a finite frequency > 0");
+        if (!(isfinite(c->bp_hi_hz) && hi > c->bp_lo_hz))
+            return bad1(err, EMGSS_EINVAL, "bp_hi_hz", "not above bp_lo_hz (after the pull to 0.45 fs_hz)");
+    }
+    if (part == 0) return EMGSS_OK;
+    if (c->notch_hz < 0.0 || !isfinite(c->notch_hz)) return bad1(err, EMGSS_EINVAL, "notch_hz", "negative or not finite");
+    if (c->notch_hz > 0.0 && !(c->notch_hz < c->fs_hz / 2))
+        return bad1(err, EMGSS_EINVAL, "notch_hz", "not below fs_hz / 2");
+    if (c->notch_hz > 0.0 && !(c->notch_q > 0.0 && isfinite(c->notch_q)))
+        return bad1(err, EMGSS_EINVAL, "notch_q", "not a finite value > 0");
+    if (!(c->flat_rms >= 0)) return bad1(err, EMGSS_EINVAL, "flat_rms", "negative or NaN");
+    if (!(c->sat_abs >= 0)) return bad1(err, EMGSS_EINVAL, "sat_abs", "negative or NaN");
+    return EMGSS_OK;
+}
+
 /* RAW input: sampling, frame, filters, features, health. */
 EMGSS_COLD static emgss_status check_raw(const emgss_est_cfg *c, emgss_est_cfg_error *err)
 {
-    if (!(c->fs_hz >= 500.0 && c->fs_hz <= 4000.0)) return bad(err, EMGSS_EINVAL, "fs_hz", -1, -1, "not in 500..4000 Hz");
+    emgss_status st = EMGSS_OK;   /* stays OK: the value parts return on refusal */
+    if (!(c->fs_hz >= 500.0 && c->fs_hz <= 4000.0)) return bad1(err, EMGSS_EINVAL, "fs_hz", "not in 500..4000 Hz");
     double fl = c->fs_hz * c->frame_s;
     if (fl < 2.0 || emgss_fabs((emgss_real)(fl - (double)(size_t)(fl + 0.5))) > EMGSS_R(1e-6))
-        return bad(err, EMGSS_EINVAL, "frame_s", -1, -1, "fs_hz frame_s is not an integer >= 2");
-    if (c->n_feat < 1 || c->n_feat > 2) return bad(err, EMGSS_EINVAL, "n_feat", -1, -1, "not 1 or 2");
-    if (c->bp_order > EMGSS_BUTTER_MAX_ORDER) return bad(err, EMGSS_EINVAL, "bp_order", -1, -1, "above 8");
-    if (c->bp_order) {
-        const double hi = c->bp_hi_hz < 0.45 * c->fs_hz ? c->bp_hi_hz : 0.45 * c->fs_hz;
-        if (!(isfinite(c->bp_lo_hz) && c->bp_lo_hz > 0.0))
-            return bad(err, EMGSS_EINVAL, "bp_lo_hz", -1, -1, "not a finite frequency > 0");
-        if (!(isfinite(c->bp_hi_hz) && hi > c->bp_lo_hz))
-            return bad(err, EMGSS_EINVAL, "bp_hi_hz", -1, -1, "not above bp_lo_hz (after the pull to 0.45 fs_hz)");
-    }
+        return bad1(err, EMGSS_EINVAL, "frame_s", "fs_hz frame_s is not an integer >= 2");
+    if (c->n_feat < 1 || c->n_feat > 2) return bad1(err, EMGSS_EINVAL, "n_feat", "not 1 or 2");
+    if (c->bp_order > EMGSS_BUTTER_MAX_ORDER) return bad1(err, EMGSS_EINVAL, "bp_order", "above 8");
+#if EMGSS_FULL_CFG_CHECK
+    if ((st = check_raw_values(c, err, 0)) != EMGSS_OK) return st;
+#endif
     if (c->bp_n_sec && c->bp_n_sec != EMGSS_BUTTER_N_SEC(c->bp_order, EMGSS_BAND_PASS))
-        return bad(err, EMGSS_EINVAL, "bp_n_sec", -1, -1, "not 0 or the sections of bp_order (EMGSS_BUTTER_N_SEC)");
+        return bad1(err, EMGSS_EINVAL, "bp_n_sec", "not 0 or the sections of bp_order (EMGSS_BUTTER_N_SEC)");
     if (c->notch_designed > 1 || (c->notch_designed && !(c->notch_hz > 0.0)))
-        return bad(err, EMGSS_EINVAL, "notch_designed", -1, -1, "not 0 or 1 (1 needs notch_hz > 0)");
+        return bad1(err, EMGSS_EINVAL, "notch_designed", "not 0 or 1 (1 needs notch_hz > 0)");
 #if !EMGSS_FILTER_DESIGN
     if ((c->bp_order && !c->bp_n_sec) || (c->notch_hz > 0.0 && !c->notch_designed))
-        return bad(err, EMGSS_EINVAL, "bp_n_sec", -1, -1,
+        return bad1(err, EMGSS_EINVAL, "bp_n_sec",
                    "filters not designed and this build has no design code (EMGSS_FILTER_DESIGN OFF): "
                    "export the model with emgss export-c");
     if (c->n_feat >= 2 && !c->wc_table_len)
-        return bad(err, EMGSS_EINVAL, "wc_table_len", -1, -1,
+        return bad1(err, EMGSS_EINVAL, "wc_table_len",
                    "no WC matrix and this build has no design code (EMGSS_FILTER_DESIGN OFF): "
                    "export the model with emgss export-c");
 #endif
-    if (c->notch_hz < 0.0 || !isfinite(c->notch_hz)) return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "negative or not finite");
-    if (c->notch_hz > 0.0 && !(c->notch_hz < c->fs_hz / 2))
-        return bad(err, EMGSS_EINVAL, "notch_hz", -1, -1, "not below fs_hz / 2");
-    if (c->notch_hz > 0.0 && !(c->notch_q > 0.0 && isfinite(c->notch_q)))
-        return bad(err, EMGSS_EINVAL, "notch_q", -1, -1, "not a finite value > 0");
-    if (!(c->flat_rms >= 0)) return bad(err, EMGSS_EINVAL, "flat_rms", -1, -1, "negative or NaN");
-    if (!(c->sat_abs >= 0)) return bad(err, EMGSS_EINVAL, "sat_abs", -1, -1, "negative or NaN");
-    if (c->wc_window > 65536u) return bad(err, EMGSS_EINVAL, "wc_window", -1, -1, "above 65536");
-    if (c->fault_hold_frames > 60000u) return bad(err, EMGSS_EINVAL, "fault_hold_frames", -1, -1, "above 60000");
-    return EMGSS_OK;
+#if EMGSS_FULL_CFG_CHECK
+    if ((st = check_raw_values(c, err, 1)) != EMGSS_OK) return st;
+#endif
+    if (c->wc_window > 65536u) return bad1(err, EMGSS_EINVAL, "wc_window", "above 65536");
+    if (c->fault_hold_frames > 60000u) return bad1(err, EMGSS_EINVAL, "fault_hold_frames", "above 60000");
+    return st;
 }
 
 /* A symmetric matrix A (n x n, row-major) of the cfg: finite, exactly symmetric, diagonal
@@ -404,7 +435,7 @@ EMGSS_COLD static emgss_status check_cov(const emgss_real *A, size_t n, int pd, 
         for (size_t j = 0; j <= i; j++)
             L[emgss__row_off(j, n, EMGSS__PACKED) + i] = A[i * n + j] + (i == j ? eps : EMGSS_R(0.0));
     if (emgss__chol(L, n, EMGSS__PACKED, NULL) != EMGSS_OK)
-        return bad(err, EMGSS_ENUMERIC, name, -1, -1, pd ? "not positive definite" : "not positive semi-definite");
+        return bad1(err, EMGSS_ENUMERIC, name, pd ? "not positive definite" : "not positive semi-definite");
     return EMGSS_OK;
 }
 
@@ -423,7 +454,7 @@ EMGSS_COLD static emgss_status check_ukf(const emgss_est_cfg *c, emgss_est_cfg_e
     emgss_ukf_cfg uc;
     ukf_cfg_of(c, NULL, &uc);
     if (emgss_ukf_cfg_check(&uc) != EMGSS_OK)
-        return bad(err, EMGSS_EINVAL, "ukf_alpha", -1, -1,
+        return bad1(err, EMGSS_EINVAL, "ukf_alpha",
                    "ukf_alpha, ukf_beta, ukf_kappa or sigma_mode outside ukf.h's ranges");
     return EMGSS_OK;
 }
@@ -438,7 +469,7 @@ EMGSS_COLD static emgss_status check_var(const emgss_est_cfg *c, emgss_est_cfg_e
             return bad(err, EMGSS_EINVAL, "var_floor_rad2", (int)j, -1, "negative or not finite");
     }
     if (!(c->unsure_sd_rad >= 0) || !emgss_isfinite(c->unsure_sd_rad))
-        return bad(err, EMGSS_EINVAL, "unsure_sd_rad", -1, -1, "negative or not finite");
+        return bad1(err, EMGSS_EINVAL, "unsure_sd_rad", "negative or not finite");
     return EMGSS_OK;
 }
 
@@ -457,8 +488,8 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_model(const emgss_est_cfg *c
             return bad(err, EMGSS_EINVAL, "channels.n_feat", (int)ch, -1, "differs from n_feat");
         if (!(c->act_rest[ch] >= 0 && c->act_rest[ch] <= 1)) return bad(err, EMGSS_EINVAL, "act_rest", (int)ch, -1, "not in [0, 1]");
     }
-    if (c->irl_enabled > 1) return bad(err, EMGSS_EINVAL, "irl_enabled", -1, -1, "not 0 or 1");
-    if (!isfinite(c->load_kg) || c->load_kg < 0.0) return bad(err, EMGSS_EINVAL, "load_kg", -1, -1, "negative or not finite");
+    if (c->irl_enabled > 1) return bad1(err, EMGSS_EINVAL, "irl_enabled", "not 0 or 1");
+    if (!isfinite(c->load_kg) || c->load_kg < 0.0) return bad1(err, EMGSS_EINVAL, "load_kg", "negative or not finite");
     emgss_real inv[EMGSS_EST_MAX_CH][EMGSS_EST_NF], gain[EMGSS_EST_MAX_CH];
     unsigned bc = 0, bf = 0;
     emgss_status st = compute_scales(c, c->load_kg, inv, &bc, &bf);
@@ -473,18 +504,18 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_model(const emgss_est_cfg *c
     }
     emgss_dyn_joint joints[EMGSS_EST_MAX_JOINTS];
     st = load_model(c, c->load_kg, gain, joints);
-    if (st != EMGSS_OK) return bad(err, st, "act_gain_per_kg", -1, -1, "1 + act_gain_per_kg load_kg <= 0, or a load term not finite");
+    if (st != EMGSS_OK) return bad1(err, st, "act_gain_per_kg", "1 + act_gain_per_kg load_kg <= 0, or a load term not finite");
     emgss_dyn_cfg dc;
     emgss_dyn_model dm;
     dyn_cfg_of(c, joints, &dc);
     st = emgss_dyn_init(&dm, &dc);
     if (st != EMGSS_OK)
-        return bad(err, st, "pairs", -1, -1, "the joint model (pairs, joints, channels) is refused by emgss_dyn_init (dynamics.h)");
+        return bad1(err, st, "pairs", "the joint model (pairs, joints, channels) is refused by emgss_dyn_init (dynamics.h)");
     if (c->input != EMGSS_EST_ACTIVATION) {
         emgss_act_cfg ac;
         act_cfg_of(c, &ac);
         if (emgss_act_cfg_check(&ac) != EMGSS_OK)
-            return bad(err, EMGSS_EINVAL, "act_g1", -1, -1, "act_g1, act_g2, act_delay_frames or act_shape outside activation.h's ranges");
+            return bad1(err, EMGSS_EINVAL, "act_g1", "act_g1, act_g2, act_delay_frames or act_shape outside activation.h's ranges");
     }
     return EMGSS_OK;
 }
@@ -493,36 +524,40 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_model(const emgss_est_cfg *c
  * needs only this stage; the ridge weights' finiteness waits for stage 2). */
 EMGSS_COLD EMGSS_NOINLINE static emgss_status check_structure(const emgss_est_cfg *c, emgss_est_cfg_error *err)
 {
-    (void)bad(err, EMGSS_OK, NULL, -1, -1, "ok");
-    if (!c) return bad(err, EMGSS_EINVAL, "cfg", -1, -1, "NULL");
-    if (c->version != EMGSS_EST_CFG_VERSION) return bad(err, EMGSS_EINVAL, "version", -1, -1, "not EMGSS_EST_CFG_VERSION");
+    (void)bad1(err, EMGSS_OK, NULL, "ok");
+    if (!c) return bad1(err, EMGSS_EINVAL, "cfg", "NULL");
+    if (c->version != EMGSS_EST_CFG_VERSION) return bad1(err, EMGSS_EINVAL, "version", "not EMGSS_EST_CFG_VERSION");
     if (c->input != EMGSS_EST_RAW && c->input != EMGSS_EST_ENVELOPE && c->input != EMGSS_EST_ACTIVATION)
-        return bad(err, EMGSS_EINVAL, "input", -1, -1, "not RAW, ENVELOPE or ACTIVATION");
-    if (c->n_ch == 0 || c->n_ch > EMGSS_EST_MAX_CH) return bad(err, EMGSS_EINVAL, "n_ch", -1, -1, "not in 1..EMGSS_EST_MAX_CH");
-    if (!(c->frame_s >= 0.001 && c->frame_s <= 0.1)) return bad(err, EMGSS_EINVAL, "frame_s", -1, -1, "not in 0.001..0.1 s");
+        return bad1(err, EMGSS_EINVAL, "input", "not RAW, ENVELOPE or ACTIVATION");
+    if (c->n_ch == 0 || c->n_ch > EMGSS_EST_MAX_CH) return bad1(err, EMGSS_EINVAL, "n_ch", "not in 1..EMGSS_EST_MAX_CH");
+    if (!(c->frame_s >= 0.001 && c->frame_s <= 0.1)) return bad1(err, EMGSS_EINVAL, "frame_s", "not in 0.001..0.1 s");
     emgss_status st;
     if (c->input == EMGSS_EST_RAW) {
         if ((st = check_raw(c, err)) != EMGSS_OK) return st;
     } else if (c->n_feat != 1) {
-        return bad(err, EMGSS_EINVAL, "n_feat", -1, -1, "not 1 for ENVELOPE or ACTIVATION input");
+        return bad1(err, EMGSS_EINVAL, "n_feat", "not 1 for ENVELOPE or ACTIVATION input");
     }
     if (c->wc_table_len > EMGSS_EST_WC_TABLE_MAX)
-        return bad(err, EMGSS_EINVAL, "wc_table_len", -1, -1, "above EMGSS_EST_WC_TABLE_MAX");
+        return bad1(err, EMGSS_EINVAL, "wc_table_len", "above EMGSS_EST_WC_TABLE_MAX");
     if (c->n_joints == 0 || c->n_joints > EMGSS_EST_MAX_JOINTS)
-        return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "not in 1..EMGSS_EST_MAX_JOINTS");
+        return bad1(err, EMGSS_EINVAL, "n_joints", "not in 1..EMGSS_EST_MAX_JOINTS");
     if (emgss_est_state_len(c) > EMGSS_UKF_MAX_N)
-        return bad(err, EMGSS_EINVAL, "n_joints", -1, -1, "3 n_joints exceeds EMGSS_UKF_MAX_N");
+        return bad1(err, EMGSS_EINVAL, "n_joints", "3 n_joints exceeds EMGSS_UKF_MAX_N");
     if (c->n_pairs > EMGSS_EST_MAX_PAIRS)   /* the cfg holds no more (0: emgss_dyn_init, "pairs") */
-        return bad(err, EMGSS_EINVAL, "n_pairs", -1, -1, "more than EMGSS_EST_MAX_PAIRS");
+        return bad1(err, EMGSS_EINVAL, "n_pairs", "more than EMGSS_EST_MAX_PAIRS");
     emgss_ridge_error re;
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) == EMGSS_EINVAL)
         return bad(err, st, re.field, re.index, re.entry, "outside ridge.h's ranges");
+#if EST_KREAD
     emgss_kread_error ke;
     if ((st = emgss_kread_check(&c->kread, c->n_joints, (size_t)c->n_ch * c->n_feat, &ke)) == EMGSS_EINVAL)
         return bad(err, st, ke.field, ke.index, ke.entry, "outside kread.h's ranges");
-    if (c->kread.n_k && !c->ridge.n_lags) return bad(err, EMGSS_EINVAL, "kread.n_k", -1, -1, "needs the ridge sensor");
+#else
+    if (c->kread.n_k) return bad1(err, EMGSS_EINVAL, "kread.n_k", "outside kread.h's ranges");
+#endif
+    if (c->kread.n_k && !c->ridge.n_lags) return bad1(err, EMGSS_EINVAL, "kread.n_k", "needs the ridge sensor");
     if (emgss_est_meas_len(c) > EMGSS_UKF_MAX_M)
-        return bad(err, EMGSS_EINVAL, "n_ch", -1, -1, "the measurement length n_ch n_feat (+ read-outs) exceeds EMGSS_UKF_MAX_M");
+        return bad1(err, EMGSS_EINVAL, "n_ch", "the measurement length n_ch n_feat (+ read-outs) exceeds EMGSS_UKF_MAX_M");
     return EMGSS_OK;
 }
 
@@ -532,10 +567,10 @@ EMGSS_COLD static emgss_status check_seal(const emgss_est_cfg *c, emgss_est_cfg_
 {
     if (!c->seal && !required) return EMGSS_OK;
     if (!c->seal)
-        return bad(err, EMGSS_EINVAL, "seal", -1, -1,
+        return bad1(err, EMGSS_EINVAL, "seal",
                    "0: this build (EMGSS_FULL_CFG_CHECK OFF) needs a cfg sealed by emgss export-c");
     if (c->seal != emgss_est_cfg_fingerprint(c, EMGSS_REAL_IS_FLOAT))
-        return bad(err, EMGSS_EINVAL, "seal", -1, -1,
+        return bad1(err, EMGSS_EINVAL, "seal",
                    "not the fingerprint of the values: changed after emgss export-c checked and sealed them");
     return EMGSS_OK;
 }
@@ -546,13 +581,20 @@ EMGSS_COLD EMGSS_NOINLINE static emgss_status check_all(const emgss_est_cfg *c, 
 {
     emgss_status st = check_structure(c, err);
     if (st != EMGSS_OK) return st;
+#if !EMGSS_FULL_CFG_CHECK   /* the values check_structure leaves out at this level */
+    if (c->input == EMGSS_EST_RAW &&
+        ((st = check_raw_values(c, err, 0)) != EMGSS_OK || (st = check_raw_values(c, err, 1)) != EMGSS_OK))
+        return st;
+#endif
     if ((st = check_seal(c, err, 0)) != EMGSS_OK) return st;
     emgss_ridge_error re;
     if ((st = emgss_ridge_check(&c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat, &re)) != EMGSS_OK)
         return bad(err, st, re.field, re.index, re.entry, "not finite");
+#if EST_KREAD
     emgss_kread_error ke;
     if ((st = emgss_kread_check(&c->kread, c->n_joints, (size_t)c->n_ch * c->n_feat, &ke)) != EMGSS_OK)
         return bad(err, st, ke.field, ke.index, ke.entry, "not finite, or a negative weight");
+#endif
     if ((st = check_model(c, err)) != EMGSS_OK) return st;
     return check_ukf(c, err, scratch);
 }
@@ -768,9 +810,11 @@ EMGSS_COLD emgss_status emgss_est_init(emgss_est *est, const emgss_est_cfg *c, e
     st = emgss_ridge_init(&est->ridge, &c->ridge, c->n_joints, (size_t)c->n_ch * c->n_feat,
                           c->ridge.n_lags ? buf + L.ridge : NULL, c->ridge.n_lags ? L.kread - L.ridge : 0u);
     if (st != EMGSS_OK) return st;
+#if EST_KREAD
     st = emgss_kread_init(&est->kread, &c->kread, c->n_joints, (size_t)c->n_ch * c->n_feat, c->ridge.pad,
                           L.total > L.kread ? buf + L.kread : NULL, L.total - L.kread);
     if (st != EMGSS_OK) return st;
+#endif
     if ((st = init_ukf(est, c)) != EMGSS_OK) return st;
     emgss_est_reset(est);
     return EMGSS_OK;
@@ -797,7 +841,7 @@ EMGSS_COLD void emgss_est_reset(emgss_est *est)
     if (c->input != EMGSS_EST_ACTIVATION) emgss_act_reset(&est->act);
     emgss_ukf_reset(&est->ukf);
     emgss_ridge_reset(&est->ridge);
-    emgss_kread_reset(&est->kread);
+    if (EST_KREAD) emgss_kread_reset(&est->kread);
     for (unsigned ch = 0; ch < EMGSS_EST_MAX_CH; ch++) {
         est->mav_acc[ch] = 0;
         est->sat_count[ch] = 0;
@@ -949,7 +993,7 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         const uint32_t all = (n_ch >= 32u) ? 0xFFFFFFFFu : ((1u << n_ch) - 1u);
         emgss_ridge_push(&est->ridge, z, in_use == all);
         unsigned rb = emgss_ridge_read(&est->ridge, th, vel);
-        if (c->kread.n_k) rb = kread_angle(est, z, in_use == all, rb, th);
+        if (EST_KREAD && c->kread.n_k) rb = kread_angle(est, z, in_use == all, rb, th);
         const int ok = (rb & EMGSS_RIDGE_FUSE) != 0;
         if (rb & EMGSS_RIDGE_VALID) {
             flags |= EMGSS_EST_FLAG_RIDGE_VALID;

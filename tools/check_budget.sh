@@ -24,6 +24,11 @@
 # overridden (a regression guard while a target is not met: see .ci/run):
 # EMGSS_BUDGET_{FLASH,RAM,INSTR}_MAX_{8CH,4CH}, EMGSS_BUDGET_FLASH_MAX_{8CH,4CH}_{OS,O2},
 # EMGSS_BUDGET_STACK_MAX.
+# EMGSS_BUDGET_TRIAL=FILE (optional): also measure the model `emgss calibrate FILE
+# $EMGSS_BUDGET_TRIAL_OPTS` writes (default options --fs 1000), e.g. a UCI walking trial whose
+# calibration picks the kernel read-out (/work/shared/data/uci-lower-limb/3Nmar.txt); its
+# instructions per frame run on a simulated trial of EMGSS_BUDGET_TRIAL_SIM (default "knee 1000":
+# 4 channels, 1 joint, 1 kHz). Reported against the 4-channel limits, not counted in the status.
 # Exit status 1 if a limit is exceeded.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,13 +53,22 @@ cc -std=c11 -O2 -Wall -Wextra -Werror "$Q/csv2c.c" -o "$PFX-tools/csv2c"
 
 # model name, simulate options, limits (flash, RAM, instructions per frame)
 for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_RAM_MAX_8CH:-8192} ${EMGSS_BUDGET_INSTR_MAX_8CH:-60000}" \
-            "4ch knee 1000 ${EMGSS_BUDGET_FLASH_MAX_4CH:-24576} ${EMGSS_BUDGET_RAM_MAX_4CH:-4096} ${EMGSS_BUDGET_INSTR_MAX_4CH:-20000}"; do
+            "4ch knee 1000 ${EMGSS_BUDGET_FLASH_MAX_4CH:-24576} ${EMGSS_BUDGET_RAM_MAX_4CH:-4096} ${EMGSS_BUDGET_INSTR_MAX_4CH:-20000}" \
+            ${EMGSS_BUDGET_TRIAL:+"trial ${EMGSS_BUDGET_TRIAL_SIM:-knee 1000} 24576 4096 20000"}; do
   read -r NAME JOINT FS FLASH_MAX RAM_MAX INSTR_MAX <<<"$spec"
   md=$PFX-$NAME
   mkdir -p "$md"
-  echo "== model $NAME: emgss simulate --joint $JOINT --fs $FS --duration 20 --seed 3; calibrate (defaults); export-c --real float =="
-  "$host/emgss" simulate --joint "$JOINT" --fs "$FS" --duration 20 --seed 3 -o "$md/cal.csv"
-  "$host/emgss" calibrate "$md/cal.csv" -o "$md/fw.model" 2>"$md/calibrate.log"
+  if [ "$NAME" = trial ]; then
+    # shellcheck disable=SC2086
+    echo "== model trial: emgss calibrate $EMGSS_BUDGET_TRIAL ${EMGSS_BUDGET_TRIAL_OPTS:---fs 1000}; export-c --real float (informative) =="
+    # shellcheck disable=SC2086
+    "$host/emgss" calibrate "$EMGSS_BUDGET_TRIAL" ${EMGSS_BUDGET_TRIAL_OPTS:---fs 1000} -o "$md/fw.model" 2>"$md/calibrate.log"
+    sed -n 's/^\(kread_n_k\|kread_n_lags\|ridge_n_lags\) *= *\([0-9]*\).*/  model: \1 = \2/p' "$md/fw.model"
+  else
+    echo "== model $NAME: emgss simulate --joint $JOINT --fs $FS --duration 20 --seed 3; calibrate (defaults); export-c --real float =="
+    "$host/emgss" simulate --joint "$JOINT" --fs "$FS" --duration 20 --seed 3 -o "$md/cal.csv"
+    "$host/emgss" calibrate "$md/cal.csv" -o "$md/fw.model" 2>"$md/calibrate.log"
+  fi
   "$host/emgss" export-c "$md/fw.model" --real float --name fw_model -o "$md/fw_model.h"
   hv() { sed -n "s/^#define FW_MODEL_$1 \([0-9]*\)u\$/\1/p" "$md/fw_model.h"; }
   # BUF_LEN: the second definition, a library without the design code (the WC matrix from the constant)
@@ -70,7 +84,7 @@ for spec in "8ch both 2000 ${EMGSS_BUDGET_FLASH_MAX_8CH:-32768} ${EMGSS_BUDGET_R
   frames=$(grep -c '^F ' "$md/host.out")
   ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$md/callgrind.out")
   ipf=$(( ir / frames ))
-  st=OK; [ "$ipf" -le "$INSTR_MAX" ] || { st=FAIL; fail=1; }
+  st=OK; [ "$ipf" -le "$INSTR_MAX" ] || { st=FAIL; [ "$NAME" = trial ] || fail=1; }
   printf '  %-40s %8d    (limit %d)  %s\n' "host instructions per frame (callgrind)" "$ipf" "$INSTR_MAX" "$st"
   summary+="$NAME: host instructions per frame $ipf (limit $INSTR_MAX) $st"$'\n'
   # the capacities the header asks for (UKF n, m; channels, joints, ridge weights): no padding
@@ -276,7 +290,7 @@ else:
 sys.exit(bad)
 PY
 ) || rc=1
-  [ $rc = 0 ] || fail=1
+  [ $rc = 0 ] || [ "$NAME" = trial ] || fail=1
   echo "$out"
   summary+=$(printf '%s\n' "$out" | grep -E '^  (flash: emgss_core|RAM: sizeof|stack: worst|double: __aeabi)' |
     awk -v p="$NAME -$OPT:" '{ sub(/^ +/, ""); print p, $0 }')$'\n'

@@ -81,9 +81,10 @@ extern "C" {
 /** Muscle-joint pairs of the joint model: the build's capacity (emgss_config.h; host default
  *  32 = EMGSS_DYN_MAX_PAIRS, at most that). */
 #define EMGSS_EST_MAX_PAIRS EMGSS_MAX_PAIRS
-/** Values of the WC matrix a cfg can carry (wc_table): db3, 4 levels and a window of up to
- *  20 samples (the 10 ms frame at 2 kHz: 110 values). */
-#define EMGSS_EST_WC_TABLE_MAX 128u
+/** Values of the WC matrix a cfg can carry (wc_table): the build's capacity (emgss_config.h;
+ *  host default 128: db3, 4 levels and a window of up to 20 samples, the 10 ms frame at 2 kHz
+ *  needs 110, at 1 kHz 60). */
+#define EMGSS_EST_WC_TABLE_MAX EMGSS_WC_TABLE_MAX
 
 typedef enum emgss_est_input {
     EMGSS_EST_RAW = 0,        /**< raw sEMG samples at fs_hz */

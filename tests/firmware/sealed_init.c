@@ -87,6 +87,24 @@ int main(void)
         *c = keep;
         XT_EQ_INT(init(c), EMGSS_OK);
     }
+    /* values init takes from the seal (not sizes: no structure check at this level) are still
+     * refused by emgss_est_cfg_check, the full check a firmware runs on a cfg it changed */
+    {
+        const emgss_est_cfg keep = *c;
+        c->flat_rms = EMGSS_R(-1.0);
+        XT_EQ_INT(emgss_est_cfg_check(c, &e), EMGSS_EINVAL);
+        XT_CHECK(e.field && strcmp(e.field, "flat_rms") == 0);
+        *c = keep;
+        c->bp_lo_hz = -20.0;
+        XT_EQ_INT(emgss_est_cfg_check(c, &e), EMGSS_EINVAL);
+        XT_CHECK(e.field && strcmp(e.field, "bp_lo_hz") == 0);
+        *c = keep;
+        c->notch_hz = 50.0;
+        c->notch_q = -1.0;
+        XT_EQ_INT(emgss_est_cfg_check(c, &e), EMGSS_EINVAL);
+        XT_CHECK(e.field && strcmp(e.field, "notch_q") == 0);
+        *c = keep;
+    }
     /* the refusal names the field; the message is empty at this level */
     c->seal ^= 1u;
     XT_EQ_INT(emgss_est_cfg_check(c, &e), EMGSS_EINVAL);

@@ -861,9 +861,10 @@ static int test_export_c(void)
         XT_CHECK(strstr(h, "emgss " EMGSS_VERSION));
         XT_CHECK(strstr(h, "#define KNEE_MODEL_N_CH 2u\n"));
         /* the pairs capacity: in the capacities macro and checked (cfg_default: one per channel) */
-        XT_CHECK(strstr(h, " -DEMGSS_MAX_PAIRS=2 -DEMGSS_KREAD_MAX_K=0 -DEMGSS_KREAD_MAX_DIM=0\"\n"));
+        XT_CHECK(strstr(h, " -DEMGSS_MAX_PAIRS=2 -DEMGSS_KREAD_MAX_K=0 -DEMGSS_KREAD_MAX_DIM=0 -DEMGSS_WC_TABLE_MAX=60\"\n"));
         XT_CHECK(!strstr(h, "EMGSS_KREAD_MAX_K <"));   /* no kernel read-out: no check */
-        XT_CHECK(strstr(h, "|| EMGSS_EST_MAX_PAIRS < 2\n#error"));
+        /* the WC matrix's capacity: the 10 ms frame at 1 kHz has 60 values */
+        XT_CHECK(strstr(h, "|| EMGSS_EST_MAX_PAIRS < 2 || EMGSS_EST_WC_TABLE_MAX < 60\n#error"));
         {
             char want[64];
             snprintf(want, sizeof want, "#define KNEE_MODEL_BUF_LEN %zuu\n", emgss_est_buf_len(a));
