@@ -28,6 +28,7 @@
 #define VAR_LNA_HI 12.0
 #define VAR_COVER2 0.9545 /* the Gaussian share inside +-2 sd */
 #define VAR_BLK_MIN 10u    /* fewer scored frames in a CV block: its level is not counted */
+#define VAR_LVL_MIN_K 3u   /* fewer counted blocks: no level spread (level_sd) */
 
 /* Mean of ln v + e^2 / v over the n (e^2, P) pairs rec[2 i], rec[2 i + 1] (stride 2 nj). */
 static double mean_nll(const double *rec, size_t n, size_t stride, double a, double b)
@@ -100,7 +101,11 @@ static int cmp_pair(const void *a, const void *b)
  * of z = e^2 / v over each run of frames of one block with at least VAR_BLK_MIN) vary with
  * variance tau^2 (unbiased over the K blocks); a new block's u - mean(u) has variance
  * tau^2 (1 + 1/K), the pooled frames' blocks (K - 1)/K tau^2 about their mean: 2 tau^2 / K is
- * missing. 0 with fewer than 2 blocks. z in tmp[0..n). */
+ * missing. 0 with fewer than VAR_LVL_MIN_K blocks: from 2 levels tau^2 is one squared
+ * difference (1 degree of freedom; a new level's predictive is then a Cauchy, with no 2-sd
+ * quantile), and exp() of that noise is no spread: two CV blocks of a short walking trial at
+ * 31 and 1.4 deg RMS gave c^2 = 285, an sd of 410 deg; the pooled quantile is used instead.
+ * z in tmp[0..n). */
 static double level_sd(const double *z, size_t n, const unsigned *blk)
 {
     double su = 0, su2 = 0;
@@ -115,7 +120,7 @@ static double level_sd(const double *z, size_t n, const unsigned *blk)
         }
         i = e;
     }
-    if (k < 2) return 0.0;
+    if (k < VAR_LVL_MIN_K) return 0.0;
     const double tau2 = fmax(0.0, (su2 - su * su / k) / (k - 1));
     return sqrt(2.0 * tau2 / k);
 }

@@ -380,8 +380,39 @@ static void test_var_cover_blocks(void)
     free(tmp);
 }
 
+/* Two CV blocks (a short trial's inner CV) at levels far apart, 31 and 1.4 deg RMS as in a
+ * 1Nmar fold: the level spread from two levels (one degree of freedom) is not used, the c^2 is
+ * the pooled frames' quantile (blk NULL), and the 2-sd band no wider than the larger block's
+ * errors need. Before, the spread from the two levels gave c^2 285 there: a band of 410 deg. With
+ * three blocks the spread is used (c^2 above the pooled one). */
+static void test_var_cover_two_blocks(void)
+{
+    enum { NB = 60, K3 = 3 };
+    double rec[K3 * NB * 2], tmp[K3 * NB * 2 * EMGSS__CALIB_VAR_NODES];
+    unsigned blk[K3 * NB];
+    const double sd[K3] = {0.54, 0.024, 0.2}; /* rad: 31, 1.4 and 11 deg */
+    xt_rng r = {99};
+    for (unsigned i = 0; i < K3 * NB; i++) {
+        blk[i] = i / NB;
+        const double e = sd[i / NB] * xt_rng_normal(&r);
+        rec[2 * i] = e * e;
+        rec[2 * i + 1] = 1.0;
+    }
+    const double v = 0.5 * (sd[0] * sd[0] + sd[1] * sd[1]); /* b: the two blocks' mean square */
+    const double c2 = emgss__calib_var_cover(rec, 2 * NB, 2, blk, 0.0, v, tmp);
+    const double pooled = emgss__calib_var_cover(rec, 2 * NB, 2, NULL, 0.0, v, tmp);
+    printf("two blocks: c^2 %.4g (pooled %.4g), 2-sd band %.1f deg\n", c2, pooled, 2.0 * sqrt(c2 * v) * 57.29578);
+    XT_CHECK_MSG(c2 == pooled, "two blocks: c^2 %g, the pooled quantile %g", c2, pooled);
+    XT_CHECK_MSG(sqrt(c2 * v) < 3.0 * sd[0], "two blocks: sd %.1f deg, the larger block's errors %.1f deg RMS",
+                 sqrt(c2 * v) * 57.29578, sd[0] * 57.29578);
+    const double c3 = emgss__calib_var_cover(rec, K3 * NB, 2, blk, 0.0, v, tmp);
+    const double p3 = emgss__calib_var_cover(rec, K3 * NB, 2, NULL, 0.0, v, tmp);
+    XT_CHECK_MSG(c3 > p3, "three blocks: c^2 %g not above the pooled %g", c3, p3);
+}
+
 int main(void)
 {
+    test_var_cover_two_blocks();
     test_var_cover_blocks();
     test_var_model();
     test_normalise_many_trials();
