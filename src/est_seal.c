@@ -175,6 +175,7 @@ EMGSS_COLD uint32_t emgss_est_cfg_fingerprint(const emgss_est_cfg *c, int as_flo
     put_reals(&a, &c->sat_abs, 1);
     put_reals(&a, c->var_scale, c->n_joints);
     put_reals(&a, c->var_floor_rad2, c->n_joints);
+    put_reals(&a, c->var_cap_rad2, c->n_joints);
     put_reals(&a, &c->unsure_sd_rad, 1);
     const uint32_t h = ~a.h;
     return h ? h : 1u;   /* 0 means "not sealed" */

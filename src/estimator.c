@@ -436,6 +436,8 @@ EMGSS_COLD static emgss_status check_var(const emgss_est_cfg *c, emgss_est_cfg_e
             return bad(err, EMGSS_EINVAL, "var_scale", (int)j, -1, "negative or not finite");
         if (!(c->var_floor_rad2[j] >= 0) || !emgss_isfinite(c->var_floor_rad2[j]))
             return bad(err, EMGSS_EINVAL, "var_floor_rad2", (int)j, -1, "negative or not finite");
+        if (!(c->var_cap_rad2[j] >= 0) || !emgss_isfinite(c->var_cap_rad2[j]))
+            return bad(err, EMGSS_EINVAL, "var_cap_rad2", (int)j, -1, "negative or not finite");
     }
     if (!(c->unsure_sd_rad >= 0) || !emgss_isfinite(c->unsure_sd_rad))
         return bad(err, EMGSS_EINVAL, "unsure_sd_rad", -1, -1, "negative or not finite");
@@ -997,9 +999,10 @@ static void end_of_frame(emgss_est *est, const emgss_real *rms, const emgss_real
         o->angle_rad[j] = est->ukf.x[3 * j + 2];
         o->acc_var[j] = est->ukf.P[(3 * j) * n + 3 * j];
         o->vel_var[j] = est->ukf.P[(3 * j + 1) * n + 3 * j + 1];
-        /* the calibrated variance (cfg var_scale, var_floor_rad2): reported, never fed back */
+        /* the calibrated variance (cfg var_scale, var_floor_rad2, var_cap_rad2): reported, never fed back */
         const emgss_real p = est->ukf.P[(3 * j + 2) * n + 3 * j + 2];
-        const emgss_real v = (c->var_scale[j] > 0 ? c->var_scale[j] : EMGSS_R(1.0)) * p + c->var_floor_rad2[j];
+        emgss_real v = (c->var_scale[j] > 0 ? c->var_scale[j] : EMGSS_R(1.0)) * p + c->var_floor_rad2[j];
+        if (c->var_cap_rad2[j] > 0 && v > c->var_cap_rad2[j]) v = c->var_cap_rad2[j];
         o->angle_var[j] = v;
         if (c->unsure_sd_rad > 0 && v > c->unsure_sd_rad * c->unsure_sd_rad) flags |= EMGSS_EST_FLAG_UNSURE;
     }

@@ -176,12 +176,15 @@ typedef struct emgss_est_cfg {
                                     baseline, "HMM" in the paper's Fig. 6) */
     /* the calibrated angle variance (docs/estimator.md "The angle sd"; calibration's EMGSS model
      * fits it by its blocked inner CV, calib_var.c): emgss_est_out.angle_var of joint j is
-     *     var_scale[j] P_jj + var_floor_rad2[j]
-     * with P_jj the UKF's own posterior angle variance; var_scale 0 is read as 1, so a cfg with
-     * all three 0 (the paper, files before model-file version 6) reports the UKF's own. The
-     * state and the estimate do not depend on these. */
+     *     min(var_scale[j] P_jj + var_floor_rad2[j], var_cap_rad2[j])
+     * with P_jj the UKF's own posterior angle variance; var_scale 0 is read as 1 and
+     * var_cap_rad2 0 as no cap, so a cfg with all four 0 (the paper, files before model-file
+     * version 6) reports the UKF's own. The state and the estimate do not depend on these. */
     emgss_real var_scale[EMGSS_EST_MAX_JOINTS];      /**< >= 0, dimensionless (0: 1) */
     emgss_real var_floor_rad2[EMGSS_EST_MAX_JOINTS]; /**< >= 0, rad^2 */
+    emgss_real var_cap_rad2[EMGSS_EST_MAX_JOINTS];   /**< >= 0, rad^2: the largest angle_var
+                                                          reported (0: no cap); calibration
+                                                          sets the training angles' variance */
     emgss_real unsure_sd_rad;  /**< >= 0: EMGSS_EST_FLAG_UNSURE when some joint's reported sd
                                     (sqrt angle_var) exceeds it; 0 = off */
     /* the kernel angle read-out (kread.h; needs the ridge sensor, ridge.n_lags > 0): its
@@ -235,7 +238,8 @@ typedef struct emgss_est_out {
     emgss_real vel_rad_s[EMGSS_EST_MAX_JOINTS];
     emgss_real acc_rad_s2[EMGSS_EST_MAX_JOINTS];
     emgss_real angle_var[EMGSS_EST_MAX_JOINTS];  /**< rad^2: the calibrated variance of the
-                                                   angle (cfg var_scale, var_floor_rad2) */
+                                                   angle (cfg var_scale, var_floor_rad2,
+                                                   var_cap_rad2) */
     emgss_real vel_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s)^2 */
     emgss_real acc_var[EMGSS_EST_MAX_JOINTS];    /**< (rad/s^2)^2 */
     emgss_real ridge_angle_rad[EMGSS_EST_MAX_JOINTS]; /**< the ridge sensor's own read-out

@@ -52,12 +52,13 @@ extern "C" {
 #endif
 
 /** The model-file format version this emgss writes (and the newest it reads). */
-#define EMGSS_MODEL_FILE_VERSION 8u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
+#define EMGSS_MODEL_FILE_VERSION 9u /* 2: ridge_vel, ridge_vel_var, ridge_wv; 3: ridge_n_quad, ridge_wq;
                                        4: act_gain_per_kg, s5_per_kg, damping_per_kg; 5: ridge_pad;
                                        6: var_scale, var_floor_rad2, unsure_sd_rad;
                                        7: channel_names, joint_names (optional);
                                        8: kread_n_k, kread_n_lags, kread_lag_step, kread_wt,
-                                          kread_b, kread_c, kread_y (the kernel read-out) */
+                                          kread_b, kread_c, kread_y (the kernel read-out);
+                                       9: var_cap_rad2 */
 
 /** Longest channel or joint name a model file stores, in bytes, the NUL included. */
 #define EMGSS_MODEL_NAME_MAX 64u

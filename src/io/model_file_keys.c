@@ -234,6 +234,10 @@ const emgss__mf_key emgss__mf_keys[] = {
     {"var_floor_rad2", "var_floor_rad2", NOIDX, OFF(var_floor_rad2), {0, 0}, NULL, 0,
      {"var_floor_rad2", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(JOINT), 2, 6, NULL,
      "rad^2, n_joints values >= 0: the floor of the reported angle variance (files before version 6: 0)"},
+    {"var_cap_rad2", "var_cap_rad2", NOIDX, OFF(var_cap_rad2), {0, 0}, NULL, 0,
+     {"var_cap_rad2", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(JOINT), 2, 9, NULL,
+     "rad^2, n_joints values >= 0: the largest reported angle variance, 0 = no cap (calibration: the "
+     "training angles' variance about their mean; files before version 9: 0)"},
     {"unsure_sd_rad", "unsure_sd_rad", NOIDX, OFF(unsure_sd_rad), {0, 0}, NULL, 0,
      {"unsure_sd_rad", "", T(REAL), 0, 0, BIG, 0u, NULL}, D(NONE), 2, 6, NULL,
      "rad, >= 0: the flag EMGSS_EST_FLAG_UNSURE is set in a frame whose sd sqrt(angle_var) of some joint "

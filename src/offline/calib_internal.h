@@ -268,7 +268,7 @@ void emgss__calib_var_model(const double *rec, size_t n, size_t stride, double *
 double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, const unsigned *blk, double a, double b,
                               double *tmp);
 /* Step 9: out's var_scale and var_floor_rad2 from one more blocked-CV run of out, joint j with
- * the fold read-outs of column jcol[j]. @return EMGSS_OK, EMGSS_ENOMEM or emgss_est_init's. */
+ * the fold read-outs of column jcol[j]; var_cap_rad2 the training angles' variance. @return EMGSS_OK, EMGSS_ENOMEM or emgss_est_init's. */
 emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
                                   const unsigned *jcol, emgss__calib_ctx *c);
 

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-/* calib_var.c: calibration step 9: the angle sd (cfg var_scale, var_floor_rad2) fitted to the errors of the blocked inner CV (calib_internal.h). */
+/* calib_var.c: calibration step 9: the angle sd (cfg var_scale, var_floor_rad2, var_cap_rad2) fitted to the errors of the blocked inner CV (calib_internal.h). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -157,6 +157,25 @@ double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, const 
     return c2 > 0 && isfinite(c2) ? c2 : 1.0;
 }
 
+/* The cap of joint j's reported variance: the variance of the training angles (the usable
+ * frames of every trial) about their mean, the mean squared error of the training mean as a
+ * predictor; 0 (no cap) with fewer than 2 usable frames. */
+static double angle_var_cap(const emgss__calib_cv *x, unsigned j, unsigned nj)
+{
+    double s = 0, s2 = 0, n = 0;
+    for (size_t t = 0; t < x->n_trials; t++) {
+        const emgss__calib_td *d = &x->td[t];
+        for (size_t k = 0; k < d->nf; k++) {
+            if (!d->use[k]) continue;
+            const double th = d->th[k * nj + j];
+            s += th; s2 += th * th; n += 1;
+        }
+    }
+    if (n < 2) return 0.0;
+    const double v = (s2 - s * s / n) / n;
+    return v > 0 && isfinite(v) ? v : 0.0;
+}
+
 emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
                                   const unsigned *jcol, emgss__calib_ctx *c)
 {
@@ -169,7 +188,7 @@ emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss_
     if (!rec || !tmp || !blk) { free(rec); free(tmp); free(blk); return EMGSS_ENOMEM; }
     double err[EMGSS__CALIB_NJ] = {0};
     *x->c = *out;
-    for (unsigned j = 0; j < nj; j++) { x->c->var_scale[j] = 0; x->c->var_floor_rad2[j] = 0; }
+    for (unsigned j = 0; j < nj; j++) x->c->var_scale[j] = x->c->var_floor_rad2[j] = x->c->var_cap_rad2[j] = 0;
     x->c->unsure_sd_rad = 0;
     x->rec = rec;
     x->rec_blk = blk;
@@ -191,6 +210,7 @@ emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss_
             const double c2 = emgss__calib_var_cover(rec + 2 * j, x->rec_n, 2u * nj, blk, a, b, tmp);
             out->var_scale[j] = (emgss_real)(c2 * a);
             out->var_floor_rad2[j] = (emgss_real)(c2 * b);
+            out->var_cap_rad2[j] = (emgss_real)angle_var_cap(x, j, nj);
         }
     }
     free(rec);

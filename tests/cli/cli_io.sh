@@ -152,11 +152,11 @@ expect 1 "an.csv: joint 'ankle' \(angle column 'ankle_angle_deg'\) is not a join
 [ -e je_an.csv ] && fail "estimate of an ankle trial with a knee model wrote its output"
 
 # a model without the key (an older file) still reads, and runs the trial's order
-sed -e '1s/emgss-model 8/emgss-model 6/' -e '/^channel_names/d' -e '/^joint_names/d' k.model > old.model
+sed -e '1s/emgss-model 9/emgss-model 6/' -e '/^channel_names/d' -e '/^joint_names/d' k.model > old.model
 "$emgss" estimate --model old.model "$sess" -o e_old.csv 2> err.txt || fail "an old model file: $(head -2 err.txt)"
 cmp -s e_k.csv e_old.csv || fail "an old model file gives another result"
 expect 1 "old6.model:[0-9]+:1: 'channel_names' needs model-file version 7" sh -c \
-  "sed '1s/emgss-model 8/emgss-model 6/' k.model > old6.model && '$emgss' estimate --model old6.model '$sess' -o x.csv"
+  "sed '1s/emgss-model 9/emgss-model 6/' k.model > old6.model && '$emgss' estimate --model old6.model '$sess' -o x.csv"
 # export-c: the names in the header; --channels checks the firmware's order
 "$emgss" export-c k.model -o k.h 2> err.txt || fail "export-c"
 grep -q '^#define EMGSS_MODEL_CHANNEL_NAMES "RF_mV", "VM_mV", "BF_mV", "ST_mV"$' k.h || fail "export-c: no channel names"

@@ -25,7 +25,7 @@ rows=$(grep -vc '^#' a.csv)
 [ "$rows" -eq 20001 ] || fail "simulate rows $rows"
 
 "$emgss" calibrate a.csv -o m.model 2> calib.log
-head -1 m.model | grep -q '^emgss-model 8' || fail "model magic"
+head -1 m.model | grep -q '^emgss-model 9' || fail "model magic"
 "$emgss" estimate --model m.model b.csv -o est.csv --plot est.svg
 head -1 est.csv | grep -q '^time_s,knee_angle_deg,knee_vel_deg_s,knee_angle_sd_deg,knee_vel_sd_deg_s,ch_in_use,flags,knee_measured_deg$' || fail "estimate header"
 [ "$(wc -l < est.csv)" -eq 1001 ] || fail "estimate rows"

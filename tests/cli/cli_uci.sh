@@ -33,6 +33,11 @@ if [ -f "$data/1Nmar.txt" ]; then
   grep -q 'calibration fallback' "$work/m.err" || { echo "FAIL: 1Nmar: no fallback note on stderr"; exit 1; }
   grep -q '"fold_notes":\[{"fold":' "$work/m.json" || { echo "FAIL: 1Nmar: no fold_notes in the JSON"; exit 1; }
   grep -q '"emgss":{"rmse_deg":{"mean":[0-9]' "$work/m.json" || { echo "FAIL: 1Nmar: emgss not scored"; exit 1; }
+  # issue 16 point 3: the walking band's width: 1Nmar's RMS sd was 208 deg against an RMSE of 19.6
+  # (a level spread from two CV blocks, no cap); now at most the training angles' spread
+  grep -o '"emgss":{"rmse_deg":[0-9.e+-]*,"cc":[^,]*,"coverage_1sd":[^,]*,"coverage_2sd":[^,]*,"rms_sd_deg":[^,]*' \
+    "$work/m.json" | head -1 | tr ':,' '  ' | awk '{ printf "1Nmar: RMS sd %.1f deg, RMSE %.1f deg\n", $11, $3; exit !($11 > 0 && $11 < 1.5 * $3) }' ||
+    { echo "FAIL: 1Nmar: the angle sd is far wider than the error"; exit 1; }
 fi
 # issue 16 point 3: the calibrated angle sd holds out of sample on the standing trials (pie 1,
 # 3-10, docs/estimator.md 5.1): mean share inside +-2 sd 90-98 %, inside +-1 sd 60-76 %, RMS sd

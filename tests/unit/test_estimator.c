@@ -674,6 +674,35 @@ static int refused_as(const emgss_est_cfg *c, emgss_status st, const char *field
     return ok;
 }
 
+/* The cap on the reported variance (var_cap_rad2): the EMGSS calibration sets it to the
+ * training angles' variance; with the cap at the median of the uncapped angle_var, the frames
+ * above it report the cap exactly, the others the uncapped value bit for bit, the estimate and
+ * every other output unchanged; 0 is no cap. a: the uncapped run of ours over s (ga frames). */
+static void test_angle_cap(const emgss_est_cfg *ours, const xt_session *s, const emgss_est_out *a, emgss_est_out *b,
+                           size_t ga)
+{
+    static emgss_est_cfg capped;
+    double m = 0, s2 = 0, n = 0;
+    for (size_t k = 0; k < s->lay.n_frames; k++) { m += s->frame_angle[k]; s2 += s->frame_angle[k] * s->frame_angle[k]; n++; }
+    const double av = (s2 - m * m / n) / n; /* this unseen session's angle variance: near the training one */
+    XT_CHECK_MSG((double)ours->var_cap_rad2[0] > 0.3 * av && (double)ours->var_cap_rad2[0] < 3.0 * av, "cap %g rad^2, angle variance %g",
+                 (double)ours->var_cap_rad2[0], av);
+    capped = *ours;
+    capped.var_cap_rad2[0] = a[ga / 2].angle_var[0];
+    XT_EQ_INT(run(&capped, s, b, 0), ga);
+    size_t n_cap = 0;
+    int ok = 1;
+    for (size_t k = 0; k < ga; k++) {
+        const int over = a[k].angle_var[0] > capped.var_cap_rad2[0];
+        n_cap += (size_t)over;
+        ok &= b[k].angle_var[0] == (over ? capped.var_cap_rad2[0] : a[k].angle_var[0]);
+        ok &= memcmp(b[k].angle_rad, a[k].angle_rad, sizeof a[k].angle_rad) == 0 && b[k].flags == a[k].flags &&
+              b[k].vel_var[0] == a[k].vel_var[0];
+    }
+    printf("angle cap: %zu of %zu frames capped\n", n_cap, ga);
+    XT_CHECK(ok && n_cap > 0 && n_cap < ga);
+}
+
 /* The calibrated angle sd: the EMGSS calibration fits var_scale > 1 (the UKF's own variance is
  * too small for the correlated read-out error); angle_var = var_scale P + var_floor_rad2 with
  * the estimate bit for bit that of the uncalibrated cfg; UNSURE set exactly where the sd exceeds
@@ -688,7 +717,7 @@ static void test_angle_sd(void)
     XT_REQUIRE(xt_calibrate(&s[0], 1, EMGSS_CALIB_PAPER, &paper, NULL) == EMGSS_OK);
     XT_CHECK_MSG(ours.var_scale[0] > EMGSS_R(1.0) && ours.var_floor_rad2[0] >= 0, "var_scale %g floor %g",
                  (double)ours.var_scale[0], (double)ours.var_floor_rad2[0]);
-    XT_CHECK(paper.var_scale[0] == 0 && paper.var_floor_rad2[0] == 0 && ours.unsure_sd_rad == 0);
+    XT_CHECK(paper.var_scale[0] == 0 && paper.var_floor_rad2[0] == 0 && paper.var_cap_rad2[0] == 0 && ours.unsure_sd_rad == 0);
     raw = ours;
     raw.var_scale[0] = 0;
     raw.var_floor_rad2[0] = 0;
@@ -740,6 +769,13 @@ static void test_angle_sd(void)
     raw = ours;
     raw.unsure_sd_rad = EMGSS_R(-0.1);
     XT_CHECK(emgss_est_cfg_check(&raw, &err) == EMGSS_EINVAL && strcmp(err.field, "unsure_sd_rad") == 0);
+    raw = ours;
+    raw.var_cap_rad2[0] = EMGSS_R(-1e-3);
+    XT_CHECK(emgss_est_cfg_check(&raw, &err) == EMGSS_EINVAL && strcmp(err.field, "var_cap_rad2") == 0 &&
+             err.index == 0);
+    raw.var_cap_rad2[0] = (emgss_real)INFINITY;
+    XT_CHECK(emgss_est_cfg_check(&raw, &err) == EMGSS_EINVAL && strcmp(err.field, "var_cap_rad2") == 0);
+    test_angle_cap(&ours, &s[1], a, b, ga);
     free(a);
     free(b);
     xt_session_free(&s[0]);

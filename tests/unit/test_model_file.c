@@ -197,6 +197,42 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
 
 /* -------------------------------------------------------------------------------- round trip */
 
+/* The angle variance's cap (version 9): written and read back; a version-8 file (no
+ * var_cap_rad2 line) reads with no cap and is otherwise the same; a version-9 file without the
+ * line is refused, by line and key. */
+static void test_var_cap_version(void)
+{
+    xt_rng r = {9u};
+    char path[300];
+    emgss_io_err e;
+    emgss_est_cfg *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+    XT_REQUIRE(a && b);
+    snprintf(path, sizeof path, "%s/cap.model", dir);
+    random_cfg(&r, a);
+    for (unsigned j = 0; j < a->n_joints; j++) a->var_cap_rad2[j] = (emgss_real)(0.0625 * (j + 1));
+    XT_REQUIRE(emgss_model_canonical(a, a) == EMGSS_OK);
+    XT_REQUIRE(emgss_model_write(path, a, NULL, &e) == EMGSS_OK);
+    XT_REQUIRE(emgss_model_read(path, b, &e) == EMGSS_OK);
+    XT_CHECK(b->var_cap_rad2[0] == EMGSS_R(0.0625) && first_diff(b, a) < 0);
+    size_t n;
+    char *t = slurp(path, &n);
+    XT_REQUIRE(t != NULL && strncmp(t, "emgss-model 9", 13) == 0);
+    char *l = strstr(t, "\nvar_cap_rad2 = "), *le = l ? strchr(l + 1, '\n') : NULL;
+    XT_REQUIRE(l && le);
+    memmove(l, le, strlen(le) + 1); /* the line removed */
+    n = strlen(t);
+    XT_EQ_INT(emgss_model_parse(t, n, "v9", b, &e), EMGSS_EPARSE);
+    XT_CHECK_MSG(strstr(e.message, "var_cap_rad2") != NULL && e.line > 1, "%zu: %s", e.line, e.message);
+    t[12] = '8';
+    XT_EQ_INT(emgss_model_parse(t, n, "v8", b, &e), EMGSS_OK);
+    for (unsigned j = 0; j < a->n_joints; j++) a->var_cap_rad2[j] = 0;
+    XT_CHECK(first_diff(b, a) < 0);
+    free(t);
+    free(a);
+    free(b);
+    remove(path);
+}
+
 static void test_round_trip(void)
 {
     xt_rng r = {20240611u};
@@ -238,7 +274,7 @@ static void test_round_trip(void)
         }
         if (it == 1) {
             XT_CHECK(t1 && strstr(t1, "\n# provenance:\n# fit: dyn_r2 knee 0.71\n# already a comment\n#\n# last\n"));
-            XT_CHECK(t1 && strncmp(t1, "emgss-model 8\n", 14) == 0);
+            XT_CHECK(t1 && strncmp(t1, "emgss-model 9\n", 14) == 0);
             XT_CHECK(t1 && strstr(t1, "\nend\n") && t1[strlen(t1) - 1] == '\n');
         }
         free(t1);
@@ -304,7 +340,7 @@ static void test_good_file(void)
     XT_CHECK(c.theta_min_rad[0] == EMGSS_R(-0.1) && c.theta_max_rad[0] == EMGSS_R(2.2));
     XT_CHECK(c.sat_abs == EMGSS_R(2.4) && c.fault_hold_frames == 20);
     /* keys newer than the file's version read as 0 (version 1 here: e.g. ridge_pad, version 5) */
-    XT_CHECK(c.ridge.pad == 0 && c.ridge.gate == 0 && c.act_gain_per_kg[0] == 0);
+    XT_CHECK(c.ridge.pad == 0 && c.ridge.gate == 0 && c.act_gain_per_kg[0] == 0 && c.var_cap_rad2[0] == 0);
     /* unstored parts are zero */
     XT_CHECK(c.pairs[2].s0 == 0 && c.channels[2].n_feat == 0 && c.Q[9] == 0 && c.feat_ref[2][0] == 0);
     /* CRLF line ends, a BOM and trailing blanks read the same */
@@ -912,6 +948,7 @@ int main(void)
     test_good_file();
     test_rejections();
     test_round_trip();
+    test_var_cap_version();
     test_mutations();
     test_write_checks();
     test_atomic();
