@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-/* calib_var.c: calibration step 9: the angle sd (cfg var_scale, var_floor_rad2) fitted to the errors of the blocked inner CV (calib_internal.h). */
+/* calib_var.c: calibration step 9: the angle sd (cfg var_scale, var_floor_rad2, var_cap_rad2) fitted to the errors of the blocked inner CV (calib_internal.h). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,6 +28,7 @@
 #define VAR_LNA_HI 12.0
 #define VAR_COVER2 0.9545 /* the Gaussian share inside +-2 sd */
 #define VAR_BLK_MIN 10u    /* fewer scored frames in a CV block: its level is not counted */
+#define VAR_LVL_MIN_K 3u   /* fewer counted blocks: no level spread (level_sd) */
 
 /* Mean of ln v + e^2 / v over the n (e^2, P) pairs rec[2 i], rec[2 i + 1] (stride 2 nj). */
 static double mean_nll(const double *rec, size_t n, size_t stride, double a, double b)
@@ -100,7 +101,11 @@ static int cmp_pair(const void *a, const void *b)
  * of z = e^2 / v over each run of frames of one block with at least VAR_BLK_MIN) vary with
  * variance tau^2 (unbiased over the K blocks); a new block's u - mean(u) has variance
  * tau^2 (1 + 1/K), the pooled frames' blocks (K - 1)/K tau^2 about their mean: 2 tau^2 / K is
- * missing. 0 with fewer than 2 blocks. z in tmp[0..n). */
+ * missing. 0 with fewer than VAR_LVL_MIN_K blocks: from 2 levels tau^2 is one squared
+ * difference (1 degree of freedom; a new level's predictive is then a Cauchy, with no 2-sd
+ * quantile), and exp() of that noise is no spread: two CV blocks of a short walking trial at
+ * 31 and 1.4 deg RMS gave c^2 = 285, an sd of 410 deg; the pooled quantile is used instead.
+ * z in tmp[0..n). */
 static double level_sd(const double *z, size_t n, const unsigned *blk)
 {
     double su = 0, su2 = 0;
@@ -115,7 +120,7 @@ static double level_sd(const double *z, size_t n, const unsigned *blk)
         }
         i = e;
     }
-    if (k < 2) return 0.0;
+    if (k < VAR_LVL_MIN_K) return 0.0;
     const double tau2 = fmax(0.0, (su2 - su * su / k) / (k - 1));
     return sqrt(2.0 * tau2 / k);
 }
@@ -152,6 +157,25 @@ double emgss__calib_var_cover(const double *rec, size_t n, size_t stride, const 
     return c2 > 0 && isfinite(c2) ? c2 : 1.0;
 }
 
+/* The cap of joint j's reported variance: the variance of the training angles (the usable
+ * frames of every trial) about their mean, the mean squared error of the training mean as a
+ * predictor; 0 (no cap) with fewer than 2 usable frames. */
+static double angle_var_cap(const emgss__calib_cv *x, unsigned j, unsigned nj)
+{
+    double s = 0, s2 = 0, n = 0;
+    for (size_t t = 0; t < x->n_trials; t++) {
+        const emgss__calib_td *d = &x->td[t];
+        for (size_t k = 0; k < d->nf; k++) {
+            if (!d->use[k]) continue;
+            const double th = d->th[k * nj + j];
+            s += th; s2 += th * th; n += 1;
+        }
+    }
+    if (n < 2) return 0.0;
+    const double v = (s2 - s * s / n) / n;
+    return v > 0 && isfinite(v) ? v : 0.0;
+}
+
 emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss__calib_readout_fits *rf,
                                   const unsigned *jcol, emgss__calib_ctx *c)
 {
@@ -164,7 +188,7 @@ emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss_
     if (!rec || !tmp || !blk) { free(rec); free(tmp); free(blk); return EMGSS_ENOMEM; }
     double err[EMGSS__CALIB_NJ] = {0};
     *x->c = *out;
-    for (unsigned j = 0; j < nj; j++) { x->c->var_scale[j] = 0; x->c->var_floor_rad2[j] = 0; }
+    for (unsigned j = 0; j < nj; j++) x->c->var_scale[j] = x->c->var_floor_rad2[j] = x->c->var_cap_rad2[j] = 0;
     x->c->unsure_sd_rad = 0;
     x->rec = rec;
     x->rec_blk = blk;
@@ -186,6 +210,7 @@ emgss_status emgss__calib_var_fit(emgss__calib_cv *x, emgss_est_cfg *out, emgss_
             const double c2 = emgss__calib_var_cover(rec + 2 * j, x->rec_n, 2u * nj, blk, a, b, tmp);
             out->var_scale[j] = (emgss_real)(c2 * a);
             out->var_floor_rad2[j] = (emgss_real)(c2 * b);
+            out->var_cap_rad2[j] = (emgss_real)angle_var_cap(x, j, nj);
         }
     }
     free(rec);
