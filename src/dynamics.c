@@ -97,7 +97,8 @@ static void accel_all(const emgss_dyn_model *m, const emgss_real *th, const emgs
                       size_t stride, const emgss_real *a, emgss_real *out, unsigned skip)
 {
     /* skip: bit j set = joint j is not computed (emgss_dyn_f_part), its out[j] is garbage */
-    for (unsigned j = 0; j < m->n_joints; j++) out[j] = EMGSS_R(0.0);
+    /* every element (fixed trip count: two stores, not a memset call per sigma point) */
+    for (unsigned j = 0; j < EMGSS_DYN_MAX_JOINTS; j++) out[j] = EMGSS_R(0.0);
     /* exp() memo: consecutive pairs with the same exponent argument (the same joint and s4,
      * as calibration makes them) share one exp call. Reusing the value of the identical
      * argument is bit-identical to recomputing it. */

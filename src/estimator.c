@@ -1049,13 +1049,11 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
          * shared: emgss_wc_process then copies nothing) */
         emgss_real *x = est->scratch + est->pos * n_ch;
         const size_t nv = chunk * n_ch;
-        /* one finiteness test for the whole chunk (v - v is 0 for a finite v, NaN otherwise);
+        /* one finiteness test for the whole chunk (emgss__all_finite: on the bits);
          * only a chunk with a non-finite sample is copied with those samples set to 0, and the
          * band-pass then reads that copy instead of the input */
         const emgss_real *src = in;
-        emgss_real chk = EMGSS_R(0.0);
-        for (size_t i = 0; i < nv; i++) chk += in[i] - in[i];
-        if (!emgss_isfinite(chk)) {
+        if (!emgss__all_finite(in, nv)) {
             for (size_t i = 0; i < chunk; i++)
                 for (unsigned ch = 0; ch < n_ch; ch++) {
                     emgss_real v = in[i * n_ch + ch];
@@ -1072,8 +1070,13 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
         if (c->bp_order) emgss_sos_process(&est->bp, src, x, chunk);
         else if (src != x) memcpy(x, src, nv * sizeof *x);
         if (est->has_notch) emgss_sos_process(&est->notch, x, x, chunk);
-        for (size_t i = 0; i < chunk; i++)
-            for (unsigned ch = 0; ch < n_ch; ch++) est->mav_acc[ch] += emgss_fabs(x[i * n_ch + ch]);
+        {   /* the sums in registers (est->mav_acc may alias x for the compiler): same order */
+            emgss_real acc[EMGSS_EST_MAX_CH];
+            memcpy(acc, est->mav_acc, n_ch * sizeof *acc);
+            for (size_t i = 0; i < chunk; i++)
+                for (unsigned ch = 0; ch < n_ch; ch++) acc[ch] += emgss_fabs(x[i * n_ch + ch]);
+            memcpy(est->mav_acc, acc, n_ch * sizeof *acc);
+        }
         emgss_real rms[EMGSS_EST_MAX_CH] = {0}, wc[EMGSS_EST_MAX_CH] = {0};
         size_t got = emgss_rms_process(&est->rms, x, chunk, rms, 1);
         if (c->n_feat >= 2) (void)emgss_wc_process(&est->wc, x, chunk, wc, 1);

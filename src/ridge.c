@@ -100,39 +100,68 @@ EMGSS_COLD void emgss_ridge_reset(emgss_ridge *r)
     r->pos = r->filled = r->clean = r->newest = 0;
 }
 
+/* Joint j's terms of lag l from the log-features h = r->lf: *th = w_l . h (+ wq_l . h^2 when
+ * l < n_quad), *v = wv_l . h (when vel), each sum in feature order with its own accumulator.
+ * wl, ql, vl: the lag's weights (ql read only when l < n_quad, vl only when vel). */
+static EMGSS_INLINE void lag_sum(const emgss_real *restrict h, size_t nf, const emgss_real *restrict wl,
+                                 const emgss_real *restrict ql, const emgss_real *restrict vl,
+                                 int quad, int vel, emgss_real *th, emgss_real *v)
+{
+    emgss_real a = EMGSS_R(0.0), q = EMGSS_R(0.0), s = EMGSS_R(0.0);
+    if (quad && vel) {   /* the default read-out: the three sums in one pass */
+        for (size_t i = 0; i < nf; i++) {
+            const emgss_real x = h[i];
+            a += wl[i] * x;
+            q += ql[i] * x * x;
+            s += vl[i] * x;
+        }
+    } else {
+        for (size_t i = 0; i < nf; i++) a += wl[i] * h[i];
+        if (quad)
+            for (size_t i = 0; i < nf; i++) q += ql[i] * h[i] * h[i];
+        if (vel)
+            for (size_t i = 0; i < nf; i++) s += vl[i] * h[i];
+    }
+    *th = quad ? a + q : a;
+    *v = s;
+}
+
 /* The contributions of the log-features lf (r->lf) at lag l to each output (angles, then
- * velocities): c[o] += w_l . lf (+ wq_l . lf^2 for the n_quad most recent lags). One pass over
- * lf per joint (each sum keeps its own accumulator, in feature order). */
+ * velocities): c[o] += w_l . lf (+ wq_l . lf^2 for the n_quad most recent lags). */
 static void lag_terms(const emgss_ridge *r, size_t l, emgss_real *c)
 {
     const emgss_ridge_cfg *cf = r->cfg;
     const size_t nf = r->n_in, nj = r->n_joints;
-    const emgss_real *h = r->lf;
-    const int quad = l < cf->n_quad, vel = cf->vel;
     for (size_t j = 0; j < nj; j++) {
-        const emgss_real *wl = cf->w[j] + 1 + l * nf;
-        emgss_real a = EMGSS_R(0.0), q = EMGSS_R(0.0), v = EMGSS_R(0.0);
-        if (quad && vel) {   /* the default read-out: the three sums in one pass */
-            const emgss_real *ql = cf->wq[j] + l * nf, *vl = cf->wv[j] + 1 + l * nf;
-            for (size_t i = 0; i < nf; i++) {
-                const emgss_real x = h[i];
-                a += wl[i] * x;
-                q += ql[i] * x * x;
-                v += vl[i] * x;
-            }
-        } else {
-            for (size_t i = 0; i < nf; i++) a += wl[i] * h[i];
-            if (quad) {
-                const emgss_real *ql = cf->wq[j] + l * nf;
-                for (size_t i = 0; i < nf; i++) q += ql[i] * h[i] * h[i];
-            }
-            if (vel) {
-                const emgss_real *vl = cf->wv[j] + 1 + l * nf;
-                for (size_t i = 0; i < nf; i++) v += vl[i] * h[i];
-            }
+        emgss_real th, v;
+        lag_sum(r->lf, nf, cf->w[j] + 1 + l * nf, cf->wq[j] + l * nf, cf->wv[j] + 1 + l * nf,
+                l < cf->n_quad, cf->vel, &th, &v);
+        c[j] += th;
+        if (cf->vel) c[nj + j] += v;
+    }
+}
+
+/* Every lag's terms of the newest frame straight into the accumulators of its output (slot
+ * pos + l step): lag_terms for l = 0..n_lags-1, joint by joint (each accumulator gets one
+ * addition per frame, so the order of joints and lags changes no sum); a joint's weights are
+ * contiguous over the lags, walked with pointers. */
+static void push_terms(const emgss_ridge *r, size_t pos)
+{
+    const emgss_ridge_cfg *cf = r->cfg;
+    const size_t nf = r->n_in, nj = r->n_joints, span = r->span, step = r->step, no = r->n_out;
+    const size_t nl = cf->n_lags, nq = cf->n_quad;
+    const int vel = cf->vel;
+    for (size_t j = 0; j < nj; j++) {
+        const emgss_real *wl = cf->w[j] + 1, *ql = cf->wq[j], *vl = cf->wv[j] + 1;
+        emgss_real *acc = r->acc;
+        for (size_t l = 0, slot = pos; l < nl; l++, wl += nf, ql += nf, vl += nf) {
+            emgss_real th, v;
+            lag_sum(r->lf, nf, wl, ql, vl, l < nq, vel, &th, &v);
+            acc[slot * no + j] += th;
+            if (vel) acc[slot * no + nj + j] += v;
+            slot += step;
+            if (slot >= span) slot -= span;
         }
-        c[j] += quad ? a + q : a;
-        if (vel) c[nj + j] += v;
     }
 }
 
@@ -159,16 +188,17 @@ void emgss_ridge_push(emgss_ridge *r, const emgss_real *feat, int clean)
     for (size_t i = 0; i < nf; i++) r->lf[i] = emgss_log(feat[i] > RIDGE_FLOOR ? feat[i] : RIDGE_FLOOR);
     const int pad = r->filled == 0 && r->cfg->pad;
     start_slot(r, (pos + span - 1u) % span);
-    emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS];
-    for (size_t l = 0, slot = pos; l < r->cfg->n_lags; l++) {
-        /* pad: this lag's terms also stand for the frames before this one (into c, then to
+    if (!pad) {
+        push_terms(r, pos);
+    } else {
+        /* pad: each lag's terms also stand for the frames before this one (into c, then to
          * the outputs s .. s + l step) */
-        if (pad) memset(c, 0, sizeof c);
-        lag_terms(r, l, pad ? c : r->acc + slot * r->n_out);
-        if (pad)
+        emgss_real c[2 * EMGSS_RIDGE_MAX_JOINTS];
+        for (size_t l = 0; l < r->cfg->n_lags; l++) {
+            memset(c, 0, sizeof c);
+            lag_terms(r, l, c);
             for (size_t d = 0; d <= l * r->step; d++) add_to_slot(r, (pos + d) % span, c);
-        slot += r->step;
-        if (slot >= span) slot -= span;
+        }
     }
     /* pad: the history counts as clean but for this frame, so the read-outs run from it */
     if (pad) r->clean = span - 1u;

@@ -47,12 +47,7 @@ static void struct_order(const uint8_t *last, size_t len, size_t n, emgss_ukf_in
 
 /* ---- small helpers (n, m are at most the capacities; all loops run over n and m only) ---- */
 
-static int all_finite(const emgss_real *v, size_t len)
-{
-    emgss_real chk = EMGSS_R(0.0);   /* v - v is 0 for a finite v, NaN otherwise */
-    for (size_t i = 0; i < len; i++) chk += v[i] - v[i];
-    return emgss_isfinite(chk) ? 1 : 0;
-}
+static int all_finite(const emgss_real *v, size_t len) { return emgss__all_finite(v, len); }
 
 /* dst (n*n) <- the lower (upper = 0) or upper (upper = 1) triangle of src, mirrored: an
  * exactly symmetric copy. */
@@ -116,47 +111,72 @@ static void weighted_mean(const emgss_ukf *k, const emgss_real *Y, size_t ns, si
     for (size_t r = 0; r < len; r++) out[r] = w0 * Y[r] + w1 * out[r];
 }
 
-/* C (first: =, else +=) the rank-4 term (d d^T + e e^T) + (f f^T + g g^T), upper triangle
- * (each product d_r d_c is d_c d_r: the same numbers as the lower triangle's); C's rows at
- * emgss__row_off(r, len, ld) (stride ld, or packed when ld == EMGSS__PACKED).
- * The first pass adds to 0 instead of C (0 + t == t): one loop body for both (less code). */
-static void rank4_upper(emgss_real *restrict C, size_t ld, size_t len, const emgss_real *restrict d,
-                        const emgss_real *restrict e, const emgss_real *restrict f,
-                        const emgss_real *restrict g, int first)
-{
-    for (size_t r = 0; r < len; r++) {
-        emgss_real *cr = C + emgss__row_off(r, len, ld);
-        const emgss_real dr = d[r], er = e[r], fr = f[r], gr = g[r];
-        for (size_t c = r; c < len; c++)
-            cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + ((dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c]));
-    }
-}
+/* The last term of an entry of the weighted covariance (weighted_cov_upper): entry (r, c),
+ * r <= c, is the lower triangle's (c, r): Wc_1 t + (Wc_0 d_0c) d_0r (Wc_0 weighs the larger
+ * index's deviation, as there; d_0 = Y_0 - mean), plus A's lower (c, r). */
+typedef struct cov_last {
+    const emgss_real *y0, *mean;   /* Y_0 and the mean */
+    emgss_real w0, w1;             /* Wc_0, Wc_1 */
+    const emgss_real *A;           /* NULL, or lower triangle, stride lda */
+    size_t lda;
+    int a_sym;                     /* A exactly symmetric: its upper triangle read along rows */
+} cov_last;
 
-/* The same for the rank-2 term d d^T + e e^T. */
-static void rank2_upper(emgss_real *restrict C, size_t ld, size_t len, const emgss_real *restrict d,
-                        const emgss_real *restrict e, int first)
+/* One pass of w (2 or 4, a constant after inlining) rank-1 terms over the upper triangle of C:
+ * entry (r, c) <- prev + ((d_r d_c + e_r e_c) + (f_r f_c + g_r g_c)) (w = 4; d_r d_c + e_r e_c
+ * for w = 2), prev = 0 on the first pass (0 + t == t: one loop body for both), else C's
+ * entry; each product d_r d_c is d_c d_r: the same numbers as the lower triangle's. C's rows
+ * at emgss__row_off(r, len, ld) (stride ld, or packed when ld == EMGSS__PACKED). last (the
+ * last pass, or NULL): the entry's last term (cov_last) in the same pass, no further sweep
+ * over C (each row's sweep costs a loop set-up: that, not the multiply-adds, is most of a
+ * small matrix's cost). */
+static EMGSS_INLINE void cov_pass(emgss_real *restrict C, size_t ld, size_t len,
+                                  const emgss_real *restrict d, const emgss_real *restrict e,
+                                  const emgss_real *restrict f, const emgss_real *restrict g,
+                                  const unsigned w, int first, const cov_last *last)
 {
-    for (size_t r = 0; r < len; r++) {
-        emgss_real *cr = C + emgss__row_off(r, len, ld);
+#define COV_T(c) ((first ? EMGSS_R(0.0) : cr[c]) +                                              \
+                  (w == 4 ? ((dr * d[c] + er * e[c]) + (fr * f[c] + gr * g[c])) : (dr * d[c] + er * e[c])))
+    emgss_real *cr = C;   /* row r: emgss__row_off(r, len, ld), advanced row by row */
+    for (size_t r = 0; r < len; cr += ld ? ld : len - r - 1u, r++) {
         const emgss_real dr = d[r], er = e[r];
-        for (size_t c = r; c < len; c++) cr[c] = (first ? EMGSS_R(0.0) : cr[c]) + (dr * d[c] + er * e[c]);
+        const emgss_real fr = w == 4 ? f[r] : EMGSS_R(0.0), gr = w == 4 ? g[r] : EMGSS_R(0.0);
+        if (!last) {
+            for (size_t c = r; c < len; c++) cr[c] = COV_T(c);
+            continue;
+        }
+        const emgss_real *y0 = last->y0, *mn = last->mean, *A = last->A;
+        const emgss_real w0 = last->w0, w1 = last->w1, d0r = y0[r] - mn[r];
+        if (A && last->a_sym) {
+            const emgss_real *ar = A + r * last->lda;
+            for (size_t c = r; c < len; c++) cr[c] = (w1 * COV_T(c) + (w0 * (y0[c] - mn[c])) * d0r) + ar[c];
+        } else if (A) {
+            const size_t lda = last->lda;
+            for (size_t c = r; c < len; c++)
+                cr[c] = (w1 * COV_T(c) + (w0 * (y0[c] - mn[c])) * d0r) + A[c * lda + r];
+        } else {
+            for (size_t c = r; c < len; c++) cr[c] = w1 * COV_T(c) + (w0 * (y0[c] - mn[c])) * d0r;
+        }
     }
+#undef COV_T
 }
 
-/* Upper triangle of C (len x len, rows as in rank4_upper: stride ld or packed) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
+/* Upper triangle of C (len x len, rows as in cov_pass: stride ld or packed) <- Wc_0 d_0 d_0^T + Wc_1 sum_{i>=1} d_i d_i^T + A
  * with d_i = Y_i - mean and A (lower triangle, stride lda; a_sym: A is exactly symmetric, its
  * upper triangle is read along rows) the noise covariance, or NULL.
  * Points 1..2n four at a time (a last pair when 2n % 4 == 2): one load/store of C per four
  * rank-1 terms; this is the UKF's largest loop (2n m^2/2 multiply-adds for S). The four
  * deviation rows live in dev (scratch, 4 rows of EMGSS_UKF_DEV_LD >= len: a constant stride,
- * so that the rows sit at fixed offsets from one pointer). A is added in the last pass, as the last term of
- * each entry (the same sums as adding it afterwards, without another pass over C). */
+ * so that the rows sit at fixed offsets from one pointer). The Wc_0 term and A are added in
+ * the last pass, as the last terms of each entry (the same sums as adding them afterwards,
+ * without another pass over C). ns >= 3. */
 EMGSS_NOINLINE static void weighted_cov_upper(const emgss_ukf *k, const emgss_real *Y, size_t ns, size_t len,
                                const emgss_real *mean, emgss_real *C, size_t ld,
                                const emgss_real *A, size_t lda, int a_sym, emgss_real *dev)
 {
     const size_t cap = EMGSS_UKF_DEV_LD;
     emgss_real *d = dev, *e = d + cap, *f = e + cap, *g = f + cap;
+    const cov_last fin = {Y, mean, k->Wc[0], k->Wc[1], A, lda, a_sym};
     /* The first block of points assigns C, later blocks add (0 + t == t: the same sums as
      * starting from a zeroed C, without the zeroing pass). */
     int first = 1;
@@ -169,34 +189,16 @@ EMGSS_NOINLINE static void weighted_cov_upper(const emgss_ukf *k, const emgss_re
             f[r] = y2[r] - mean[r];
             g[r] = y3[r] - mean[r];
         }
-        rank4_upper(C, ld, len, d, e, f, g, first);
+        if (i + 4 < ns) cov_pass(C, ld, len, d, e, f, g, 4, first, NULL);
+        else cov_pass(C, ld, len, d, e, f, g, 4, first, &fin);   /* 2n % 4 == 0: the last */
     }
-    if (i + 1 < ns) {   /* ns - 1 = 2n is even: at most one pair is left */
+    if (i + 1 < ns) {   /* ns - 1 = 2n is even: at most one pair is left, the last */
         const emgss_real *y0 = Y + i * len, *y1 = y0 + len;
         for (size_t r = 0; r < len; r++) {
             d[r] = y0[r] - mean[r];
             e[r] = y1[r] - mean[r];
         }
-        rank2_upper(C, ld, len, d, e, first);
-    }
-    /* entry (r, c), r <= c, is the lower triangle's (c, r): (Wc_0 d_c) d_r (Wc_0 weighs the
-     * larger index's deviation, as there), plus A's lower (c, r) */
-    const emgss_real w0 = k->Wc[0], w1 = k->Wc[1];
-    for (size_t r = 0; r < len; r++) {
-        d[r] = Y[r] - mean[r];
-        e[r] = w0 * d[r];
-    }
-    for (size_t r = 0; r < len; r++) {
-        emgss_real *cr = C + emgss__row_off(r, len, ld);
-        const emgss_real dr = d[r];
-        if (A && a_sym) {
-            const emgss_real *ar = A + r * lda;
-            for (size_t c = r; c < len; c++) cr[c] = (w1 * cr[c] + e[c] * dr) + ar[c];
-        } else if (A) {
-            for (size_t c = r; c < len; c++) cr[c] = (w1 * cr[c] + e[c] * dr) + A[c * lda + r];
-        } else {
-            for (size_t c = r; c < len; c++) cr[c] = w1 * cr[c] + e[c] * dr;
-        }
+        cov_pass(C, ld, len, d, e, NULL, NULL, 2, first, &fin);
     }
 }
 
