@@ -1049,11 +1049,13 @@ static size_t frontend(emgss_est *est, const emgss_real *in, size_t n_rows, emgs
          * shared: emgss_wc_process then copies nothing) */
         emgss_real *x = est->scratch + est->pos * n_ch;
         const size_t nv = chunk * n_ch;
-        /* one finiteness test for the whole chunk (emgss__all_finite: on the bits);
+        /* one finiteness test for the whole chunk (v - v is 0 for a finite v, NaN otherwise);
          * only a chunk with a non-finite sample is copied with those samples set to 0, and the
          * band-pass then reads that copy instead of the input */
         const emgss_real *src = in;
-        if (!emgss__all_finite(in, nv)) {
+        emgss_real chk = EMGSS_R(0.0);
+        for (size_t i = 0; i < nv; i++) chk += in[i] - in[i];
+        if (!emgss_isfinite(chk)) {
             for (size_t i = 0; i < chunk; i++)
                 for (unsigned ch = 0; ch < n_ch; ch++) {
                     emgss_real v = in[i * n_ch + ch];

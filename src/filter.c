@@ -80,50 +80,6 @@ static void sec_block4(const emgss_real *c, const emgss_real *x, emgss_real *y, 
     s2p[0] = s2a; s2p[1] = s2b; s2p[2] = s2c; s2p[3] = s2d;
 }
 
-/* One sample through one section (sosfilt's operations, in its order); the states are the
- * caller's named scalars (registers after inlining). */
-static EMGSS_INLINE emgss_real sec_step(emgss_real b0, emgss_real b1, emgss_real b2, emgss_real a1,
-                                        emgss_real a2, emgss_real x, emgss_real *s1, emgss_real *s2)
-{
-    const emgss_real y = b0 * x + *s1;
-    *s1 = b1 * x - a1 * y + *s2;
-    *s2 = b2 * x - a2 * y;
-    return y;
-}
-
-/* Two consecutive sections (coefficients c and c + 6, states s1p/s2p and s1q/s2q) over a
- * block of 4 adjacent channels in one sweep: each sample goes through the first section and
- * straight into the second, so the intermediate signal never goes to memory and the block is
- * swept once instead of twice. Every value gets sec_block4's operations twice over, in the
- * same order (bit-identical to two sec_block4 calls). */
-static void sec_pair4(const emgss_real *c, const emgss_real *x, emgss_real *y, size_t stride,
-                      size_t n, emgss_real *s1p, emgss_real *s2p, emgss_real *s1q, emgss_real *s2q)
-{
-    const emgss_real b0 = c[0], b1 = c[1], b2 = c[2], a1 = c[4], a2 = c[5];
-    const emgss_real d0 = c[6], d1 = c[7], d2 = c[8], e1 = c[10], e2 = c[11];
-    emgss_real s1a = s1p[0], s1b = s1p[1], s1c = s1p[2], s1d = s1p[3];
-    emgss_real s2a = s2p[0], s2b = s2p[1], s2c = s2p[2], s2d = s2p[3];
-    emgss_real t1a = s1q[0], t1b = s1q[1], t1c = s1q[2], t1d = s1q[3];
-    emgss_real t2a = s2q[0], t2b = s2q[1], t2c = s2q[2], t2d = s2q[3];
-    for (size_t t = 0; t < n; t++) {
-        const emgss_real xa = x[0], xb = x[1], xc = x[2], xd = x[3];
-        const emgss_real ya = sec_step(b0, b1, b2, a1, a2, xa, &s1a, &s2a);
-        const emgss_real yb = sec_step(b0, b1, b2, a1, a2, xb, &s1b, &s2b);
-        const emgss_real yc = sec_step(b0, b1, b2, a1, a2, xc, &s1c, &s2c);
-        const emgss_real yd = sec_step(b0, b1, b2, a1, a2, xd, &s1d, &s2d);
-        y[0] = sec_step(d0, d1, d2, e1, e2, ya, &t1a, &t2a);
-        y[1] = sec_step(d0, d1, d2, e1, e2, yb, &t1b, &t2b);
-        y[2] = sec_step(d0, d1, d2, e1, e2, yc, &t1c, &t2c);
-        y[3] = sec_step(d0, d1, d2, e1, e2, yd, &t1d, &t2d);
-        x += stride;
-        y += stride;
-    }
-    s1p[0] = s1a; s1p[1] = s1b; s1p[2] = s1c; s1p[3] = s1d;
-    s2p[0] = s2a; s2p[1] = s2b; s2p[2] = s2c; s2p[3] = s2d;
-    s1q[0] = t1a; s1q[1] = t1b; s1q[2] = t1c; s1q[3] = t1d;
-    s2q[0] = t2a; s2q[1] = t2b; s2q[2] = t2c; s2q[3] = t2d;
-}
-
 static void sec_block1(const emgss_real *c, const emgss_real *x, emgss_real *y, size_t stride,
                        size_t n, emgss_real *s1p, emgss_real *s2p)
 {
@@ -151,14 +107,8 @@ static void run_group(emgss_sos *f, const emgss_real *in, emgss_real *out, size_
     for (size_t k = 0; k < f->n_sec; k++) {
         const emgss_real *c = f->coef + 6u * k;
         emgss_real *s1 = f->state + 2u * k * n_ch + ch;
-        if (g == 4 && k + 1 < f->n_sec) {   /* two sections per sweep */
-            sec_pair4(c, x, out + ch, n_ch, n, s1, s1 + n_ch, s1 + 2u * n_ch, s1 + 3u * n_ch);
-            k++;
-        } else if (g == 4) {
-            sec_block4(c, x, out + ch, n_ch, n, s1, s1 + n_ch);
-        } else {
-            sec_block1(c, x, out + ch, n_ch, n, s1, s1 + n_ch);
-        }
+        if (g == 4) sec_block4(c, x, out + ch, n_ch, n, s1, s1 + n_ch);
+        else sec_block1(c, x, out + ch, n_ch, n, s1, s1 + n_ch);
         x = out + ch;
     }
 }

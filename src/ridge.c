@@ -103,7 +103,7 @@ EMGSS_COLD void emgss_ridge_reset(emgss_ridge *r)
 /* Joint j's terms of lag l from the log-features h = r->lf: *th = w_l . h (+ wq_l . h^2 when
  * l < n_quad), *v = wv_l . h (when vel), each sum in feature order with its own accumulator.
  * wl, ql, vl: the lag's weights (ql read only when l < n_quad, vl only when vel). */
-static EMGSS_INLINE void lag_sum(const emgss_real *restrict h, size_t nf, const emgss_real *restrict wl,
+static inline void lag_sum(const emgss_real *restrict h, size_t nf, const emgss_real *restrict wl,
                                  const emgss_real *restrict ql, const emgss_real *restrict vl,
                                  int quad, int vel, emgss_real *th, emgss_real *v)
 {
@@ -134,8 +134,9 @@ static void lag_terms(const emgss_ridge *r, size_t l, emgss_real *c)
     const size_t nf = r->n_in, nj = r->n_joints;
     for (size_t j = 0; j < nj; j++) {
         emgss_real th, v;
-        lag_sum(r->lf, nf, cf->w[j] + 1 + l * nf, cf->wq[j] + l * nf, cf->wv[j] + 1 + l * nf,
-                l < cf->n_quad, cf->vel, &th, &v);
+        const int quad = l < cf->n_quad;   /* wq holds n_quad lags only: no pointer past them */
+        lag_sum(r->lf, nf, cf->w[j] + 1 + l * nf, quad ? cf->wq[j] + l * nf : NULL,
+                cf->wv[j] + 1 + l * nf, quad, cf->vel, &th, &v);
         c[j] += th;
         if (cf->vel) c[nj + j] += v;
     }
@@ -154,7 +155,8 @@ static void push_terms(const emgss_ridge *r, size_t pos)
     for (size_t j = 0; j < nj; j++) {
         const emgss_real *wl = cf->w[j] + 1, *ql = cf->wq[j], *vl = cf->wv[j] + 1;
         emgss_real *acc = r->acc;
-        for (size_t l = 0, slot = pos; l < nl; l++, wl += nf, ql += nf, vl += nf) {
+        /* ql stops at the end of the n_quad lags wq holds (no pointer past them) */
+        for (size_t l = 0, slot = pos; l < nl; l++, wl += nf, ql += l <= nq ? nf : 0u, vl += nf) {
             emgss_real th, v;
             lag_sum(r->lf, nf, wl, ql, vl, l < nq, vel, &th, &v);
             acc[slot * no + j] += th;

@@ -47,7 +47,12 @@ static void struct_order(const uint8_t *last, size_t len, size_t n, emgss_ukf_in
 
 /* ---- small helpers (n, m are at most the capacities; all loops run over n and m only) ---- */
 
-static int all_finite(const emgss_real *v, size_t len) { return emgss__all_finite(v, len); }
+static int all_finite(const emgss_real *v, size_t len)
+{
+    emgss_real chk = EMGSS_R(0.0);   /* v - v is 0 for a finite v, NaN otherwise */
+    for (size_t i = 0; i < len; i++) chk += v[i] - v[i];
+    return emgss_isfinite(chk) ? 1 : 0;
+}
 
 /* dst (n*n) <- the lower (upper = 0) or upper (upper = 1) triangle of src, mirrored: an
  * exactly symmetric copy. */
@@ -73,6 +78,8 @@ static emgss_status factor_into(emgss_real *Ln, size_t ld, const emgss_real *A, 
 
 /* Row stride of k->L: EMGSS_UKF_WT_LD(n), rows padded with zeros (cross_cov's blocks of 4). */
 #define L_LD(n) EMGSS_UKF_WT_LD(n)
+/* The largest such stride at this build's capacity (4 for EMGSS_UKF_MAX_N <= 3, 8 for <= 7). */
+#define LD_MAX EMGSS_UKF_WT_LD(EMGSS_UKF_MAX_N)
 
 /* sigmas <- X_0 = x, X_{k+1} = x + gamma L[:,k], X_{n+k+1} = x - gamma L[:,k], every row
  * computed as filterpy does: column k of L is row k of U = L^T, whose strict lower triangle
@@ -521,8 +528,9 @@ static void cross_cov(emgss_ukf *k, const emgss_real *X, size_t mu, int reuse)
          * Pxz = Wc_1 gamma sum_c L[:,c] (Z_{c+1} - Z_{n+c+1})^T (zp cancels): n^2 m/2 MACs
          * instead of (2n+1) n m. Each element sums over c in order, then is scaled. */
         const emgss_real cg = k->cg;
-        if (ld == 4) pxz_rows(B, k->L, Z, n, mu, cg, 4);
-        else if (ld == 8) pxz_rows(B, k->L, Z, n, mu, cg, 8);
+        /* ld <= LD_MAX: the widths a build's capacity cannot reach are not compiled in */
+        if (ld == 4 || LD_MAX == 4) pxz_rows(B, k->L, Z, n, mu, cg, 4);
+        else if (ld == 8 || LD_MAX == 8) pxz_rows(B, k->L, Z, n, mu, cg, 8);
         else pxz_rows(B, k->L, Z, n, mu, cg, ld);
     } else {
         for (size_t t = 0; t < mu * ld; t++) B[t] = EMGSS_R(0.0);
@@ -551,7 +559,7 @@ static emgss_real solve_gain(emgss_ukf *k, size_t mu)
     emgss_real *B = k->Wt;
     for (size_t jj = 0; jj < mu; jj++) B[jj * ld + n] = k->y[jj];
     size_t cb = 0;
-    for (; cb + 8 <= ld; cb += 8) emgss__solve_fwd8(k->S, mu, EMGSS__PACKED, k->S_inv_diag, B + cb, ld);
+    for (; LD_MAX >= 8 && cb + 8 <= ld; cb += 8) emgss__solve_fwd8(k->S, mu, EMGSS__PACKED, k->S_inv_diag, B + cb, ld);
     for (; cb < ld; cb += 4) emgss__solve_fwd4(k->S, mu, EMGSS__PACKED, k->S_inv_diag, B + cb, ld);
     emgss_real nis = EMGSS_R(0.0);
     for (size_t jj = 0; jj < mu; jj++) nis += B[jj * ld + n] * B[jj * ld + n];

@@ -1,12 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* test_linalg.c: Cholesky (reconstruction, bit-identity with Cholesky-Crout, failure detection,
- * strides, in place, untouched lower triangle, packed storage), triangular solves, and
- * emgss__all_finite (internal/math.h, the kernels' finiteness test on the bits). */
+ * strides, in place, untouched lower triangle, packed storage), triangular solves. */
 #include <string.h>
-#include <float.h>
-#include <math.h>
 #include "internal/linalg.h"
-#include "internal/math.h"
 #include "rng.h"
 #include "tol.h"
 #include "xt.h"
@@ -205,28 +201,6 @@ int main(void)
         XT_EQ_INT(emgss__chol(I1, 1, 1, inv1), EMGSS_OK);
         XT_CHECK(I1[0] == EMGSS_R(1.5));
         XT_EQ_INT(emgss__chol(I1, 0, 1, NULL), EMGSS_OK);  /* n = 0: nothing to do */
-    }
-
-    /* emgss__all_finite: every finite value passes (extremes, subnormals, -0); one NaN or
-     * infinity anywhere, of either sign, fails; an empty array passes */
-    {
-        emgss_real v[7] = {0, -EMGSS_R(0.0), EMGSS_R(1.0), -EMGSS_R(1.5)};
-#if EMGSS_REAL_IS_FLOAT
-        v[4] = FLT_MAX; v[5] = -FLT_MAX; v[6] = FLT_TRUE_MIN;
-#else
-        v[4] = DBL_MAX; v[5] = -DBL_MAX; v[6] = DBL_TRUE_MIN;
-#endif
-        XT_EQ_INT(emgss__all_finite(v, 7), 1);
-        XT_EQ_INT(emgss__all_finite(v, 0), 1);
-        const emgss_real bad[4] = {(emgss_real)NAN, -(emgss_real)NAN, (emgss_real)INFINITY, -(emgss_real)INFINITY};
-        for (size_t b = 0; b < 4; b++)
-            for (size_t pos = 0; pos < 7; pos++) {
-                emgss_real w[7];
-                memcpy(w, v, sizeof w);
-                w[pos] = bad[b];
-                XT_CHECK_MSG(emgss__all_finite(w, 7) == 0, "bad %zu at %zu not caught", b, pos);
-                XT_CHECK_MSG(emgss__all_finite(w, pos) == 1, "bad %zu at %zu read past len", b, pos);
-            }
     }
 
     return XT_DONE();
