@@ -614,6 +614,7 @@ emgss_status emgss_model_parse_names(const char *text, size_t len, const char *n
     P.cap0 = EMGSS_UKF_MAX_M > EMGSS_DYN_MAX_PAIRS ? EMGSS_UKF_MAX_M : EMGSS_DYN_MAX_PAIRS;
     if (P.cap0 < EMGSS_UKF_MAX_N) P.cap0 = EMGSS_UKF_MAX_N;
     if (P.cap0 < EMGSS_EST_MAX_CH) P.cap0 = EMGSS_EST_MAX_CH;
+    if (P.cap0 < EMGSS_KREAD_K_LEN) P.cap0 = EMGSS_KREAD_K_LEN;   /* kread_c.K, kread_y.K */
     P.cap1 = EMGSS_EST_NF > EMGSS_DYN_MAX_FEAT ? EMGSS_EST_NF : EMGSS_DYN_MAX_FEAT;
     P.seen = calloc(emgss__mf_n_keys * P.cap0 * P.cap1, sizeof *P.seen);
     P.c = calloc(1, sizeof *P.c);

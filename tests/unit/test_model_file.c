@@ -178,11 +178,16 @@ static void random_cfg(xt_rng *r, emgss_est_cfg *c)
     }
     c->ridge.n_quad = (uint8_t)xt_rng_int(r, 0, c->ridge.n_lags);
     while ((size_t)c->ridge.n_quad * c->n_ch * c->n_feat > EMGSS_EST_RIDGE_QMAX) c->ridge.n_quad--;
-    /* the kernel read-out: at most 8 prototypes and 4 lags, within this build's capacities */
+    /* the kernel read-out: at most 8 prototypes, or this build's capacity (the reader's
+     * duplicate-key table once held 32 indices per key: prototype 32's kread_c read as
+     * kread_y.0), and 4 lags, within this build's capacities */
     const int kl_max = (int)(EMGSS_KREAD_MAX_DIM / ((size_t)c->n_ch * c->n_feat));
     c->kread.n_lags = (uint8_t)(kl_max > 0 ? xt_rng_int(r, 1, kl_max < 4 ? kl_max : 4) : 0);
+    const int k_full = xt_rng_int(r, 0, 3) == 0;
     c->kread.n_k = (uint8_t)(c->kread.n_lags && xt_rng_int(r, 0, 1)
-                                 ? xt_rng_int(r, 1, EMGSS_KREAD_MAX_K < 8 ? (int)EMGSS_KREAD_MAX_K : 8) : 0);
+                                 ? (k_full ? (int)EMGSS_KREAD_MAX_K
+                                           : xt_rng_int(r, 1, EMGSS_KREAD_MAX_K < 8 ? (int)EMGSS_KREAD_MAX_K : 8))
+                                 : 0);
     for (unsigned ch = 0; ch < c->n_ch; ch++) {
         emgss_dyn_channel *d = &c->channels[ch];
         d->n_joints = (uint8_t)(c->n_joints >= 2 ? xt_rng_int(r, 1, 2) : 1);
