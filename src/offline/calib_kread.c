@@ -20,7 +20,7 @@ static const double s_grid[N_SGRID] = {0.05, 0.07, 0.1, 0.14, 0.2, 0.3, 0.5};
 typedef struct kr_rows {
     size_t n, dim, nz;  /* rows, inputs per row (lags nz), measurement features per frame */
     unsigned nj, lags, step;
-    double *x;          /* [n dim] lagged log-features, lag-major */
+    double *x;          /* [n dim] lagged log-features, lag-major, each over its sd (standardised) */
     double *y;          /* [n nj] smoothed angle, rad */
     double *rp;         /* [N_FOLD n nj] ridge angle of fold f's read-out */
     uint8_t *q;         /* [n] CV quarter of the row */
@@ -101,6 +101,7 @@ static emgss_status rows_make(const emgss__calib_ctx *c, const emgss_est_cfg *ou
         m /= (double)r->n;
         for (size_t n = 0; n < r->n; n++) v += (r->x[n * r->dim + i] - m) * (r->x[n * r->dim + i] - m);
         r->sd[i] = sqrt(v / (double)r->n) > 1e-6 ? sqrt(v / (double)r->n) : 1e-6;
+        for (size_t n = 0; n < r->n; n++) r->x[n * r->dim + i] /= r->sd[i];   /* standardised */
     }
     return EMGSS_OK;
 }
@@ -111,19 +112,26 @@ static int trains(const kr_rows *r, size_t n, unsigned f)
     return f == N_FOLD || (r->q[n] != f && !(r->mrg[n] & (1u << f)));
 }
 
-/* Standardised squared distance between row n and prototype p (both in log units). */
+/* Squared distance between row x and prototype p, both standardised (no division per input),
+ * in four interleaved partial sums (vectorisable): the k-means was most of a calibration. */
 static double sdist(const kr_rows *r, const double *x, const double *p)
 {
-    double s = 0.0;
-    for (size_t i = 0; i < r->dim; i++) {
-        const double e = (x[i] - p[i]) / r->sd[i];
-        s += e * e;
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    size_t i = 0;
+    for (; i + 4u <= r->dim; i += 4u)
+        for (size_t k = 0; k < 4u; k++) {
+            const double e = x[i + k] - p[i + k];
+            s[k] += e * e;
+        }
+    for (; i < r->dim; i++) {
+        const double e = x[i] - p[i];
+        s[0] += e * e;
     }
-    return s;
+    return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
 /* k-means of fold f's training rows (f = N_FOLD: every row) into at most K prototypes (C
- * [K dim], log units; S [K dim] scratch; at most half the rows); per prototype the row count
+ * [K dim], standardised like the rows; S [K dim] scratch; at most half the rows); per prototype the row count
  * cnt and the mean angle ym [K nj]; asg [n] scratch. Returns the prototypes kept (the
  * non-empty ones, in front). */
 static unsigned kmeans(const kr_rows *r, unsigned f, unsigned K, double *C, double *S, double *cnt, double *ym,
@@ -179,9 +187,16 @@ static unsigned kmeans(const kr_rows *r, unsigned f, unsigned K, double *C, doub
 /* The candidates' scratch: prototypes, their sums, counts, mean targets, assignments. */
 typedef struct kr_fit {
     double C[EMGSS_KREAD_K_LEN * EMGSS_KREAD_DIM_LEN], S[EMGSS_KREAD_K_LEN * EMGSS_KREAD_DIM_LEN];
-    double cnt[EMGSS_KREAD_K_LEN], ym[EMGSS_KREAD_K_LEN * EMGSS__CALIB_NJ];
+    double cnt[EMGSS_KREAD_K_LEN], lcnt[EMGSS_KREAD_K_LEN], ym[EMGSS_KREAD_K_LEN * EMGSS__CALIB_NJ];
     unsigned kept;
 } kr_fit;
+
+/* m's prototypes from fold f's k-means at K (kmeans()), with the logs of their counts. */
+static void fit_protos(const kr_rows *r, unsigned f, unsigned K, kr_fit *m, size_t *asg)
+{
+    m->kept = kmeans(r, f, K, m->C, m->S, m->cnt, m->ym, asg);
+    for (unsigned p = 0; p < m->kept; p++) m->lcnt[p] = log(m->cnt[p]);
+}
 
 /* The kernel prediction out[nj] of a row with squared standardised distances d2[kept] to the
  * prototypes, at spread grid point g (kread.h's rule, in double). */
@@ -190,12 +205,12 @@ static void nw_predict(const kr_rows *r, const kr_fit *m, const double *d2, unsi
     const double inv = 1.0 / (2.0 * s_grid[g] * s_grid[g] * (double)r->dim);
     double dmin = (double)INFINITY;
     for (unsigned p = 0; p < m->kept; p++) {
-        const double e = d2[p] * inv - log(m->cnt[p]);
+        const double e = d2[p] * inv - m->lcnt[p];
         if (e < dmin) dmin = e;
     }
     double den = 0.0, num[EMGSS__CALIB_NJ] = {0};
     for (unsigned p = 0; p < m->kept; p++) {
-        const double e = d2[p] * inv - log(m->cnt[p]) - dmin;
+        const double e = d2[p] * inv - m->lcnt[p] - dmin;
         if (e > 40.0) continue;
         const double w = exp(-e);
         den += w;
@@ -219,7 +234,7 @@ static emgss_status cv_errors(const kr_rows *r, const uint8_t *skip, kr_fit *m, 
             }
         for (unsigned kg = 0; kg < N_KGRID; kg++) {
             if (k_grid[kg] > EMGSS_KREAD_MAX_K) continue;
-            m->kept = kmeans(r, f, k_grid[kg], m->C, m->S, m->cnt, m->ym, asg);
+            fit_protos(r, f, k_grid[kg], m, asg);
             if (m->kept == 0) return EMGSS_ENUMERIC;
             for (size_t n = 0; n < r->n; n++) {
                 if (r->q[n] != f) continue;
@@ -242,7 +257,7 @@ static emgss_status cv_errors(const kr_rows *r, const uint8_t *skip, kr_fit *m, 
 static emgss_status put_cfg(const kr_rows *r, unsigned f, unsigned K, unsigned g, kr_fit *m, size_t *asg,
                             emgss_kread_cfg *cfg)
 {
-    m->kept = kmeans(r, f, K, m->C, m->S, m->cnt, m->ym, asg);
+    fit_protos(r, f, K, m, asg);
     if (m->kept == 0) return EMGSS_ENUMERIC;
     memset(cfg, 0, sizeof *cfg);
     cfg->n_k = (uint8_t)m->kept;
@@ -251,8 +266,8 @@ static emgss_status put_cfg(const kr_rows *r, unsigned f, unsigned K, unsigned g
     const double s2 = 2.0 * s_grid[g] * s_grid[g] * (double)r->dim;
     for (size_t i = 0; i < r->dim; i++) cfg->wt[i] = (emgss_real)(1.0 / (s2 * r->sd[i] * r->sd[i]));
     for (unsigned p = 0; p < m->kept; p++) {
-        cfg->b[p] = (emgss_real)log(m->cnt[p]);
-        for (size_t i = 0; i < r->dim; i++) cfg->c[p][i] = (emgss_real)m->C[p * r->dim + i];
+        cfg->b[p] = (emgss_real)m->lcnt[p];
+        for (size_t i = 0; i < r->dim; i++) cfg->c[p][i] = (emgss_real)(m->C[p * r->dim + i] * r->sd[i]);
         for (unsigned j = 0; j < r->nj; j++) cfg->y[p][j] = (emgss_real)m->ym[p * r->nj + j];
     }
     return EMGSS_OK;

@@ -704,7 +704,8 @@ static void test_angle_cap(const emgss_est_cfg *ours, const xt_session *s, const
 }
 
 /* The calibrated angle sd: the EMGSS calibration fits var_scale > 1 (the UKF's own variance is
- * too small for the correlated read-out error); angle_var = var_scale P + var_floor_rad2 with
+ * too small for the correlated read-out error); angle_var = min(var_scale P + var_floor_rad2,
+ * var_cap_rad2) with
  * the estimate bit for bit that of the uncalibrated cfg; UNSURE set exactly where the sd exceeds
  * unsure_sd_rad; negative or NaN terms refused by name. */
 static void test_angle_sd(void)
@@ -730,7 +731,8 @@ static void test_angle_sd(void)
     double sv = 0, se = 0;
     for (size_t k = 0; k < ga; k++) {
         same &= memcmp(a[k].angle_rad, b[k].angle_rad, sizeof a[k].angle_rad) == 0 && a[k].flags == b[k].flags;
-        const double want = (double)ours.var_scale[0] * (double)b[k].angle_var[0] + (double)ours.var_floor_rad2[0];
+        double want = (double)ours.var_scale[0] * (double)b[k].angle_var[0] + (double)ours.var_floor_rad2[0];
+        if (ours.var_cap_rad2[0] > 0 && want > (double)ours.var_cap_rad2[0]) want = (double)ours.var_cap_rad2[0];
         affine &= fabs((double)a[k].angle_var[0] - want) <= 1e-5 * want;
         if (k >= 110) {
             const double e = (double)a[k].angle_rad[0] - s[1].frame_angle[k];
